@@ -1,0 +1,10 @@
+# api: JSON codecs, validation and (later) request handlers; no sockets.
+file(GLOB_RECURSE FURROW_API_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+add_library(furrow_api ${FURROW_API_SOURCES})
+target_include_directories(furrow_api PUBLIC include PRIVATE src)
+target_link_libraries(furrow_api PUBLIC furrow_engine nlohmann_json::nlohmann_json)
+
+# The offline `furrow` command: a thin main over the api and engine libraries.
+file(GLOB FURROW_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
+add_executable(furrow ${FURROW_CLI_SOURCES})
+target_link_libraries(furrow PRIVATE furrow_api)

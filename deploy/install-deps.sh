@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs every Debian package that Furrow's build and tests need. Idempotent: packages that
+# are already present are skipped, and the package index is refreshed only when one is missing.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build ccache clang-format pkg-config
+  libboost-all-dev nlohmann-json3-dev libeigen3-dev
+  libsqlite3-dev sqlite3 libproj-dev proj-data
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  libcli11-dev curl
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+echo "install-deps: installing ${missing[*]}"
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

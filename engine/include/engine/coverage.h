@@ -1,0 +1,37 @@
+// Coverage stage: how much of the free area the robot's footprint sweeps along a mission.
+//
+// Contract: the footprint of a segment is the band of half-width `half_width_m` on each side of
+// it, with flat ends (a rectangle for a line, an annular sector for an arc), so consecutive
+// segments abut without counting the joint twice. MeasureCoverage() returns the covered share of
+// the free area (union of footprints intersected with the free space, over the free area) and the
+// overlap ratio (sum of the footprint areas inside the free space minus the covered area, over
+// the covered area). Computed with Boost.Geometry; arcs are approximated by chords with a
+// sagitta below 1 mm.
+#pragma once
+
+#include <vector>
+
+#include "engine/geometry.h"
+#include "engine/mission.h"
+
+namespace furrow {
+
+struct CoverageReport {
+  double free_area_m2 = 0;
+  double covered_area_m2 = 0;
+  double coverage_ratio = 0;
+  double overlap_ratio = 0;
+};
+
+CoverageReport MeasureCoverage(const MultiPolygon& free_space, const std::vector<Segment>& segments,
+                               double half_width_m);
+
+// The footprint polygon of one segment (exposed for tests and drawings).
+Polygon SegmentFootprint(const Segment& segment, double half_width_m);
+
+// Smallest distance from any point of the segments to the free space's boundary, negative when a
+// point lies outside the free space. A mission keeps its footprint inside the field when this is
+// at least half_width_m (minus the 1 mm tangency tolerance).
+double MinClearance(const MultiPolygon& free_space, const std::vector<Segment>& segments);
+
+}  // namespace furrow

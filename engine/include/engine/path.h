@@ -1,0 +1,35 @@
+// Path stage: turns a contiguous list of segments into the sampled reference path with its
+// speed profile.
+//
+// Contract: SamplePath() samples every segment at a spacing of at most `step_m` (first and last
+// point of the mission included, no duplicate points at segment joints) and assigns each
+// sample a reference speed: at most `cruise_speed_mps`, at most max_angular_speed / |curvature|
+// on arcs, zero at the mission's ends and at kinks (joints whose heading changes by more than
+// 1 degree), and ramps limited by `max_accel_mps2` (v^2 changes by at most 2 a ds). Durations
+// integrate ds / v over the samples.
+//
+// Sampling: segment i contributes ceil(length / step_m) equal pieces; its samples cover
+// (start, end], so a joint sample carries the index, heading and curvature of the segment that
+// ends there, and the first sample those of the first segment with a length. Segments shorter
+// than 1 nm contribute no samples and are ignored by kink detection. A joint sample lies on both
+// segments, so its speed limit is the smaller of the two. s_m is cumulative: the last sample's
+// s_m is the sum of the segment lengths. A non-positive step or no segments give an empty path.
+#pragma once
+
+#include <vector>
+
+#include "engine/mission.h"
+
+namespace furrow {
+
+std::vector<PathSample> SamplePath(const std::vector<Segment>& segments, const RobotParams& robot,
+                                   double step_m);
+
+// Time to drive the sampled path at its speed profile, in seconds. Between two samples the speed
+// is taken to change at constant acceleration (which is what the v^2 ramps are), so a piece
+// takes exactly t = 2 ds / (v_i + v_{i+1}); a piece with both ends at rest (two kinks closer than
+// a step) is driven rest to rest at `max_accel_mps2`: t = 2 sqrt(ds / a).
+double PathDuration(const std::vector<PathSample>& path,
+                    double max_accel_mps2 = RobotParams().max_accel_mps2);
+
+}  // namespace furrow

@@ -1,0 +1,71 @@
+// Status and StatusOr: how every fallible engine call reports failure.
+//
+// Contract: engine functions never throw across the library border. A call that can fail returns
+// a Status (ok, or a code plus a one-line message naming the problem) or a StatusOr<T> holding
+// either a value or a non-ok Status. Messages are meant for users: precise and self-contained.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <variant>
+
+namespace furrow {
+
+enum class StatusCode {
+  kOk,
+  kInvalidArgument,    // the input is malformed or violates a rule
+  kOutOfRange,         // the input exceeds a documented limit
+  kResourceExhausted,  // a work limit was hit while computing
+  kFailedPrecondition,
+  kNotFound,
+  kInternal,
+};
+
+const char* StatusCodeName(StatusCode code);
+
+class Status {
+ public:
+  Status() = default;
+  Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
+
+  static Status Ok() { return Status(); }
+  static Status InvalidArgument(std::string m) { return {StatusCode::kInvalidArgument, std::move(m)}; }
+  static Status OutOfRange(std::string m) { return {StatusCode::kOutOfRange, std::move(m)}; }
+  static Status ResourceExhausted(std::string m) {
+    return {StatusCode::kResourceExhausted, std::move(m)};
+  }
+  static Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
+  static Status NotFound(std::string m) { return {StatusCode::kNotFound, std::move(m)}; }
+
+  bool ok() const { return code_ == StatusCode::kOk; }
+  StatusCode code() const { return code_; }
+  const std::string& message() const { return message_; }
+  std::string ToString() const;
+
+ private:
+  StatusCode code_ = StatusCode::kOk;
+  std::string message_;
+};
+
+// Holds a T or a non-ok Status. Accessing value() of a failed StatusOr is a programming error.
+template <typename T>
+class StatusOr {
+ public:
+  StatusOr(Status status) : data_(std::move(status)) {}  // NOLINT: implicit by design
+  StatusOr(T value) : data_(std::move(value)) {}         // NOLINT: implicit by design
+
+  bool ok() const { return std::holds_alternative<T>(data_); }
+  Status status() const { return ok() ? Status::Ok() : std::get<Status>(data_); }
+  const T& value() const& { return std::get<T>(data_); }
+  T& value() & { return std::get<T>(data_); }
+  T&& value() && { return std::get<T>(std::move(data_)); }
+  const T& operator*() const& { return value(); }
+  T& operator*() & { return value(); }
+  const T* operator->() const { return &value(); }
+  T* operator->() { return &value(); }
+
+ private:
+  std::variant<Status, T> data_;
+};
+
+}  // namespace furrow

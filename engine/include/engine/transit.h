@@ -1,0 +1,40 @@
+// Transit stage: shortest obstacle-free paths for the robot's centre between two points.
+//
+// Contract: the robot's centre must stay in the configuration space C, the free space eroded by
+// `clearance_m` (the robot's half-width): then its footprint stays inside the boundary and out of
+// every obstacle. TransitPlanner builds C once per field (Boost.Geometry buffer) and answers
+// shortest-path queries on the visibility graph of C's vertices. Query points may lie on C's
+// border (swath ends are tangent to walls): points within `tolerance_m` (1 mm) of C count as
+// inside. A query whose points are outside C, or in parts of C that do not connect, fails with
+// kNotFound.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "engine/geometry.h"
+#include "engine/status.h"
+
+namespace furrow {
+
+class TransitPlanner {
+ public:
+  static StatusOr<TransitPlanner> Create(const MultiPolygon& free_space, double clearance_m,
+                                         double tolerance_m = 1e-3);
+
+  // Polyline from `from` to `to` (both included) that stays in C; a straight segment when the
+  // two points see each other.
+  StatusOr<std::vector<Vec2>> ShortestPath(const Vec2& from, const Vec2& to) const;
+
+  // True when the straight segment a-b stays in C (within the tolerance).
+  bool Visible(const Vec2& a, const Vec2& b) const;
+
+  // The configuration space C.
+  const MultiPolygon& config_space() const;
+
+ private:
+  struct Impl;
+  std::shared_ptr<const Impl> impl_;
+};
+
+}  // namespace furrow

@@ -1,0 +1,22 @@
+#include "engine/clock.h"
+
+#include <chrono>
+
+namespace furrow {
+
+namespace {
+class SteadyClockImpl final : public Clock {
+ public:
+  double NowSeconds() const override {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
+};
+}  // namespace
+
+const Clock& SteadyClock() {
+  static const SteadyClockImpl clock;
+  return clock;
+}
+
+}  // namespace furrow

@@ -1,0 +1,150 @@
+#include "engine/field.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "bg.h"
+
+namespace furrow {
+
+namespace {
+
+std::string RingName(int obstacle_index) {
+  return obstacle_index < 0 ? std::string("boundary")
+                            : "obstacle " + std::to_string(obstacle_index);
+}
+
+std::string FormatPoint(const Vec2& p) {
+  std::ostringstream out;
+  out << "(" << p.x() << ", " << p.y() << ")";
+  return out.str();
+}
+
+// Checks numbers, drops repeated consecutive vertices and a closing repeat, and requires three
+// distinct vertices.
+StatusOr<Ring> CleanRing(const Ring& ring, int obstacle_index, const FieldLimits& limits) {
+  const std::string name = RingName(obstacle_index);
+  Ring out;
+  out.reserve(ring.size());
+  for (size_t i = 0; i < ring.size(); ++i) {
+    const Vec2& p = ring[i];
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y())) {
+      return Status::InvalidArgument(name + ": vertex " + std::to_string(i) +
+                                     " has a non-finite coordinate");
+    }
+    if (std::abs(p.x()) > limits.max_abs_coordinate_m ||
+        std::abs(p.y()) > limits.max_abs_coordinate_m) {
+      return Status::OutOfRange(name + ": vertex " + std::to_string(i) + " lies beyond " +
+                                std::to_string(limits.max_abs_coordinate_m) +
+                                " m from the origin");
+    }
+    if (out.empty() || (p - out.back()).norm() > 1e-9) out.push_back(p);
+  }
+  while (out.size() > 1 && (out.front() - out.back()).norm() <= 1e-9) out.pop_back();
+  if (out.size() < 3) {
+    return Status::InvalidArgument(name + ": fewer than 3 distinct vertices");
+  }
+  if (SignedArea(out) < 0) std::reverse(out.begin(), out.end());  // counter-clockwise from here on
+  return out;
+}
+
+// Self-intersections first: a figure-of-eight can have zero signed area.
+Status CheckSimple(const bgx::Polygon& polygon, const std::string& name) {
+  boost::geometry::validity_failure_type failure;
+  const bool valid = boost::geometry::is_valid(polygon, failure);
+  if ((!valid && failure == boost::geometry::failure_self_intersections) ||
+      boost::geometry::intersects(polygon.outer())) {
+    return Status::InvalidArgument(name + ": edges intersect each other (self-intersection)");
+  }
+  if (std::abs(boost::geometry::area(polygon)) < 1e-9) {
+    return Status::InvalidArgument(name + ": zero area");
+  }
+  if (valid) return Status::Ok();
+  switch (failure) {
+    case boost::geometry::failure_spikes:
+      return Status::InvalidArgument(name + ": has a spike (an edge doubles back on itself)");
+    case boost::geometry::failure_wrong_topological_dimension:
+    case boost::geometry::failure_few_points:
+      return Status::InvalidArgument(name + ": fewer than 3 distinct vertices");
+    default:
+      return Status::InvalidArgument(name + ": not a simple polygon (" +
+                                     boost::geometry::validity_failure_type_message(failure) +
+                                     ")");
+  }
+}
+
+}  // namespace
+
+StatusOr<ValidField> ValidateField(const Field& field, const FieldLimits& limits) {
+  namespace bg = boost::geometry;
+  if (static_cast<int>(field.obstacles.size()) > limits.max_obstacles) {
+    return Status::OutOfRange("field has " + std::to_string(field.obstacles.size()) +
+                              " obstacles; the limit is " + std::to_string(limits.max_obstacles));
+  }
+  size_t vertices = field.boundary.size();
+  for (const auto& o : field.obstacles) vertices += o.size();
+  if (vertices > static_cast<size_t>(limits.max_vertices)) {
+    return Status::OutOfRange("field has " + std::to_string(vertices) +
+                              " vertices; the limit is " + std::to_string(limits.max_vertices));
+  }
+
+  ValidField out;
+  out.field.name = field.name;
+  StatusOr<Ring> boundary = CleanRing(field.boundary, -1, limits);
+  if (!boundary.ok()) return boundary.status();
+  out.field.boundary = *boundary;
+
+  bgx::Polygon boundary_bg;
+  boundary_bg.outer() = bgx::ToBgRing(out.field.boundary);
+  if (Status s = CheckSimple(boundary_bg, "boundary"); !s.ok()) return s;
+  bgx::Box box;
+  bg::envelope(boundary_bg, box);
+  const double extent =
+      std::max(box.max_corner().x() - box.min_corner().x(), box.max_corner().y() - box.min_corner().y());
+  if (extent > limits.max_extent_m) {
+    return Status::OutOfRange("boundary spans " + std::to_string(extent) + " m; the limit is " +
+                              std::to_string(limits.max_extent_m) + " m");
+  }
+
+  bgx::MultiPolygon blocked;
+  for (size_t i = 0; i < field.obstacles.size(); ++i) {
+    const int index = static_cast<int>(i);
+    StatusOr<Ring> ring = CleanRing(field.obstacles[i], index, limits);
+    if (!ring.ok()) return ring.status();
+    bgx::Polygon obstacle;
+    obstacle.outer() = bgx::ToBgRing(*ring);
+    if (Status s = CheckSimple(obstacle, RingName(index)); !s.ok()) return s;
+    if (!bg::covered_by(obstacle, boundary_bg)) {
+      if (!bg::intersects(obstacle, boundary_bg) || bg::touches(obstacle, boundary_bg)) {
+        return Status::InvalidArgument(RingName(index) + ": lies outside the boundary");
+      }
+      // Name a vertex that is outside, to make the error actionable.
+      for (const Vec2& p : *ring) {
+        if (!bg::covered_by(bgx::ToBg(p), boundary_bg)) {
+          return Status::InvalidArgument(RingName(index) + ": crosses the boundary (vertex " +
+                                         FormatPoint(p) + " is outside)");
+        }
+      }
+      return Status::InvalidArgument(RingName(index) + ": crosses the boundary");
+    }
+    std::reverse(ring->begin(), ring->end());  // obstacles clockwise, as holes
+    out.field.obstacles.push_back(*ring);
+    // Overlapping and touching obstacles are merged: their union blocks the same ground.
+    bgx::MultiPolygon merged;
+    bg::union_(blocked, obstacle, merged);
+    blocked = std::move(merged);
+  }
+
+  bgx::MultiPolygon free_space;
+  bgx::MultiPolygon boundary_mp{boundary_bg};
+  bg::difference(boundary_mp, blocked, free_space);
+  out.free_area_m2 = bg::area(free_space);
+  if (out.free_area_m2 < 1e-6) {
+    return Status::InvalidArgument("obstacles: they cover the whole field, no free area is left");
+  }
+  out.free_space = bgx::FromBg(free_space);
+  return out;
+}
+
+}  // namespace furrow

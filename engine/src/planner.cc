@@ -1,0 +1,217 @@
+#include "engine/planner.h"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "clearance.h"
+#include "engine/coverage.h"
+#include "engine/decomposition.h"
+#include "engine/path.h"
+#include "engine/route.h"
+#include "engine/transit.h"
+#include "swaths.h"
+
+namespace furrow {
+
+namespace {
+
+constexpr double kMaxRows = 200000;  // work limit: swaths over all cells
+
+Status RequirePositive(const char* name, double value) {
+  if (!std::isfinite(value) || value <= 0) {
+    return Status::InvalidArgument(std::string(name) + " must be positive and finite");
+  }
+  return Status::Ok();
+}
+
+Segment ToFieldFrame(Segment s, double angle_rad) {
+  s.start = Rotate(s.start, angle_rad);
+  s.end = Rotate(s.end, angle_rad);
+  s.center = Rotate(s.center, angle_rad);
+  return s;
+}
+
+// A route with its real transits (shortest obstacle-free paths, not the GA's straight-line
+// estimates) and its real non-working distance.
+struct RealizedRoute {
+  Route route;
+  std::vector<std::vector<Segment>> transits;  // transits[i] leads into position i (empty at 0)
+  double non_working_m = 0;
+};
+
+}  // namespace
+
+Status ValidatePlanParams(const PlanParams& params) {
+  if (Status s = params.robot.Validate(); !s.ok()) return s;
+  if (Status s = RequirePositive("swath_width_m", params.swath_width_m); !s.ok()) return s;
+  if (params.sweep_angle_deg && !std::isfinite(*params.sweep_angle_deg)) {
+    return Status::InvalidArgument("sweep_angle_deg must be finite");
+  }
+  if (!std::isfinite(params.sample_step_m) || params.sample_step_m <= 0 ||
+      params.sample_step_m > 0.1) {
+    return Status::InvalidArgument("sample_step_m must be in (0, 0.1] m");
+  }
+  if (params.ga_population < 2 || params.ga_population > 10000) {
+    return Status::OutOfRange("ga_population must be between 2 and 10000");
+  }
+  if (params.ga_generations < 0 || params.ga_generations > 100000) {
+    return Status::OutOfRange("ga_generations must be between 0 and 100000");
+  }
+  return Status::Ok();
+}
+
+StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const Clock& clock) {
+  const double t0 = clock.NowSeconds();
+  if (Status s = ValidatePlanParams(params); !s.ok()) return s;
+  StatusOr<ValidField> valid = ValidateField(field);
+  if (!valid.ok()) return valid.status();
+
+  const double angle = params.sweep_angle_deg ? *params.sweep_angle_deg * M_PI / 180
+                                              : BestSweepAngle(*valid);
+  const Decomposition dec = Decompose(*valid, angle);
+
+  double y_min = std::numeric_limits<double>::max(), y_max = -y_min, rows = 0;
+  for (const SweepCell& c : dec.cells) {
+    y_min = std::min(y_min, c.y_bottom);
+    y_max = std::max(y_max, c.y_top);
+    rows += (c.y_top - c.y_bottom) / params.swath_width_m + 1;
+  }
+  const double across_m = y_max - y_min;
+  if (params.swath_width_m > across_m) {
+    return Status::InvalidArgument("swath_width_m (" + std::to_string(params.swath_width_m) +
+                                   " m) is wider than the field across the sweep (" +
+                                   std::to_string(across_m) + " m)");
+  }
+  if (params.robot.width_m > across_m) {
+    return Status::InvalidArgument("robot width_m (" + std::to_string(params.robot.width_m) +
+                                   " m) is wider than the field across the sweep (" +
+                                   std::to_string(across_m) + " m)");
+  }
+  if (rows > kMaxRows) {
+    return Status::ResourceExhausted("the plan would need about " +
+                                     std::to_string(static_cast<long>(rows)) +
+                                     " swaths (limit " + std::to_string(static_cast<long>(kMaxRows)) +
+                                     "); use a wider swath or a smaller field");
+  }
+
+  const double half_width = params.robot.width_m / 2;
+  const Clearance clearance(dec.free_space_sweep);
+  StatusOr<TransitPlanner> transit = TransitPlanner::Create(dec.free_space_sweep, half_width);
+  if (!transit.ok()) return transit.status();
+  const CellPlanner cell_planner(clearance, *transit, params);
+
+  // Patterns of every cell that has room for the robot; the route works on those.
+  std::vector<std::vector<CellPattern>> patterns;
+  std::vector<int> cell_of;  // routing index -> index in dec.cells
+  std::vector<int> index_of(dec.cells.size() + 1, -1);  // cell number -> routing index
+  for (size_t i = 0; i < dec.cells.size(); ++i) {
+    StatusOr<std::vector<CellPattern>> p = cell_planner.Patterns(dec.cells[i]);
+    if (!p.ok()) {
+      return Status(p.status().code(), "cell " + std::to_string(dec.cells[i].number) + ": " +
+                                           p.status().message());
+    }
+    if (p->empty()) continue;
+    index_of[dec.cells[i].number] = static_cast<int>(patterns.size());
+    cell_of.push_back(static_cast<int>(i));
+    patterns.push_back(std::move(*p));
+  }
+  if (patterns.empty()) {
+    return Status::InvalidArgument("no part of the field is wide enough for the robot");
+  }
+
+  RoutingProblem problem;
+  for (size_t k = 0; k < patterns.size(); ++k) {
+    std::vector<CellVariant> variants;
+    for (const CellPattern& p : patterns[k]) {
+      variants.push_back({p.entry(), p.exit(), p.inner_non_working_m});
+    }
+    problem.variants.push_back(std::move(variants));
+    std::vector<int> adjacent;
+    for (int n : dec.cells[cell_of[k]].neighbours) {
+      if (index_of[n] >= 0) adjacent.push_back(index_of[n]);
+    }
+    problem.adjacency.push_back(std::move(adjacent));
+  }
+  // The GA compares many orders: it estimates transits by straight lines. Real transits are
+  // planned for the finalists below.
+  problem.transit_cost = [](const Vec2& a, const Vec2& b) { return (b - a).norm(); };
+
+  auto realize = [&](const Route& route) -> StatusOr<RealizedRoute> {
+    RealizedRoute out;
+    out.route = route;
+    out.transits.resize(route.cells.size());
+    for (size_t i = 0; i < route.cells.size(); ++i) {
+      const CellPattern& p = patterns[route.cells[i]][route.variants[i]];
+      out.non_working_m += p.inner_non_working_m;
+      if (i == 0) continue;
+      const CellPattern& prev = patterns[route.cells[i - 1]][route.variants[i - 1]];
+      StatusOr<double> length =
+          cell_planner.AppendTransit(prev.exit(), p.entry(), 0, &out.transits[i]);
+      if (!length.ok()) {
+        return Status(length.status().code(),
+                      "cell " + std::to_string(dec.cells[cell_of[route.cells[i]]].number) +
+                          " cannot be reached: " + length.status().message());
+      }
+      out.non_working_m += *length;
+    }
+    return out;
+  };
+
+  StatusOr<RealizedRoute> paper = realize(PaperWalk(problem, 0));
+  if (!paper.ok()) return paper.status();
+  RealizedRoute chosen = *paper;
+  double ga_non_working = 0;
+  if (params.order == CellOrderMethod::kGa) {
+    GaParams ga;
+    ga.population = params.ga_population;
+    ga.generations = params.ga_generations;
+    ga.seed = params.seed;
+    StatusOr<RealizedRoute> genetic = realize(GeneticRoute(problem, ga, paper->route));
+    if (!genetic.ok()) return genetic.status();
+    // The GA's straight-line estimates can mislead it around obstacles; the walk stays a
+    // candidate so the GA's answer is never worse than the paper's.
+    if (genetic->non_working_m < paper->non_working_m) chosen = std::move(*genetic);
+    ga_non_working = chosen.non_working_m;
+  }
+
+  Mission mission;
+  mission.field_name = valid->field.name;
+  mission.params = params;
+  mission.params.sweep_angle_deg = angle * 180 / M_PI;
+  mission.cells = CellsInFieldFrame(dec);
+  int turns = 0;
+  for (size_t i = 0; i < chosen.route.cells.size(); ++i) {
+    const CellPattern& p = patterns[chosen.route.cells[i]][chosen.route.variants[i]];
+    mission.order.push_back(dec.cells[cell_of[chosen.route.cells[i]]].number);
+    for (const Segment& s : chosen.transits[i]) mission.segments.push_back(ToFieldFrame(s, angle));
+    for (const Segment& s : p.segments) mission.segments.push_back(ToFieldFrame(s, angle));
+    turns += p.turns;
+  }
+  mission.path = SamplePath(mission.segments, params.robot, params.sample_step_m);
+
+  MissionStats& stats = mission.stats;
+  for (const Segment& s : mission.segments) {
+    stats.path_length_m += s.length_m;
+    switch (s.type) {
+      case SegmentType::kSwath:
+      case SegmentType::kHeadland: stats.working_length_m += s.length_m; break;
+      case SegmentType::kTurn: stats.turn_length_m += s.length_m; break;
+      case SegmentType::kTransit: stats.transit_length_m += s.length_m; break;
+    }
+  }
+  stats.turns = turns;
+  stats.cells = static_cast<int>(dec.cells.size());
+  if (params.measure_coverage) {
+    const CoverageReport coverage = MeasureCoverage(valid->free_space, mission.segments, half_width);
+    stats.coverage_ratio = coverage.coverage_ratio;
+    stats.overlap_ratio = coverage.overlap_ratio;
+  }
+  stats.planned_duration_s = PathDuration(mission.path);
+  stats.non_working_paper_m = paper->non_working_m;
+  stats.non_working_ga_m = ga_non_working;
+  stats.planning_ms = (clock.NowSeconds() - t0) * 1000;
+  return mission;
+}
+
+}  // namespace furrow

@@ -1,0 +1,64 @@
+// Private: the swath stage, the work pattern inside one cell (sweep frame).
+//
+// A pattern is the fold-back: rows parallel to +X, spaced by at most the working width, the
+// outermost max(width/2, robot half-width) inside the cell's bottom and top; each row runs as far
+// as the robot's centre keeps its clearance from the walls; consecutive rows are joined by a turn
+// (the paper's semicircle when the spacing is at least twice the minimum turning radius, else a
+// bulb turn of that radius), moved inward until it fits, or by a transit where no turn fits. Then
+// headland passes along the cell's left and right walls, at the clearance, cover what the turns
+// leave near the walls. Each cell offers eight patterns: four start corners, each also reversed.
+#pragma once
+
+#include <vector>
+
+#include "clearance.h"
+#include "engine/decomposition.h"
+#include "engine/mission.h"
+#include "engine/status.h"
+#include "engine/transit.h"
+
+namespace furrow {
+
+struct CellPattern {
+  std::vector<Segment> segments;
+  double inner_non_working_m = 0;  // turns and transits inside the cell
+  int turns = 0;
+  Vec2 entry() const { return segments.front().start; }
+  Vec2 exit() const { return segments.back().end; }
+};
+
+class CellPlanner {
+ public:
+  CellPlanner(const Clearance& clearance, const TransitPlanner& transit, const PlanParams& params);
+
+  // The cell's patterns; empty when no row of the cell has room for the robot.
+  StatusOr<std::vector<CellPattern>> Patterns(const SweepCell& cell) const;
+
+  // Appends the transit from a to b (line segments of type kTransit) and returns its length.
+  StatusOr<double> AppendTransit(const Vec2& a, const Vec2& b, int cell,
+                                 std::vector<Segment>* out) const;
+
+ private:
+  struct Span {
+    double y = 0, lo = 0, hi = 0;
+    bool ok = false;
+  };
+  Span FreeSpan(const SweepCell& cell, double y) const;
+  bool FitTurn(const Span& from, const Span& to, int side, double* x_turn) const;
+  std::vector<Segment> TurnSegments(const Span& from, const Span& to, int side, double x_turn,
+                                    int cell) const;
+  std::vector<std::vector<Vec2>> Headland(const SweepCell& cell, double y0, double y1,
+                                          int side) const;
+
+  const Clearance& clearance_;
+  const TransitPlanner& transit_;
+  double width_m_;       // swath spacing
+  double clearance_m_;   // robot half-width less half the tangency tolerance
+  double radius_m_;      // minimum turning radius
+  bool headlands_;
+};
+
+// Reverses a segment list: the same path driven the other way.
+std::vector<Segment> Reversed(const std::vector<Segment>& segments);
+
+}  // namespace furrow

@@ -1,0 +1,123 @@
+#include "engine/field.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace furrow {
+namespace {
+
+Ring Rect(double x0, double y0, double x1, double y1) {
+  return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+}
+
+Field Square() { return {"square", Rect(0, 0, 10, 10), {}}; }
+
+void ExpectError(const Field& f, const std::string& fragment, const FieldLimits& limits = {}) {
+  StatusOr<ValidField> v = ValidateField(f, limits);
+  ASSERT_FALSE(v.ok()) << "expected an error containing '" << fragment << "'";
+  EXPECT_NE(v.status().message().find(fragment), std::string::npos) << v.status().message();
+}
+
+TEST(FieldTest, AcceptsSquareAndNormalisesOrientation) {
+  Field f = Square();
+  std::reverse(f.boundary.begin(), f.boundary.end());  // clockwise input
+  StatusOr<ValidField> v = ValidateField(f);
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  EXPECT_GT(SignedArea(v->field.boundary), 0);
+  EXPECT_NEAR(v->free_area_m2, 100, 1e-9);
+}
+
+TEST(FieldTest, DropsClosingAndRepeatedVertices) {
+  Field f = Square();
+  f.boundary.push_back(f.boundary.front());
+  f.boundary.insert(f.boundary.begin() + 1, f.boundary[1]);
+  StatusOr<ValidField> v = ValidateField(f);
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  EXPECT_EQ(v->field.boundary.size(), 4u);
+}
+
+TEST(FieldTest, RejectsFewerThanThreeDistinctVertices) {
+  ExpectError({"", {{0, 0}, {1, 1}, {1, 1}, {0, 0}}, {}}, "boundary: fewer than 3 distinct");
+}
+
+TEST(FieldTest, RejectsNonFiniteCoordinates) {
+  Field f = Square();
+  f.boundary[2].x() = std::numeric_limits<double>::quiet_NaN();
+  ExpectError(f, "boundary: vertex 2 has a non-finite coordinate");
+}
+
+TEST(FieldTest, RejectsSelfIntersection) {
+  ExpectError({"", {{0, 0}, {10, 10}, {10, 0}, {0, 10}}, {}}, "boundary: edges intersect");
+}
+
+TEST(FieldTest, RejectsZeroArea) {
+  ExpectError({"", {{0, 0}, {5, 0}, {10, 0}}, {}}, "boundary: zero area");
+}
+
+TEST(FieldTest, RejectsObstacleOutside) {
+  Field f = Square();
+  f.obstacles.push_back(Rect(20, 20, 22, 22));
+  ExpectError(f, "obstacle 0: lies outside the boundary");
+}
+
+TEST(FieldTest, RejectsObstacleCrossingBoundary) {
+  Field f = Square();
+  f.obstacles.push_back(Rect(8, 4, 12, 6));
+  ExpectError(f, "obstacle 0: crosses the boundary");
+}
+
+TEST(FieldTest, RejectsBadObstacleRing) {
+  Field f = Square();
+  f.obstacles.push_back(Rect(2, 2, 4, 4));
+  f.obstacles.push_back({{5, 5}, {7, 7}, {7, 5}, {5, 7}});
+  ExpectError(f, "obstacle 1: edges intersect");
+}
+
+TEST(FieldTest, MergesOverlappingObstacles) {
+  Field f = Square();
+  f.obstacles.push_back(Rect(2, 2, 5, 5));
+  f.obstacles.push_back(Rect(4, 4, 7, 7));
+  StatusOr<ValidField> v = ValidateField(f);
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  EXPECT_NEAR(v->free_area_m2, 100 - (9 + 9 - 1), 1e-9);
+  ASSERT_EQ(v->free_space.size(), 1u);
+  EXPECT_EQ(v->free_space[0].holes.size(), 1u);
+}
+
+TEST(FieldTest, AcceptsObstacleTouchingBoundary) {
+  Field f = Square();
+  f.obstacles.push_back(Rect(0, 4, 3, 6));
+  StatusOr<ValidField> v = ValidateField(f);
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  EXPECT_NEAR(v->free_area_m2, 94, 1e-9);
+}
+
+TEST(FieldTest, RejectsObstaclesCoveringEverything) {
+  Field f = Square();
+  f.obstacles.push_back(Rect(0, 0, 10, 10));
+  ExpectError(f, "cover the whole field");
+}
+
+TEST(FieldTest, EnforcesLimits) {
+  FieldLimits limits;
+  limits.max_obstacles = 1;
+  Field f = Square();
+  f.obstacles = {Rect(1, 1, 2, 2), Rect(3, 3, 4, 4)};
+  ExpectError(f, "2 obstacles; the limit is 1", limits);
+
+  limits = {};
+  limits.max_vertices = 5;
+  ExpectError(f, "12 vertices; the limit is 5", limits);
+
+  limits = {};
+  limits.max_extent_m = 5;
+  ExpectError(Square(), "boundary spans 10", limits);
+
+  Field far = {"", Rect(0, 0, 10, 1e8), {}};
+  ExpectError(far, "lies beyond");
+}
+
+}  // namespace
+}  // namespace furrow
