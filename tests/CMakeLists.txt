@@ -4,7 +4,8 @@ include(GoogleTest)
 # One test binary per library, sources mirroring the library's modules.
 file(GLOB_RECURSE FURROW_ENGINE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cc)
 add_executable(engine_tests ${FURROW_ENGINE_TESTS})
-target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Tests may reach private headers (engine/src/...) to check internals.
+target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(engine_tests PRIVATE furrow_engine GTest::gtest_main)
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60)
 

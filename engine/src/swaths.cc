@@ -58,12 +58,12 @@ CellPlanner::CellPlanner(const Clearance& clearance, const TransitPlanner& trans
       radius_m_(params.robot.min_turn_radius_m),
       headlands_(params.headlands) {}
 
-CellPlanner::Span CellPlanner::FreeSpan(const SweepCell& cell, double y) const {
+CellPlanner::Span CellPlanner::FreeSpan(const SweepCell& cell, double y, double clearance_m) const {
   Span span;
   span.y = y;
   const double xl = cell.XLeftAt(y), xr = cell.XRightAt(y);
   if (xr - xl < kMinRowLength) return span;
-  auto forbidden = clearance_.ForbiddenOnRow(y, xl - clearance_m_, xr + clearance_m_, clearance_m_);
+  auto forbidden = clearance_.ForbiddenOnRow(y, xl - clearance_m, xr + clearance_m, clearance_m);
   std::sort(forbidden.begin(), forbidden.end());
   // Free pieces of [xl, xr] between the forbidden intervals; keep the longest.
   double cursor = xl;
@@ -149,20 +149,25 @@ StatusOr<double> CellPlanner::AppendTransit(const Vec2& a, const Vec2& b, int ce
 }
 
 std::vector<std::vector<Vec2>> CellPlanner::Headland(const SweepCell& cell, double y0, double y1,
-                                                     int side) const {
-  // Sample the clearance border along the wall, refine where a chord cuts a corner, then merge
-  // chords that stay within 1 cm of the samples.
+                                                     int side, double offset_m) const {
+  // Sample the border at `offset_m` from the wall, refine where a chord cuts a corner, then
+  // merge chords that stay within 1 cm of the samples.
   const double step = std::clamp(width_m_ / 2, 0.05, 1.0);
   const int n = std::max(1, static_cast<int>(std::ceil((y1 - y0) / step)));
   auto border = [&](double y, Vec2* p) {
-    const Span s = FreeSpan(cell, y);
+    const Span s = FreeSpan(cell, y, offset_m);
     if (!s.ok) return false;
     *p = Vec2(side > 0 ? s.hi : s.lo, y);
     return true;
   };
   auto clear = [&](const Vec2& a, const Vec2& b) {
-    return clearance_.SegmentDistance(a, b, clearance_m_) >= clearance_m_ - 1e-4;
+    return clearance_.SegmentDistance(a, b, offset_m) >= offset_m - 1e-4;
   };
+  // Start on the cell's bottom and top lines where they are cut lines (nothing blocks them),
+  // so that the corners next to the neighbouring cells are covered too.
+  Vec2 probe;
+  if (border(cell.y_bottom, &probe)) y0 = cell.y_bottom;
+  if (border(cell.y_top, &probe)) y1 = cell.y_top;
   std::vector<std::vector<Vec2>> pieces(1);
   std::function<void(const Vec2&, const Vec2&, int)> refine = [&](const Vec2& a, const Vec2& b,
                                                                   int depth) {
@@ -224,6 +229,12 @@ std::vector<std::vector<Vec2>> CellPlanner::Headland(const SweepCell& cell, doub
   return out;
 }
 
+double CellPlanner::TurnReach() const {
+  const double d = width_m_;
+  if (d >= 2 * radius_m_ - 1e-9) return d / 2 + clearance_m_ + kTangencySlack;
+  return Bulb(d, radius_m_).c + radius_m_ + clearance_m_ + kTangencySlack;
+}
+
 StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell) const {
   // Row heights, bottom to top.
   const double margin = std::max(width_m_ / 2, clearance_m_ + kTangencySlack);
@@ -238,15 +249,22 @@ StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell) 
   }
   std::vector<Span> rows;
   for (double y : ys) {
-    const Span s = FreeSpan(cell, y);
+    const Span s = FreeSpan(cell, y, clearance_m_);
     if (s.ok) rows.push_back(s);
   }
   if (rows.empty()) return std::vector<CellPattern>{};
 
-  std::vector<std::vector<Vec2>> headlands[2];  // [0] left wall, [1] right wall
+  // Headland passes per wall ([0] left, [1] right), enough to cover what the turns reach.
+  std::vector<std::vector<std::vector<Vec2>>> headlands[2];
   if (headlands_ && rows.size() > 1) {
-    headlands[0] = Headland(cell, rows.front().y, rows.back().y, -1);
-    headlands[1] = Headland(cell, rows.front().y, rows.back().y, +1);
+    const double band = 2 * (clearance_m_ + kTangencySlack);
+    const int passes = std::max(1, static_cast<int>(std::ceil(TurnReach() / band - 1e-6)));
+    for (int side : {-1, 1}) {
+      for (int i = 0; i < passes; ++i) {
+        headlands[side > 0 ? 1 : 0].push_back(
+            Headland(cell, rows.front().y, rows.back().y, side, clearance_m_ + i * band));
+      }
+    }
   }
 
   // Turn positions between rows k and k+1 on each side, shared by all start corners.
@@ -322,23 +340,24 @@ StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell) 
         ++pattern.turns;
       }
     }
-    // Headlands: the wall where the fold-back ended first, walked away from the last row, then
-    // the other wall back.
+    // Headlands: the wall where the fold-back ended first, walked away from the last row, pass
+    // after pass, then the other wall; each pass reverses the direction of the one before.
     const int end_side = dir_of(m - 1);
-    const bool last_on_top = upwards;
-    for (int pass = 0; pass < 2; ++pass) {
-      const int side = pass == 0 ? end_side : -end_side;
-      auto pieces = headlands[side > 0 ? 1 : 0];
-      const bool walk_down = (pass == 0) == last_on_top;
-      if (walk_down) {
-        std::reverse(pieces.begin(), pieces.end());
-        for (auto& piece : pieces) std::reverse(piece.begin(), piece.end());
-      }
-      for (const auto& piece : pieces) {
-        if (Status st = add_transit(segs.back().end, piece.front()); !st.ok()) return st;
-        for (size_t k = 1; k < piece.size(); ++k) {
-          segs.push_back(Segment::Line(SegmentType::kHeadland, cell.number, piece[k - 1], piece[k]));
+    bool walk_down = upwards;
+    for (int side : {end_side, -end_side}) {
+      for (auto pieces : headlands[side > 0 ? 1 : 0]) {
+        if (walk_down) {
+          std::reverse(pieces.begin(), pieces.end());
+          for (auto& piece : pieces) std::reverse(piece.begin(), piece.end());
         }
+        for (const auto& piece : pieces) {
+          if (Status st = add_transit(segs.back().end, piece.front()); !st.ok()) return st;
+          for (size_t k = 1; k < piece.size(); ++k) {
+            segs.push_back(
+                Segment::Line(SegmentType::kHeadland, cell.number, piece[k - 1], piece[k]));
+          }
+        }
+        walk_down = !walk_down;
       }
     }
     patterns.push_back(pattern);

@@ -43,12 +43,17 @@ class CellPlanner {
     double y = 0, lo = 0, hi = 0;
     bool ok = false;
   };
-  Span FreeSpan(const SweepCell& cell, double y) const;
+  // The longest stretch of the row at height y inside the cell where the centre keeps
+  // `clearance_m` from every wall.
+  Span FreeSpan(const SweepCell& cell, double y, double clearance_m) const;
   bool FitTurn(const Span& from, const Span& to, int side, double* x_turn) const;
   std::vector<Segment> TurnSegments(const Span& from, const Span& to, int side, double x_turn,
                                     int cell) const;
-  std::vector<std::vector<Vec2>> Headland(const SweepCell& cell, double y0, double y1,
-                                          int side) const;
+  // Polylines along the cell's left (side -1) or right (+1) wall at `offset_m` from it.
+  std::vector<std::vector<Vec2>> Headland(const SweepCell& cell, double y0, double y1, int side,
+                                          double offset_m) const;
+  // How far beyond a swath's end a turn's footprint reaches, which headlands must cover.
+  double TurnReach() const;
 
   const Clearance& clearance_;
   const TransitPlanner& transit_;

@@ -1,0 +1,242 @@
+#include "engine/planner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "engine/coverage.h"
+#include "engine/field.h"
+
+namespace furrow {
+namespace {
+
+Ring Rect(double x0, double y0, double x1, double y1) {
+  return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+}
+
+Field PaperField() {
+  return {"paper",
+          Rect(0, 0, 24, 15),
+          {Rect(6, 3, 9, 9), Rect(0, 13.5, 6, 15), Rect(6, 9, 12, 15)}};
+}
+
+Mission MustPlan(const Field& f, const PlanParams& p) {
+  StatusOr<Mission> m = Plan(f, p);
+  EXPECT_TRUE(m.ok()) << m.status().ToString();
+  return m.ok() ? *m : Mission{};
+}
+
+MultiPolygon FreeSpace(const Field& f) { return ValidateField(f)->free_space; }
+
+// The invariants every mission keeps: contiguity, turn radii, footprint inside the field,
+// sampling step.
+void ExpectFeasible(const Field& field, const Mission& m) {
+  ASSERT_FALSE(m.segments.empty());
+  for (size_t i = 1; i < m.segments.size(); ++i) {
+    EXPECT_LT((m.segments[i].start - m.segments[i - 1].end).norm(), 1e-3) << "joint " << i;
+  }
+  for (const Segment& s : m.segments) {
+    if (s.kind == SegmentKind::kArc) {
+      EXPECT_GE(s.radius_m, m.params.robot.min_turn_radius_m - 1e-9);
+    }
+  }
+  const double clearance = MinClearance(FreeSpace(field), m.segments);
+  EXPECT_GE(clearance, m.params.robot.width_m / 2 - 1e-3) << "footprint leaves the field";
+  for (size_t i = 1; i < m.path.size(); ++i) {
+    EXPECT_LE((m.path[i].position - m.path[i - 1].position).norm(), m.params.sample_step_m + 1e-9);
+  }
+}
+
+TEST(PlannerTest, PaperFieldMissionIsFeasibleAndCovers) {
+  const Field field = PaperField();
+  const Mission m = MustPlan(field, PlanParams{});
+  ExpectFeasible(field, m);
+  EXPECT_EQ(m.stats.cells, 5);
+  EXPECT_EQ(m.order.size(), 5u);
+  EXPECT_GE(m.stats.coverage_ratio, 0.995);
+  // 297 m^2 at 0.3 m is 990 m of work; turns cut the swaths short by their reach and headlands
+  // give most of it back.
+  EXPECT_NEAR(m.stats.working_length_m, 990, 40);
+  EXPECT_LE(m.stats.non_working_ga_m, m.stats.non_working_paper_m);
+  EXPECT_GT(m.stats.planned_duration_s, m.stats.path_length_m / m.params.robot.cruise_speed_mps);
+}
+
+TEST(PlannerTest, CellFourFoldBackMatchesThePaper) {
+  // Our cell 2 is the paper's cell (4): x 0..6, y 3..9, 20 swaths 0.3 m apart from y = 8.85 to
+  // y = 3.15 (or the reverse, by the chosen order).
+  const Mission m = MustPlan(PaperField(), PlanParams{});
+  std::vector<const Segment*> swaths;
+  for (const Segment& s : m.segments) {
+    if (s.type == SegmentType::kSwath && s.cell == 2) swaths.push_back(&s);
+  }
+  ASSERT_EQ(swaths.size(), 20u);
+  const double first_y = swaths.front()->start.y(), last_y = swaths.back()->end.y();
+  EXPECT_NEAR(std::max(first_y, last_y), 8.85, 1e-9);
+  EXPECT_NEAR(std::min(first_y, last_y), 3.15, 1e-9);
+  for (size_t i = 1; i < swaths.size(); ++i) {
+    EXPECT_NEAR(std::abs(swaths[i]->start.y() - swaths[i - 1]->start.y()), 0.3, 1e-9);
+  }
+  // The first and last swaths start and end on the left wall, at the robot's half-width from it.
+  EXPECT_NEAR(swaths.front()->start.x(), 0.15, 1e-3);
+  EXPECT_NEAR(swaths.back()->end.x(), 0.15, 1e-3);
+}
+
+TEST(PlannerTest, SemicircleTurnsAtThePapersSpacing) {
+  const Mission m = MustPlan(PaperField(), PlanParams{});
+  int arcs = 0;
+  for (const Segment& s : m.segments) {
+    if (s.type != SegmentType::kTurn) continue;
+    ++arcs;
+    EXPECT_EQ(s.kind, SegmentKind::kArc);
+    EXPECT_NEAR(s.radius_m, 0.15, 1e-9);
+    EXPECT_NEAR(std::abs(s.sweep_rad), M_PI, 1e-9);
+  }
+  EXPECT_EQ(arcs, m.stats.turns);
+}
+
+TEST(PlannerTest, BulbTurnsWhenTheRobotCannotTurnThatTight) {
+  PlanParams p;
+  p.robot.min_turn_radius_m = 0.4;
+  const Field field = PaperField();
+  const Mission m = MustPlan(field, p);
+  ExpectFeasible(field, m);
+  EXPECT_GE(m.stats.coverage_ratio, 0.995);
+  int turn_arcs = 0;
+  for (const Segment& s : m.segments) turn_arcs += s.type == SegmentType::kTurn;
+  EXPECT_EQ(turn_arcs, 3 * m.stats.turns);
+}
+
+TEST(PlannerTest, DeterministicForASeed) {
+  PlanParams p;
+  p.seed = 42;
+  const Mission a = MustPlan(PaperField(), p);
+  const Mission b = MustPlan(PaperField(), p);
+  ASSERT_EQ(a.segments.size(), b.segments.size());
+  for (size_t i = 0; i < a.segments.size(); ++i) {
+    EXPECT_EQ(a.segments[i].start, b.segments[i].start);
+    EXPECT_EQ(a.segments[i].end, b.segments[i].end);
+  }
+  EXPECT_EQ(a.order, b.order);
+}
+
+TEST(PlannerTest, PaperOrderIsTheDepthFirstWalk) {
+  PlanParams p;
+  p.order = CellOrderMethod::kPaper;
+  const Mission m = MustPlan(PaperField(), p);
+  EXPECT_EQ(m.order, (std::vector<int>{1, 2, 4, 3, 5}));
+  EXPECT_EQ(m.stats.non_working_ga_m, 0);
+}
+
+TEST(PlannerTest, AutoSweepAngleIsReportedAndFeasible) {
+  PlanParams p;
+  p.sweep_angle_deg.reset();
+  const Field field = PaperField();
+  const Mission m = MustPlan(field, p);
+  ASSERT_TRUE(m.params.sweep_angle_deg.has_value());
+  ExpectFeasible(field, m);
+}
+
+TEST(PlannerTest, RotatedSweepStaysFeasible) {
+  PlanParams p;
+  p.sweep_angle_deg = 30;
+  const Field field = {"", Rect(0, 0, 30, 20), {Rect(10, 6, 14, 12)}};
+  const Mission m = MustPlan(field, p);
+  ExpectFeasible(field, m);
+  EXPECT_GE(m.stats.coverage_ratio, 0.99);
+}
+
+TEST(PlannerTest, RejectsBadParameters) {
+  PlanParams p;
+  p.swath_width_m = 0;
+  EXPECT_NE(Plan(PaperField(), p).status().message().find("swath_width_m must be positive"),
+            std::string::npos);
+  p = {};
+  p.robot.min_turn_radius_m = -1;
+  EXPECT_NE(Plan(PaperField(), p).status().message().find("min_turn_radius_m"), std::string::npos);
+  p = {};
+  p.robot.width_m = 0;
+  EXPECT_NE(Plan(PaperField(), p).status().message().find("width_m must be positive"),
+            std::string::npos);
+  p = {};
+  p.swath_width_m = 16;
+  EXPECT_NE(Plan(PaperField(), p).status().message().find("wider than the field"),
+            std::string::npos);
+  p = {};
+  p.sample_step_m = 0.5;
+  EXPECT_FALSE(Plan(PaperField(), p).ok());
+  p = {};
+  p.sweep_angle_deg = std::nan("");
+  EXPECT_FALSE(Plan(PaperField(), p).ok());
+}
+
+TEST(PlannerTest, WorkLimitStopsHugePlans) {
+  PlanParams p;
+  p.swath_width_m = 0.01;
+  p.robot.width_m = 0.01;
+  const Field big = {"", Rect(0, 0, 5000, 5000), {}};
+  const StatusOr<Mission> m = Plan(big, p);
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.status().code(), StatusCode::kResourceExhausted);
+}
+
+// Property test: random star-shaped fields with random convex obstacles kept apart from each
+// other and from the boundary, so that the robot fits between them.
+Field RandomField(std::mt19937_64& rng) {
+  auto uniform = [&rng](double a, double b) {
+    return a + (b - a) * static_cast<double>(rng() >> 11) / static_cast<double>(1ull << 53);
+  };
+  Field f;
+  const int n = 5 + static_cast<int>(rng() % 8);
+  const double radius = uniform(12, 25);
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * (i + uniform(-0.3, 0.3)) / n;
+    const double r = radius * uniform(0.75, 1.0);
+    f.boundary.push_back({r * std::cos(a), r * std::sin(a)});
+  }
+  const int obstacles = static_cast<int>(rng() % 5);
+  std::vector<std::pair<Vec2, double>> placed;
+  for (int k = 0; k < obstacles * 4 && static_cast<int>(placed.size()) < obstacles; ++k) {
+    const Vec2 c(uniform(-0.5, 0.5) * radius, uniform(-0.5, 0.5) * radius);
+    const double size = uniform(1.0, 3.0);
+    bool ok = c.norm() + size + 3 < 0.75 * radius * std::cos(M_PI / n);
+    for (const auto& [pc, ps] : placed) ok = ok && (pc - c).norm() > ps + size + 3;
+    if (!ok) continue;
+    placed.push_back({c, size});
+    Ring ring;
+    const int m = 3 + static_cast<int>(rng() % 4);
+    const double phase = uniform(0, 2 * M_PI);
+    for (int i = 0; i < m; ++i) {
+      const double a = phase + 2 * M_PI * i / m;
+      ring.push_back(c + size * Vec2(std::cos(a), std::sin(a)));
+    }
+    f.obstacles.push_back(ring);
+  }
+  return f;
+}
+
+TEST(PlannerTest, PropertyRandomFieldsAreFeasibleAndCovered) {
+  std::mt19937_64 rng(2026);
+  int planned = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Field field = RandomField(rng);
+    PlanParams p;
+    p.swath_width_m = 1.0;
+    p.robot.width_m = 1.0;
+    p.robot.min_turn_radius_m = 0.5;
+    p.sweep_angle_deg = static_cast<double>(rng() % 180);
+    p.ga_generations = 30;
+    p.seed = trial;
+    const StatusOr<Mission> m = Plan(field, p);
+    ASSERT_TRUE(m.ok()) << "trial " << trial << ": " << m.status().ToString();
+    ++planned;
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    ExpectFeasible(field, *m);
+    EXPECT_GE(m->stats.coverage_ratio, 0.995);
+    EXPECT_LE(m->stats.non_working_ga_m, m->stats.non_working_paper_m + 1e-9);
+  }
+  EXPECT_EQ(planned, 200);
+}
+
+}  // namespace
+}  // namespace furrow
