@@ -2,11 +2,11 @@
 #pragma once
 
 #include <boost/geometry.hpp>
+#include <boost/geometry/geometries/box.hpp>
+#include <boost/geometry/geometries/linestring.hpp>
+#include <boost/geometry/geometries/multi_polygon.hpp>
 #include <boost/geometry/geometries/point_xy.hpp>
 #include <boost/geometry/geometries/polygon.hpp>
-#include <boost/geometry/geometries/multi_polygon.hpp>
-#include <boost/geometry/geometries/linestring.hpp>
-#include <boost/geometry/geometries/box.hpp>
 #include <boost/geometry/geometries/segment.hpp>
 
 #include "engine/geometry.h"
@@ -22,8 +22,12 @@ using Linestring = bg::model::linestring<Point>;
 using Box = bg::model::box<Point>;
 using SegmentBg = bg::model::segment<Point>;
 
-inline Point ToBg(const Vec2& p) { return {p.x(), p.y()}; }
-inline Vec2 FromBg(const Point& p) { return {p.x(), p.y()}; }
+inline Point ToBg(const Vec2& p) {
+  return {p.x(), p.y()};
+}
+inline Vec2 FromBg(const Point& p) {
+  return {p.x(), p.y()};
+}
 
 inline Ring ToBgRing(const furrow::Ring& ring) {
   Ring out;

@@ -96,6 +96,8 @@ double Clearance::SegmentDistance(const Vec2& a, const Vec2& b, double radius_m)
   return best;
 }
 
-bool Clearance::Inside(const Vec2& p) const { return bg::covered_by(bgx::ToBg(p), free_space_); }
+bool Clearance::Inside(const Vec2& p) const {
+  return bg::covered_by(bgx::ToBg(p), free_space_);
+}
 
 }  // namespace furrow

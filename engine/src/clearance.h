@@ -2,10 +2,9 @@
 // free space, in one frame. The in-cell planner asks it where rows may run and where turns fit.
 #pragma once
 
+#include <boost/geometry/index/rtree.hpp>
 #include <utility>
 #include <vector>
-
-#include <boost/geometry/index/rtree.hpp>
 
 #include "bg.h"
 

@@ -50,8 +50,12 @@ double Interpolate(const std::vector<SweepCell::Slice>& slices, double y, bool l
 
 }  // namespace
 
-double SweepCell::XLeftAt(double y) const { return Interpolate(left_right, y, true); }
-double SweepCell::XRightAt(double y) const { return Interpolate(left_right, y, false); }
+double SweepCell::XLeftAt(double y) const {
+  return Interpolate(left_right, y, true);
+}
+double SweepCell::XRightAt(double y) const {
+  return Interpolate(left_right, y, false);
+}
 
 double SweepCell::Area() const {
   double area = 0;
@@ -185,8 +189,7 @@ Decomposition Decompose(const ValidField& field, double sweep_angle_rad) {
       bool merged = false;
       if (lowers[b].size() == 1) {
         const Trapezoid& ta = (*below)[lowers[b][0]];
-        merged = uppers_of_below[lowers[b][0]] == 1 &&
-                 std::abs(ta.xl_high - tb.xl_low) < kEpsLen &&
+        merged = uppers_of_below[lowers[b][0]] == 1 && std::abs(ta.xl_high - tb.xl_low) < kEpsLen &&
                  std::abs(ta.xr_high - tb.xr_low) < kEpsLen &&
                  !source_on(tb.y_low, tb.xl_low, tb.xr_low);
         if (merged) {
@@ -217,7 +220,8 @@ Decomposition Decompose(const ValidField& field, double sweep_angle_rad) {
     return cells[a].left_right.front().x_left < cells[b].left_right.front().x_left;
   });
   std::vector<int> number_of(cells.size());
-  for (size_t rank = 0; rank < order.size(); ++rank) number_of[order[rank]] = static_cast<int>(rank) + 1;
+  for (size_t rank = 0; rank < order.size(); ++rank)
+    number_of[order[rank]] = static_cast<int>(rank) + 1;
   std::vector<SweepCell> numbered;
   numbered.reserve(cells.size());
   for (int index : order) {

@@ -36,8 +36,7 @@ StatusOr<Ring> CleanRing(const Ring& ring, int obstacle_index, const FieldLimits
     if (std::abs(p.x()) > limits.max_abs_coordinate_m ||
         std::abs(p.y()) > limits.max_abs_coordinate_m) {
       return Status::OutOfRange(name + ": vertex " + std::to_string(i) + " lies beyond " +
-                                std::to_string(limits.max_abs_coordinate_m) +
-                                " m from the origin");
+                                std::to_string(limits.max_abs_coordinate_m) + " m from the origin");
     }
     if (out.empty() || (p - out.back()).norm() > 1e-9) out.push_back(p);
   }
@@ -69,8 +68,7 @@ Status CheckSimple(const bgx::Polygon& polygon, const std::string& name) {
       return Status::InvalidArgument(name + ": fewer than 3 distinct vertices");
     default:
       return Status::InvalidArgument(name + ": not a simple polygon (" +
-                                     boost::geometry::validity_failure_type_message(failure) +
-                                     ")");
+                                     boost::geometry::validity_failure_type_message(failure) + ")");
   }
 }
 
@@ -85,8 +83,8 @@ StatusOr<ValidField> ValidateField(const Field& field, const FieldLimits& limits
   size_t vertices = field.boundary.size();
   for (const auto& o : field.obstacles) vertices += o.size();
   if (vertices > static_cast<size_t>(limits.max_vertices)) {
-    return Status::OutOfRange("field has " + std::to_string(vertices) +
-                              " vertices; the limit is " + std::to_string(limits.max_vertices));
+    return Status::OutOfRange("field has " + std::to_string(vertices) + " vertices; the limit is " +
+                              std::to_string(limits.max_vertices));
   }
 
   ValidField out;
@@ -100,8 +98,8 @@ StatusOr<ValidField> ValidateField(const Field& field, const FieldLimits& limits
   if (Status s = CheckSimple(boundary_bg, "boundary"); !s.ok()) return s;
   bgx::Box box;
   bg::envelope(boundary_bg, box);
-  const double extent =
-      std::max(box.max_corner().x() - box.min_corner().x(), box.max_corner().y() - box.min_corner().y());
+  const double extent = std::max(box.max_corner().x() - box.min_corner().x(),
+                                 box.max_corner().y() - box.min_corner().y());
   if (extent > limits.max_extent_m) {
     return Status::OutOfRange("boundary spans " + std::to_string(extent) + " m; the limit is " +
                               std::to_string(limits.max_extent_m) + " m");

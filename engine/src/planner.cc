@@ -67,8 +67,8 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const Clock
   StatusOr<ValidField> valid = ValidateField(field);
   if (!valid.ok()) return valid.status();
 
-  const double angle = params.sweep_angle_deg ? *params.sweep_angle_deg * M_PI / 180
-                                              : BestSweepAngle(*valid);
+  const double angle =
+      params.sweep_angle_deg ? *params.sweep_angle_deg * M_PI / 180 : BestSweepAngle(*valid);
   const Decomposition dec = Decompose(*valid, angle);
 
   double y_min = std::numeric_limits<double>::max(), y_max = -y_min, rows = 0;
@@ -89,27 +89,30 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const Clock
                                    std::to_string(across_m) + " m)");
   }
   if (rows > kMaxRows) {
-    return Status::ResourceExhausted("the plan would need about " +
-                                     std::to_string(static_cast<long>(rows)) +
-                                     " swaths (limit " + std::to_string(static_cast<long>(kMaxRows)) +
-                                     "); use a wider swath or a smaller field");
+    return Status::ResourceExhausted(
+        "the plan would need about " + std::to_string(static_cast<long>(rows)) + " swaths (limit " +
+        std::to_string(static_cast<long>(kMaxRows)) + "); use a wider swath or a smaller field");
   }
 
-  const double half_width = params.robot.width_m / 2;
+  // The footprint is the wider of the robot's body and its implement.
+  const double half_width = std::max(params.robot.width_m, params.swath_width_m) / 2;
   const Clearance clearance(dec.free_space_sweep);
-  StatusOr<TransitPlanner> transit = TransitPlanner::Create(dec.free_space_sweep, half_width);
+  // Swath ends may sit kTangencySlackM inside the half-width; the transit planner accepts points
+  // at its clearance and keeps its own paths within 0.5 mm of that.
+  StatusOr<TransitPlanner> transit =
+      TransitPlanner::Create(dec.free_space_sweep, half_width - kTangencySlackM, 0.5e-3);
   if (!transit.ok()) return transit.status();
   const CellPlanner cell_planner(clearance, *transit, params);
 
   // Patterns of every cell that has room for the robot; the route works on those.
   std::vector<std::vector<CellPattern>> patterns;
-  std::vector<int> cell_of;  // routing index -> index in dec.cells
+  std::vector<int> cell_of;                             // routing index -> index in dec.cells
   std::vector<int> index_of(dec.cells.size() + 1, -1);  // cell number -> routing index
   for (size_t i = 0; i < dec.cells.size(); ++i) {
     StatusOr<std::vector<CellPattern>> p = cell_planner.Patterns(dec.cells[i]);
     if (!p.ok()) {
-      return Status(p.status().code(), "cell " + std::to_string(dec.cells[i].number) + ": " +
-                                           p.status().message());
+      return Status(p.status().code(),
+                    "cell " + std::to_string(dec.cells[i].number) + ": " + p.status().message());
     }
     if (p->empty()) continue;
     index_of[dec.cells[i].number] = static_cast<int>(patterns.size());
@@ -195,15 +198,22 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const Clock
     stats.path_length_m += s.length_m;
     switch (s.type) {
       case SegmentType::kSwath:
-      case SegmentType::kHeadland: stats.working_length_m += s.length_m; break;
-      case SegmentType::kTurn: stats.turn_length_m += s.length_m; break;
-      case SegmentType::kTransit: stats.transit_length_m += s.length_m; break;
+      case SegmentType::kHeadland:
+        stats.working_length_m += s.length_m;
+        break;
+      case SegmentType::kTurn:
+        stats.turn_length_m += s.length_m;
+        break;
+      case SegmentType::kTransit:
+        stats.transit_length_m += s.length_m;
+        break;
     }
   }
   stats.turns = turns;
   stats.cells = static_cast<int>(dec.cells.size());
   if (params.measure_coverage) {
-    const CoverageReport coverage = MeasureCoverage(valid->free_space, mission.segments, half_width);
+    const CoverageReport coverage =
+        MeasureCoverage(valid->free_space, mission.segments, half_width);
     stats.coverage_ratio = coverage.coverage_ratio;
     stats.overlap_ratio = coverage.overlap_ratio;
   }

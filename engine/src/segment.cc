@@ -6,15 +6,21 @@ namespace furrow {
 
 const char* SegmentTypeName(SegmentType type) {
   switch (type) {
-    case SegmentType::kSwath: return "swath";
-    case SegmentType::kTurn: return "turn";
-    case SegmentType::kTransit: return "transit";
-    case SegmentType::kHeadland: return "headland";
+    case SegmentType::kSwath:
+      return "swath";
+    case SegmentType::kTurn:
+      return "turn";
+    case SegmentType::kTransit:
+      return "transit";
+    case SegmentType::kHeadland:
+      return "headland";
   }
   return "?";
 }
 
-const char* SegmentKindName(SegmentKind kind) { return kind == SegmentKind::kLine ? "line" : "arc"; }
+const char* SegmentKindName(SegmentKind kind) {
+  return kind == SegmentKind::kLine ? "line" : "arc";
+}
 
 const char* CellOrderName(CellOrderMethod order) {
   return order == CellOrderMethod::kPaper ? "paper" : "ga";

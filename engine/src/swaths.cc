@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 
 namespace furrow {
@@ -10,7 +11,6 @@ namespace furrow {
 namespace {
 
 constexpr double kMinRowLength = 1e-3;
-constexpr double kTangencySlack = 0.5e-3;  // half of the 1 mm tangency tolerance
 
 // Maps the local U-turn frame (start at the origin heading +X, end at (0, d) heading -X) into the
 // sweep frame: mirrored in X for turns on the left wall, in Y for rows worked downwards.
@@ -54,25 +54,20 @@ CellPlanner::CellPlanner(const Clearance& clearance, const TransitPlanner& trans
     : clearance_(clearance),
       transit_(transit),
       width_m_(params.swath_width_m),
-      clearance_m_(params.robot.width_m / 2 - kTangencySlack),
+      clearance_m_(std::max(params.robot.width_m, params.swath_width_m) / 2 - kTangencySlackM),
       radius_m_(params.robot.min_turn_radius_m),
       headlands_(params.headlands) {}
 
-CellPlanner::Span CellPlanner::FreeSpan(const SweepCell& cell, double y, double clearance_m) const {
-  Span span;
-  span.y = y;
+std::vector<CellPlanner::Span> CellPlanner::FreeSpans(const SweepCell& cell, double y,
+                                                      double clearance_m) const {
+  std::vector<Span> spans;
   const double xl = cell.XLeftAt(y), xr = cell.XRightAt(y);
-  if (xr - xl < kMinRowLength) return span;
+  if (xr - xl < kMinRowLength) return spans;
   auto forbidden = clearance_.ForbiddenOnRow(y, xl - clearance_m, xr + clearance_m, clearance_m);
   std::sort(forbidden.begin(), forbidden.end());
-  // Free pieces of [xl, xr] between the forbidden intervals; keep the longest.
   double cursor = xl;
-  auto consider = [&span](double a, double b) {
-    if (b - a > kMinRowLength && (!span.ok || b - a > span.hi - span.lo)) {
-      span.lo = a;
-      span.hi = b;
-      span.ok = true;
-    }
+  auto consider = [&spans, y](double a, double b) {
+    if (b - a > kMinRowLength) spans.push_back({y, a, b, true});
   };
   for (const auto& [a, b] : forbidden) {
     if (a > cursor) consider(cursor, std::min(a, xr));
@@ -80,7 +75,16 @@ CellPlanner::Span CellPlanner::FreeSpan(const SweepCell& cell, double y, double 
     if (cursor >= xr) break;
   }
   if (cursor < xr) consider(cursor, xr);
-  return span;
+  return spans;
+}
+
+CellPlanner::Span CellPlanner::FreeSpan(const SweepCell& cell, double y, double clearance_m) const {
+  Span longest;
+  longest.y = y;
+  for (const Span& s : FreeSpans(cell, y, clearance_m)) {
+    if (!longest.ok || s.hi - s.lo > longest.hi - longest.lo) longest = s;
+  }
+  return longest;
 }
 
 bool CellPlanner::FitTurn(const Span& from, const Span& to, int side, double* x_turn) const {
@@ -148,58 +152,57 @@ StatusOr<double> CellPlanner::AppendTransit(const Vec2& a, const Vec2& b, int ce
   return length;
 }
 
-std::vector<std::vector<Vec2>> CellPlanner::Headland(const SweepCell& cell, double y0, double y1,
-                                                     int side, double offset_m) const {
-  // Sample the border at `offset_m` from the wall, refine where a chord cuts a corner, then
-  // merge chords that stay within 1 cm of the samples.
-  const double step = std::clamp(width_m_ / 2, 0.05, 1.0);
-  const int n = std::max(1, static_cast<int>(std::ceil((y1 - y0) / step)));
-  auto border = [&](double y, Vec2* p) {
-    const Span s = FreeSpan(cell, y, offset_m);
-    if (!s.ok) return false;
-    *p = Vec2(side > 0 ? s.hi : s.lo, y);
-    return true;
+std::vector<std::vector<Vec2>> CellPlanner::Headland(const SweepCell& cell, int side,
+                                                     double offset_m) const {
+  // Walk the wall chain bottom to top and put samples at `offset_m` from it on the cell's side:
+  // along each edge, and on an arc around each vertex where the wall turns away from the cell.
+  // A sample or chord that comes closer than the offset to any other wall breaks the pass.
+  Ring chain;
+  for (const auto& slice : cell.left_right) {
+    const Vec2 p(side > 0 ? slice.x_right : slice.x_left, slice.y);
+    if (chain.empty() || (p - chain.back()).norm() > 1e-9) chain.push_back(p);
+  }
+  const double step = std::clamp(width_m_ / 2, 0.05, 0.5);
+  // Arc steps whose chords stay within the tangency slack of the arc.
+  const double arc_step = 2 * std::acos(std::max(0.0, 1 - kTangencySlackM / offset_m));
+  auto inward = [side](const Vec2& a, const Vec2& b) {
+    const Vec2 u = (b - a).normalized();
+    return side > 0 ? Vec2(-u.y(), u.x()) : Vec2(u.y(), -u.x());
   };
-  auto clear = [&](const Vec2& a, const Vec2& b) {
-    return clearance_.SegmentDistance(a, b, offset_m) >= offset_m - 1e-4;
-  };
-  // Start on the cell's bottom and top lines where they are cut lines (nothing blocks them),
-  // so that the corners next to the neighbouring cells are covered too.
-  Vec2 probe;
-  if (border(cell.y_bottom, &probe)) y0 = cell.y_bottom;
-  if (border(cell.y_top, &probe)) y1 = cell.y_top;
+  std::vector<Vec2> samples;
+  for (size_t e = 0; e + 1 < chain.size(); ++e) {
+    const Vec2 a = chain[e], b = chain[e + 1];
+    const Vec2 n = inward(a, b);
+    if (e > 0) {
+      const Vec2 n_prev = inward(chain[e - 1], a);
+      if ((b - a).dot(n_prev) > 0) {
+        // The wall turns towards the cell: the two offset lines meet at one point.
+        if (1 + n_prev.dot(n) > 0.05)
+          samples.push_back(a + offset_m * (n_prev + n) / (1 + n_prev.dot(n)));
+      } else {
+        const double turn = std::atan2(n_prev.x() * n.y() - n_prev.y() * n.x(), n_prev.dot(n));
+        const int arcs = static_cast<int>(std::ceil(std::abs(turn) / arc_step));
+        for (int k = 1; k < arcs; ++k) {
+          samples.push_back(a + offset_m * Rotate(n_prev, turn * k / arcs));
+        }
+      }
+    }
+    const double length = (b - a).norm();
+    const int pieces = std::max(1, static_cast<int>(std::ceil(length / step)));
+    for (int k = 0; k <= pieces; ++k)
+      samples.push_back(a + (b - a) * (double(k) / pieces) + offset_m * n);
+  }
+  const double need = offset_m - kTangencySlackM;
   std::vector<std::vector<Vec2>> pieces(1);
-  std::function<void(const Vec2&, const Vec2&, int)> refine = [&](const Vec2& a, const Vec2& b,
-                                                                  int depth) {
-    if (clear(a, b)) {
-      pieces.back().push_back(b);
-      return;
-    }
-    Vec2 mid;
-    if (depth < 6 && border(0.5 * (a.y() + b.y()), &mid)) {
-      refine(a, mid, depth + 1);
-      refine(mid, b, depth + 1);
-      return;
-    }
-    pieces.emplace_back();  // no way through: the headland breaks here
-    pieces.back().push_back(b);
+  auto clear = [&](const Vec2& a, const Vec2& b) {
+    return clearance_.SegmentDistance(a, b, offset_m) >= need - kTangencySlackM;
   };
-  Vec2 prev;
-  bool have_prev = false;
-  for (int i = 0; i <= n; ++i) {
-    Vec2 p;
-    if (!border(y0 + (y1 - y0) * i / n, &p)) {
-      if (!pieces.back().empty()) pieces.emplace_back();
-      have_prev = false;
-      continue;
-    }
-    if (!have_prev) {
-      pieces.back().push_back(p);
-    } else {
-      refine(prev, p, 0);
-    }
-    prev = p;
-    have_prev = true;
+  for (const Vec2& q : samples) {
+    // Samples too close to another wall (inside a concave corner, near the cell's ends) are
+    // skipped; the pass breaks only where the way on is blocked.
+    if (!clearance_.Inside(q) || clearance_.Distance(q) < need - 1e-9) continue;
+    if (!pieces.back().empty() && !clear(pieces.back().back(), q)) pieces.emplace_back();
+    pieces.back().push_back(q);
   }
   std::vector<std::vector<Vec2>> out;
   for (const auto& piece : pieces) {
@@ -231,38 +234,74 @@ std::vector<std::vector<Vec2>> CellPlanner::Headland(const SweepCell& cell, doub
 
 double CellPlanner::TurnReach() const {
   const double d = width_m_;
-  if (d >= 2 * radius_m_ - 1e-9) return d / 2 + clearance_m_ + kTangencySlack;
-  return Bulb(d, radius_m_).c + radius_m_ + clearance_m_ + kTangencySlack;
+  if (d >= 2 * radius_m_ - 1e-9) return d / 2 + clearance_m_ + kTangencySlackM;
+  return Bulb(d, radius_m_).c + radius_m_ + clearance_m_ + kTangencySlackM;
 }
 
 StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell) const {
-  // Row heights, bottom to top.
-  const double margin = std::max(width_m_ / 2, clearance_m_ + kTangencySlack);
-  const double height = cell.y_top - cell.y_bottom;
-  std::vector<double> ys;
-  if (height <= 2 * margin + 1e-9) {
-    ys.push_back(cell.y_bottom + height / 2);
-  } else {
-    const int n = static_cast<int>(std::ceil((height - 2 * margin) / width_m_ - 1e-9)) + 1;
-    const double spacing = (height - 2 * margin) / (n - 1);
-    for (int k = 0; k < n; ++k) ys.push_back(cell.y_bottom + margin + k * spacing);
+  // Row heights, bottom to top: the outermost `margin` inside the cell, or, where the cell ends
+  // in a point the robot cannot reach, as far out as a row still fits.
+  const double margin = std::max(width_m_ / 2, clearance_m_ + kTangencySlackM);
+  auto fits = [&](double y) { return FreeSpan(cell, y, clearance_m_).ok; };
+  double y_lo = cell.y_bottom + margin, y_hi = cell.y_top - margin;
+  if (y_lo > y_hi) y_lo = y_hi = 0.5 * (cell.y_bottom + cell.y_top);
+  double anchor = 0.5 * (y_lo + y_hi);
+  for (int k = 1; !fits(anchor) && k <= 64; ++k) {
+    anchor = y_lo + (y_hi - y_lo) * ((k * 0.618034) - std::floor(k * 0.618034));
   }
-  std::vector<Span> rows;
+  if (!fits(anchor)) return std::vector<CellPattern>{};
+  auto edge = [&](double inside, double outside) {
+    if (fits(outside)) return outside;
+    for (int i = 0; i < 40; ++i) {
+      const double mid = 0.5 * (inside + outside);
+      (fits(mid) ? inside : outside) = mid;
+    }
+    return inside;
+  };
+  y_lo = edge(anchor, y_lo);
+  y_hi = edge(anchor, y_hi);
+  std::vector<double> ys;
+  if (y_hi - y_lo < 1e-9) {
+    ys.push_back(y_lo);
+  } else {
+    const int n = static_cast<int>(std::ceil((y_hi - y_lo) / width_m_ - 1e-9)) + 1;
+    const double spacing = (y_hi - y_lo) / (n - 1);
+    for (int k = 0; k < n; ++k) ys.push_back(y_lo + k * spacing);
+  }
+  // The fold-back takes each row's longest piece; pieces cut off by a wall poking in from
+  // outside the cell are worked on their own after the headlands.
+  std::vector<Span> rows, extra_pieces;
   for (double y : ys) {
-    const Span s = FreeSpan(cell, y, clearance_m_);
-    if (s.ok) rows.push_back(s);
+    std::vector<Span> spans = FreeSpans(cell, y, clearance_m_);
+    if (spans.empty()) continue;
+    auto longest = std::max_element(spans.begin(), spans.end(), [](const Span& a, const Span& b) {
+      return a.hi - a.lo < b.hi - b.lo;
+    });
+    rows.push_back(*longest);
+    for (auto it = spans.begin(); it != spans.end(); ++it) {
+      if (it != longest) extra_pieces.push_back(*it);
+    }
   }
   if (rows.empty()) return std::vector<CellPattern>{};
 
   // Headland passes per wall ([0] left, [1] right), enough to cover what the turns reach.
   std::vector<std::vector<std::vector<Vec2>>> headlands[2];
   if (headlands_ && rows.size() > 1) {
-    const double band = 2 * (clearance_m_ + kTangencySlack);
-    const int passes = std::max(1, static_cast<int>(std::ceil(TurnReach() / band - 1e-6)));
+    const double band = 2 * (clearance_m_ + kTangencySlackM);
     for (int side : {-1, 1}) {
+      // On a slanted wall a turn's disc touches the wall ahead of the rows' corners, which then
+      // lie up to reach * sin(slant) farther out: add passes for that.
+      double sin_slant = 0;
+      for (size_t k = 1; k < cell.left_right.size(); ++k) {
+        const auto& a = cell.left_right[k - 1];
+        const auto& b = cell.left_right[k];
+        const double dx = side > 0 ? b.x_right - a.x_right : b.x_left - a.x_left;
+        sin_slant = std::max(sin_slant, std::abs(dx) / std::hypot(dx, b.y - a.y));
+      }
+      const double reach = TurnReach() * (1 + sin_slant);
+      const int passes = std::max(1, static_cast<int>(std::ceil(reach / band - 0.02)));
       for (int i = 0; i < passes; ++i) {
-        headlands[side > 0 ? 1 : 0].push_back(
-            Headland(cell, rows.front().y, rows.back().y, side, clearance_m_ + i * band));
+        headlands[side > 0 ? 1 : 0].push_back(Headland(cell, side, clearance_m_ + i * band));
       }
     }
   }
@@ -359,6 +398,27 @@ StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell) 
         }
         walk_down = !walk_down;
       }
+    }
+    // Left-over row pieces, nearest first.
+    std::vector<Span> pending = extra_pieces;
+    while (!pending.empty()) {
+      const Vec2 here = segs.back().end;
+      size_t best = 0;
+      bool from_lo = true;
+      double best_d = std::numeric_limits<double>::max();
+      for (size_t k = 0; k < pending.size(); ++k) {
+        for (bool lo_end : {true, false}) {
+          const double d =
+              (Vec2(lo_end ? pending[k].lo : pending[k].hi, pending[k].y) - here).norm();
+          if (d < best_d) best_d = d, best = k, from_lo = lo_end;
+        }
+      }
+      const Span piece = pending[best];
+      pending.erase(pending.begin() + static_cast<long>(best));
+      const Vec2 a(from_lo ? piece.lo : piece.hi, piece.y),
+          b(from_lo ? piece.hi : piece.lo, piece.y);
+      if (Status st = add_transit(here, a); !st.ok()) return st;
+      segs.push_back(Segment::Line(SegmentType::kSwath, cell.number, a, b));
     }
     patterns.push_back(pattern);
     CellPattern reversed = pattern;

@@ -19,6 +19,10 @@
 
 namespace furrow {
 
+// Rows may end this far inside the robot's half-width from a wall: tangency, not incursion
+// (the missions' tolerance is 1 mm).
+constexpr double kTangencySlackM = 0.1e-3;
+
 struct CellPattern {
   std::vector<Segment> segments;
   double inner_non_working_m = 0;  // turns and transits inside the cell
@@ -43,23 +47,23 @@ class CellPlanner {
     double y = 0, lo = 0, hi = 0;
     bool ok = false;
   };
-  // The longest stretch of the row at height y inside the cell where the centre keeps
-  // `clearance_m` from every wall.
+  // The stretches of the row at height y inside the cell where the centre keeps `clearance_m`
+  // from every wall, left to right; FreeSpan() is the longest of them.
+  std::vector<Span> FreeSpans(const SweepCell& cell, double y, double clearance_m) const;
   Span FreeSpan(const SweepCell& cell, double y, double clearance_m) const;
   bool FitTurn(const Span& from, const Span& to, int side, double* x_turn) const;
   std::vector<Segment> TurnSegments(const Span& from, const Span& to, int side, double x_turn,
                                     int cell) const;
   // Polylines along the cell's left (side -1) or right (+1) wall at `offset_m` from it.
-  std::vector<std::vector<Vec2>> Headland(const SweepCell& cell, double y0, double y1, int side,
-                                          double offset_m) const;
+  std::vector<std::vector<Vec2>> Headland(const SweepCell& cell, int side, double offset_m) const;
   // How far beyond a swath's end a turn's footprint reaches, which headlands must cover.
   double TurnReach() const;
 
   const Clearance& clearance_;
   const TransitPlanner& transit_;
-  double width_m_;       // swath spacing
-  double clearance_m_;   // robot half-width less half the tangency tolerance
-  double radius_m_;      // minimum turning radius
+  double width_m_;      // swath spacing
+  double clearance_m_;  // robot half-width less half the tangency tolerance
+  double radius_m_;     // minimum turning radius
   bool headlands_;
 };
 

@@ -20,9 +20,8 @@ ValidField Valid(const Field& f) {
 }
 
 Field PaperField() {
-  return {"paper",
-          Rect(0, 0, 24, 15),
-          {Rect(6, 3, 9, 9), Rect(0, 13.5, 6, 15), Rect(6, 9, 12, 15)}};
+  return {
+      "paper", Rect(0, 0, 24, 15), {Rect(6, 3, 9, 9), Rect(0, 13.5, 6, 15), Rect(6, 9, 12, 15)}};
 }
 
 double TotalArea(const Decomposition& d) {
@@ -67,7 +66,8 @@ TEST(DecompositionTest, OneObstacleGivesFourCells) {
 
 TEST(DecompositionTest, ObstaclesInGeneralPositionGiveThreeKPlusOne) {
   const Decomposition d = Decompose(
-      Valid({"", Rect(0, 0, 30, 20), {Rect(3, 2, 6, 5), Rect(10, 7, 14, 12), Rect(20, 13, 25, 17)}}),
+      Valid(
+          {"", Rect(0, 0, 30, 20), {Rect(3, 2, 6, 5), Rect(10, 7, 14, 12), Rect(20, 13, 25, 17)}}),
       0);
   EXPECT_EQ(d.cells.size(), 10u);
 }

@@ -12,7 +12,9 @@ Ring Rect(double x0, double y0, double x1, double y1) {
   return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
 }
 
-Field Square() { return {"square", Rect(0, 0, 10, 10), {}}; }
+Field Square() {
+  return {"square", Rect(0, 0, 10, 10), {}};
+}
 
 void ExpectError(const Field& f, const std::string& fragment, const FieldLimits& limits = {}) {
   StatusOr<ValidField> v = ValidateField(f, limits);

@@ -26,12 +26,16 @@ struct CoverageReport {
 CoverageReport MeasureCoverage(const MultiPolygon& free_space, const std::vector<Segment>& segments,
                                double half_width_m);
 
-// The footprint polygon of one segment (exposed for tests and drawings).
+// The footprint polygon of one segment (exposed for tests and drawings): counter-clockwise; for an
+// arc with radius <= half_width_m the inner edge collapses to the centre (a circular sector of
+// radius radius + half_width_m). Empty for zero-length segments.
 Polygon SegmentFootprint(const Segment& segment, double half_width_m);
 
 // Smallest distance from any point of the segments to the free space's boundary, negative when a
-// point lies outside the free space. A mission keeps its footprint inside the field when this is
-// at least half_width_m (minus the 1 mm tangency tolerance).
+// point lies outside the free space (minus the deepest excursion found at chord vertices and
+// between boundary crossings; 0 for a mere touch). Arcs are chords with a sagitta below 0.1 mm.
+// A mission keeps its footprint inside the field when this is at least half_width_m (minus the
+// 1 mm tangency tolerance).
 double MinClearance(const MultiPolygon& free_space, const std::vector<Segment>& segments);
 
 }  // namespace furrow

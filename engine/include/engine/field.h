@@ -18,9 +18,9 @@
 namespace furrow {
 
 struct FieldLimits {
-  int max_vertices = 20000;      // over the boundary and all obstacles
+  int max_vertices = 20000;  // over the boundary and all obstacles
   int max_obstacles = 1000;
-  double max_extent_m = 20000;   // bounding-box side
+  double max_extent_m = 20000;  // bounding-box side
   double max_abs_coordinate_m = 1e7;
 };
 
@@ -32,8 +32,8 @@ struct Field {
 
 // A validated field: normalised rings plus the free space derived from them.
 struct ValidField {
-  Field field;             // normalised copy; obstacles as given (after de-duplication)
-  MultiPolygon free_space; // boundary minus the union of the obstacles
+  Field field;              // normalised copy; obstacles as given (after de-duplication)
+  MultiPolygon free_space;  // boundary minus the union of the obstacles
   double free_area_m2 = 0;
 };
 

@@ -39,7 +39,7 @@ struct Segment {
   static Segment Arc(SegmentType type, int cell, const Vec2& center, double radius_m,
                      double start_angle_rad, double sweep_rad);
 
-  Vec2 PointAt(double s_m) const;     // s_m in [0, length_m]
+  Vec2 PointAt(double s_m) const;      // s_m in [0, length_m]
   double HeadingAt(double s_m) const;  // direction of travel, radians
   double Curvature() const;            // signed, 1/m (0 for lines, +1/r counter-clockwise)
 };
@@ -65,7 +65,7 @@ const char* CellOrderName(CellOrderMethod order);  // "paper", "ga"
 
 struct PlanParams {
   RobotParams robot;
-  double swath_width_m = 0.3;               // working width; spacing of the swaths
+  double swath_width_m = 0.3;                 // working width; spacing of the swaths
   std::optional<double> sweep_angle_deg = 0;  // swath direction from +X; nullopt = "auto"
   CellOrderMethod order = CellOrderMethod::kGa;
   std::uint64_t seed = 1;

@@ -9,10 +9,10 @@
 namespace furrow {
 
 struct RobotParams {
-  double width_m = 0.3;            // footprint width; the planner keeps width/2 clear each side
-  double length_m = 0.4;           // body length
-  double wheelbase_m = 0.3;        // front to rear axle (car-like plant)
-  double max_speed_mps = 3.0;      // paper: 3 m/s
+  double width_m = 0.3;        // footprint width; the planner keeps width/2 clear each side
+  double length_m = 0.4;       // body length
+  double wheelbase_m = 0.3;    // front to rear axle (car-like plant)
+  double max_speed_mps = 3.0;  // paper: 3 m/s
   double max_angular_speed_radps = 2.0;  // paper: 2 rad/s
   double min_turn_radius_m = 0.15;       // paper's semicircle at 0.3 m spacing
   // The paper's robot averaged 990 m in 27 min, about 0.61 m/s; we cruise at 0.6 m/s.

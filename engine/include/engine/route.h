@@ -5,13 +5,22 @@
 // and a transit cost between two points. A Route visits every cell exactly once with one variant
 // each; its non-working distance is the sum of the variants' inner non-working distances plus the
 // transit costs from each exit to the next entry.
-//   PaperWalk: the paper's walk: start at `start_cell`, then repeatedly the lowest-numbered
-//     unvisited neighbour of the current cell, back-tracking along the walk when there is none
-//     (a depth-first walk); each cell takes the variant whose entry is cheapest to reach from the
-//     previous exit (the first cell: the variant with the cheapest inner distance).
+//   RouteCost: that sum, or +infinity when `cells`/`variants` is not a route (not a permutation
+//     of all cells, or a variant index out of range).
+//   PaperWalk: the paper's walk: start at `start_cell` (0 if out of range), then repeatedly the
+//     lowest-numbered unvisited neighbour of the current cell, back-tracking along the walk when
+//     there is none (a depth-first walk; if the adjacency is disconnected the walk resumes at the
+//     lowest-numbered unvisited cell); each cell takes the variant whose entry is cheapest to
+//     reach from the previous exit (the first cell: the variant with the cheapest inner
+//     distance); ties go to the lower index.
 //   GeneticRoute: a genetic algorithm over the order and the variants (order crossover, swap and
-//     inversion mutations, variant mutations, tournament selection, elitism), seeded with
-//     `seed_route` so that its result is never worse than it; deterministic for a seed.
+//     inversion mutations, variant mutations, tournament selection, elitism), with an exact
+//     variant choice (dynamic programming) for each child and a 2-opt/or-opt polish of the
+//     leader, seeded with `seed_route` (the paper walk if `seed_route` is not a valid route) so
+//     that its result is never worse than it; deterministic for a seed on every machine. It
+//     calls `transit_cost` at most once per (exit, entry) pair and caches the result.
+// `transit_cost` should return +infinity for an impossible transit; if it is empty, the
+// straight-line distance is used.
 #pragma once
 
 #include <cstdint>

@@ -1,0 +1,196 @@
+// `furrow simulate MISSION.json`: drives one mission with the tracking engine and prints the
+// run's metrics. Also home of the run formatting (metrics JSON, per-sample CSV) that
+// `furrow experiment` shares (declared there).
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cerrno>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "api/codec.h"
+#include "commands.h"
+#include "engine/metrics.h"
+#include "engine/simulation.h"
+
+namespace furrow::cli {
+
+// ---- Shared with experiment.cc -------------------------------------------------------------
+
+StatusOr<std::string> ReadTextFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::InvalidArgument("cannot read " + path + ": " + std::strerror(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) return Status::InvalidArgument("cannot read " + path + ": read error");
+  return text.str();
+}
+
+Status WriteTextFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  out.close();
+  if (!out) return Status::InvalidArgument("cannot write " + path + ": " + std::strerror(errno));
+  return Status::Ok();
+}
+
+nlohmann::json ErrorStatsToJson(const ErrorStats& s) {
+  return {{"rms", s.rms}, {"p95", s.p95}, {"max", s.max}, {"samples", s.count}};
+}
+
+nlohmann::json RunMetricsToJson(const RunMetrics& m) {
+  return {
+      {"outcome", RunOutcomeName(m.outcome)},
+      {"planned_length_m", m.planned_length_m},
+      {"tracked_length_m", m.tracked_length_m},
+      {"run_time_s", m.run_time_s},
+      {"lateral_m", ErrorStatsToJson(m.lateral)},
+      {"lateral_straights_m", ErrorStatsToJson(m.lateral_straights)},
+      {"lateral_turns_m", ErrorStatsToJson(m.lateral_turns)},
+      {"heading_rad", ErrorStatsToJson(m.heading)},
+      {"heading_straights_rad", ErrorStatsToJson(m.heading_straights)},
+      {"heading_turns_rad", ErrorStatsToJson(m.heading_turns)},
+      {"actuator_saturation_share", m.actuator_saturation_share},
+      {"law_saturation_share", m.law_saturation_share},
+      {"settling_mean_m", m.mean_settling_m},
+      {"settling_max_m", m.max_settling_m},
+      {"turns_left", m.settling_distances_m.size()},
+  };
+}
+
+std::string RunCsv(const Mission& mission, const SimulationResult& run) {
+  std::string out =
+      "t_s,x_m,y_m,theta_rad,v_mps,w_radps,ref_x_m,ref_y_m,lateral_m,heading_rad,segment_type,"
+      "case_drive,case_steer,u_drive,u_steer\n";
+  out.reserve(out.size() + run.samples.size() * 120);
+  char line[320];
+  for (const SimSample& s : run.samples) {
+    const int n = std::snprintf(
+        line, sizeof line, "%.2f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%s,%d,%d,%.4f,%.4f\n",
+        s.t_s, s.pose.x_m, s.pose.y_m, s.pose.theta_rad, s.speed_mps, s.angular_speed_radps,
+        s.ref_position.x(), s.ref_position.y(), s.lateral_error_m, s.heading_error_rad,
+        SegmentTypeName(mission.segments[s.segment].type), s.case_drive, s.case_steer, s.u.drive,
+        s.u.steer);
+    out.append(line, static_cast<size_t>(std::max(0, std::min(n, int(sizeof line) - 1))));
+  }
+  return out;
+}
+
+// ---- furrow simulate -----------------------------------------------------------------------
+
+namespace {
+
+int Fail(int code, std::string message) {
+  std::replace(message.begin(), message.end(), '\n', ' ');
+  std::cerr << "furrow simulate: " << message << "\n";
+  return code;
+}
+
+void PrintSummary(const std::string& controller, const SimulationConfig& config,
+                  const RunMetrics& m, std::ostream& out) {
+  char buf[512];
+  std::snprintf(
+      buf, sizeof buf,
+      "controller %s, plant %s, seed %llu: %s\n"
+      "length: planned %.2f m, tracked %.2f m (%+.2f%%); run time %.1f s\n"
+      "lateral error (m)   rms %.4f  p95 %.4f  max %.4f\n"
+      "  straights         rms %.4f  p95 %.4f  max %.4f\n"
+      "  turns             rms %.4f  p95 %.4f  max %.4f\n"
+      "heading error (rad) rms %.4f  (straights %.4f, turns %.4f)\n"
+      "saturation: actuators %.1f%% of samples, control law %.1f%%\n"
+      "settling after turns (|e| < 5 cm): mean %.2f m, max %.2f m over %zu turns\n",
+      controller.c_str(), PlantKindName(config.plant.kind),
+      static_cast<unsigned long long>(config.seed), RunOutcomeName(m.outcome), m.planned_length_m,
+      m.tracked_length_m,
+      m.planned_length_m > 0 ? 100 * (m.tracked_length_m - m.planned_length_m) / m.planned_length_m
+                             : 0.0,
+      m.run_time_s, m.lateral.rms, m.lateral.p95, m.lateral.max, m.lateral_straights.rms,
+      m.lateral_straights.p95, m.lateral_straights.max, m.lateral_turns.rms, m.lateral_turns.p95,
+      m.lateral_turns.max, m.heading.rms, m.heading_straights.rms, m.heading_turns.rms,
+      100 * m.actuator_saturation_share, 100 * m.law_saturation_share, m.mean_settling_m,
+      m.max_settling_m, m.settling_distances_m.size());
+  out << buf;
+}
+
+}  // namespace
+
+int RunSimulate(const std::vector<std::string>& args) {
+  CLI::App app{"Drive a planned mission with the tracking engine in simulation.",
+               "furrow simulate"};
+  std::string mission_path, controller = "improved-pid", plant = "bicycle", csv_path;
+  std::uint64_t seed = 1;
+  bool print_json = false;
+  app.add_option("MISSION", mission_path, "mission JSON file (from furrow plan --out)")->required();
+  app.add_option("--controller", controller,
+                 "pid | improved-pid | improved-pid-filtered | ideal | pure-pursuit | stanley "
+                 "| PATH+LOOP (default improved-pid)");
+  app.add_option("--plant", plant, "unicycle | bicycle (default bicycle)");
+  app.add_option("--seed", seed, "sensor noise seed, integer >= 0 (default 1)");
+  app.add_option("--csv", csv_path, "write the per-sample CSV here");
+  app.add_flag("--json", print_json, "print the metrics as JSON");
+  try {
+    std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 wants them reversed
+    app.parse(reversed);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    return Fail(2, e.what());
+  }
+
+  try {
+    SimulationConfig config;
+    config.seed = seed;
+    StatusOr<ControllerSpec> spec = ParseController(controller);
+    if (!spec.ok()) return Fail(2, "--controller: " + spec.status().message());
+    config.controller = *spec;
+    StatusOr<PlantKind> kind = ParsePlantKind(plant);
+    if (!kind.ok()) return Fail(2, "--plant: " + kind.status().message());
+    config.plant.kind = *kind;
+
+    StatusOr<std::string> text = ReadTextFile(mission_path);
+    if (!text.ok()) return Fail(2, text.status().message());
+    api::ApiResult<nlohmann::json> doc = api::ParseJson(*text);
+    if (!doc.ok()) return Fail(2, mission_path + ": " + doc.error().ToString());
+    api::ApiResult<Mission> mission = api::MissionFromJson(*doc);
+    if (!mission.ok()) return Fail(2, mission_path + ": " + mission.error().ToString());
+    // The mission's robot bounds the law and the Stanley geometry.
+    const RobotParams& robot = mission->params.robot;
+    config.law.max_speed_mps = robot.max_speed_mps;
+    config.law.max_angular_speed_radps = robot.max_angular_speed_radps;
+    config.plant.wheelbase_m = config.stanley.wheelbase_m = robot.wheelbase_m;
+
+    StatusOr<SimulationResult> run = Simulate(*mission, config);
+    if (!run.ok()) {
+      const bool bad_input = run.status().code() == StatusCode::kInvalidArgument;
+      return Fail(bad_input ? 2 : 1, run.status().message());
+    }
+    const RunMetrics metrics = ComputeMetrics(*mission, *run);
+    if (!csv_path.empty()) {
+      if (Status s = WriteTextFile(csv_path, RunCsv(*mission, *run)); !s.ok()) {
+        return Fail(2, s.message());
+      }
+    }
+    if (print_json) {
+      nlohmann::json j = RunMetricsToJson(metrics);
+      j["controller"] = ControllerName(config.controller);
+      j["plant"] = PlantKindName(config.plant.kind);
+      j["seed"] = config.seed;
+      std::cout << j.dump(2) << "\n";
+    } else {
+      PrintSummary(ControllerName(config.controller), config, metrics, std::cout);
+      if (!csv_path.empty()) std::cout << "wrote " << csv_path << "\n";
+    }
+    std::cout.flush();
+    return 0;
+  } catch (const std::exception& e) {
+    return Fail(1, std::string("internal error: ") + e.what());
+  }
+}
+
+}  // namespace furrow::cli

@@ -1,0 +1,114 @@
+// JSON codecs for fields, plan parameters and missions, shared by the `furrow` command and the
+// HTTP daemon.
+//
+// Contract: no function here throws. Decoders return an ApiResult<T> holding either the value
+// or an ApiError: a status code, an RFC 6901 JSON pointer to the offending member (empty for the
+// whole document) and a one-line detail naming the problem. Decoders are strict: a wrong type,
+// a non-finite number, an out-of-range value or an unknown member (in fields and plan
+// parameters) is an error; the first offending member found is reported (members are checked in
+// key order, since JSON objects are unordered).
+// Encoders always succeed and produce the formats documented in /work/notes/api-cli.md:
+//  - segment geometry, stats, params and cell polygons at full double precision (so a mission
+//    survives a round trip exactly);
+//  - the sampled `path` rounded to 1e-4 m and `speeds_mps` to 1e-4 m/s, to keep files small.
+// MissionFromJson() never trusts the file's `path`: it rebuilds the samples from the segments
+// with furrow::SamplePath(segments, params.robot, params.sample_step_m).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+
+#include "engine/field.h"
+#include "engine/mission.h"
+#include "engine/status.h"
+
+namespace furrow::api {
+
+inline constexpr std::size_t kMaxFieldNameLength = 200;
+
+struct ApiError {
+  StatusCode code = StatusCode::kInvalidArgument;
+  std::string pointer;  // RFC 6901 pointer to the bad member, e.g. "/obstacles/1/3"; "" = root
+  std::string detail;   // one line, without the pointer
+
+  // "pointer: detail", or just the detail when the pointer is empty.
+  std::string ToString() const;
+  Status ToStatus() const { return Status(code, ToString()); }
+};
+
+// Holds a T or an ApiError. Accessing value() of a failed result is a programming error.
+template <typename T>
+class ApiResult {
+ public:
+  ApiResult(ApiError error) : data_(std::move(error)) {}  // NOLINT: implicit by design
+  ApiResult(T value) : data_(std::move(value)) {}         // NOLINT: implicit by design
+
+  bool ok() const { return std::holds_alternative<T>(data_); }
+  const ApiError& error() const { return std::get<ApiError>(data_); }
+  const T& value() const& { return std::get<T>(data_); }
+  T& value() & { return std::get<T>(data_); }
+  T&& value() && { return std::get<T>(std::move(data_)); }
+  const T& operator*() const& { return value(); }
+  T& operator*() & { return value(); }
+  const T* operator->() const { return &value(); }
+  T* operator->() { return &value(); }
+
+ private:
+  std::variant<ApiError, T> data_;
+};
+
+// Escapes one reference token for a JSON pointer ("~" -> "~0", "/" -> "~1").
+std::string EscapePointerToken(std::string_view token);
+
+// Parses JSON text. Errors: kInvalidArgument, pointer "", detail with the byte offset.
+ApiResult<nlohmann::json> ParseJson(std::string_view text);
+
+// Maps an engine Status from ValidateField() to an ApiError, deriving the pointer from the
+// message when it names the ring ("boundary..." -> "/boundary", "obstacle N..." ->
+// "/obstacles/N", with "vertex K" appended as "/K").
+ApiError FieldErrorFromStatus(const Status& status);
+
+// Decodes {"name": "...", "boundary": [[x,y],...], "obstacles": [[[x,y],...], ...]} (name and
+// obstacles optional), then checks it with furrow::ValidateField(field, limits). Returns the
+// field as given (not normalised); the planner normalises it itself.
+ApiResult<Field> FieldFromJson(const nlohmann::json& json, const FieldLimits& limits = {});
+// The structural half of FieldFromJson(): types and shapes only, no geometric validation.
+ApiResult<Field> FieldFromJsonUnchecked(const nlohmann::json& json);
+nlohmann::json FieldToJson(const Field& field);
+
+// Decodes plan parameters over `defaults`. Keys (all optional): swath_width_m,
+// sweep_angle_deg (number or "auto"), order ("paper"|"ga"), seed (integer >= 0), robot {width_m,
+// length_m, wheelbase_m, max_speed_mps, max_angular_speed_radps, min_turn_radius_m,
+// cruise_speed_mps, max_accel_mps2}, the top-level shorthands robot_width_m, min_turn_radius_m
+// and cruise_speed_mps (mapping into robot; an error if they contradict the robot object),
+// headlands (bool), sample_step_m, ga_population, ga_generations (integers >= 1),
+// measure_coverage (bool). Numbers must be finite; lengths, speeds and the sample step positive.
+ApiResult<PlanParams> PlanParamsFromJson(const nlohmann::json& json,
+                                         const PlanParams& defaults = {});
+// The `params` object of a mission: every key PlanParamsFromJson() reads, robot in full.
+nlohmann::json PlanParamsToJson(const PlanParams& params);
+
+nlohmann::json SegmentToJson(const Segment& segment);
+nlohmann::json StatsToJson(const MissionStats& stats);
+nlohmann::json CellToJson(const Cell& cell);
+
+struct MissionJsonOptions {
+  bool include_path = true;      // `path` and `speeds_mps`
+  const Field* field = nullptr;  // when set, the field is embedded under `field`
+};
+
+// The mission document of issue 2 item 7: field_name, params, segments, path, speeds_mps,
+// stats, cells, order (and `field` when options.field is set).
+nlohmann::json MissionToJson(const Mission& mission, const MissionJsonOptions& options = {});
+
+// Decodes a mission document: params and segments required (segments non-empty, contiguous
+// within 1 mm, each consistent with its own geometry within 1 mm); field_name, stats, cells and
+// order restored when present. Missing stats are recomputed from the segments and the path.
+// Unknown top-level members are ignored (newer writers may add some); `path` and
+// `speeds_mps` are ignored and rebuilt.
+ApiResult<Mission> MissionFromJson(const nlohmann::json& json);
+
+}  // namespace furrow::api

@@ -1,0 +1,861 @@
+#include "api/codec.h"
+
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <exception>
+#include <limits>
+#include <map>
+#include <optional>
+#include <set>
+
+#include "engine/path.h"
+
+namespace furrow::api {
+
+namespace {
+
+using json = nlohmann::json;
+using MaybeError = std::optional<ApiError>;
+
+constexpr double kJoinToleranceM = 1e-3;   // contiguity and geometric consistency of segments
+constexpr double kPathScalePerM = 1e4;     // path rounded to 0.1 mm
+constexpr double kSpeedScalePerMps = 1e4;  // speeds rounded to 0.1 mm/s
+constexpr double kMinSampleStepM = 1e-3;
+constexpr double kMaxSampleStepM = 0.1;
+constexpr int kMaxGaPopulation = 10000;
+constexpr int kMaxGaGenerations = 100000;
+
+ApiError Error(std::string pointer, std::string detail,
+               StatusCode code = StatusCode::kInvalidArgument) {
+  return ApiError{code, std::move(pointer), std::move(detail)};
+}
+
+std::string Child(const std::string& pointer, std::string_view token) {
+  return pointer + "/" + EscapePointerToken(token);
+}
+std::string Child(const std::string& pointer, std::size_t index) {
+  return pointer + "/" + std::to_string(index);
+}
+
+// A JSON-quoted, single-line rendering of user text (control characters escaped).
+std::string Quote(const std::string& text) {
+  return json(text).dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+std::string Describe(const json& j) {
+  return std::string(j.type_name());
+}
+
+// Replaces line breaks and other control characters so a detail stays on one line.
+std::string OneLine(std::string text) {
+  for (char& c : text) {
+    if (std::iscntrl(static_cast<unsigned char>(c))) c = ' ';
+  }
+  return text;
+}
+
+// Runs a decoder, turning any stray exception (e.g. bad_alloc on a huge document, or one from
+// Boost.Geometry) into an error so that none escapes the library.
+template <typename F>
+auto Guard(F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const std::exception& e) {
+    return Error("", std::string("internal error while decoding: ") + OneLine(e.what()),
+                 StatusCode::kInternal);
+  }
+}
+
+// Hex-escapes bytes outside printable ASCII: parse errors quote raw input, which may not even be
+// UTF-8.
+std::string AsciiOnly(const std::string& text) {
+  static const char* kHex = "0123456789abcdef";
+  std::string out;
+  for (unsigned char c : text) {
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 15];
+    }
+  }
+  return out;
+}
+
+MaybeError ReadNumber(const json& j, const std::string& pointer, double* out) {
+  if (!j.is_number()) return Error(pointer, "must be a number, not " + Describe(j));
+  const double value = j.get<double>();
+  if (!std::isfinite(value)) return Error(pointer, "must be a finite number");
+  *out = value;
+  return std::nullopt;
+}
+
+MaybeError ReadPositive(const json& j, const std::string& pointer, double* out) {
+  double value = 0;
+  if (MaybeError e = ReadNumber(j, pointer, &value)) return e;
+  if (value <= 0) return Error(pointer, "must be positive");
+  *out = value;
+  return std::nullopt;
+}
+
+MaybeError ReadNonNegative(const json& j, const std::string& pointer, double* out) {
+  double value = 0;
+  if (MaybeError e = ReadNumber(j, pointer, &value)) return e;
+  if (value < 0) return Error(pointer, "must not be negative");
+  *out = value;
+  return std::nullopt;
+}
+
+// An integer in [min, max]. Accepts JSON integers and floats with an integral value.
+MaybeError ReadInteger(const json& j, const std::string& pointer, std::int64_t min,
+                       std::int64_t max, std::int64_t* out) {
+  std::int64_t value = 0;
+  if (j.is_number_unsigned()) {
+    const std::uint64_t u = j.get<std::uint64_t>();
+    if (u > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+      return Error(pointer, "must be at most " + std::to_string(max), StatusCode::kOutOfRange);
+    }
+    value = static_cast<std::int64_t>(u);
+  } else if (j.is_number_integer()) {
+    value = j.get<std::int64_t>();
+  } else if (j.is_number_float()) {
+    const double d = j.get<double>();
+    if (!std::isfinite(d) || std::floor(d) != d || std::abs(d) > 9007199254740992.0) {
+      return Error(pointer, "must be an integer");
+    }
+    value = static_cast<std::int64_t>(d);
+  } else {
+    return Error(pointer, "must be an integer, not " + Describe(j));
+  }
+  if (value < min) {
+    return Error(
+        pointer,
+        min == 0 ? std::string("must not be negative") : "must be at least " + std::to_string(min),
+        min == 0 ? StatusCode::kInvalidArgument : StatusCode::kOutOfRange);
+  }
+  if (value > max) {
+    return Error(pointer, "must be at most " + std::to_string(max), StatusCode::kOutOfRange);
+  }
+  *out = value;
+  return std::nullopt;
+}
+
+MaybeError ReadInt(const json& j, const std::string& pointer, int min, int max, int* out) {
+  std::int64_t value = 0;
+  if (MaybeError e = ReadInteger(j, pointer, min, max, &value)) return e;
+  *out = static_cast<int>(value);
+  return std::nullopt;
+}
+
+MaybeError ReadBool(const json& j, const std::string& pointer, bool* out) {
+  if (!j.is_boolean()) return Error(pointer, "must be true or false, not " + Describe(j));
+  *out = j.get<bool>();
+  return std::nullopt;
+}
+
+MaybeError ReadPoint(const json& j, const std::string& pointer, Vec2* out) {
+  if (!j.is_array() || j.size() != 2) {
+    return Error(pointer, j.is_array() ? "a point must be [x, y], not an array of " +
+                                             std::to_string(j.size()) + " numbers"
+                                       : "a point must be an array [x, y], not " + Describe(j));
+  }
+  double x = 0, y = 0;
+  if (MaybeError e = ReadNumber(j[0], Child(pointer, std::size_t{0}), &x)) return e;
+  if (MaybeError e = ReadNumber(j[1], Child(pointer, std::size_t{1}), &y)) return e;
+  *out = Vec2(x, y);
+  return std::nullopt;
+}
+
+MaybeError ReadRing(const json& j, const std::string& pointer, Ring* out) {
+  if (!j.is_array()) {
+    return Error(pointer, "a ring must be an array of [x, y] points, not " + Describe(j));
+  }
+  Ring ring;
+  ring.reserve(j.size());
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    Vec2 p;
+    if (MaybeError e = ReadPoint(j[i], Child(pointer, i), &p)) return e;
+    ring.push_back(p);
+  }
+  *out = std::move(ring);
+  return std::nullopt;
+}
+
+MaybeError RequireObject(const json& j, const std::string& pointer, const char* what) {
+  if (!j.is_object()) {
+    return Error(pointer, std::string(what) + " must be a JSON object, not " + Describe(j));
+  }
+  return std::nullopt;
+}
+
+MaybeError RejectUnknown(const json& j, const std::string& pointer,
+                         const std::set<std::string>& known) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (known.count(it.key()) == 0) {
+      return Error(Child(pointer, it.key()), "unknown member " + Quote(it.key()));
+    }
+  }
+  return std::nullopt;
+}
+
+// Parses "N" at text[pos...] as a non-negative integer; npos on failure.
+std::optional<std::size_t> IntegerAt(const std::string& text, std::size_t pos) {
+  std::size_t end = pos;
+  while (end < text.size() && std::isdigit(static_cast<unsigned char>(text[end]))) ++end;
+  if (end == pos || end - pos > 9) return std::nullopt;
+  return static_cast<std::size_t>(std::stoul(text.substr(pos, end - pos)));
+}
+
+// Rounds to a multiple of 1/scale; dividing the integer by the scale (rather than multiplying by
+// the step) gives the double nearest the decimal, so it prints short ("13.35", not
+// "13.350000000000001").
+double Round(double value, double scale) {
+  return std::round(value * scale) / scale;
+}
+
+json PointToJson(const Vec2& p) {
+  return json::array({p.x(), p.y()});
+}
+
+json RingToJson(const Ring& ring) {
+  json out = json::array();
+  for (const Vec2& p : ring) out.push_back(PointToJson(p));
+  return out;
+}
+
+const std::map<std::string, SegmentType>& SegmentTypes() {
+  static const auto* types =
+      new std::map<std::string, SegmentType>{{"swath", SegmentType::kSwath},
+                                             {"turn", SegmentType::kTurn},
+                                             {"transit", SegmentType::kTransit},
+                                             {"headland", SegmentType::kHeadland}};
+  return *types;
+}
+
+// ---- robot and plan parameters -------------------------------------------------------------
+
+struct RobotMember {
+  const char* name;
+  double RobotParams::*field;
+};
+
+constexpr RobotMember kRobotMembers[] = {
+    {"width_m", &RobotParams::width_m},
+    {"length_m", &RobotParams::length_m},
+    {"wheelbase_m", &RobotParams::wheelbase_m},
+    {"max_speed_mps", &RobotParams::max_speed_mps},
+    {"max_angular_speed_radps", &RobotParams::max_angular_speed_radps},
+    {"min_turn_radius_m", &RobotParams::min_turn_radius_m},
+    {"cruise_speed_mps", &RobotParams::cruise_speed_mps},
+    {"max_accel_mps2", &RobotParams::max_accel_mps2},
+};
+
+// Top-level shorthands for robot members.
+struct RobotShorthand {
+  const char* key;
+  const char* robot_member;
+  double RobotParams::*field;
+};
+
+constexpr RobotShorthand kRobotShorthands[] = {
+    {"robot_width_m", "width_m", &RobotParams::width_m},
+    {"min_turn_radius_m", "min_turn_radius_m", &RobotParams::min_turn_radius_m},
+    {"cruise_speed_mps", "cruise_speed_mps", &RobotParams::cruise_speed_mps},
+};
+
+MaybeError ReadRobot(const json& j, const std::string& pointer, RobotParams* robot,
+                     std::set<std::string>* set_members) {
+  if (MaybeError e = RequireObject(j, pointer, "robot")) return e;
+  std::set<std::string> known;
+  for (const RobotMember& m : kRobotMembers) known.insert(m.name);
+  if (MaybeError e = RejectUnknown(j, pointer, known)) return e;
+  for (const RobotMember& m : kRobotMembers) {
+    auto it = j.find(m.name);
+    if (it == j.end()) continue;
+    if (MaybeError e = ReadPositive(*it, Child(pointer, m.name), &(robot->*m.field))) return e;
+    set_members->insert(m.name);
+  }
+  return std::nullopt;
+}
+
+// ---- segments, stats, cells ------------------------------------------------------------------
+
+MaybeError ReadSegment(const json& j, const std::string& pointer, Segment* out) {
+  if (MaybeError e = RequireObject(j, pointer, "a segment")) return e;
+  if (MaybeError e = RejectUnknown(j, pointer,
+                                   {"type", "kind", "start", "end", "length_m", "cell", "center",
+                                    "radius_m", "sweep_rad"})) {
+    return e;
+  }
+  for (const char* key : {"type", "kind", "start", "end", "length_m", "cell"}) {
+    if (!j.contains(key)) return Error(Child(pointer, key), "missing required member");
+  }
+  Segment s;
+  const json& type = j["type"];
+  const auto& types = SegmentTypes();
+  if (!type.is_string() || types.count(type.get<std::string>()) == 0) {
+    return Error(Child(pointer, "type"),
+                 "must be \"swath\", \"turn\", \"transit\" or \"headland\"");
+  }
+  s.type = types.at(type.get<std::string>());
+  const json& kind = j["kind"];
+  if (!kind.is_string() || (kind != "line" && kind != "arc")) {
+    return Error(Child(pointer, "kind"), "must be \"line\" or \"arc\"");
+  }
+  s.kind = kind == "line" ? SegmentKind::kLine : SegmentKind::kArc;
+  if (MaybeError e = ReadPoint(j["start"], Child(pointer, "start"), &s.start)) return e;
+  if (MaybeError e = ReadPoint(j["end"], Child(pointer, "end"), &s.end)) return e;
+  if (MaybeError e = ReadNonNegative(j["length_m"], Child(pointer, "length_m"), &s.length_m)) {
+    return e;
+  }
+  if (MaybeError e =
+          ReadInt(j["cell"], Child(pointer, "cell"), 0, std::numeric_limits<int>::max(), &s.cell)) {
+    return e;
+  }
+  if (s.kind == SegmentKind::kLine) {
+    for (const char* key : {"center", "radius_m", "sweep_rad"}) {
+      if (j.contains(key)) return Error(Child(pointer, key), "only arcs have this member");
+    }
+    const double chord = (s.end - s.start).norm();
+    if (std::abs(chord - s.length_m) > kJoinToleranceM) {
+      return Error(Child(pointer, "length_m"), "does not match the distance from start to end (" +
+                                                   std::to_string(chord) + " m)");
+    }
+  } else {
+    for (const char* key : {"center", "radius_m", "sweep_rad"}) {
+      if (!j.contains(key)) return Error(Child(pointer, key), "missing required member of an arc");
+    }
+    if (MaybeError e = ReadPoint(j["center"], Child(pointer, "center"), &s.center)) return e;
+    if (MaybeError e = ReadPositive(j["radius_m"], Child(pointer, "radius_m"), &s.radius_m)) {
+      return e;
+    }
+    if (MaybeError e = ReadNumber(j["sweep_rad"], Child(pointer, "sweep_rad"), &s.sweep_rad)) {
+      return e;
+    }
+    if (s.sweep_rad == 0 || std::abs(s.sweep_rad) > 2 * M_PI + 1e-9) {
+      return Error(Child(pointer, "sweep_rad"), "must be non-zero and at most 2 pi in magnitude");
+    }
+    if (std::abs((s.start - s.center).norm() - s.radius_m) > kJoinToleranceM) {
+      return Error(Child(pointer, "start"), "is not on the arc's circle");
+    }
+    const Vec2 expected_end = s.center + Rotate(s.start - s.center, s.sweep_rad);
+    if ((expected_end - s.end).norm() > kJoinToleranceM) {
+      return Error(Child(pointer, "end"), "does not match start, center and sweep_rad");
+    }
+    if (std::abs(s.radius_m * std::abs(s.sweep_rad) - s.length_m) > kJoinToleranceM) {
+      return Error(Child(pointer, "length_m"), "does not match radius_m x |sweep_rad|");
+    }
+  }
+  *out = s;
+  return std::nullopt;
+}
+
+struct StatMember {
+  const char* name;
+  double MissionStats::*field;
+};
+
+constexpr StatMember kStatMembers[] = {
+    {"path_length_m", &MissionStats::path_length_m},
+    {"working_length_m", &MissionStats::working_length_m},
+    {"turn_length_m", &MissionStats::turn_length_m},
+    {"transit_length_m", &MissionStats::transit_length_m},
+    {"coverage_ratio", &MissionStats::coverage_ratio},
+    {"overlap_ratio", &MissionStats::overlap_ratio},
+    {"planned_duration_s", &MissionStats::planned_duration_s},
+    {"planning_ms", &MissionStats::planning_ms},
+    {"non_working_paper_m", &MissionStats::non_working_paper_m},
+    {"non_working_ga_m", &MissionStats::non_working_ga_m},
+};
+
+MaybeError ReadStats(const json& j, const std::string& pointer, MissionStats* out) {
+  if (MaybeError e = RequireObject(j, pointer, "stats")) return e;
+  std::set<std::string> known = {"turns", "cells"};
+  for (const StatMember& m : kStatMembers) known.insert(m.name);
+  if (MaybeError e = RejectUnknown(j, pointer, known)) return e;
+  MissionStats stats;
+  for (const StatMember& m : kStatMembers) {
+    auto it = j.find(m.name);
+    if (it == j.end()) continue;
+    if (MaybeError e = ReadNonNegative(*it, Child(pointer, m.name), &(stats.*m.field))) return e;
+  }
+  const int max_int = std::numeric_limits<int>::max();
+  if (auto it = j.find("turns"); it != j.end()) {
+    if (MaybeError e = ReadInt(*it, Child(pointer, "turns"), 0, max_int, &stats.turns)) return e;
+  }
+  if (auto it = j.find("cells"); it != j.end()) {
+    if (MaybeError e = ReadInt(*it, Child(pointer, "cells"), 0, max_int, &stats.cells)) return e;
+  }
+  *out = stats;
+  return std::nullopt;
+}
+
+MaybeError ReadCell(const json& j, const std::string& pointer, Cell* out) {
+  if (MaybeError e = RequireObject(j, pointer, "a cell")) return e;
+  if (MaybeError e = RejectUnknown(j, pointer, {"number", "area_m2", "neighbours", "polygon"})) {
+    return e;
+  }
+  const int max_int = std::numeric_limits<int>::max();
+  Cell cell;
+  if (!j.contains("number")) return Error(Child(pointer, "number"), "missing required member");
+  if (MaybeError e = ReadInt(j["number"], Child(pointer, "number"), 1, max_int, &cell.number)) {
+    return e;
+  }
+  if (auto it = j.find("area_m2"); it != j.end()) {
+    if (MaybeError e = ReadNonNegative(*it, Child(pointer, "area_m2"), &cell.area_m2)) return e;
+  }
+  if (auto it = j.find("neighbours"); it != j.end()) {
+    const std::string p = Child(pointer, "neighbours");
+    if (!it->is_array()) return Error(p, "must be an array of cell numbers");
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      int n = 0;
+      if (MaybeError e = ReadInt((*it)[i], Child(p, i), 1, max_int, &n)) return e;
+      cell.neighbours.push_back(n);
+    }
+  }
+  if (auto it = j.find("polygon"); it != j.end()) {
+    const std::string p = Child(pointer, "polygon");
+    if (MaybeError e = RequireObject(*it, p, "polygon")) return e;
+    if (MaybeError e = RejectUnknown(*it, p, {"outer", "holes"})) return e;
+    if (auto outer = it->find("outer"); outer != it->end()) {
+      if (MaybeError e = ReadRing(*outer, Child(p, "outer"), &cell.polygon.outer)) return e;
+    }
+    if (auto holes = it->find("holes"); holes != it->end()) {
+      const std::string hp = Child(p, "holes");
+      if (!holes->is_array()) return Error(hp, "must be an array of rings");
+      for (std::size_t i = 0; i < holes->size(); ++i) {
+        Ring ring;
+        if (MaybeError e = ReadRing((*holes)[i], Child(hp, i), &ring)) return e;
+        cell.polygon.holes.push_back(std::move(ring));
+      }
+    }
+  }
+  *out = std::move(cell);
+  return std::nullopt;
+}
+
+// Stats a mission file did not carry: lengths by type, turns (runs of consecutive turn
+// segments), cells, planned duration.
+MissionStats ComputeStats(const Mission& mission) {
+  MissionStats stats;
+  bool in_turn = false;
+  for (const Segment& s : mission.segments) {
+    stats.path_length_m += s.length_m;
+    switch (s.type) {
+      case SegmentType::kSwath:
+      case SegmentType::kHeadland:
+        stats.working_length_m += s.length_m;
+        break;
+      case SegmentType::kTurn:
+        stats.turn_length_m += s.length_m;
+        break;
+      case SegmentType::kTransit:
+        stats.transit_length_m += s.length_m;
+        break;
+    }
+    if (s.type == SegmentType::kTurn && !in_turn) ++stats.turns;
+    in_turn = s.type == SegmentType::kTurn;
+  }
+  if (!mission.cells.empty()) {
+    stats.cells = static_cast<int>(mission.cells.size());
+  } else {
+    std::set<int> cells;
+    for (const Segment& s : mission.segments) {
+      if (s.cell > 0) cells.insert(s.cell);
+    }
+    stats.cells = static_cast<int>(cells.size());
+  }
+  stats.planned_duration_s = PathDuration(mission.path);
+  return stats;
+}
+
+}  // namespace
+
+// ---- public ------------------------------------------------------------------------------------
+
+std::string ApiError::ToString() const {
+  return pointer.empty() ? detail : pointer + ": " + detail;
+}
+
+std::string EscapePointerToken(std::string_view token) {
+  std::string out;
+  out.reserve(token.size());
+  for (char c : token) {
+    if (c == '~') {
+      out += "~0";
+    } else if (c == '/') {
+      out += "~1";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+ApiResult<json> ParseJson(std::string_view text) {
+  try {
+    return json::parse(text.begin(), text.end());
+  } catch (const json::parse_error& e) {
+    std::string what = e.what();
+    // Drop nlohmann's "[json.exception.parse_error.101] " prefix.
+    if (auto close = what.find("] "); what.rfind("[json.exception", 0) == 0 && close != what.npos) {
+      what = what.substr(close + 2);
+    }
+    return Error("", "invalid JSON: " + AsciiOnly(OneLine(what)));
+  } catch (const std::exception& e) {
+    return Error("", "invalid JSON: " + OneLine(e.what()));
+  }
+}
+
+ApiError FieldErrorFromStatus(const Status& status) {
+  const std::string& message = status.message();
+  std::string pointer;
+  std::string rest = message;
+  if (message.rfind("boundary", 0) == 0) {
+    pointer = "/boundary";
+    rest = message.substr(8);
+  } else if (message.rfind("obstacles:", 0) == 0) {
+    pointer = "/obstacles";
+    rest = message.substr(9);
+  } else if (message.rfind("obstacle ", 0) == 0) {
+    if (auto n = IntegerAt(message, 9)) {
+      pointer = "/obstacles/" + std::to_string(*n);
+      rest = message.substr(9 + std::to_string(*n).size());
+    }
+  }
+  if (!pointer.empty()) {
+    // "... vertex K ..." names a point of the ring.
+    if (auto v = rest.find("vertex "); v != std::string::npos && v < 4) {
+      if (auto k = IntegerAt(rest, v + 7)) pointer += "/" + std::to_string(*k);
+    }
+  }
+  // With a pointer, the ring's name prefix ("boundary: ", "obstacle 2: ") is redundant.
+  std::string detail = message;
+  if (!pointer.empty() && rest.rfind(": ", 0) == 0 && rest.size() > 2) detail = rest.substr(2);
+  const StatusCode code = status.code() == StatusCode::kOk ? StatusCode::kInternal : status.code();
+  return ApiError{code, pointer, OneLine(detail)};
+}
+
+static ApiResult<Field> FieldFromJsonUncheckedImpl(const json& j) {
+  if (MaybeError e = RequireObject(j, "", "a field")) return *e;
+  if (MaybeError e = RejectUnknown(j, "", {"name", "boundary", "obstacles"})) return *e;
+  Field field;
+  if (auto it = j.find("name"); it != j.end()) {
+    if (!it->is_string()) return Error("/name", "must be a string, not " + Describe(*it));
+    field.name = it->get<std::string>();
+    if (field.name.size() > kMaxFieldNameLength) {
+      return Error("/name", "is longer than " + std::to_string(kMaxFieldNameLength) + " characters",
+                   StatusCode::kOutOfRange);
+    }
+  }
+  auto boundary = j.find("boundary");
+  if (boundary == j.end()) return Error("/boundary", "missing required member");
+  if (MaybeError e = ReadRing(*boundary, "/boundary", &field.boundary)) return *e;
+  if (auto it = j.find("obstacles"); it != j.end()) {
+    if (!it->is_array()) {
+      return Error("/obstacles", "must be an array of rings, not " + Describe(*it));
+    }
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      Ring ring;
+      if (MaybeError e = ReadRing((*it)[i], Child("/obstacles", i), &ring)) return *e;
+      field.obstacles.push_back(std::move(ring));
+    }
+  }
+  return field;
+}
+
+ApiResult<Field> FieldFromJson(const json& j, const FieldLimits& limits) {
+  ApiResult<Field> field = FieldFromJsonUnchecked(j);
+  if (!field.ok()) return field;
+  return Guard([&]() -> ApiResult<Field> {
+    StatusOr<ValidField> valid = ValidateField(*field, limits);
+    if (!valid.ok()) return FieldErrorFromStatus(valid.status());
+    return field;
+  });
+}
+
+json FieldToJson(const Field& field) {
+  json out = json::object();
+  out["name"] = field.name;
+  out["boundary"] = RingToJson(field.boundary);
+  json obstacles = json::array();
+  for (const Ring& ring : field.obstacles) obstacles.push_back(RingToJson(ring));
+  out["obstacles"] = std::move(obstacles);
+  return out;
+}
+
+static ApiResult<PlanParams> PlanParamsFromJsonImpl(const json& j, const PlanParams& defaults) {
+  if (MaybeError e = RequireObject(j, "", "plan parameters")) return *e;
+  if (MaybeError e =
+          RejectUnknown(j, "",
+                        {"swath_width_m", "sweep_angle_deg", "order", "seed", "robot",
+                         "robot_width_m", "min_turn_radius_m", "cruise_speed_mps", "headlands",
+                         "sample_step_m", "ga_population", "ga_generations", "measure_coverage"})) {
+    return *e;
+  }
+  PlanParams params = defaults;
+  if (auto it = j.find("swath_width_m"); it != j.end()) {
+    if (MaybeError e = ReadPositive(*it, "/swath_width_m", &params.swath_width_m)) return *e;
+  }
+  if (auto it = j.find("sweep_angle_deg"); it != j.end()) {
+    if (it->is_string()) {
+      if (*it != "auto") return Error("/sweep_angle_deg", "must be a number or \"auto\"");
+      params.sweep_angle_deg = std::nullopt;
+    } else if (it->is_number()) {
+      double angle = 0;
+      if (MaybeError e = ReadNumber(*it, "/sweep_angle_deg", &angle)) return *e;
+      params.sweep_angle_deg = angle;
+    } else {
+      return Error("/sweep_angle_deg", "must be a number or \"auto\", not " + Describe(*it));
+    }
+  }
+  if (auto it = j.find("order"); it != j.end()) {
+    if (*it == "paper") {
+      params.order = CellOrderMethod::kPaper;
+    } else if (*it == "ga") {
+      params.order = CellOrderMethod::kGa;
+    } else {
+      return Error("/order", "must be \"paper\" or \"ga\"");
+    }
+  }
+  if (auto it = j.find("seed"); it != j.end()) {
+    std::int64_t seed = 0;
+    if (MaybeError e =
+            ReadInteger(*it, "/seed", 0, std::numeric_limits<std::int64_t>::max(), &seed)) {
+      return *e;
+    }
+    params.seed = static_cast<std::uint64_t>(seed);
+  }
+  std::set<std::string> robot_set;
+  if (auto it = j.find("robot"); it != j.end()) {
+    if (MaybeError e = ReadRobot(*it, "/robot", &params.robot, &robot_set)) return *e;
+  }
+  for (const RobotShorthand& s : kRobotShorthands) {
+    auto it = j.find(s.key);
+    if (it == j.end()) continue;
+    const std::string pointer = std::string("/") + s.key;
+    double value = 0;
+    if (MaybeError e = ReadPositive(*it, pointer, &value)) return *e;
+    if (robot_set.count(s.robot_member) != 0 && value != params.robot.*s.field) {
+      return Error(pointer, std::string("contradicts /robot/") + s.robot_member);
+    }
+    params.robot.*s.field = value;
+  }
+  if (auto it = j.find("headlands"); it != j.end()) {
+    if (MaybeError e = ReadBool(*it, "/headlands", &params.headlands)) return *e;
+  }
+  if (auto it = j.find("measure_coverage"); it != j.end()) {
+    if (MaybeError e = ReadBool(*it, "/measure_coverage", &params.measure_coverage)) return *e;
+  }
+  if (auto it = j.find("sample_step_m"); it != j.end()) {
+    double step = 0;
+    if (MaybeError e = ReadPositive(*it, "/sample_step_m", &step)) return *e;
+    if (step < kMinSampleStepM || step > kMaxSampleStepM) {
+      return Error("/sample_step_m", "must be between 0.001 and 0.1", StatusCode::kOutOfRange);
+    }
+    params.sample_step_m = step;
+  }
+  if (auto it = j.find("ga_population"); it != j.end()) {
+    if (MaybeError e = ReadInt(*it, "/ga_population", 1, kMaxGaPopulation, &params.ga_population)) {
+      return *e;
+    }
+  }
+  if (auto it = j.find("ga_generations"); it != j.end()) {
+    if (MaybeError e =
+            ReadInt(*it, "/ga_generations", 1, kMaxGaGenerations, &params.ga_generations)) {
+      return *e;
+    }
+  }
+  if (Status s = params.robot.Validate(); !s.ok()) {
+    // Messages read "robot <member> ..."; point at the member.
+    std::string pointer = "/robot";
+    const std::string& m = s.message();
+    if (m.rfind("robot ", 0) == 0) {
+      const std::size_t end = m.find(' ', 6);
+      pointer += "/" + m.substr(6, end == std::string::npos ? std::string::npos : end - 6);
+    }
+    return ApiError{s.code(), pointer, OneLine(m)};
+  }
+  return params;
+}
+
+json PlanParamsToJson(const PlanParams& params) {
+  json robot = json::object();
+  for (const RobotMember& m : kRobotMembers) robot[m.name] = params.robot.*m.field;
+  json out = json::object();
+  out["swath_width_m"] = params.swath_width_m;
+  out["robot_width_m"] = params.robot.width_m;
+  out["min_turn_radius_m"] = params.robot.min_turn_radius_m;
+  out["cruise_speed_mps"] = params.robot.cruise_speed_mps;
+  out["sweep_angle_deg"] = params.sweep_angle_deg ? json(*params.sweep_angle_deg) : json("auto");
+  out["order"] = CellOrderName(params.order);
+  out["seed"] = params.seed;
+  out["ga_population"] = params.ga_population;
+  out["ga_generations"] = params.ga_generations;
+  out["headlands"] = params.headlands;
+  out["sample_step_m"] = params.sample_step_m;
+  out["measure_coverage"] = params.measure_coverage;
+  out["robot"] = std::move(robot);
+  return out;
+}
+
+json SegmentToJson(const Segment& s) {
+  json out = json::object();
+  out["type"] = SegmentTypeName(s.type);
+  out["kind"] = SegmentKindName(s.kind);
+  out["start"] = PointToJson(s.start);
+  out["end"] = PointToJson(s.end);
+  out["length_m"] = s.length_m;
+  out["cell"] = s.cell;
+  if (s.kind == SegmentKind::kArc) {
+    out["center"] = PointToJson(s.center);
+    out["radius_m"] = s.radius_m;
+    out["sweep_rad"] = s.sweep_rad;
+  }
+  return out;
+}
+
+json StatsToJson(const MissionStats& stats) {
+  json out = json::object();
+  for (const StatMember& m : kStatMembers) out[m.name] = stats.*m.field;
+  out["turns"] = stats.turns;
+  out["cells"] = stats.cells;
+  return out;
+}
+
+json CellToJson(const Cell& cell) {
+  json holes = json::array();
+  for (const Ring& ring : cell.polygon.holes) holes.push_back(RingToJson(ring));
+  json out = json::object();
+  out["number"] = cell.number;
+  out["area_m2"] = cell.area_m2;
+  out["neighbours"] = cell.neighbours;
+  out["polygon"] = {{"outer", RingToJson(cell.polygon.outer)}, {"holes", std::move(holes)}};
+  return out;
+}
+
+json MissionToJson(const Mission& mission, const MissionJsonOptions& options) {
+  json out = json::object();
+  out["field_name"] = mission.field_name;
+  out["params"] = PlanParamsToJson(mission.params);
+  json segments = json::array();
+  for (const Segment& s : mission.segments) segments.push_back(SegmentToJson(s));
+  out["segments"] = std::move(segments);
+  if (options.include_path) {
+    json path = json::array();
+    json speeds = json::array();
+    for (const PathSample& p : mission.path) {
+      path.push_back(json::array(
+          {Round(p.position.x(), kPathScalePerM), Round(p.position.y(), kPathScalePerM)}));
+      speeds.push_back(Round(p.speed_mps, kSpeedScalePerMps));
+    }
+    out["path"] = std::move(path);
+    out["speeds_mps"] = std::move(speeds);
+  }
+  out["stats"] = StatsToJson(mission.stats);
+  json cells = json::array();
+  for (const Cell& c : mission.cells) cells.push_back(CellToJson(c));
+  out["cells"] = std::move(cells);
+  out["order"] = mission.order;
+  if (options.field != nullptr) out["field"] = FieldToJson(*options.field);
+  return out;
+}
+
+static ApiResult<Mission> MissionFromJsonImpl(const json& j) {
+  if (MaybeError e = RequireObject(j, "", "a mission")) return *e;
+  Mission mission;
+  if (auto it = j.find("field_name"); it != j.end()) {
+    if (!it->is_string()) return Error("/field_name", "must be a string, not " + Describe(*it));
+    mission.field_name = it->get<std::string>();
+    if (mission.field_name.size() > kMaxFieldNameLength) {
+      return Error("/field_name",
+                   "is longer than " + std::to_string(kMaxFieldNameLength) + " characters",
+                   StatusCode::kOutOfRange);
+    }
+  }
+  auto params_it = j.find("params");
+  if (params_it == j.end()) return Error("/params", "missing required member");
+  {
+    ApiResult<PlanParams> params = PlanParamsFromJson(*params_it);
+    if (!params.ok()) {
+      ApiError e = params.error();
+      e.pointer = "/params" + e.pointer;
+      return e;
+    }
+    mission.params = *params;
+  }
+  if (!mission.params.sweep_angle_deg) {
+    return Error("/params/sweep_angle_deg", "a mission records the angle used, not \"auto\"");
+  }
+  auto segments_it = j.find("segments");
+  if (segments_it == j.end()) return Error("/segments", "missing required member");
+  if (!segments_it->is_array()) {
+    return Error("/segments", "must be an array of segments, not " + Describe(*segments_it));
+  }
+  if (segments_it->empty()) return Error("/segments", "must not be empty");
+  for (std::size_t i = 0; i < segments_it->size(); ++i) {
+    const std::string pointer = Child("/segments", i);
+    Segment s;
+    if (MaybeError e = ReadSegment((*segments_it)[i], pointer, &s)) return *e;
+    if (i > 0 && (s.start - mission.segments.back().end).norm() > kJoinToleranceM) {
+      return Error(Child(pointer, "start"), "does not join the previous segment's end");
+    }
+    mission.segments.push_back(s);
+  }
+  if (auto it = j.find("cells"); it != j.end()) {
+    if (!it->is_array()) return Error("/cells", "must be an array of cells");
+    std::set<int> numbers;
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      Cell cell;
+      if (MaybeError e = ReadCell((*it)[i], Child("/cells", i), &cell)) return *e;
+      if (!numbers.insert(cell.number).second) {
+        return Error(Child(Child("/cells", i), "number"), "repeats an earlier cell's number");
+      }
+      mission.cells.push_back(std::move(cell));
+    }
+  }
+  if (auto it = j.find("order"); it != j.end()) {
+    if (!it->is_array()) return Error("/order", "must be an array of cell numbers");
+    std::set<int> numbers;
+    for (const Cell& c : mission.cells) numbers.insert(c.number);
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      int n = 0;
+      if (MaybeError e =
+              ReadInt((*it)[i], Child("/order", i), 1, std::numeric_limits<int>::max(), &n)) {
+        return *e;
+      }
+      if (!mission.cells.empty() && numbers.count(n) == 0) {
+        return Error(Child("/order", i), "names no cell of /cells");
+      }
+      mission.order.push_back(n);
+    }
+  }
+  try {
+    mission.path = SamplePath(mission.segments, mission.params.robot, mission.params.sample_step_m);
+  } catch (const std::exception& e) {
+    return Error("/segments", std::string("cannot sample the path: ") + OneLine(e.what()),
+                 StatusCode::kInternal);
+  }
+  if (auto it = j.find("stats"); it != j.end()) {
+    if (MaybeError e = ReadStats(*it, "/stats", &mission.stats)) return *e;
+  } else {
+    mission.stats = ComputeStats(mission);
+  }
+  return mission;
+}
+
+ApiResult<Field> FieldFromJsonUnchecked(const json& j) {
+  return Guard([&] { return FieldFromJsonUncheckedImpl(j); });
+}
+
+ApiResult<PlanParams> PlanParamsFromJson(const json& j, const PlanParams& defaults) {
+  return Guard([&] { return PlanParamsFromJsonImpl(j, defaults); });
+}
+
+ApiResult<Mission> MissionFromJson(const json& j) {
+  return Guard([&] { return MissionFromJsonImpl(j); });
+}
+
+}  // namespace furrow::api

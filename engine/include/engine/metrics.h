@@ -1,0 +1,52 @@
+// Metrics of one simulated run.
+//
+// Contract: ComputeMetrics() is pure. It classifies each sample by the type of the segment of
+// its closest path point: turns (SegmentType::kTurn, the arcs that join swaths) are "turns";
+// swaths, headland passes and transits (all lines) are "straights". Errors are the samples'
+// true lateral and heading errors against the closest point of the planned path. Statistics
+// are over absolute values: RMS, 95th percentile (nearest rank) and maximum.
+// Settling distance after a turn: the distance travelled from the turn's exit to the last
+// sample of the following straight stretch with |lateral| >= settle_band_m (0 if none); one
+// entry per turn left. Saturation shares count samples whose actuator signal reached |u| = 1
+// on a channel, or whose path controller clipped its command.
+#pragma once
+
+#include <vector>
+
+#include "engine/mission.h"
+#include "engine/simulation.h"
+
+namespace furrow {
+
+struct ErrorStats {
+  double rms = 0;
+  double p95 = 0;
+  double max = 0;
+  int count = 0;
+};
+
+// Statistics of |values| (empty input gives zeros). Reorders `values`.
+ErrorStats SummarizeErrors(std::vector<double>& values);
+
+inline bool IsTurn(SegmentType type) {
+  return type == SegmentType::kTurn;
+}
+
+struct RunMetrics {
+  RunOutcome outcome = RunOutcome::kReachedEnd;
+  double planned_length_m = 0;
+  double tracked_length_m = 0;
+  double run_time_s = 0;
+  ErrorStats lateral, lateral_straights, lateral_turns;  // metres
+  ErrorStats heading, heading_straights, heading_turns;  // radians
+  double actuator_saturation_share = 0;
+  double law_saturation_share = 0;
+  std::vector<double> settling_distances_m;
+  double mean_settling_m = 0;
+  double max_settling_m = 0;
+};
+
+RunMetrics ComputeMetrics(const Mission& mission, const SimulationResult& run,
+                          double settle_band_m = 0.05);
+
+}  // namespace furrow

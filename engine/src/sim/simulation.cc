@@ -1,0 +1,295 @@
+#include "engine/simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "engine/path.h"
+
+namespace furrow {
+
+namespace {
+
+constexpr std::pair<const char*, PathControllerKind> kPathNames[] = {
+    {"tracking-law", PathControllerKind::kTrackingLaw},
+    {"pure-pursuit", PathControllerKind::kPurePursuit},
+    {"stanley", PathControllerKind::kStanley},
+};
+constexpr std::pair<const char*, LoopKind> kLoopNames[] = {
+    {"ideal", LoopKind::kIdeal},
+    {"pid", LoopKind::kPid},
+    {"improved-pid", LoopKind::kImprovedPid},
+    {"improved-pid-filtered", LoopKind::kImprovedPidFiltered},
+    {"ff-pi", LoopKind::kFeedforwardPi},
+};
+
+std::unique_ptr<PathController> MakePathController(const SimulationConfig& config) {
+  switch (config.controller.path) {
+    case PathControllerKind::kPurePursuit:
+      return std::make_unique<PurePursuitController>(config.pure_pursuit);
+    case PathControllerKind::kStanley:
+      return std::make_unique<StanleyController>(config.stanley);
+    case PathControllerKind::kTrackingLaw:
+      break;
+  }
+  return std::make_unique<TrackingLawController>(config.law);
+}
+
+std::unique_ptr<VelocityLoop> MakeLoop(const SimulationConfig& config) {
+  switch (config.controller.loop) {
+    case LoopKind::kPid:
+      return std::make_unique<IncrementalPid>(config.pid, config.period_s);
+    case LoopKind::kImprovedPid:
+      return std::make_unique<SwitchingPid>(config.improved_pid, config.period_s);
+    case LoopKind::kImprovedPidFiltered:
+      return std::make_unique<SwitchingPid>(config.improved_pid_filtered, config.period_s);
+    case LoopKind::kFeedforwardPi:
+      return std::make_unique<IncrementalPid>(config.trim_pi, config.period_s);
+    case LoopKind::kIdeal:
+      break;
+  }
+  return nullptr;
+}
+
+Status ValidateConfig(const Mission& mission, const SimulationConfig& config) {
+  if (mission.path.size() < 2) {
+    return Status::InvalidArgument("mission has no sampled path (need at least two samples)");
+  }
+  if (mission.segments.empty()) return Status::InvalidArgument("mission has no segments");
+  for (const PathSample& s : mission.path) {
+    if (s.segment < 0 || s.segment >= static_cast<int>(mission.segments.size())) {
+      return Status::InvalidArgument("path sample refers to a missing segment");
+    }
+  }
+  const std::pair<const char*, double> positive[] = {
+      {"speed_scale_mps", config.speed_scale_mps},
+      {"turn_scale_radps", config.turn_scale_radps},
+      {"search_ahead_m", config.progress.search_ahead_m},
+      {"creep_speed_mps", config.progress.creep_speed_mps},
+      {"end_tolerance_m", config.progress.end_tolerance_m},
+      {"stop_capture_m", config.progress.stop_capture_m},
+      {"stop_align_tolerance_rad", config.progress.stop_align_tolerance_rad},
+      {"stop_align_rate_radps", config.progress.stop_align_rate_radps},
+      {"max_lateral_error_m", config.progress.max_lateral_error_m},
+      {"timeout_factor", config.progress.timeout_factor},
+      {"min_timeout_s", config.progress.min_timeout_s},
+      {"pid ti_s", config.pid.ti_s},
+      {"improved pid ti3_s", config.improved_pid.ti3_s},
+      {"improved pid fallback ti_s", config.improved_pid.fallback.ti_s},
+      {"filtered pid ti3_s", config.improved_pid_filtered.ti3_s},
+      {"filtered pid fallback ti_s", config.improved_pid_filtered.fallback.ti_s},
+      {"trim pi ti_s", config.trim_pi.ti_s},
+  };
+  for (const auto& [name, value] : positive) {
+    if (!std::isfinite(value) || value <= 0) {
+      return Status::InvalidArgument(std::string("simulation ") + name +
+                                     " must be positive and finite");
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+SwitchingPidParams FilteredSwitchingPidDefaults() {
+  SwitchingPidParams p;
+  p.filter_time_constant_s = 0.1;
+  p.hold_samples = 3;
+  p.integral_in_every_case = true;
+  return p;
+}
+
+StatusOr<ControllerSpec> ParseController(std::string_view name) {
+  ControllerSpec spec;
+  const size_t plus = name.find('+');
+  const std::string_view path = name.substr(0, plus);
+  const std::string_view loop = plus == std::string_view::npos ? "" : name.substr(plus + 1);
+  auto find_loop = [](std::string_view n, LoopKind* out) {
+    for (const auto& [loop_name, kind] : kLoopNames) {
+      if (n == loop_name) {
+        *out = kind;
+        return true;
+      }
+    }
+    return false;
+  };
+  bool known = false;
+  if (plus == std::string_view::npos && find_loop(path, &spec.loop)) {
+    spec.path = PathControllerKind::kTrackingLaw;
+    known = true;
+  } else {
+    for (const auto& [path_name, kind] : kPathNames) {
+      if (path == path_name) {
+        spec.path = kind;
+        spec.loop = LoopKind::kPid;
+        known = loop.empty() || find_loop(loop, &spec.loop);
+      }
+    }
+  }
+  if (!known) {
+    return Status::InvalidArgument(
+        "unknown controller '" + std::string(name) +
+        "' (expected pid, improved-pid, improved-pid-filtered, ideal, pure-pursuit, stanley, "
+        "or PATH+LOOP)");
+  }
+  return spec;
+}
+
+std::string ControllerName(const ControllerSpec& spec) {
+  std::string loop, path;
+  for (const auto& [n, kind] : kLoopNames) {
+    if (kind == spec.loop) loop = n;
+  }
+  for (const auto& [n, kind] : kPathNames) {
+    if (kind == spec.path) path = n;
+  }
+  if (spec.path == PathControllerKind::kTrackingLaw) return loop;
+  return spec.loop == LoopKind::kPid ? path : path + "+" + loop;
+}
+
+const char* RunOutcomeName(RunOutcome outcome) {
+  switch (outcome) {
+    case RunOutcome::kReachedEnd:
+      return "reached_end";
+    case RunOutcome::kLateralErrorAbort:
+      return "lateral_error";
+    case RunOutcome::kTimeout:
+      return "timeout";
+  }
+  return "?";
+}
+
+StatusOr<SimulationResult> Simulate(const Mission& mission, const SimulationConfig& config) {
+  if (Status s = ValidateConfig(mission, config); !s.ok()) return s;
+  const std::vector<PathSample>& path = mission.path;
+  const PathSample& first = path.front();
+  const Vec2 start = first.position + Rotate(config.start_offset.position(), first.heading_rad);
+  const Pose2D start_pose{start.x(), start.y(),
+                          WrapAngle(first.heading_rad + config.start_offset.theta_rad)};
+  PlantParams plant_params = config.plant;
+  const bool ideal = config.controller.loop == LoopKind::kIdeal;
+  plant_params.ideal_actuators = plant_params.ideal_actuators || ideal;
+  StatusOr<Plant> created =
+      Plant::Create(plant_params, start_pose, config.period_s, config.substeps);
+  if (!created.ok()) return created.status();
+  Plant& plant = *created;
+
+  const PathCursor cursor(path);
+  std::unique_ptr<PathController> controller = MakePathController(config);
+  std::unique_ptr<VelocityLoop> drive_loop = MakeLoop(config);
+  std::unique_ptr<VelocityLoop> steer_loop = MakeLoop(config);
+  NormalRng rng(config.seed);
+  const ProgressParams& progress = config.progress;
+  const double timeout_s =
+      std::max(progress.min_timeout_s, progress.timeout_factor * PathDuration(path));
+
+  // Arc lengths of the stops inside the path (kinks) and of its end, in order.
+  std::vector<double> stops_s;
+  for (size_t i = 1; i + 1 < path.size(); ++i) {
+    if (path[i].speed_mps <= 0) stops_s.push_back(path[i].s_m);
+  }
+  stops_s.push_back(path.back().s_m);
+  size_t next_stop = 0;
+
+  SimulationResult result;
+  result.samples.reserve(static_cast<size_t>(std::min(timeout_s / config.period_s, 4e6)) / 2);
+  int ref_index = 0;
+  bool engaged = false;
+  const bool can_pivot = config.plant.kind == PlantKind::kUnicycle;
+  bool aligning = false;  // turning on the spot at a stop toward the next piece
+  while (true) {
+    const PlantState& state = plant.state();
+    const Measurement measured = plant.Measure(config.sensors, rng);
+    PathPoint ref = cursor.Project(measured.pose.position(), ref_index, 0, progress.search_ahead_m);
+    const int next = ref.index + 1;
+    if (next + 1 < static_cast<int>(path.size()) && path[next].speed_mps <= 0 &&
+        ((measured.pose.position() - path[next].position).norm() < progress.stop_capture_m ||
+         ref.s_m >= path[next].s_m - 1e-9)) {
+      ref = cursor.Project(measured.pose.position(), next, 0, progress.search_ahead_m);
+      aligning = can_pivot;
+    }
+    ref_index = ref.index;
+    // The closest path point to the true position, within 0.5 m of arc length of the reference.
+    const PathPoint truth = cursor.Project(state.pose.position(), ref_index, 0.5, 0.5);
+
+    SimSample sample;
+    sample.t_s = state.time_s;
+    sample.pose = state.pose;
+    sample.speed_mps = state.speed_mps;
+    sample.angular_speed_radps = state.angular_speed_radps;
+    sample.ref_position = ref.position;
+    sample.ref_s_m = ref.s_m;
+    sample.lateral_error_m = LateralError(truth, state.pose.position());
+    sample.heading_error_rad = WrapAngle(state.pose.theta_rad - truth.heading_rad);
+    sample.segment = truth.segment;
+    sample.odometer_m = state.odometer_m;
+
+    const bool at_end = cursor.length_m() - ref.s_m <= progress.end_tolerance_m;
+    const bool lost = std::abs(sample.lateral_error_m) > progress.max_lateral_error_m;
+    const bool late = state.time_s > timeout_s;
+    if (at_end || lost || late) {
+      result.outcome = at_end ? RunOutcome::kReachedEnd
+                              : (lost ? RunOutcome::kLateralErrorAbort : RunOutcome::kTimeout);
+      result.run_time_s = state.time_s;
+      result.tracked_length_m = state.odometer_m;
+      result.samples.push_back(sample);
+      break;
+    }
+
+    ControlReference control_ref;
+    control_ref.point = ref;
+    control_ref.speed_mps = std::max(ref.speed_mps, progress.creep_speed_mps);
+    control_ref.angular_speed_radps = control_ref.speed_mps * ref.curvature_1pm;
+    while (next_stop + 1 < stops_s.size() && stops_s[next_stop] <= ref.s_m) ++next_stop;
+    control_ref.next_stop_s_m = stops_s[next_stop];
+    control_ref.cursor = &cursor;
+    const double align_error = WrapAngle(ref.heading_rad - measured.pose.theta_rad);
+    aligning = aligning && std::abs(align_error) > progress.stop_align_tolerance_rad;
+    const ControlOutput out =
+        aligning
+            ? ControlOutput{{0, std::copysign(progress.stop_align_rate_radps, align_error)}, false}
+            : controller->Compute(measured, control_ref);
+    sample.desired = out.command;
+    sample.law_saturated = out.saturated;
+
+    ActuatorCommand u;
+    if (ideal) {
+      u = plant.Inverse(out.command);
+    } else {
+      const double e_drive = (out.command.speed_mps - measured.speed_mps) / config.speed_scale_mps;
+      const double e_steer = (out.command.angular_speed_radps - measured.angular_speed_radps) /
+                             config.turn_scale_radps;
+      if (!engaged) {
+        // Bumpless start from the actuators' current (resting) signals.
+        drive_loop->Reset(0, e_drive);
+        steer_loop->Reset(0, e_steer);
+        engaged = true;
+      }
+      u.drive = drive_loop->Update(e_drive);
+      u.steer = steer_loop->Update(e_steer);
+      if (config.controller.loop == LoopKind::kFeedforwardPi) {
+        // The loops only trim the kinematic inverse.
+        const ActuatorCommand ff = plant.Inverse(out.command);
+        u.drive = std::clamp(ff.drive + u.drive, -1.0, 1.0);
+        u.steer = std::clamp(ff.steer + u.steer, -1.0, 1.0);
+      }
+      sample.case_drive = drive_loop->last_case();
+      sample.case_steer = steer_loop->last_case();
+    }
+    sample.u = u;
+    sample.actuator_saturated = std::abs(u.drive) >= 1 || std::abs(u.steer) >= 1;
+    result.samples.push_back(sample);
+    plant.Step(u);
+  }
+  return result;
+}
+
+Mission MissionFromSegments(std::vector<Segment> segments, const PlanParams& params) {
+  Mission mission;
+  mission.params = params;
+  mission.path = SamplePath(segments, params.robot, params.sample_step_m);
+  mission.segments = std::move(segments);
+  return mission;
+}
+
+}  // namespace furrow

@@ -1,0 +1,183 @@
+#include "engine/path.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace furrow {
+namespace {
+
+RobotParams TestRobot() {
+  RobotParams r;
+  r.cruise_speed_mps = 1.0;
+  r.max_speed_mps = 3.0;
+  r.max_angular_speed_radps = 2.0;
+  r.max_accel_mps2 = 0.5;
+  return r;
+}
+
+// A line east, a counter-clockwise quarter arc of radius 0.3 m (its limit 2 / (1 / 0.3) = 0.6 m/s
+// is below cruise), then a line north: tangent-continuous, no kinks.
+std::vector<Segment> LineArcLine() {
+  std::vector<Segment> segs;
+  segs.push_back(Segment::Line(SegmentType::kSwath, 1, {0, 0}, {5, 0}));
+  segs.push_back(Segment::Arc(SegmentType::kTurn, 1, {5, 0.3}, 0.3, -M_PI / 2, M_PI / 2));
+  segs.push_back(Segment::Line(SegmentType::kSwath, 1, segs.back().end, {5.3, 5.3}));
+  return segs;
+}
+
+TEST(PathTest, SpacingAtMostStepAndEndsExact) {
+  const auto segs = LineArcLine();
+  const double step = 0.1;
+  const auto path = SamplePath(segs, TestRobot(), step);
+  ASSERT_GT(path.size(), 2u);
+  EXPECT_EQ(path.front().position, segs.front().start);
+  EXPECT_EQ(path.back().position, segs.back().end);
+  for (size_t i = 1; i < path.size(); ++i) {
+    const double gap = (path[i].position - path[i - 1].position).norm();
+    EXPECT_LE(gap, step + 1e-12) << "at sample " << i;
+    EXPECT_GT(gap, 1e-6) << "duplicate sample at " << i;
+  }
+  // Sample count: ceil(len / step) pieces per segment, no duplicates at joints.
+  size_t pieces = 0;
+  for (const auto& s : segs) pieces += static_cast<size_t>(std::ceil(s.length_m / step - 1e-9));
+  EXPECT_EQ(path.size(), pieces + 1);
+}
+
+TEST(PathTest, PositionsHeadingsAndSegmentsMatchTheSegments) {
+  const auto segs = LineArcLine();
+  const auto path = SamplePath(segs, TestRobot(), 0.05);
+  double base = 0;
+  int seg = 0;
+  for (const auto& p : path) {
+    while (seg + 1 < static_cast<int>(segs.size()) && p.segment > seg) base += segs[seg++].length_m;
+    ASSERT_EQ(p.segment, seg);
+    const double local = p.s_m - base;
+    EXPECT_NEAR((segs[seg].PointAt(local) - p.position).norm(), 0, 1e-9);
+    EXPECT_NEAR(WrapAngle(segs[seg].HeadingAt(local) - p.heading_rad), 0, 1e-9);
+    EXPECT_DOUBLE_EQ(p.curvature_1pm, segs[seg].Curvature());
+  }
+}
+
+TEST(PathTest, ArcSpeedsRespectAngularLimit) {
+  const RobotParams robot = TestRobot();
+  const auto segs = LineArcLine();
+  const auto path = SamplePath(segs, robot, 0.1);
+  int on_arc = 0;
+  for (const auto& p : path) {
+    EXPECT_LE(p.speed_mps * std::abs(p.curvature_1pm), robot.max_angular_speed_radps + 1e-9);
+    if (p.segment == 1) {
+      ++on_arc;
+      EXPECT_LE(p.speed_mps * (1 / 0.3), robot.max_angular_speed_radps + 1e-9);
+    }
+  }
+  EXPECT_GT(on_arc, 3);
+  // The joint samples at both ends of the arc lie on it: they obey the arc's limit too.
+  for (size_t i = 1; i < path.size(); ++i) {
+    if (path[i].segment != path[i - 1].segment) {
+      EXPECT_LE(path[i - 1].speed_mps, 0.6 + 1e-9) << "joint before sample " << i;
+    }
+  }
+}
+
+TEST(PathTest, AccelerationBoundAndRestAtEnds) {
+  const RobotParams robot = TestRobot();
+  const auto path = SamplePath(LineArcLine(), robot, 0.1);
+  EXPECT_EQ(path.front().speed_mps, 0);
+  EXPECT_EQ(path.back().speed_mps, 0);
+  double vmax = 0;
+  for (size_t i = 1; i < path.size(); ++i) {
+    const double ds = path[i].s_m - path[i - 1].s_m;
+    const double dv2 =
+        path[i].speed_mps * path[i].speed_mps - path[i - 1].speed_mps * path[i - 1].speed_mps;
+    EXPECT_LE(std::abs(dv2), 2 * robot.max_accel_mps2 * ds + 1e-9) << "at sample " << i;
+    EXPECT_LE(path[i].speed_mps, robot.cruise_speed_mps + 1e-12);
+    vmax = std::max(vmax, path[i].speed_mps);
+  }
+  EXPECT_NEAR(vmax, robot.cruise_speed_mps, 1e-12);  // 5 m lines reach cruise
+}
+
+TEST(PathTest, KinkStopsTheRobot) {
+  std::vector<Segment> segs;
+  segs.push_back(Segment::Line(SegmentType::kTransit, 0, {0, 0}, {4, 0}));
+  segs.push_back(Segment::Line(SegmentType::kTransit, 0, {4, 0}, {4, 4}));
+  const auto path = SamplePath(segs, TestRobot(), 0.1);
+  bool found = false;
+  for (const auto& p : path) {
+    if ((p.position - Vec2(4, 0)).norm() < 1e-12) {
+      found = true;
+      EXPECT_EQ(p.speed_mps, 0);
+    }
+  }
+  EXPECT_TRUE(found);
+  // A bend of half a degree is not a kink.
+  segs[1] =
+      Segment::Line(SegmentType::kTransit, 0, {4, 0},
+                    Vec2(4, 0) + 4 * Vec2(std::cos(0.5 * M_PI / 180), std::sin(0.5 * M_PI / 180)));
+  const auto smooth = SamplePath(segs, TestRobot(), 0.1);
+  for (const auto& p : smooth) {
+    if ((p.position - Vec2(4, 0)).norm() < 1e-12) {
+      EXPECT_GT(p.speed_mps, 0.5);
+    }
+  }
+}
+
+TEST(PathTest, DurationOfStraightLineIsTrapezoidal) {
+  // 10 m at cruise 1 m/s, a = 0.5: ramps of 1 m take 2 s each, 8 m cruise take 8 s.
+  const RobotParams robot = TestRobot();
+  const std::vector<Segment> segs = {Segment::Line(SegmentType::kSwath, 1, {0, 0}, {10, 0})};
+  const auto path = SamplePath(segs, robot, 0.1);
+  EXPECT_NEAR(PathDuration(path, robot.max_accel_mps2), 12.0, 0.12);
+  EXPECT_NEAR(PathDuration(path, robot.max_accel_mps2), 12.0, 1e-9);  // exact at samples
+  // Short line: triangular profile, t = 2 sqrt(L / a).
+  const std::vector<Segment> shorty = {Segment::Line(SegmentType::kSwath, 1, {0, 0}, {1.2, 0})};
+  EXPECT_NEAR(PathDuration(SamplePath(shorty, robot, 0.1)), 2 * std::sqrt(1.2 / 0.5), 0.012);
+}
+
+TEST(PathTest, ArcLengthMonotoneAndTotal) {
+  const auto segs = LineArcLine();
+  const auto path = SamplePath(segs, TestRobot(), 0.07);
+  for (size_t i = 1; i < path.size(); ++i) EXPECT_GT(path[i].s_m, path[i - 1].s_m);
+  double total = 0;
+  for (const auto& s : segs) total += s.length_m;
+  EXPECT_NEAR(path.back().s_m, total, 1e-12);
+  EXPECT_EQ(path.front().s_m, 0);
+}
+
+TEST(PathTest, ZeroLengthSegmentsAreHarmless) {
+  std::vector<Segment> segs;
+  segs.push_back(Segment::Line(SegmentType::kTransit, 0, {0, 0}, {0, 0}));
+  segs.push_back(Segment::Line(SegmentType::kSwath, 1, {0, 0}, {3, 0}));
+  segs.push_back(Segment::Arc(SegmentType::kTurn, 1, {3, 1}, 1, -M_PI / 2, 0));
+  segs.push_back(Segment::Line(SegmentType::kTransit, 0, {3, 0}, {3, 0}));
+  segs.push_back(Segment::Line(SegmentType::kSwath, 1, {3, 0}, {6, 0}));
+  segs.push_back(Segment::Line(SegmentType::kTransit, 0, {6, 0}, {6, 0}));
+  const auto path = SamplePath(segs, TestRobot(), 0.1);
+  ASSERT_EQ(path.size(), 61u);
+  EXPECT_EQ(path.front().position, Vec2(0, 0));
+  EXPECT_EQ(path.back().position, Vec2(6, 0));
+  for (const auto& p : path) {
+    EXPECT_TRUE(std::isfinite(p.speed_mps));
+    EXPECT_TRUE(std::isfinite(p.heading_rad));
+    EXPECT_TRUE(std::isfinite(p.position.x()) && std::isfinite(p.position.y()));
+  }
+  EXPECT_NEAR(path[30].speed_mps, 1.0, 1e-12);  // the zero-length joint at x = 3 is no kink
+  EXPECT_TRUE(SamplePath({}, TestRobot(), 0.1).empty());
+  EXPECT_TRUE(SamplePath(segs, TestRobot(), 0).empty());
+  EXPECT_EQ(SamplePath({segs[0]}, TestRobot(), 0.1).size(), 1u);
+}
+
+TEST(PathTest, RestToRestPieceHasFiniteDuration) {
+  // Two kinks 0.05 m apart: the piece between them has both ends at rest.
+  std::vector<Segment> segs;
+  segs.push_back(Segment::Line(SegmentType::kTransit, 0, {0, 0}, {2, 0}));
+  segs.push_back(Segment::Line(SegmentType::kTransit, 0, {2, 0}, {2, 0.05}));
+  segs.push_back(Segment::Line(SegmentType::kTransit, 0, {2, 0.05}, {0, 0.05}));
+  const auto path = SamplePath(segs, TestRobot(), 0.1);
+  const double t = PathDuration(path, 0.5);
+  EXPECT_TRUE(std::isfinite(t));
+  EXPECT_NEAR(t, 2 * (2 * std::sqrt(2 / 0.5)) + 2 * std::sqrt(0.05 / 0.5), 1e-6);
+}
+
+}  // namespace
+}  // namespace furrow
