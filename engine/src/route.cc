@@ -15,6 +15,7 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kLocalSearchEvery = 25;  // generations between local searches on the best
+constexpr int kStallGenerations = 30;  // stop once the best has not improved for this long
 
 int CellCount(const RoutingProblem& problem) {
   return static_cast<int>(problem.variants.size());
@@ -458,8 +459,16 @@ Route GeneticRoute(const RoutingProblem& problem, const GaParams& params, const 
   };
   std::vector<Individual> next;
   next.reserve(population);
-  for (int gen = 0; gen < params.generations; ++gen) {
+  double best_so_far = std::numeric_limits<double>::infinity();
+  int stalled = 0;
+  for (int gen = 0; gen < params.generations && stalled < kStallGenerations; ++gen) {
     sort_ranks();
+    if (pop[rank[0]].cost < best_so_far - 1e-9) {
+      best_so_far = pop[rank[0]].cost;
+      stalled = 0;
+    } else {
+      ++stalled;
+    }
     next.clear();
     for (int e = 0; e < elite; ++e) next.push_back(pop[rank[e]]);  // elitism: never worse
     while (static_cast<int>(next.size()) < population) {

@@ -7,6 +7,7 @@
 
 #include "engine/coverage.h"
 #include "engine/field.h"
+#include "engine/field_generators.h"
 
 namespace furrow {
 namespace {
@@ -184,46 +185,13 @@ TEST(PlannerTest, WorkLimitStopsHugePlans) {
   EXPECT_EQ(m.status().code(), StatusCode::kResourceExhausted);
 }
 
-// Property test: random star-shaped fields with random convex obstacles kept apart from each
-// other and from the boundary, so that the robot fits between them.
-Field RandomField(std::mt19937_64& rng) {
-  auto uniform = [&rng](double a, double b) {
-    return a + (b - a) * static_cast<double>(rng() >> 11) / static_cast<double>(1ull << 53);
-  };
-  Field f;
-  const int n = 5 + static_cast<int>(rng() % 8);
-  const double radius = uniform(12, 25);
-  for (int i = 0; i < n; ++i) {
-    const double a = 2 * M_PI * (i + uniform(-0.3, 0.3)) / n;
-    const double r = radius * uniform(0.75, 1.0);
-    f.boundary.push_back({r * std::cos(a), r * std::sin(a)});
-  }
-  const int obstacles = static_cast<int>(rng() % 5);
-  std::vector<std::pair<Vec2, double>> placed;
-  for (int k = 0; k < obstacles * 4 && static_cast<int>(placed.size()) < obstacles; ++k) {
-    const Vec2 c(uniform(-0.5, 0.5) * radius, uniform(-0.5, 0.5) * radius);
-    const double size = uniform(1.0, 3.0);
-    bool ok = c.norm() + size + 3 < 0.75 * radius * std::cos(M_PI / n);
-    for (const auto& [pc, ps] : placed) ok = ok && (pc - c).norm() > ps + size + 3;
-    if (!ok) continue;
-    placed.push_back({c, size});
-    Ring ring;
-    const int m = 3 + static_cast<int>(rng() % 4);
-    const double phase = uniform(0, 2 * M_PI);
-    for (int i = 0; i < m; ++i) {
-      const double a = phase + 2 * M_PI * i / m;
-      ring.push_back(c + size * Vec2(std::cos(a), std::sin(a)));
-    }
-    f.obstacles.push_back(ring);
-  }
-  return f;
-}
-
+// Property test: random star-shaped fields with random convex obstacles (see
+// field_generators.h), random sweep angles, a 1 m robot.
 TEST(PlannerTest, PropertyRandomFieldsAreFeasibleAndCovered) {
   std::mt19937_64 rng(2026);
   int planned = 0;
   for (int trial = 0; trial < 200; ++trial) {
-    const Field field = RandomField(rng);
+    const Field field = testing::RandomSmallField(rng);
     PlanParams p;
     p.swath_width_m = 1.0;
     p.robot.width_m = 1.0;

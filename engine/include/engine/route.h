@@ -18,7 +18,8 @@
 //     variant choice (dynamic programming) for each child and a 2-opt/or-opt polish of the
 //     leader, seeded with `seed_route` (the paper walk if `seed_route` is not a valid route) so
 //     that its result is never worse than it; deterministic for a seed on every machine. It
-//     calls `transit_cost` at most once per (exit, entry) pair and caches the result.
+//     calls `transit_cost` at most once per (exit, entry) pair and caches the result. It stops
+//     after `generations`, or earlier once the best has not improved for 30 generations.
 // `transit_cost` should return +infinity for an impossible transit; if it is empty, the
 // straight-line distance is used.
 #pragma once
