@@ -64,54 +64,6 @@ TEST(PlannerTest, PaperFieldMissionIsFeasibleAndCovers) {
   EXPECT_GT(m.stats.planned_duration_s, m.stats.path_length_m / m.params.robot.cruise_speed_mps);
 }
 
-TEST(PlannerTest, CellFourFoldBackMatchesThePaper) {
-  // Our cell 2 is the paper's cell (4): x 0..6, y 3..9, 20 swaths 0.3 m apart from y = 8.85 to
-  // y = 3.15 (or the reverse, by the chosen order).
-  const Mission m = MustPlan(PaperField(), PlanParams{});
-  std::vector<const Segment*> swaths;
-  for (const Segment& s : m.segments) {
-    if (s.type == SegmentType::kSwath && s.cell == 2) swaths.push_back(&s);
-  }
-  ASSERT_EQ(swaths.size(), 20u);
-  const double first_y = swaths.front()->start.y(), last_y = swaths.back()->end.y();
-  EXPECT_NEAR(std::max(first_y, last_y), 8.85, 1e-9);
-  EXPECT_NEAR(std::min(first_y, last_y), 3.15, 1e-9);
-  for (size_t i = 1; i < swaths.size(); ++i) {
-    EXPECT_NEAR(std::abs(swaths[i]->start.y() - swaths[i - 1]->start.y()), 0.3, 1e-9);
-  }
-  // The first and last swaths start and end on the same wall (x = 0 or x = 6, whichever the
-  // order enters by), at the robot's half-width from it: the paper's x = 0.0 would put half the
-  // robot outside the field.
-  const double start_x = swaths.front()->start.x(), end_x = swaths.back()->end.x();
-  EXPECT_NEAR(std::min(std::abs(start_x - 0.15), std::abs(start_x - 5.85)), 0, 1e-3);
-  EXPECT_NEAR(start_x, end_x, 1e-9);
-}
-
-TEST(PlannerTest, SemicircleTurnsAtThePapersSpacing) {
-  const Mission m = MustPlan(PaperField(), PlanParams{});
-  int arcs = 0;
-  for (const Segment& s : m.segments) {
-    if (s.type != SegmentType::kTurn) continue;
-    ++arcs;
-    EXPECT_EQ(s.kind, SegmentKind::kArc);
-    EXPECT_NEAR(s.radius_m, 0.15, 1e-9);
-    EXPECT_NEAR(std::abs(s.sweep_rad), M_PI, 1e-9);
-  }
-  EXPECT_EQ(arcs, m.stats.turns);
-}
-
-TEST(PlannerTest, BulbTurnsWhenTheRobotCannotTurnThatTight) {
-  PlanParams p;
-  p.robot.min_turn_radius_m = 0.4;
-  const Field field = PaperField();
-  const Mission m = MustPlan(field, p);
-  ExpectFeasible(field, m);
-  EXPECT_GE(m.stats.coverage_ratio, 0.995);
-  int turn_arcs = 0;
-  for (const Segment& s : m.segments) turn_arcs += s.type == SegmentType::kTurn;
-  EXPECT_EQ(turn_arcs, 3 * m.stats.turns);
-}
-
 TEST(PlannerTest, DeterministicForASeed) {
   PlanParams p;
   p.seed = 42;

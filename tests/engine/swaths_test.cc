@@ -1,0 +1,100 @@
+// The swath stage through the planner: fold-back rows, turns, headlands on real missions.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "engine/coverage.h"
+#include "engine/field.h"
+#include "engine/planner.h"
+
+namespace furrow {
+namespace {
+
+Ring Rect(double x0, double y0, double x1, double y1) {
+  return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+}
+
+Field PaperField() {
+  return {
+      "paper", Rect(0, 0, 24, 15), {Rect(6, 3, 9, 9), Rect(0, 13.5, 6, 15), Rect(6, 9, 12, 15)}};
+}
+
+Mission MustPlan(const Field& f, const PlanParams& p) {
+  StatusOr<Mission> m = Plan(f, p);
+  EXPECT_TRUE(m.ok()) << m.status().ToString();
+  return m.ok() ? *m : Mission{};
+}
+
+TEST(SwathsTest, CellFourFoldBackMatchesThePaper) {
+  // Our cell 2 is the paper's cell (4): x 0..6, y 3..9, 20 swaths 0.3 m apart from y = 8.85 to
+  // y = 3.15 (or the reverse, by the chosen order).
+  const Mission m = MustPlan(PaperField(), PlanParams{});
+  std::vector<const Segment*> swaths;
+  for (const Segment& s : m.segments) {
+    if (s.type == SegmentType::kSwath && s.cell == 2) swaths.push_back(&s);
+  }
+  ASSERT_EQ(swaths.size(), 20u);
+  const double first_y = swaths.front()->start.y(), last_y = swaths.back()->end.y();
+  EXPECT_NEAR(std::max(first_y, last_y), 8.85, 1e-9);
+  EXPECT_NEAR(std::min(first_y, last_y), 3.15, 1e-9);
+  for (size_t i = 1; i < swaths.size(); ++i) {
+    EXPECT_NEAR(std::abs(swaths[i]->start.y() - swaths[i - 1]->start.y()), 0.3, 1e-9);
+  }
+  // The first and last swaths start and end on the same wall (x = 0 or x = 6, whichever the
+  // order enters by), at the robot's half-width from it: the paper's x = 0.0 would put half the
+  // robot outside the field.
+  const double start_x = swaths.front()->start.x(), end_x = swaths.back()->end.x();
+  EXPECT_NEAR(std::min(std::abs(start_x - 0.15), std::abs(start_x - 5.85)), 0, 1e-3);
+  EXPECT_NEAR(start_x, end_x, 1e-9);
+}
+
+TEST(SwathsTest, SemicircleTurnsAtThePapersSpacing) {
+  const Mission m = MustPlan(PaperField(), PlanParams{});
+  int arcs = 0;
+  for (const Segment& s : m.segments) {
+    if (s.type != SegmentType::kTurn) continue;
+    ++arcs;
+    EXPECT_EQ(s.kind, SegmentKind::kArc);
+    EXPECT_NEAR(s.radius_m, 0.15, 1e-9);
+    EXPECT_NEAR(std::abs(s.sweep_rad), M_PI, 1e-9);
+  }
+  EXPECT_EQ(arcs, m.stats.turns);
+}
+
+TEST(SwathsTest, BulbTurnsWhenTheRobotCannotTurnThatTight) {
+  PlanParams p;
+  p.robot.min_turn_radius_m = 0.4;
+  const Field field = PaperField();
+  const Mission m = MustPlan(field, p);
+  EXPECT_GE(MinClearance(ValidateField(field)->free_space, m.segments), 0.15 - 1e-3);
+  EXPECT_GE(m.stats.coverage_ratio, 0.995);
+  int turn_arcs = 0;
+  for (const Segment& s : m.segments) turn_arcs += s.type == SegmentType::kTurn;
+  EXPECT_EQ(turn_arcs, 3 * m.stats.turns);
+}
+
+TEST(SwathsTest, HeadlandsFollowTheSideWalls) {
+  const Mission m = MustPlan(PaperField(), PlanParams{});
+  // Cell 2 (x 0..6, y 3..9): one headland pass on each wall, 0.15 m from it, cut line to cut line.
+  double left = 0, right = 0;
+  for (const Segment& s : m.segments) {
+    if (s.type != SegmentType::kHeadland || s.cell != 2) continue;
+    EXPECT_NEAR(s.start.x(), s.end.x(), 1e-9);
+    if (std::abs(s.start.x() - 0.15) < 1e-3) left += s.length_m;
+    if (std::abs(s.start.x() - 5.85) < 1e-3) right += s.length_m;
+  }
+  EXPECT_NEAR(left, 6, 1e-3);
+  EXPECT_NEAR(right, 6, 1e-3);
+}
+
+TEST(SwathsTest, WithoutHeadlandsTheTurnsLeaveScallops) {
+  PlanParams p;
+  p.headlands = false;
+  const Mission without = MustPlan(PaperField(), p);
+  const Mission with = MustPlan(PaperField(), PlanParams{});
+  EXPECT_LT(without.stats.coverage_ratio, 0.995);  // below the 99.5 % requirement
+  EXPECT_GT(with.stats.coverage_ratio, without.stats.coverage_ratio);
+}
+
+}  // namespace
+}  // namespace furrow
