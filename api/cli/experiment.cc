@@ -26,17 +26,22 @@ namespace furrow::cli {
 StatusOr<std::string> ReadTextFile(const std::string& path);
 Status WriteTextFile(const std::string& path, const std::string& text);
 nlohmann::json RunMetricsToJson(const RunMetrics& m);
-std::string RunCsv(const Mission& mission, const SimulationResult& run);
+std::string RunCsv(const Mission& mission, const SimulationResult& run, int every);
 
 namespace {
 
 // The controllers of the experiment, in table order; the first two are the paper's.
-const char* const kControllers[] = {"pid",   "improved-pid", "improved-pid-filtered",
-                                    "ideal", "pure-pursuit", "stanley"};
+// Then the ideal-actuator bound, the baselines with the paper's PID loops, our best
+// (tuned-law+ff-pi) and the baselines with the same feedforward loops.
+const char* const kControllers[] = {
+    "pid",     "improved-pid",    "improved-pid-filtered", "ideal",        "pure-pursuit",
+    "stanley", "tuned-law+ff-pi", "pure-pursuit+ff-pi",    "stanley+ff-pi"};
 // The robot starts off the path like the paper's Fig. 8: 0.1 m to the side, 5 degrees off.
 constexpr double kStartLateral_m = 0.1;
 constexpr double kStartHeading_deg = 5;
 constexpr double kFig8Window_s = 15;
+// The per-run CSVs keep every 5th control period (10 Hz) to stay small.
+constexpr int kCsvEvery = 5;
 
 int Fail(int code, std::string message) {
   std::replace(message.begin(), message.end(), '\n', ' ');
@@ -212,7 +217,7 @@ std::string Fig7(const Mission& mission, int cell, const std::vector<NamedRun>& 
   const double scale = 110, x0 = 60, y0 = 40;
   const double w = (hi.x() - lo.x()) * scale, h = (hi.y() - lo.y()) * scale;
   std::ostringstream out;
-  out << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w + 260 << "' height='" << h + 90
+  out << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w + 340 << "' height='" << h + 90
       << "' font-family='sans-serif'>\n<rect width='100%' height='100%' fill='white'/>\n"
       << "<text x='" << x0
       << "' y='24' font-size='14'>Cell (4): planned path and tracked "
@@ -242,7 +247,7 @@ std::string Fig8(const std::vector<NamedRun>& runs) {
   const Vec2 lat_lo(0, -1.1 * lat_max), lat_hi(kFig8Window_s, 1.1 * lat_max);
   const Vec2 head_lo(0, -1.1 * head_max), head_hi(kFig8Window_s, 1.1 * head_max);
   std::ostringstream out;
-  out << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w + 280 << "' height='" << 2 * h + 140
+  out << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w + 340 << "' height='" << 2 * h + 140
       << "' font-family='sans-serif'>\n<rect width='100%' height='100%' "
       << "fill='white'/>\n<text x='" << x0 << "' y='24' font-size='14'>Displacement and "
       << "heading deviation over the first 15 s (seed 1), after the paper's Fig. 8</text>\n"
@@ -315,7 +320,7 @@ int RunExperiment(const std::vector<std::string>& args) {
         const std::string csv = (std::filesystem::path(out_dir) / "runs" /
                                  (std::string(name) + "-seed" + std::to_string(seed) + ".csv"))
                                     .string();
-        if (Status s = WriteTextFile(csv, RunCsv(*mission, *run)); !s.ok()) {
+        if (Status s = WriteTextFile(csv, RunCsv(*mission, *run, kCsvEvery)); !s.ok()) {
           return Fail(2, s.message());
         }
         if (seed == 1) first_runs[name] = std::move(*run);
@@ -347,11 +352,13 @@ int RunExperiment(const std::vector<std::string>& args) {
         {"traditional PID (pid)", &first_runs["pid"]},
         {"improved PID (improved-pid)", &first_runs["improved-pid"]},
         {"variant (improved-pid-filtered)", &first_runs["improved-pid-filtered"]}};
+    std::vector<NamedRun> fig8_runs = paper_runs;
+    fig8_runs.push_back({"ours (tuned-law+ff-pi)", &first_runs["tuned-law+ff-pi"]});
     const std::pair<std::filesystem::path, std::string> outputs[] = {
         {dir / "summary.json", summary_text},
         {dir / "table.md", Table(aggregates, planned_m, seeds, *plant_kind)},
         {dir / "fig7.svg", Fig7(*mission, cell, paper_runs)},
-        {dir / "fig8.svg", Fig8(paper_runs)},
+        {dir / "fig8.svg", Fig8(fig8_runs)},
     };
     for (const auto& [path, content] : outputs) {
       if (Status s = WriteTextFile(path.string(), content); !s.ok()) return Fail(2, s.message());

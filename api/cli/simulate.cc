@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iostream>
@@ -63,13 +64,14 @@ nlohmann::json RunMetricsToJson(const RunMetrics& m) {
   };
 }
 
-std::string RunCsv(const Mission& mission, const SimulationResult& run) {
+std::string RunCsv(const Mission& mission, const SimulationResult& run, int every) {
   std::string out =
       "t_s,x_m,y_m,theta_rad,v_mps,w_radps,ref_x_m,ref_y_m,lateral_m,heading_rad,segment_type,"
       "case_drive,case_steer,u_drive,u_steer\n";
   out.reserve(out.size() + run.samples.size() * 120);
   char line[320];
-  for (const SimSample& s : run.samples) {
+  for (size_t i = 0; i < run.samples.size(); i += static_cast<size_t>(std::max(every, 1))) {
+    const SimSample& s = run.samples[i];
     const int n = std::snprintf(
         line, sizeof line, "%.2f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%s,%d,%d,%.4f,%.4f\n",
         s.t_s, s.pose.x_m, s.pose.y_m, s.pose.theta_rad, s.speed_mps, s.angular_speed_radps,
@@ -93,7 +95,7 @@ int Fail(int code, std::string message) {
 
 void PrintSummary(const std::string& controller, const SimulationConfig& config,
                   const RunMetrics& m, std::ostream& out) {
-  char buf[512];
+  char buf[1024];
   std::snprintf(
       buf, sizeof buf,
       "controller %s, plant %s, seed %llu: %s\n"
@@ -122,14 +124,13 @@ void PrintSummary(const std::string& controller, const SimulationConfig& config,
 int RunSimulate(const std::vector<std::string>& args) {
   CLI::App app{"Drive a planned mission with the tracking engine in simulation.",
                "furrow simulate"};
-  std::string mission_path, controller = "improved-pid", plant = "bicycle", csv_path;
-  std::uint64_t seed = 1;
+  std::string mission_path, controller = "improved-pid", plant = "unicycle", csv_path, seed = "1";
   bool print_json = false;
   app.add_option("MISSION", mission_path, "mission JSON file (from furrow plan --out)")->required();
   app.add_option("--controller", controller,
                  "pid | improved-pid | improved-pid-filtered | ideal | pure-pursuit | stanley "
                  "| PATH+LOOP (default improved-pid)");
-  app.add_option("--plant", plant, "unicycle | bicycle (default bicycle)");
+  app.add_option("--plant", plant, "unicycle | bicycle (default unicycle)");
   app.add_option("--seed", seed, "sensor noise seed, integer >= 0 (default 1)");
   app.add_option("--csv", csv_path, "write the per-sample CSV here");
   app.add_flag("--json", print_json, "print the metrics as JSON");
@@ -145,7 +146,14 @@ int RunSimulate(const std::vector<std::string>& args) {
 
   try {
     SimulationConfig config;
-    config.seed = seed;
+    const bool digits =
+        !seed.empty() && seed.size() <= 20 &&
+        std::all_of(seed.begin(), seed.end(), [](char c) { return c >= '0' && c <= '9'; });
+    errno = 0;
+    config.seed = digits ? std::strtoull(seed.c_str(), nullptr, 10) : 0;
+    if (!digits || errno == ERANGE) {
+      return Fail(2, "--seed: expected a non-negative integer, got '" + seed + "'");
+    }
     StatusOr<ControllerSpec> spec = ParseController(controller);
     if (!spec.ok()) return Fail(2, "--controller: " + spec.status().message());
     config.controller = *spec;
@@ -172,7 +180,7 @@ int RunSimulate(const std::vector<std::string>& args) {
     }
     const RunMetrics metrics = ComputeMetrics(*mission, *run);
     if (!csv_path.empty()) {
-      if (Status s = WriteTextFile(csv_path, RunCsv(*mission, *run)); !s.ok()) {
+      if (Status s = WriteTextFile(csv_path, RunCsv(*mission, *run, 1)); !s.ok()) {
         return Fail(2, s.message());
       }
     }

@@ -24,31 +24,12 @@ const std::vector<PathSample>& BenchPath() {
 
 // One control period of path controller + both inner loops, as the simulation runs it.
 void BM_ControlStep(benchmark::State& state, const char* name) {
-  const ControllerSpec spec = *ParseController(name);
-  const SimulationConfig config;
+  SimulationConfig config;
+  config.controller = *ParseController(name);
   const PathCursor cursor(BenchPath());
-  std::unique_ptr<PathController> controller;
-  switch (spec.path) {
-    case PathControllerKind::kTrackingLaw:
-      controller = std::make_unique<TrackingLawController>(config.law);
-      break;
-    case PathControllerKind::kPurePursuit:
-      controller = std::make_unique<PurePursuitController>(config.pure_pursuit);
-      break;
-    case PathControllerKind::kStanley:
-      controller = std::make_unique<StanleyController>(config.stanley);
-      break;
-  }
-  std::unique_ptr<VelocityLoop> drive, steer;
-  if (spec.loop == LoopKind::kPid) {
-    drive = std::make_unique<IncrementalPid>(config.pid, config.period_s);
-    steer = std::make_unique<IncrementalPid>(config.pid, config.period_s);
-  } else if (spec.loop != LoopKind::kIdeal) {
-    const SwitchingPidParams& p =
-        spec.loop == LoopKind::kImprovedPid ? config.improved_pid : config.improved_pid_filtered;
-    drive = std::make_unique<SwitchingPid>(p, config.period_s);
-    steer = std::make_unique<SwitchingPid>(p, config.period_s);
-  }
+  std::unique_ptr<PathController> controller = MakePathController(config);
+  std::unique_ptr<VelocityLoop> drive = MakeVelocityLoop(config);
+  std::unique_ptr<VelocityLoop> steer = MakeVelocityLoop(config);
   int index = 0, k = 0;
   for (auto _ : state) {
     const double x = 0.012 * (k++ % 400);
@@ -71,6 +52,7 @@ BENCHMARK_CAPTURE(BM_ControlStep, improved_pid, "improved-pid");
 BENCHMARK_CAPTURE(BM_ControlStep, improved_pid_filtered, "improved-pid-filtered");
 BENCHMARK_CAPTURE(BM_ControlStep, pure_pursuit, "pure-pursuit");
 BENCHMARK_CAPTURE(BM_ControlStep, stanley, "stanley");
+BENCHMARK_CAPTURE(BM_ControlStep, tuned_law_ff_pi, "tuned-law+ff-pi");
 
 void BM_PlantStep(benchmark::State& state) {
   PlantParams params;
@@ -121,6 +103,8 @@ BENCHMARK_CAPTURE(BM_SimulatePaperMission, pid, "pid")->Unit(benchmark::kMillise
 BENCHMARK_CAPTURE(BM_SimulatePaperMission, improved_pid_filtered, "improved-pid-filtered")
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SimulatePaperMission, ideal, "ideal")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SimulatePaperMission, tuned_law_ff_pi, "tuned-law+ff-pi")
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace furrow

@@ -17,12 +17,10 @@
 //    own increment du = 20 e(k) - 15 e(k-1) + 5 e(k-2) appears at the default 50 Hz loop.
 #pragma once
 
-#include <string_view>
 #include <vector>
 
 #include "engine/geometry.h"
 #include "engine/mission.h"
-#include "engine/status.h"
 
 namespace furrow {
 
@@ -72,8 +70,11 @@ class PathCursor {
   // `path` must outlive the cursor and hold at least two samples.
   explicit PathCursor(const std::vector<PathSample>& path) : path_(&path) {}
 
-  // The closest point to `p` on the pieces whose arc length lies in
-  // [s(from_index) - back_m, s(from_index) + ahead_m]; ties go to the earlier point.
+  // The closest point to `p` on the pieces from the last sample at or before
+  // s(from_index) - back_m up to those starting at or before s(from_index) + ahead_m; ties go
+  // to the earlier point. Headings interpolate over each piece from its own start tangent
+  // (the far sample's heading mirrored about the chord: exact for lines and arcs, and right
+  // at kinks, where the near sample carries the previous segment's heading).
   PathPoint Project(const Vec2& p, int from_index, double back_m, double ahead_m) const;
   // The point at arc length s_m (clamped to the path), searching forward from `hint_index`.
   PathPoint At(double s_m, int hint_index) const;

@@ -5,10 +5,11 @@
 // swaths, headland passes and transits (all lines) are "straights". Errors are the samples'
 // true lateral and heading errors against the closest point of the planned path. Statistics
 // are over absolute values: RMS, 95th percentile (nearest rank) and maximum.
-// Settling distance after a turn: the distance travelled from the turn's exit to the last
-// sample of the following straight stretch with |lateral| >= settle_band_m (0 if none); one
-// entry per turn left. Saturation shares count samples whose actuator signal reached |u| = 1
-// on a channel, or whose path controller clipped its command.
+// Heading statistics leave out the samples where the robot turns on the spot at a stop (the
+// path's heading is undefined at a kink). Settling distance after a turn: the distance
+// travelled from the turn's exit to the last sample on the segment that follows it with
+// |lateral| >= settle_band_m (0 if none); one entry per turn left. Saturation shares count samples
+// whose actuator signal reached |u| = 1 on a channel, or whose path controller clipped its command.
 #pragma once
 
 #include <vector>

@@ -2,24 +2,32 @@
 // along a mission's sampled path.
 //
 // Contract: Simulate() is pure and deterministic for a given config (seed included). Each
-// control period (default 20 ms): the sensors are read; the reference is the projection of
-// the measured position onto the path, searched forward from the previous reference within
-// `search_ahead_m` (so the reference advances with the robot's progress, never by a clock);
-// the reference speed is the path's profile with a creep floor (so the robot reaches stops and
-// the path's end); at a stop inside the path (a kink) the reference moves on to the next
-// piece once the robot is within `stop_capture_m` of it; the path controller gives the desired (v,
-// w); the inner loops turn it into actuator signals (or, for LoopKind::kIdeal, the plant's
-// kinematic inverse with ideal actuators); the plant advances one period. Every period records one
-// SimSample whose errors are those of the TRUE pose against the closest point of the planned path
-// within 0.5 m of arc length of the reference (not the time-indexed point, not the noisy
-// measurement). The run ends when
-// the reference is within `end_tolerance_m` of the path's end (kReachedEnd), or aborts when the
-// true lateral error exceeds `max_lateral_error_m` (kLateralErrorAbort) or the time exceeds
-// max(min_timeout_s, timeout_factor x planned duration) (kTimeout). Errors: kInvalidArgument for a
-// mission without a sampled path or a bad config.
+// control period (default 20 ms):
+//  1. the sensors are read;
+//  2. the reference is the projection of the MEASURED position onto the path, searched forward
+//     from the previous reference within `search_ahead_m` and never past the next stop, so it
+//     advances with the robot's progress, never by a clock; a stop inside the path (a kink,
+//     where the speed profile is zero) is passed when the robot comes within `stop_capture_m`
+//     of it or projects onto it; the robot then turns toward the next piece (on the spot on
+//     the unicycle, on its tightest forward arc on the bicycle) before the path controller
+//     resumes;
+//  3. the reference speed is the path's profile with a creep floor, so stops and the end are
+//     reached;
+//  4. the path controller gives the desired (v, w), the inner loops turn it into actuator
+//     signals (LoopKind::kIdeal: the plant's kinematic inverse with ideal actuators), and the
+//     plant advances one period.
+// Every period records one SimSample whose errors are those of the TRUE pose against the
+// closest point of the planned path within 0.5 m of arc length of the reference and between
+// the stops around it (not the time-indexed point, not the noisy measurement).
+// The run ends when the reference is within `end_tolerance_m` of the path's end
+// (kReachedEnd), or aborts when the true lateral error exceeds `max_lateral_error_m`
+// (kLateralErrorAbort) or the time exceeds max(min_timeout_s, timeout_factor x planned
+// duration) (kTimeout). Errors: kInvalidArgument for a mission without a sampled path or a bad
+// config.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -31,7 +39,7 @@
 
 namespace furrow {
 
-enum class PathControllerKind { kTrackingLaw, kPurePursuit, kStanley };
+enum class PathControllerKind { kTrackingLaw, kTunedTrackingLaw, kPurePursuit, kStanley };
 enum class LoopKind { kIdeal, kPid, kImprovedPid, kImprovedPidFiltered, kFeedforwardPi };
 
 struct ControllerSpec {
@@ -43,9 +51,12 @@ struct ControllerSpec {
 // "improved-pid" (tracking law + eq. 4), "improved-pid-filtered" (tracking law + eq. 4 with
 // filtered case selection and hysteresis), "ff-pi" (tracking law + feedforward with a PI trim,
 // ours), "pure-pursuit" and "stanley" (with the traditional
-// PID loops); "PATH+LOOP" picks both, e.g. "stanley+ideal", "pure-pursuit+improved-pid".
+// PID loops); "PATH+LOOP" picks both, PATH one of tracking-law, tuned-law, pure-pursuit and
+// stanley, e.g. "stanley+ideal", "tuned-law+ff-pi" (our best).
 StatusOr<ControllerSpec> ParseController(std::string_view name);
 std::string ControllerName(const ControllerSpec& spec);  // the canonical name ParseController reads
+
+TrackingLawParams TunedTrackingLawDefaults();
 
 // The variant "improved-pid-filtered": the paper's eq. 4 gains, the case chosen on the error
 // low-passed with 0.1 s, a case adopted only after it held 3 samples (60 ms), and the
@@ -59,12 +70,16 @@ struct ProgressParams {
   // A stop inside the path (a kink, where the speed profile comes to rest) is passed once the
   // measured position comes within this distance of it, or projects onto it (overshoot): the
   // reference then moves on to the next piece.
-  double stop_capture_m = 0.1;
-  // On the unicycle, after passing a stop the robot first turns on the spot toward the next
-  // piece (v = 0, |w| = stop_align_rate_radps) until its measured heading is within
-  // stop_align_tolerance_rad; the car-like plant cannot, and drives the kink as it comes.
+  double stop_capture_m = 0.03;
+  // After passing a stop the robot first turns toward the next piece, with
+  // w = clamp(gain x heading error, +-rate), until its measured heading is within
+  // stop_align_tolerance_rad: on the spot (v = 0) on the unicycle; the car-like robot cannot,
+  // and drives forward at stop_turn_speed_mps on its tightest arc (the rate clamp and the
+  // steering limit), leaving the path by about its turning radius.
   double stop_align_tolerance_rad = 0.1;
   double stop_align_rate_radps = 1.0;
+  double stop_align_gain_1ps = 2.0;
+  double stop_turn_speed_mps = 0.2;
   double max_lateral_error_m = 1.0;  // abort beyond this true lateral error
   double timeout_factor = 3.0;       // x the planned duration (PathDuration)
   double min_timeout_s = 60;
@@ -75,6 +90,9 @@ struct SimulationConfig {
   PlantParams plant;
   SensorParams sensors;
   TrackingLawParams law;
+  // "tuned-law" (ours): eq. 2 with k1 = 4 1/s, k3 = 1, so that the heading loop gain
+  // k1 k3 = 4 1/s stays below the turn actuator's bandwidth (1 / 0.2 s) instead of 32 1/s.
+  TrackingLawParams tuned_law = TunedTrackingLawDefaults();
   PurePursuitParams pure_pursuit;
   StanleyParams stanley;
   PidGains pid;
@@ -109,6 +127,7 @@ struct SimSample {
   int case_drive = 0, case_steer = 0;  // the switching PID's case per channel (0 otherwise)
   bool actuator_saturated = false;     // |u| reached 1 on a channel
   bool law_saturated = false;          // the path controller clipped its command
+  bool pivoting = false;               // turning on the spot at a stop (unicycle)
   double odometer_m = 0;
 };
 
@@ -123,6 +142,11 @@ struct SimulationResult {
 };
 
 StatusOr<SimulationResult> Simulate(const Mission& mission, const SimulationConfig& config);
+
+// The path controller and one inner loop (per channel; nullptr for LoopKind::kIdeal) that
+// Simulate() builds from `config.controller`, for callers that run the loop themselves.
+std::unique_ptr<PathController> MakePathController(const SimulationConfig& config);
+std::unique_ptr<VelocityLoop> MakeVelocityLoop(const SimulationConfig& config);
 
 // A hand-made mission for the tracking engine: `segments` (contiguous) sampled with
 // SamplePath(segments, params.robot, params.sample_step_m); no cells, no stats.

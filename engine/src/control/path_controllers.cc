@@ -71,7 +71,10 @@ ControlOutput StanleyController::Compute(const Measurement& measured, const Cont
   const Pose2D& pose = measured.pose;
   const Vec2 front = pose.position() +
                      params_.wheelbase_m * Vec2(std::cos(pose.theta_rad), std::sin(pose.theta_rad));
-  const PathPoint pf = ref.cursor->Project(front, ref.point.index, 0, params_.wheelbase_m + 0.5);
+  // Front-axle projection, not past the next stop (where the path may double back).
+  const double ahead =
+      std::clamp(ref.next_stop_s_m - ref.point.s_m - 1e-9, 0.0, params_.wheelbase_m + 0.5);
+  const PathPoint pf = ref.cursor->Project(front, ref.point.index, 0, ahead);
   const double e = LateralError(pf, front);
   const double heading_error = WrapAngle(pf.heading_rad - pose.theta_rad);
   const double delta =

@@ -37,6 +37,7 @@ RunMetrics ComputeMetrics(const Mission& mission, const SimulationResult& run,
   int actuator_saturated = 0, law_saturated = 0;
   bool previous_turn = false;
   bool settling = false;
+  int settle_segment = 0;
   double exit_odometer = 0, last_violation = 0;
   auto close_settling = [&]() {
     if (!settling) return;
@@ -46,15 +47,18 @@ RunMetrics ComputeMetrics(const Mission& mission, const SimulationResult& run,
   for (const SimSample& s : run.samples) {
     const bool turn = IsTurn(mission.segments[s.segment].type);
     lat.push_back(s.lateral_error_m);
-    head.push_back(s.heading_error_rad);
     (turn ? lat_turn : lat_straight).push_back(s.lateral_error_m);
-    (turn ? head_turn : head_straight).push_back(s.heading_error_rad);
+    if (!s.pivoting) {
+      head.push_back(s.heading_error_rad);
+      (turn ? head_turn : head_straight).push_back(s.heading_error_rad);
+    }
     actuator_saturated += s.actuator_saturated;
     law_saturated += s.law_saturated;
 
-    if (turn && !previous_turn) close_settling();
+    if (settling && s.segment != settle_segment) close_settling();
     if (!turn && previous_turn) {
       settling = true;
+      settle_segment = s.segment;
       exit_odometer = last_violation = s.odometer_m;
     }
     if (settling && std::abs(s.lateral_error_m) >= settle_band_m) last_violation = s.odometer_m;

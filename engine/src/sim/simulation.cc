@@ -12,6 +12,7 @@ namespace {
 
 constexpr std::pair<const char*, PathControllerKind> kPathNames[] = {
     {"tracking-law", PathControllerKind::kTrackingLaw},
+    {"tuned-law", PathControllerKind::kTunedTrackingLaw},
     {"pure-pursuit", PathControllerKind::kPurePursuit},
     {"stanley", PathControllerKind::kStanley},
 };
@@ -22,34 +23,6 @@ constexpr std::pair<const char*, LoopKind> kLoopNames[] = {
     {"improved-pid-filtered", LoopKind::kImprovedPidFiltered},
     {"ff-pi", LoopKind::kFeedforwardPi},
 };
-
-std::unique_ptr<PathController> MakePathController(const SimulationConfig& config) {
-  switch (config.controller.path) {
-    case PathControllerKind::kPurePursuit:
-      return std::make_unique<PurePursuitController>(config.pure_pursuit);
-    case PathControllerKind::kStanley:
-      return std::make_unique<StanleyController>(config.stanley);
-    case PathControllerKind::kTrackingLaw:
-      break;
-  }
-  return std::make_unique<TrackingLawController>(config.law);
-}
-
-std::unique_ptr<VelocityLoop> MakeLoop(const SimulationConfig& config) {
-  switch (config.controller.loop) {
-    case LoopKind::kPid:
-      return std::make_unique<IncrementalPid>(config.pid, config.period_s);
-    case LoopKind::kImprovedPid:
-      return std::make_unique<SwitchingPid>(config.improved_pid, config.period_s);
-    case LoopKind::kImprovedPidFiltered:
-      return std::make_unique<SwitchingPid>(config.improved_pid_filtered, config.period_s);
-    case LoopKind::kFeedforwardPi:
-      return std::make_unique<IncrementalPid>(config.trim_pi, config.period_s);
-    case LoopKind::kIdeal:
-      break;
-  }
-  return nullptr;
-}
 
 Status ValidateConfig(const Mission& mission, const SimulationConfig& config) {
   if (mission.path.size() < 2) {
@@ -70,6 +43,8 @@ Status ValidateConfig(const Mission& mission, const SimulationConfig& config) {
       {"stop_capture_m", config.progress.stop_capture_m},
       {"stop_align_tolerance_rad", config.progress.stop_align_tolerance_rad},
       {"stop_align_rate_radps", config.progress.stop_align_rate_radps},
+      {"stop_align_gain_1ps", config.progress.stop_align_gain_1ps},
+      {"stop_turn_speed_mps", config.progress.stop_turn_speed_mps},
       {"max_lateral_error_m", config.progress.max_lateral_error_m},
       {"timeout_factor", config.progress.timeout_factor},
       {"min_timeout_s", config.progress.min_timeout_s},
@@ -90,6 +65,43 @@ Status ValidateConfig(const Mission& mission, const SimulationConfig& config) {
 }
 
 }  // namespace
+
+std::unique_ptr<PathController> MakePathController(const SimulationConfig& config) {
+  switch (config.controller.path) {
+    case PathControllerKind::kPurePursuit:
+      return std::make_unique<PurePursuitController>(config.pure_pursuit);
+    case PathControllerKind::kStanley:
+      return std::make_unique<StanleyController>(config.stanley);
+    case PathControllerKind::kTunedTrackingLaw:
+      return std::make_unique<TrackingLawController>(config.tuned_law);
+    case PathControllerKind::kTrackingLaw:
+      break;
+  }
+  return std::make_unique<TrackingLawController>(config.law);
+}
+
+std::unique_ptr<VelocityLoop> MakeVelocityLoop(const SimulationConfig& config) {
+  switch (config.controller.loop) {
+    case LoopKind::kPid:
+      return std::make_unique<IncrementalPid>(config.pid, config.period_s);
+    case LoopKind::kImprovedPid:
+      return std::make_unique<SwitchingPid>(config.improved_pid, config.period_s);
+    case LoopKind::kImprovedPidFiltered:
+      return std::make_unique<SwitchingPid>(config.improved_pid_filtered, config.period_s);
+    case LoopKind::kFeedforwardPi:
+      return std::make_unique<IncrementalPid>(config.trim_pi, config.period_s);
+    case LoopKind::kIdeal:
+      break;
+  }
+  return nullptr;
+}
+
+TrackingLawParams TunedTrackingLawDefaults() {
+  TrackingLawParams p;
+  p.k1_1ps = 4;
+  p.k3 = 1;
+  return p;
+}
 
 SwitchingPidParams FilteredSwitchingPidDefaults() {
   SwitchingPidParams p;
@@ -129,8 +141,9 @@ StatusOr<ControllerSpec> ParseController(std::string_view name) {
   if (!known) {
     return Status::InvalidArgument(
         "unknown controller '" + std::string(name) +
-        "' (expected pid, improved-pid, improved-pid-filtered, ideal, pure-pursuit, stanley, "
-        "or PATH+LOOP)");
+        "' (expected pid, improved-pid, improved-pid-filtered, ideal, ff-pi, pure-pursuit, "
+        "stanley, tuned-law, or PATH+LOOP with PATH tracking-law|tuned-law|pure-pursuit|stanley "
+        "and LOOP ideal|pid|improved-pid|improved-pid-filtered|ff-pi)");
   }
   return spec;
 }
@@ -176,8 +189,8 @@ StatusOr<SimulationResult> Simulate(const Mission& mission, const SimulationConf
 
   const PathCursor cursor(path);
   std::unique_ptr<PathController> controller = MakePathController(config);
-  std::unique_ptr<VelocityLoop> drive_loop = MakeLoop(config);
-  std::unique_ptr<VelocityLoop> steer_loop = MakeLoop(config);
+  std::unique_ptr<VelocityLoop> drive_loop = MakeVelocityLoop(config);
+  std::unique_ptr<VelocityLoop> steer_loop = MakeVelocityLoop(config);
   NormalRng rng(config.seed);
   const ProgressParams& progress = config.progress;
   const double timeout_s =
@@ -195,22 +208,39 @@ StatusOr<SimulationResult> Simulate(const Mission& mission, const SimulationConf
   result.samples.reserve(static_cast<size_t>(std::min(timeout_s / config.period_s, 4e6)) / 2);
   int ref_index = 0;
   bool engaged = false;
-  const bool can_pivot = config.plant.kind == PlantKind::kUnicycle;
-  bool aligning = false;  // turning on the spot at a stop toward the next piece
+  // Turning toward the next piece after a stop: on the spot (unicycle), or forward on the
+  // tightest arc at stop_turn_speed_mps (car-like).
+  const double align_speed_mps =
+      config.plant.kind == PlantKind::kUnicycle ? 0.0 : progress.stop_turn_speed_mps;
+  bool aligning = false;
   while (true) {
     const PlantState& state = plant.state();
     const Measurement measured = plant.Measure(config.sensors, rng);
-    PathPoint ref = cursor.Project(measured.pose.position(), ref_index, 0, progress.search_ahead_m);
+    // The projection never looks past the next stop: a stop is passed only as described below.
+    const double s_from = path[ref_index].s_m;
+    while (next_stop + 1 < stops_s.size() && stops_s[next_stop] <= s_from) ++next_stop;
+    const double ahead =
+        std::clamp(stops_s[next_stop] - s_from - 1e-9, 0.0, progress.search_ahead_m);
+    PathPoint ref = cursor.Project(measured.pose.position(), ref_index, 0, ahead);
     const int next = ref.index + 1;
     if (next + 1 < static_cast<int>(path.size()) && path[next].speed_mps <= 0 &&
         ((measured.pose.position() - path[next].position).norm() < progress.stop_capture_m ||
          ref.s_m >= path[next].s_m - 1e-9)) {
       ref = cursor.Project(measured.pose.position(), next, 0, progress.search_ahead_m);
-      aligning = can_pivot;
+      aligning = true;
     }
     ref_index = ref.index;
-    // The closest path point to the true position, within 0.5 m of arc length of the reference.
-    const PathPoint truth = cursor.Project(state.pose.position(), ref_index, 0.5, 0.5);
+    // The closest path point to the true position, within 0.5 m of arc length of the
+    // reference and between the stops around it (where the path may double back on itself).
+    const double s_ref_sample = path[ref_index].s_m;
+    const bool stop_passed = stops_s[next_stop] <= s_ref_sample;
+    const double stop_behind =
+        stop_passed ? stops_s[next_stop] : (next_stop > 0 ? stops_s[next_stop - 1] : 0.0);
+    const double stop_ahead =
+        stop_passed && next_stop + 1 < stops_s.size() ? stops_s[next_stop + 1] : stops_s[next_stop];
+    const PathPoint truth = cursor.Project(state.pose.position(), ref_index,
+                                           std::clamp(s_ref_sample - stop_behind - 1e-9, 0.0, 0.5),
+                                           std::clamp(stop_ahead - s_ref_sample - 1e-9, 0.0, 0.5));
 
     SimSample sample;
     sample.t_s = state.time_s;
@@ -240,15 +270,18 @@ StatusOr<SimulationResult> Simulate(const Mission& mission, const SimulationConf
     control_ref.point = ref;
     control_ref.speed_mps = std::max(ref.speed_mps, progress.creep_speed_mps);
     control_ref.angular_speed_radps = control_ref.speed_mps * ref.curvature_1pm;
-    while (next_stop + 1 < stops_s.size() && stops_s[next_stop] <= ref.s_m) ++next_stop;
-    control_ref.next_stop_s_m = stops_s[next_stop];
+    control_ref.next_stop_s_m = stop_ahead;
     control_ref.cursor = &cursor;
     const double align_error = WrapAngle(ref.heading_rad - measured.pose.theta_rad);
     aligning = aligning && std::abs(align_error) > progress.stop_align_tolerance_rad;
     const ControlOutput out =
         aligning
-            ? ControlOutput{{0, std::copysign(progress.stop_align_rate_radps, align_error)}, false}
+            ? ControlOutput{{align_speed_mps, std::clamp(progress.stop_align_gain_1ps * align_error,
+                                                         -progress.stop_align_rate_radps,
+                                                         progress.stop_align_rate_radps)},
+                            false}
             : controller->Compute(measured, control_ref);
+    sample.pivoting = aligning;
     sample.desired = out.command;
     sample.law_saturated = out.saturated;
 

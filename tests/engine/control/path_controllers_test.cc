@@ -99,5 +99,13 @@ TEST_F(StraightPathTest, BaselinesSteerBackTowardThePath) {
   }
 }
 
+TEST_F(StraightPathTest, PurePursuitTurnsAtTheLimitTowardAGoalBehind) {
+  PurePursuitController pp{PurePursuitParams{}};
+  // Heading -x on a +x path at y = 0.05: the goal lies behind the robot, on its left.
+  const Measurement back{{2, 0.05, M_PI}, 0.3, 0};
+  EXPECT_DOUBLE_EQ(pp.Compute(back, Reference(back.pose.position())).command.angular_speed_radps,
+                   2.0);
+}
+
 }  // namespace
 }  // namespace furrow

@@ -125,6 +125,24 @@ TEST(SimulationTest, RunEndsAtThePathsEnd) {
   }
 }
 
+// A right-angle corner, then a reversal (the path doubles back on itself): both are stops
+// of the speed profile. On the unicycle every controller passes them and stays near the path.
+TEST(SimulationTest, PassesKinksOnTheUnicycle) {
+  const Mission mission =
+      MissionFromSegments({Segment::Line(SegmentType::kSwath, 1, Vec2(0, 0), Vec2(3, 0)),
+                           Segment::Line(SegmentType::kTransit, 0, Vec2(3, 0), Vec2(3, 2)),
+                           Segment::Line(SegmentType::kTransit, 0, Vec2(3, 2), Vec2(3, 0.5))});
+  for (const char* name : {"ideal", "pid", "tuned-law+ff-pi", "pure-pursuit", "stanley"}) {
+    SimulationConfig config = Config(name);
+    config.plant.kind = PlantKind::kUnicycle;
+    const StatusOr<SimulationResult> run = Simulate(mission, config);
+    ASSERT_TRUE(run.ok());
+    EXPECT_EQ(run->outcome, RunOutcome::kReachedEnd) << name;
+    EXPECT_LT(ComputeMetrics(mission, *run).lateral.max, 0.1) << name;
+    EXPECT_LT((run->samples.back().pose.position() - Vec2(3, 0.5)).norm(), 0.1) << name;
+  }
+}
+
 TEST(SimulationTest, AbortsOnLateralErrorAndOnTimeout) {
   const Mission mission = StraightLine(20);
   SimulationConfig config = Config("pid");
