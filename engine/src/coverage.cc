@@ -9,9 +9,9 @@
 #include <algorithm>
 #include <boost/geometry/index/rtree.hpp>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <utility>
+#include <vector>
 
 #include "bg.h"
 
@@ -117,244 +117,319 @@ EdgeTree BuildEdgeTree(const BgMulti& free_space) {
   return EdgeTree(edges.begin(), edges.end());  // packing: fast bulk load
 }
 
-bool BoxTouchesBoundary(const EdgeTree& edges, const Box& box) {
-  for (auto it = edges.qbegin(bgi::intersects(box)); it != edges.qend(); ++it) {
-    if (bg::intersects(*it, box)) return true;
-  }
-  return false;
+// ---- Union area by boundary integration ------------------------------------------------------
+//
+// The covered area is the area of R = (union of footprints) & free space, computed from R's
+// boundary with Green's theorem (area = 1/2 of the sum of p x q over its directed edges): no
+// polygon overlay is built. Every footprint is split into convex pieces, counter-clockwise. A
+// piece's edge lies on R's boundary where it is strictly inside the free space and no other piece
+// covers it; a free-space edge (interior on its left) lies on it where some piece covers it. A
+// piece covers an edge where the edge is strictly inside all its half-planes, which a Cyrus-Beck
+// clip gives as one parameter interval. Edges that coincide within a tolerance are decided by
+// their directions: opposite pieces meet there (the edge is interior), pieces on the same side
+// are duplicates and only the first of them keeps the edge, and a free-space edge wins over a
+// piece's. The result degrades gracefully: a misjudged stretch of edge costs its length times the
+// tolerance, never a whole ring as an overlay failure can.
+
+struct V2 {
+  double x, y;
+};
+inline V2 operator-(V2 a, V2 b) {
+  return {a.x - b.x, a.y - b.y};
+}
+inline double Cross(V2 a, V2 b) {
+  return a.x * b.y - a.y * b.x;
+}
+inline double Dot(V2 a, V2 b) {
+  return a.x * b.x + a.y * b.y;
+}
+inline V2 Lerp(V2 a, V2 b, double t) {
+  return {a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)};
 }
 
-// Cascaded union: merges neighbours pairwise so every union joins two results of similar size.
-BgMulti UnionAll(std::vector<BgMulti> parts) {
-  if (parts.empty()) return {};
-  while (parts.size() > 1) {
-    size_t out = 0;
-    for (size_t i = 0; i < parts.size(); i += 2) {
-      if (i + 1 < parts.size()) {
-        BgMulti merged;
-        bg::union_(parts[i], parts[i + 1], merged);
-        parts[out++] = std::move(merged);
-      } else {
-        parts[out++] = std::move(parts[i]);
-      }
-    }
-    parts.resize(out);
-  }
-  return std::move(parts.front());
-}
-
-// Sutherland-Hodgman clip of a convex closed ring to an axis-parallel box: exact for convex
-// input and far cheaper than a general overlay. Crossing points are interpolated from the
-// lexicographically smaller end of each edge, so that two rings sharing an edge (in either
-// direction) get bit-identical crossings.
-bgx::Ring ClipConvexToBox(const bgx::Ring& ring, const Box& box) {
-  std::vector<Point> cur(ring.begin(), ring.end() - 1), next;  // open ring
-  auto clip = [&](int axis, double bound, bool keep_below) {
-    next.clear();
-    const size_t n = cur.size();
-    auto coord = [axis](const Point& p) { return axis == 0 ? p.x() : p.y(); };
-    auto inside = [&](const Point& p) {
-      return keep_below ? coord(p) <= bound : coord(p) >= bound;
-    };
-    for (size_t i = 0; i < n; ++i) {
-      const Point& a = cur[i];
-      const Point& b = cur[(i + 1) % n];
-      const bool ia = inside(a), ib = inside(b);
-      if (ia) next.push_back(a);
-      if (ia != ib) {
-        const bool a_first = a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-        const Point& p = a_first ? a : b;
-        const Point& q = a_first ? b : a;
-        const double t = (bound - coord(p)) / (coord(q) - coord(p));
-        Point x(p.x() + t * (q.x() - p.x()), p.y() + t * (q.y() - p.y()));
-        if (axis == 0)
-          x.x(bound);
-        else
-          x.y(bound);
-        next.push_back(x);
-      }
-    }
-    cur.swap(next);
-  };
-  clip(0, box.min_corner().x(), false);
-  if (!cur.empty()) clip(0, box.max_corner().x(), true);
-  if (!cur.empty()) clip(1, box.min_corner().y(), false);
-  if (!cur.empty()) clip(1, box.max_corner().y(), true);
-  bgx::Ring out(cur.begin(), cur.end());
-  if (!out.empty()) out.push_back(out.front());
-  return out;
-}
-
-struct Piece {
-  BgMulti shape;
+// A convex piece of a footprint: counter-clockwise vertices and, for each edge i (from v[i] to
+// v[i + 1]), its unit normal pointing inside and offset: signed distance(p) = n[i] . p - c[i].
+struct ConvexPiece {
+  std::vector<V2> v;
+  std::vector<V2> n;
+  std::vector<double> c;
   Box box;
+  size_t footprint = 0;
 };
 
-// Rounds coordinates to a power-of-two grid and drops repeated points. Boost.Geometry's overlay
-// (1.74) can return grossly wrong unions for pieces whose shared edges and tile-border vertices
-// agree only to the last bits; on a common grid they are bit-identical, which it handles.
-class Snapper {
- public:
-  explicit Snapper(double extent_m) {
-    int e = 0;
-    std::frexp(std::max(extent_m, 1.0), &e);
-    quantum_ = std::ldexp(1.0, e - 40);  // about 1e-9 m for a 1 km field
-  }
-  double operator()(double v) const { return std::round(v / quantum_) * quantum_; }
-  template <typename Geometry>
-  void Apply(Geometry* g) const {
-    bg::for_each_point(*g, [this](Point& p) {
-      p.x((*this)(p.x()));
-      p.y((*this)(p.y()));
-    });
-    bg::unique(*g);
-  }
-
- private:
-  double quantum_ = 1e-9;
-};
-
-// The direction (modulo a quarter turn) that carries most of the line length: the swaths'.
-double DominantDirection(const std::vector<Segment>& segments) {
-  constexpr int kBins = 1800;  // 0.05 degree
-  std::vector<double> weight(kBins, 0.0);
-  for (const Segment& seg : segments) {
-    if (seg.kind != SegmentKind::kLine || !(seg.length_m > kZeroLength_m)) continue;
-    const Vec2 d = seg.end - seg.start;
-    double a = std::fmod(std::atan2(d.y(), d.x()), M_PI / 2);
-    if (a < 0) a += M_PI / 2;
-    weight[std::min(kBins - 1, static_cast<int>(a / (M_PI / 2) * kBins))] += seg.length_m;
-  }
-  const int best =
-      static_cast<int>(std::max_element(weight.begin(), weight.end()) - weight.begin());
-  if (!(weight[best] > 0)) return 0;
-  // The longest line in that bin gives the exact angle.
-  double angle = 0, longest = 0;
-  for (const Segment& seg : segments) {
-    if (seg.kind != SegmentKind::kLine || !(seg.length_m > longest)) continue;
-    const Vec2 d = seg.end - seg.start;
-    double a = std::fmod(std::atan2(d.y(), d.x()), M_PI / 2);
-    if (a < 0) a += M_PI / 2;
-    if (std::min(kBins - 1, static_cast<int>(a / (M_PI / 2) * kBins)) != best) continue;
-    angle = a;
-    longest = seg.length_m;
-  }
-  return angle;
-}
-
-// `seg` rotated by -angle about the origin. Lines within 1e-9 rad of an axis are made exactly
-// axis-parallel (moving their ends by at most 1e-9 of their length), so that parallel swaths
-// that abut share bit-identical edges.
-Segment RotatedSegment(const Segment& seg, double angle_rad) {
-  Segment out = seg;
-  out.start = Rotate(seg.start, -angle_rad);
-  out.end = Rotate(seg.end, -angle_rad);
-  out.center = Rotate(seg.center, -angle_rad);
-  if (seg.kind == SegmentKind::kLine) {
-    const Vec2 d = out.end - out.start;
-    if (std::abs(d.y()) <= 1e-9 * std::abs(d.x())) {
-      out.start.y() = out.end.y() = (out.start.y() + out.end.y()) / 2;
-    } else if (std::abs(d.x()) <= 1e-9 * std::abs(d.y())) {
-      out.start.x() = out.end.x() = (out.start.x() + out.end.x()) / 2;
-    }
-  }
-  return out;
-}
-
-double MaxPartArea(const std::vector<BgMulti>& parts) {
-  double a = 0;
-  for (const BgMulti& p : parts) a = std::max(a, bg::area(p));
-  return a;
-}
-
-// Area of the union of `parts`, all inside a region of area `region_m2` and of total area
-// `sum_m2`. Boost.Geometry 1.74's union occasionally drops a ring of such pieces (seen on random
-// fields: a tile lost 1 m^2 of 28). Its failures are losses, so the union is computed twice, as
-// a balanced cascade and one part at a time, and the larger area wins, clamped to the bounds
-// every union respects (at least the largest part, at most the region and the sum).
-double UnionArea(std::vector<BgMulti> parts, double sum_m2, double region_m2) {
-  if (parts.empty()) return 0;
-  if (parts.size() == 1) return bg::area(parts.front());
-  const double lo = MaxPartArea(parts), hi = std::min(sum_m2, region_m2);
-  BgMulti acc;
-  for (const BgMulti& p : parts) {
-    BgMulti merged;
-    bg::union_(acc, p, merged);
-    acc = std::move(merged);
-  }
-  const double sequential = bg::area(acc);
-  const double cascade = bg::area(UnionAll(std::move(parts)));
-  return std::min(std::max(std::max(sequential, cascade), lo), hi);
-}
-
-// Area of the union of pieces whose bounding boxes are given. Pieces whose boxes, shrunk by a
-// nanometre, meet no other piece's box cannot overlap anything (abutting swaths and turns are
-// the common case): their areas just add. Only groups of pieces with overlapping boxes are
-// united, each group on its own.
-double GroupedUnionArea(std::vector<BgMulti> shapes, const std::vector<Box>& boxes,
-                        double region_m2) {
-  const size_t n = shapes.size();
-  constexpr double kShrink_m = 1e-9;
-  std::vector<size_t> parent(n), order(n);
-  for (size_t i = 0; i < n; ++i) parent[i] = order[i] = i;
-  auto find = [&parent](size_t i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
-    return i;
-  };
-  // Sweep along x: only boxes whose x ranges overlap are compared.
-  std::sort(order.begin(), order.end(), [&boxes](size_t a, size_t b) {
-    return boxes[a].min_corner().x() < boxes[b].min_corner().x();
-  });
-  for (size_t a = 0; a < n; ++a) {
-    const Box& ba = boxes[order[a]];
-    for (size_t b = a + 1; b < n; ++b) {
-      const Box& bb = boxes[order[b]];
-      if (bb.min_corner().x() + kShrink_m >= ba.max_corner().x() - kShrink_m) break;
-      if (bb.min_corner().y() + kShrink_m >= ba.max_corner().y() - kShrink_m ||
-          ba.min_corner().y() + kShrink_m >= bb.max_corner().y() - kShrink_m) {
-        continue;
+// Appends the convex pieces of a segment's footprint (the same chords as FootprintBg), in
+// coordinates relative to `origin`. Pieces of one footprint share bit-identical vertices.
+void AppendPieces(const Segment& seg, double hw, V2 origin, size_t footprint,
+                  std::vector<ConvexPiece>* out) {
+  if (!(hw > 0) || !(seg.length_m > kZeroLength_m) || !std::isfinite(seg.length_m)) return;
+  auto rel = [origin](const Vec2& p) { return V2{p.x() - origin.x, p.y() - origin.y}; };
+  std::vector<std::vector<V2>> polys;
+  if (seg.kind == SegmentKind::kLine || !(seg.radius_m > 0)) {
+    const Vec2 d = (seg.end - seg.start) / (seg.end - seg.start).norm();
+    const Vec2 n(-d.y() * hw, d.x() * hw);
+    polys.push_back({rel(seg.start - n), rel(seg.end - n), rel(seg.end + n), rel(seg.start + n)});
+  } else {
+    const double r_out = seg.radius_m + hw;
+    const double r_in = seg.radius_m - hw;
+    const double sweep = std::min(std::abs(seg.sweep_rad), 2 * M_PI);
+    const double lo = seg.sweep_rad > 0 ? StartAngle(seg) : StartAngle(seg) - sweep;
+    const long n = ChordCount(r_out, sweep, kFootprintSagitta_m);
+    const bool full = sweep >= 2 * M_PI - 1e-12;
+    auto arc = [&](double r) {
+      std::vector<V2> pts;
+      pts.reserve(n + 1);
+      for (long j = 0; j <= n; ++j) {
+        const double a = lo + sweep * static_cast<double>(j) / static_cast<double>(n);
+        pts.push_back(rel(seg.center + r * Vec2(std::cos(a), std::sin(a))));
       }
-      parent[find(order[a])] = find(order[b]);
+      if (full) pts.back() = pts.front();
+      return pts;
+    };
+    const std::vector<V2> outer = arc(r_out);
+    if (r_in > 0) {
+      // An annular sector: one quadrilateral per chord.
+      const std::vector<V2> inner = arc(r_in);
+      for (long j = 0; j < n; ++j)
+        polys.push_back({outer[j], outer[j + 1], inner[j + 1], inner[j]});
+    } else {
+      // A circular sector: fans of at most a half turn about the centre are convex.
+      const V2 centre = rel(seg.center);
+      const long per = std::max(1L, static_cast<long>(std::floor(n * M_PI / sweep + 1e-9)));
+      for (long j = 0; j < n; j += per) {
+        std::vector<V2> fan(outer.begin() + j, outer.begin() + std::min(n, j + per) + 1);
+        fan.push_back(centre);
+        polys.push_back(std::move(fan));
+      }
     }
   }
-  std::vector<std::vector<BgMulti>> groups(n);
-  std::vector<double> sums(n, 0.0);
-  for (size_t i = 0; i < n; ++i) {
-    const size_t root = find(i);
-    sums[root] += bg::area(shapes[i]);
-    groups[root].push_back(std::move(shapes[i]));
+  for (std::vector<V2>& poly : polys) {
+    ConvexPiece piece;
+    piece.footprint = footprint;
+    double area2 = 0;
+    const size_t m = poly.size();
+    for (size_t i = 0; i < m; ++i) area2 += Cross(poly[i], poly[(i + 1) % m]);
+    if (!(area2 > 0)) continue;
+    double x0 = poly[0].x, x1 = x0, y0 = poly[0].y, y1 = y0;
+    for (size_t i = 0; i < m; ++i) {
+      const V2 a = poly[i], b = poly[(i + 1) % m];
+      x0 = std::min(x0, a.x);
+      x1 = std::max(x1, a.x);
+      y0 = std::min(y0, a.y);
+      y1 = std::max(y1, a.y);
+      const double len = std::hypot(b.x - a.x, b.y - a.y);
+      if (!(len > 0)) continue;  // repeated vertex: no edge
+      piece.v.push_back(a);
+      const V2 nn{-(b.y - a.y) / len, (b.x - a.x) / len};
+      piece.n.push_back(nn);
+      piece.c.push_back(Dot(nn, a));
+    }
+    if (piece.v.size() < 3) continue;
+    piece.box = Box(Point(x0, y0), Point(x1, y1));
+    out->push_back(std::move(piece));
   }
-  double area = 0;
-  for (size_t i = 0; i < n; ++i) {
-    if (groups[i].empty()) continue;
-    if (groups[i].size() == 1) {
-      area += sums[i];
+}
+
+// How an edge that coincides with an edge of a covering piece is decided.
+enum class EdgeOwner { kFreeSpace, kPiece };
+
+// The parameter interval of edge a->b strictly inside `piece`, or false when it is empty.
+// `self` is the index of the edge's own piece (kFreeSpace edges: ignored).
+bool CoveredInterval(const ConvexPiece& piece, size_t piece_index, V2 a, V2 b, V2 dir,
+                     EdgeOwner owner, size_t self, double tol, double* t_lo, double* t_hi) {
+  double lo = 0, hi = 1;
+  for (size_t k = 0; k < piece.n.size(); ++k) {
+    const double s0 = Dot(piece.n[k], a) - piece.c[k];
+    const double s1 = Dot(piece.n[k], b) - piece.c[k];
+    if (std::abs(s0) <= tol && std::abs(s1) <= tol) {
+      // Along this edge of the piece: does the piece count as covering it?
+      const V2 along{piece.n[k].y, -piece.n[k].x};  // the piece edge's direction
+      const bool same = Dot(along, dir) > 0;
+      const bool covers = owner == EdgeOwner::kFreeSpace ? same : (!same || piece_index < self);
+      if (!covers) return false;
       continue;
     }
-    // Pieces driven twice are bit-identical after snapping; Boost 1.74's union mishandles such
-    // duplicates next to other pieces (it lost 20 % of a tile in a random-field mission), and
-    // they add nothing to the union: keep one of each.
-    std::vector<std::pair<std::vector<std::pair<double, double>>, size_t>> keys;
-    keys.reserve(groups[i].size());
-    for (size_t k = 0; k < groups[i].size(); ++k) {
-      std::vector<std::pair<double, double>> key;
-      bg::for_each_point(groups[i][k], [&key](const Point& p) { key.emplace_back(p.x(), p.y()); });
-      std::sort(key.begin(), key.end());
-      key.erase(std::unique(key.begin(), key.end()), key.end());
-      keys.emplace_back(std::move(key), k);
+    if (s0 <= 0 && s1 <= 0) return false;
+    if (s0 > 0 && s1 > 0) continue;
+    const double t = s0 / (s0 - s1);
+    if (s0 < s1) {
+      lo = std::max(lo, t);
+    } else {
+      hi = std::min(hi, t);
     }
-    std::sort(keys.begin(), keys.end());
-    std::vector<BgMulti> unique_parts;
-    double unique_sum = 0;
-    for (size_t k = 0; k < keys.size(); ++k) {
-      if (k > 0 && keys[k].first == keys[k - 1].first) continue;
-      unique_sum += bg::area(groups[i][keys[k].second]);
-      unique_parts.push_back(std::move(groups[i][keys[k].second]));
-    }
-    area += unique_parts.size() == 1 ? unique_sum
-                                     : UnionArea(std::move(unique_parts), unique_sum, region_m2);
+    if (!(lo < hi)) return false;
   }
-  return area;
+  *t_lo = lo;
+  *t_hi = hi;
+  return true;
+}
+
+double SegmentDistance(V2 p, V2 a, V2 b) {
+  const V2 d = b - a, q = p - a;
+  const double len2 = Dot(d, d);
+  const double t = len2 > 0 ? std::clamp(Dot(q, d) / len2, 0.0, 1.0) : 0.0;
+  return std::hypot(q.x - t * d.x, q.y - t * d.y);
+}
+
+// The free space in relative coordinates: its edges (interior on the left), indexed.
+struct FreeSpace {
+  double x_max = 0;  // right of every vertex
+  std::vector<std::pair<V2, V2>> edges;
+  bgi::rtree<std::pair<Box, size_t>, bgi::rstar<16>> tree;
+};
+
+// Whether p, not on the boundary, is inside the free space: crossings of a ray towards +x.
+bool InFree(const FreeSpace& free, V2 p, double x_max) {
+  bool in = false;
+  const Box ray(Point(p.x, p.y), Point(x_max, p.y));
+  for (auto it = free.tree.qbegin(bgi::intersects(ray)); it != free.tree.qend(); ++it) {
+    const V2 a = free.edges[it->second].first, b = free.edges[it->second].second;
+    if ((a.y > p.y) == (b.y > p.y)) continue;
+    const double x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
+    if (x > p.x) in = !in;
+  }
+  return in;
+}
+
+Box EdgeBox(V2 a, V2 b, double pad) {
+  return Box(Point(std::min(a.x, b.x) - pad, std::min(a.y, b.y) - pad),
+             Point(std::max(a.x, b.x) + pad, std::max(a.y, b.y) + pad));
+}
+
+// Appends to `inside` the parameter intervals of edge a->b strictly inside the free space (at
+// least `tol` from its boundary).
+void InsideFree(const FreeSpace& free, V2 a, V2 b, double tol,
+                std::vector<std::pair<double, double>>* inside) {
+  inside->clear();
+  std::vector<size_t> near;
+  for (auto it = free.tree.qbegin(bgi::intersects(EdgeBox(a, b, tol))); it != free.tree.qend();
+       ++it) {
+    near.push_back(it->second);
+  }
+  auto classify = [&](double t) {  // 1 inside, 0 on the boundary, -1 outside
+    const V2 p = Lerp(a, b, t);
+    for (size_t e : near) {
+      if (SegmentDistance(p, free.edges[e].first, free.edges[e].second) <= tol) return 0;
+    }
+    return InFree(free, p, free.x_max) ? 1 : -1;
+  };
+  if (near.empty()) {
+    if (classify(0.5) > 0) inside->emplace_back(0.0, 1.0);
+    return;
+  }
+  std::vector<double> ts = {0.0, 1.0};
+  const V2 d = b - a;
+  const double len = std::hypot(d.x, d.y);
+  for (size_t e : near) {
+    const V2 p = free.edges[e].first, q = free.edges[e].second;
+    const V2 f = q - p;
+    // Ends of the free-space edge near this edge split it, and so does a proper crossing.
+    for (const V2& end : {p, q}) {
+      if (std::abs(Cross(d, end - a)) <= tol * len) ts.push_back(Dot(end - a, d) / (len * len));
+    }
+    const double den = Cross(d, f);
+    if (den != 0) {
+      const double t = Cross(p - a, f) / den, u = Cross(p - a, d) / den;
+      if (u >= 0 && u <= 1) ts.push_back(t);
+    }
+  }
+  std::sort(ts.begin(), ts.end());
+  for (size_t k = 0; k + 1 < ts.size(); ++k) {
+    const double t0 = std::max(0.0, ts[k]), t1 = std::min(1.0, ts[k + 1]);
+    if (!(t1 > t0)) continue;
+    if (classify((t0 + t1) / 2) <= 0) continue;
+    if (!inside->empty() && inside->back().second == t0) {
+      inside->back().second = t1;
+    } else {
+      inside->emplace_back(t0, t1);
+    }
+  }
+}
+
+// Twice the signed area swept by the sub-edge of a->b over [t0, t1], seen from the origin.
+double Contribution(V2 a, V2 b, double t0, double t1) {
+  return Cross(Lerp(a, b, t0), Lerp(a, b, t1));
+}
+
+// Sorts and merges intervals in place.
+void MergeIntervals(std::vector<std::pair<double, double>>* iv) {
+  std::sort(iv->begin(), iv->end());
+  size_t out = 0;
+  for (const auto& x : *iv) {
+    if (out > 0 && x.first <= (*iv)[out - 1].second) {
+      (*iv)[out - 1].second = std::max((*iv)[out - 1].second, x.second);
+    } else {
+      (*iv)[out++] = x;
+    }
+  }
+  iv->resize(out);
+}
+
+// Twice the area of (union of pieces[ids]) & free space. `side`: per piece, 1 when wholly and
+// strictly inside the free space, -1 when wholly outside, 0 when it may meet the boundary.
+// `candidates(i)` lists the pieces whose boxes meet piece i's; `free_edges` lists the free-space
+// edges with, for each, the pieces whose boxes meet it.
+template <typename Candidates>
+double UnionArea2(const std::vector<ConvexPiece>& pieces, const std::vector<size_t>& ids,
+                  const std::vector<signed char>& side, const FreeSpace& free,
+                  const std::vector<std::pair<size_t, std::vector<size_t>>>& free_edges,
+                  Candidates&& candidates, double tol) {
+  double twice = 0;
+  std::vector<std::pair<double, double>> inside, covered;
+  std::vector<size_t> near;
+  for (size_t i : ids) {
+    const ConvexPiece& piece = pieces[i];
+    if (side[i] < 0) continue;
+    near.clear();
+    candidates(i, &near);
+    const size_t m = piece.v.size();
+    for (size_t k = 0; k < m; ++k) {
+      const V2 a = piece.v[k], b = piece.v[(k + 1) % m];
+      const V2 dir = b - a;
+      if (side[i] > 0) {
+        inside.assign(1, {0.0, 1.0});
+      } else {
+        InsideFree(free, a, b, tol, &inside);
+        if (inside.empty()) continue;
+      }
+      const Box eb = EdgeBox(a, b, tol);
+      covered.clear();
+      for (size_t j : near) {
+        if (j == i || !bg::intersects(eb, pieces[j].box)) continue;
+        double lo, hi;
+        if (CoveredInterval(pieces[j], j, a, b, dir, EdgeOwner::kPiece, i, tol, &lo, &hi)) {
+          covered.emplace_back(lo, hi);
+        }
+      }
+      MergeIntervals(&covered);
+      // Add the parts of `inside` not in `covered`.
+      size_t c = 0;
+      for (const auto& [s0, s1] : inside) {
+        double t = s0;
+        while (c < covered.size() && covered[c].second <= t) ++c;
+        for (size_t cc = c; cc < covered.size() && covered[cc].first < s1; ++cc) {
+          if (covered[cc].first > t) twice += Contribution(a, b, t, covered[cc].first);
+          t = std::max(t, covered[cc].second);
+        }
+        if (t < s1) twice += Contribution(a, b, t, s1);
+      }
+    }
+  }
+  for (const auto& [e, near_pieces] : free_edges) {
+    const V2 a = free.edges[e].first, b = free.edges[e].second;
+    const V2 dir = b - a;
+    const Box eb = EdgeBox(a, b, tol);
+    covered.clear();
+    for (size_t j : near_pieces) {
+      if (!bg::intersects(eb, pieces[j].box)) continue;
+      double lo, hi;
+      if (CoveredInterval(pieces[j], j, a, b, dir, EdgeOwner::kFreeSpace, 0, tol, &lo, &hi)) {
+        covered.emplace_back(lo, hi);
+      }
+    }
+    MergeIntervals(&covered);
+    for (const auto& [t0, t1] : covered) twice += Contribution(a, b, t0, t1);
+  }
+  return twice;
 }
 
 }  // namespace
@@ -366,164 +441,141 @@ Polygon SegmentFootprint(const Segment& segment, double half_width_m) {
 CoverageReport MeasureCoverage(const MultiPolygon& free_space, const std::vector<Segment>& segments,
                                double half_width_m) {
   CoverageReport report;
-  // Everything is measured in a frame where the dominant swath direction is the x axis: Boost's
-  // overlay is exact on axis-parallel shared edges and fragile on slanted, nearly coincident ones.
-  const double frame_rad = DominantDirection(segments);
-  MultiPolygon free_rotated = free_space;
-  for (Polygon& poly : free_rotated) {
-    for (Vec2& p : poly.outer) p = Rotate(p, -frame_rad);
-    for (Ring& h : poly.holes) {
-      for (Vec2& p : h) p = Rotate(p, -frame_rad);
-    }
-  }
-  const BgMulti free_bg = bgx::ToBg(free_rotated);
-  report.free_area_m2 = bg::area(free_bg);
+  const BgMulti free_abs = bgx::ToBg(free_space);
+  report.free_area_m2 = bg::area(free_abs);
   if (!(report.free_area_m2 > 0) || segments.empty() || !(half_width_m > 0)) return report;
 
-  try {
-    const EdgeTree edges = BuildEdgeTree(free_bg);
-    Box free_box;
-    bg::envelope(free_bg, free_box);
-    const Snapper snap(
-        std::max({std::abs(free_box.min_corner().x()), std::abs(free_box.min_corner().y()),
-                  std::abs(free_box.max_corner().x()), std::abs(free_box.max_corner().y())}));
+  // Coordinates relative to the centre of the free space keep rounding errors small.
+  Box free_box;
+  bg::envelope(free_abs, free_box);
+  const V2 origin{(free_box.min_corner().x() + free_box.max_corner().x()) / 2,
+                  (free_box.min_corner().y() + free_box.max_corner().y()) / 2};
+  const double extent = std::max(free_box.max_corner().x() - free_box.min_corner().x(),
+                                 free_box.max_corner().y() - free_box.min_corner().y());
+  // Edges closer than this are one edge: far above the rounding of footprint construction,
+  // far below anything a robot can resolve.
+  const double tol = std::max(1e-9, 1e-12 * extent) * 10;
 
-    std::vector<BgPolygon> prints;
-    std::vector<Box> boxes;
-    std::vector<char> convex;  // rectangles: clipped by ClipConvexToBox
-    prints.reserve(segments.size());
-    boxes.reserve(segments.size());
-    for (const Segment& seg : segments) {
-      BgPolygon p = FootprintBg(RotatedSegment(seg, frame_rad), half_width_m);
-      snap.Apply(&p);
-      if (p.outer().size() < 4) continue;
-      Box b;
-      bg::envelope(p, b);
-      if (!bg::intersects(b, free_box)) continue;  // nothing of it can be in the free space
-      convex.push_back(seg.kind == SegmentKind::kLine || !(seg.radius_m > 0));
-      prints.push_back(std::move(p));
-      boxes.push_back(b);
+  FreeSpace free;
+  BgMulti free_rel = free_abs;
+  bg::for_each_point(free_rel, [origin](Point& p) {
+    p.x(p.x() - origin.x);
+    p.y(p.y() - origin.y);
+  });
+  free.x_max = free_box.max_corner().x() - origin.x + 1;
+  std::vector<std::pair<Box, size_t>> free_boxes;
+  auto add_ring = [&](const bgx::Ring& ring) {
+    for (size_t i = 0; i + 1 < ring.size(); ++i) {
+      const V2 a{ring[i].x(), ring[i].y()}, b{ring[i + 1].x(), ring[i + 1].y()};
+      if (a.x == b.x && a.y == b.y) continue;
+      free_boxes.emplace_back(EdgeBox(a, b, 0), free.edges.size());
+      free.edges.emplace_back(a, b);
     }
-    if (prints.empty()) return report;
-
-    // Tiles: footprints are clipped to a uniform grid over the free space's box and united per
-    // tile, so every union stays small; clipped pieces partition each footprint, so the areas of
-    // the tiles add up. About four footprints per tile keeps unions cheap without clipping every
-    // footprint into many tiles.
-    const double x0 = snap(free_box.min_corner().x()), y0 = snap(free_box.min_corner().y());
-    const double x1 = free_box.max_corner().x(), y1 = free_box.max_corner().y();
-    const double wx = x1 - x0, wy = y1 - y0;
-    const double tiles_wanted = std::max(1.0, static_cast<double>(prints.size()) / 4.0);
-    const double tile_m = std::max(std::sqrt(wx * wy / tiles_wanted), 4 * half_width_m);
-    const int nx = std::max(1, static_cast<int>(std::ceil(wx / tile_m)));
-    const int ny = std::max(1, static_cast<int>(std::ceil(wy / tile_m)));
-    const double tx = wx / nx, ty = wy / ny;
-    // Tile borders on the grid, the last ones past the free space so that nothing is lost.
-    auto border_x = [&](int i) { return i == nx ? snap(x1) + 1 : snap(x0 + i * tx); };
-    auto border_y = [&](int i) { return i == ny ? snap(y1) + 1 : snap(y0 + i * ty); };
-    auto tile_box = [&](int ix, int iy) {
-      return Box(Point(border_x(ix), border_y(iy)), Point(border_x(ix + 1), border_y(iy + 1)));
-    };
-    auto clamp_index = [](double v, int n) {
-      return std::min(n - 1, std::max(0, static_cast<int>(v)));
-    };
-
-    std::vector<std::vector<Piece>> tiles(static_cast<size_t>(nx) * ny);
-    for (size_t f = 0; f < prints.size(); ++f) {
-      const Box& b = boxes[f];
-      const int ix0 = clamp_index(std::floor((b.min_corner().x() - x0) / tx), nx);
-      const int ix1 = clamp_index(std::floor((b.max_corner().x() - x0) / tx), nx);
-      const int iy0 = clamp_index(std::floor((b.min_corner().y() - y0) / ty), ny);
-      const int iy1 = clamp_index(std::floor((b.max_corner().y() - y0) / ty), ny);
-      // Widen by one tile: the index estimate ignores the snapped borders.
-      for (int iy = std::max(0, iy0 - 1); iy <= std::min(ny - 1, iy1 + 1); ++iy) {
-        for (int ix = std::max(0, ix0 - 1); ix <= std::min(nx - 1, ix1 + 1); ++ix) {
-          const Box tb = tile_box(ix, iy);
-          if (!bg::intersects(b, tb)) continue;
-          Piece piece;
-          if (bg::covered_by(b, tb)) {
-            piece.shape.push_back(prints[f]);
-            piece.box = b;
-          } else if (convex[f]) {
-            BgPolygon clipped;
-            clipped.outer() = ClipConvexToBox(prints[f].outer(), tb);
-            snap.Apply(&clipped);
-            if (clipped.outer().size() < 4) continue;
-            piece.shape.push_back(std::move(clipped));
-            if (!(bg::area(piece.shape) > 0)) continue;
-            bg::envelope(piece.shape, piece.box);
-          } else {
-            bg::intersection(prints[f], tb, piece.shape);
-            snap.Apply(&piece.shape);
-            if (!(bg::area(piece.shape) > 0)) continue;
-            bg::envelope(piece.shape, piece.box);
-          }
-          tiles[static_cast<size_t>(iy) * nx + ix].push_back(std::move(piece));
-        }
-      }
-    }
-
-    double covered = 0, swept = 0;
-    for (int iy = 0; iy < ny; ++iy) {
-      for (int ix = 0; ix < nx; ++ix) {
-        std::vector<Piece>& pieces = tiles[static_cast<size_t>(iy) * nx + ix];
-        if (pieces.empty()) continue;
-        const Box tb = tile_box(ix, iy);
-        std::vector<BgMulti> shapes;
-        std::vector<Box> shape_boxes;
-        shapes.reserve(pieces.size());
-        shape_boxes.reserve(pieces.size());
-        double tile_swept = 0;
-        if (!BoxTouchesBoundary(edges, tb)) {
-          // The tile is wholly inside or wholly outside the free space.
-          Point centre;
-          bg::centroid(tb, centre);
-          if (!bg::covered_by(centre, free_bg)) continue;
-          for (Piece& p : pieces) {
-            tile_swept += bg::area(p.shape);
-            shapes.push_back(std::move(p.shape));
-            shape_boxes.push_back(p.box);
-          }
-          swept += tile_swept;
-          covered += GroupedUnionArea(std::move(shapes), shape_boxes, bg::area(tb));
-          continue;
-        }
-        BgMulti free_tile;
-        bg::intersection(free_bg, tb, free_tile);
-        snap.Apply(&free_tile);
-        if (free_tile.empty()) continue;
-        for (Piece& p : pieces) {
-          if (!BoxTouchesBoundary(edges, p.box)) {
-            // Its box meets no boundary edge: any vertex tells on which side it lies.
-            if (!bg::covered_by(p.shape.front().outer().front(), free_bg)) continue;
-            tile_swept += bg::area(p.shape);
-            shapes.push_back(std::move(p.shape));
-            shape_boxes.push_back(p.box);
-          } else {
-            BgMulti clipped;
-            bg::intersection(p.shape, free_tile, clipped);
-            snap.Apply(&clipped);
-            if (!(bg::area(clipped) > 0)) continue;
-            tile_swept += bg::area(clipped);
-            shape_boxes.emplace_back();
-            bg::envelope(clipped, shape_boxes.back());
-            shapes.push_back(std::move(clipped));
-          }
-        }
-        swept += tile_swept;
-        covered += GroupedUnionArea(std::move(shapes), shape_boxes, bg::area(free_tile));
-      }
-    }
-    report.covered_area_m2 = covered;
-    report.coverage_ratio = covered / report.free_area_m2;
-    report.overlap_ratio = covered > 0 ? std::max(0.0, swept - covered) / covered : 0;
-  } catch (const std::exception&) {
-    // Boost.Geometry signals degenerate overlay input with exceptions; the engine never lets one
-    // escape. A report with zero coverage makes the failure visible to the caller.
-    report.covered_area_m2 = 0;
-    report.coverage_ratio = 0;
-    report.overlap_ratio = 0;
+  };
+  for (const BgPolygon& p : free_rel) {
+    add_ring(p.outer());                           // counter-clockwise: interior on the left
+    for (const auto& h : p.inners()) add_ring(h);  // clockwise: interior on the left
   }
+  free.tree = decltype(free.tree)(free_boxes.begin(), free_boxes.end());
+
+  std::vector<ConvexPiece> pieces;
+  pieces.reserve(segments.size() * 2);
+  for (size_t s = 0; s < segments.size(); ++s) {
+    AppendPieces(segments[s], half_width_m, origin, s, &pieces);
+  }
+  if (pieces.empty()) return report;
+
+  // Which pieces may meet the free space's boundary.
+  std::vector<signed char> side(pieces.size(), 0);
+  std::vector<std::pair<Box, size_t>> piece_boxes;
+  piece_boxes.reserve(pieces.size());
+  for (size_t i = 0; i < pieces.size(); ++i) {
+    Box b = pieces[i].box;
+    b.min_corner().x(b.min_corner().x() - tol);
+    b.min_corner().y(b.min_corner().y() - tol);
+    b.max_corner().x(b.max_corner().x() + tol);
+    b.max_corner().y(b.max_corner().y() + tol);
+    piece_boxes.emplace_back(b, i);
+    if (free.tree.qbegin(bgi::intersects(b)) == free.tree.qend()) {
+      const V2 p = pieces[i].v.front();
+      side[i] = InFree(free, p, free.x_max) ? 1 : -1;
+    }
+  }
+  const bgi::rtree<std::pair<Box, size_t>, bgi::rstar<16>> piece_tree(piece_boxes.begin(),
+                                                                      piece_boxes.end());
+  std::vector<std::pair<size_t, std::vector<size_t>>> free_edges;
+  for (size_t e = 0; e < free.edges.size(); ++e) {
+    std::vector<size_t> near;
+    const Box eb = EdgeBox(free.edges[e].first, free.edges[e].second, tol);
+    for (auto it = piece_tree.qbegin(bgi::intersects(eb)); it != piece_tree.qend(); ++it) {
+      if (side[it->second] == 0) near.push_back(it->second);
+    }
+    if (!near.empty()) free_edges.emplace_back(e, std::move(near));
+  }
+
+  std::vector<size_t> all(pieces.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = i;
+  const double covered =
+      0.5 * UnionArea2(
+                pieces, all, side, free, free_edges,
+                [&](size_t i, std::vector<size_t>* near) {
+                  for (auto it = piece_tree.qbegin(bgi::intersects(piece_boxes[i].first));
+                       it != piece_tree.qend(); ++it) {
+                    near->push_back(it->second);
+                  }
+                },
+                tol);
+
+  // Swept area: each footprint's area inside the free space, its pieces united on their own.
+  std::vector<std::vector<size_t>> edges_of_piece(pieces.size());
+  for (size_t f = 0; f < free_edges.size(); ++f) {
+    for (size_t j : free_edges[f].second) edges_of_piece[j].push_back(f);
+  }
+  double swept = 0;
+  for (size_t i = 0; i < pieces.size();) {
+    size_t end = i;
+    while (end < pieces.size() && pieces[end].footprint == pieces[i].footprint) ++end;
+    std::vector<size_t> ids, near_edges;
+    for (size_t k = i; k < end; ++k) {
+      if (side[k] > 0) {
+        const ConvexPiece& p = pieces[k];
+        for (size_t v = 0; v < p.v.size(); ++v) {
+          swept += 0.5 * Cross(p.v[v], p.v[(v + 1) % p.v.size()]);
+        }
+      } else if (side[k] == 0) {
+        ids.push_back(k);
+        near_edges.insert(near_edges.end(), edges_of_piece[k].begin(), edges_of_piece[k].end());
+      }
+    }
+    if (!ids.empty()) {
+      // Pieces of one footprint only abut, so those meeting the boundary can be measured apart
+      // from the others.
+      std::sort(near_edges.begin(), near_edges.end());
+      near_edges.erase(std::unique(near_edges.begin(), near_edges.end()), near_edges.end());
+      std::vector<std::pair<size_t, std::vector<size_t>>> own_edges;
+      for (size_t f : near_edges) {
+        std::vector<size_t> mine;
+        for (size_t j : free_edges[f].second) {
+          if (j >= i && j < end) mine.push_back(j);
+        }
+        own_edges.emplace_back(free_edges[f].first, std::move(mine));
+      }
+      swept += 0.5 * UnionArea2(
+                         pieces, ids, side, free, own_edges,
+                         [&](size_t, std::vector<size_t>* near) {
+                           near->insert(near->end(), ids.begin(), ids.end());
+                         },
+                         tol);
+    }
+    i = end;
+  }
+
+  report.covered_area_m2 = std::clamp(covered, 0.0, report.free_area_m2);
+  report.coverage_ratio = report.covered_area_m2 / report.free_area_m2;
+  report.overlap_ratio =
+      report.covered_area_m2 > 0
+          ? std::max(0.0, swept - report.covered_area_m2) / report.covered_area_m2
+          : 0;
   return report;
 }
 

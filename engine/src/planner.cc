@@ -97,10 +97,11 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const Clock
   // The footprint is the wider of the robot's body and its implement.
   const double half_width = std::max(params.robot.width_m, params.swath_width_m) / 2;
   const Clearance clearance(dec.free_space_sweep);
-  // Swath ends may sit kTangencySlackM inside the half-width; the transit planner accepts points
-  // at its clearance and keeps its own paths within 0.5 mm of that.
+  // Swath ends may sit kTangencySlackM inside the half-width; the transit planner accepts them
+  // (its tolerance) and keeps its own paths within about four tolerances of its clearance: a
+  // straight transit grazing a wall was seen 1.1 mm in with a 0.5 mm tolerance, so use 0.25 mm.
   StatusOr<TransitPlanner> transit =
-      TransitPlanner::Create(dec.free_space_sweep, half_width - kTangencySlackM, 0.5e-3);
+      TransitPlanner::Create(dec.free_space_sweep, half_width - kTangencySlackM, 0.25e-3);
   if (!transit.ok()) return transit.status();
   const CellPlanner cell_planner(clearance, *transit, params);
 

@@ -244,12 +244,15 @@ StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell) 
   const double margin = std::max(width_m_ / 2, clearance_m_ + kTangencySlackM);
   auto fits = [&](double y) { return FreeSpan(cell, y, clearance_m_).ok; };
   double y_lo = cell.y_bottom + margin, y_hi = cell.y_top - margin;
-  if (y_lo > y_hi) y_lo = y_hi = 0.5 * (cell.y_bottom + cell.y_top);
+  // A cell thinner than one swath gets one row, wherever in it the robot fits.
+  const bool thin = y_lo > y_hi;
+  if (thin) y_lo = cell.y_bottom, y_hi = cell.y_top;
   double anchor = 0.5 * (y_lo + y_hi);
   for (int k = 1; !fits(anchor) && k <= 64; ++k) {
     anchor = y_lo + (y_hi - y_lo) * ((k * 0.618034) - std::floor(k * 0.618034));
   }
   if (!fits(anchor)) return std::vector<CellPattern>{};
+  if (thin) y_lo = y_hi = anchor;
   auto edge = [&](double inside, double outside) {
     if (fits(outside)) return outside;
     for (int i = 0; i < 40; ++i) {

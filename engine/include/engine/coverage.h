@@ -5,8 +5,11 @@
 // segments abut without counting the joint twice. MeasureCoverage() returns the covered share of
 // the free area (union of footprints intersected with the free space, over the free area) and the
 // overlap ratio (sum of the footprint areas inside the free space minus the covered area, over
-// the covered area). Computed with Boost.Geometry; arcs are approximated by chords with a
-// sagitta below 1 mm.
+// the covered area). Arcs are approximated by chords with a sagitta below 1 mm. The areas are
+// integrated exactly along the boundary of the union (Green's theorem over convex footprint
+// pieces, Boost.Geometry R-trees for the lookups): Boost.Geometry 1.74's polygon union lost up
+// to whole rings on these inputs (many near-coincident edges), so no overlay is used. Tests
+// check the result against a 2 cm raster count.
 #pragma once
 
 #include <vector>
