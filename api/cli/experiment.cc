@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "api/codec.h"
+#include "cli_support.h"
 #include "commands.h"
 #include "engine/metrics.h"
 #include "engine/planner.h"
@@ -44,9 +45,7 @@ constexpr double kFig8Window_s = 15;
 constexpr int kCsvEvery = 5;
 
 int Fail(int code, std::string message) {
-  std::replace(message.begin(), message.end(), '\n', ' ');
-  std::cerr << "furrow experiment: " << message << "\n";
-  return code;
+  return cli::Fail("experiment", code, std::move(message));
 }
 
 struct Aggregate {
@@ -273,15 +272,7 @@ int RunExperiment(const std::vector<std::string>& args) {
   app.add_option("--field", field_path, "the paper's field (default " + field_path + ")");
   app.add_option("--plant", plant, "unicycle | bicycle (default unicycle)");
   app.add_flag("--json", print_json, "print summary.json to stdout");
-  try {
-    std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 wants them reversed
-    app.parse(reversed);
-  } catch (const CLI::CallForHelp&) {
-    std::cout << app.help();
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    return Fail(2, e.what());
-  }
+  if (std::optional<int> rc = ParseArgs(app, "experiment", args)) return *rc;
   if (which != "paper") return Fail(2, "unknown experiment '" + which + "' (expected paper)");
   if (seeds < 1 || seeds > 1000) return Fail(2, "--seeds: expected 1..1000");
   const StatusOr<PlantKind> plant_kind = ParsePlantKind(plant);

@@ -16,6 +16,7 @@
 
 #include "api/codec.h"
 #include "api/svg.h"
+#include "cli_support.h"
 #include "commands.h"
 #include "engine/planner.h"
 
@@ -30,9 +31,8 @@ struct BadInput {
   std::string message;
 };
 
-int Fail(int code, const std::string& message) {
-  std::cerr << "furrow plan: " << message << "\n";
-  return code;
+int Fail(int code, std::string message) {
+  return cli::Fail("plan", code, std::move(message));
 }
 
 double ParsePositive(const std::string& flag, const std::string& text, const char* unit) {
@@ -144,17 +144,7 @@ int RunPlan(const std::vector<std::string>& args) {
   app.add_option("--svg", svg_path, "write an SVG drawing here");
   app.add_flag("--json", print_json, "print the mission JSON instead of a summary");
 
-  try {
-    std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 wants them reversed
-    app.parse(reversed);
-  } catch (const CLI::CallForHelp&) {
-    std::cout << app.help();
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    std::string what = e.what();
-    std::replace(what.begin(), what.end(), '\n', ' ');
-    return Fail(2, what);
-  }
+  if (std::optional<int> rc = ParseArgs(app, "plan", args)) return *rc;
 
   try {
     PlanParams params;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "api/codec.h"
+#include "cli_support.h"
 #include "commands.h"
 #include "engine/metrics.h"
 #include "engine/simulation.h"
@@ -88,9 +89,7 @@ std::string RunCsv(const Mission& mission, const SimulationResult& run, int ever
 namespace {
 
 int Fail(int code, std::string message) {
-  std::replace(message.begin(), message.end(), '\n', ' ');
-  std::cerr << "furrow simulate: " << message << "\n";
-  return code;
+  return cli::Fail("simulate", code, std::move(message));
 }
 
 void PrintSummary(const std::string& controller, const SimulationConfig& config,
@@ -134,15 +133,7 @@ int RunSimulate(const std::vector<std::string>& args) {
   app.add_option("--seed", seed, "sensor noise seed, integer >= 0 (default 1)");
   app.add_option("--csv", csv_path, "write the per-sample CSV here");
   app.add_flag("--json", print_json, "print the metrics as JSON");
-  try {
-    std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 wants them reversed
-    app.parse(reversed);
-  } catch (const CLI::CallForHelp&) {
-    std::cout << app.help();
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    return Fail(2, e.what());
-  }
+  if (std::optional<int> rc = ParseArgs(app, "simulate", args)) return *rc;
 
   try {
     SimulationConfig config;

@@ -439,25 +439,7 @@ MaybeError ReadCell(const json& j, const std::string& pointer, Cell* out) {
 // Stats a mission file did not carry: lengths by type, turns (runs of consecutive turn
 // segments), cells, planned duration.
 MissionStats ComputeStats(const Mission& mission) {
-  MissionStats stats;
-  bool in_turn = false;
-  for (const Segment& s : mission.segments) {
-    stats.path_length_m += s.length_m;
-    switch (s.type) {
-      case SegmentType::kSwath:
-      case SegmentType::kHeadland:
-        stats.working_length_m += s.length_m;
-        break;
-      case SegmentType::kTurn:
-        stats.turn_length_m += s.length_m;
-        break;
-      case SegmentType::kTransit:
-        stats.transit_length_m += s.length_m;
-        break;
-    }
-    if (s.type == SegmentType::kTurn && !in_turn) ++stats.turns;
-    in_turn = s.type == SegmentType::kTurn;
-  }
+  MissionStats stats = SummarizeSegments(mission.segments);
   if (!mission.cells.empty()) {
     stats.cells = static_cast<int>(mission.cells.size());
   } else {

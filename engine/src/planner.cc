@@ -184,33 +184,16 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const Clock
   mission.params = params;
   mission.params.sweep_angle_deg = angle * 180 / M_PI;
   mission.cells = CellsInFieldFrame(dec);
-  int turns = 0;
   for (size_t i = 0; i < chosen.route.cells.size(); ++i) {
     const CellPattern& p = patterns[chosen.route.cells[i]][chosen.route.variants[i]];
     mission.order.push_back(dec.cells[cell_of[chosen.route.cells[i]]].number);
     for (const Segment& s : chosen.transits[i]) mission.segments.push_back(ToFieldFrame(s, angle));
     for (const Segment& s : p.segments) mission.segments.push_back(ToFieldFrame(s, angle));
-    turns += p.turns;
   }
   mission.path = SamplePath(mission.segments, params.robot, params.sample_step_m);
 
   MissionStats& stats = mission.stats;
-  for (const Segment& s : mission.segments) {
-    stats.path_length_m += s.length_m;
-    switch (s.type) {
-      case SegmentType::kSwath:
-      case SegmentType::kHeadland:
-        stats.working_length_m += s.length_m;
-        break;
-      case SegmentType::kTurn:
-        stats.turn_length_m += s.length_m;
-        break;
-      case SegmentType::kTransit:
-        stats.transit_length_m += s.length_m;
-        break;
-    }
-  }
-  stats.turns = turns;
+  stats = SummarizeSegments(mission.segments);
   stats.cells = static_cast<int>(dec.cells.size());
   if (params.measure_coverage) {
     const CoverageReport coverage =

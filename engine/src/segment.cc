@@ -78,4 +78,27 @@ double Segment::Curvature() const {
   return (sweep_rad > 0 ? 1.0 : -1.0) / radius_m;
 }
 
+MissionStats SummarizeSegments(const std::vector<Segment>& segments) {
+  MissionStats stats;
+  bool in_turn = false;
+  for (const Segment& s : segments) {
+    stats.path_length_m += s.length_m;
+    switch (s.type) {
+      case SegmentType::kSwath:
+      case SegmentType::kHeadland:
+        stats.working_length_m += s.length_m;
+        break;
+      case SegmentType::kTurn:
+        stats.turn_length_m += s.length_m;
+        break;
+      case SegmentType::kTransit:
+        stats.transit_length_m += s.length_m;
+        break;
+    }
+    if (s.type == SegmentType::kTurn && !in_turn) ++stats.turns;
+    in_turn = s.type == SegmentType::kTurn;
+  }
+  return stats;
+}
+
 }  // namespace furrow

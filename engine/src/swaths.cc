@@ -379,7 +379,6 @@ StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell) 
           segs.push_back(t);
           pattern.inner_non_working_m += t.length_m;
         }
-        ++pattern.turns;
       }
     }
     // Headlands: the wall where the fold-back ended first, walked away from the last row, pass

@@ -26,7 +26,6 @@ constexpr double kTangencySlackM = 0.1e-3;
 struct CellPattern {
   std::vector<Segment> segments;
   double inner_non_working_m = 0;  // turns and transits inside the cell
-  int turns = 0;
   Vec2 entry() const { return segments.front().start; }
   Vec2 exit() const { return segments.back().end; }
 };

@@ -9,37 +9,18 @@
 #include <sstream>
 #include <string>
 
+#include "api/cli_runner.h"
 #include "api/codec.h"
 
 namespace furrow::api {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct RunResult {
-  int rc = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string ShellQuote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'') {
-      out += "'\\''";
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
-}
+using testing::ExpectBadInput;
+using testing::RunCaptured;
+using testing::RunResult;
+using testing::ShellQuote;
+using testing::Slurp;
 
 class CliTest : public ::testing::Test {
  protected:
@@ -57,16 +38,7 @@ class CliTest : public ::testing::Test {
 
   // Runs `furrow ARGS` (ARGS already shell-quoted as needed).
   RunResult Run(const std::string& args) {
-    const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
-    const std::string cmd = ShellQuote(FURROW_CLI) + " " + args + " >" + ShellQuote(out.string()) +
-                            " 2>" + ShellQuote(err.string());
-    const int status = std::system(cmd.c_str());
-    RunResult r;
-    r.rc = WIFEXITED(status) ? WEXITSTATUS(status)
-                             : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-    r.out = Slurp(out);
-    r.err = Slurp(err);
-    return r;
+    return RunCaptured(ShellQuote(FURROW_CLI) + " " + args, dir_);
   }
 
   fs::path Write(const std::string& name, const std::string& text) {
@@ -81,14 +53,6 @@ class CliTest : public ::testing::Test {
 
   fs::path dir_;
 };
-
-// Bad input: exit code 2 and exactly one line on stderr.
-void ExpectBadInput(const RunResult& r) {
-  EXPECT_EQ(r.rc, 2) << r.err;
-  ASSERT_FALSE(r.err.empty());
-  EXPECT_EQ(r.err.back(), '\n') << r.err;
-  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
-}
 
 TEST_F(CliTest, NoCommandIsUsageError) {
   EXPECT_EQ(Run("").rc, 2);

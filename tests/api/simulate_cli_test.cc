@@ -13,37 +13,18 @@
 #include <string>
 #include <vector>
 
+#include "api/cli_runner.h"
 #include "api/codec.h"
 
 namespace furrow::api {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct RunResult {
-  int rc = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string ShellQuote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'') {
-      out += "'\\''";
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
-}
+using testing::ExpectBadInput;
+using testing::RunCaptured;
+using testing::RunResult;
+using testing::ShellQuote;
+using testing::Slurp;
 
 std::string Q(const fs::path& p) {
   return ShellQuote(p.string());
@@ -61,14 +42,6 @@ std::vector<std::string> SplitCommas(const std::string& line) {
   std::istringstream in(line);
   for (std::string field; std::getline(in, field, ',');) fields.push_back(field);
   return fields;
-}
-
-// Bad input: exit code 2 and exactly one line on stderr.
-void ExpectBadInput(const RunResult& r) {
-  EXPECT_EQ(r.rc, 2) << r.err;
-  ASSERT_FALSE(r.err.empty());
-  EXPECT_EQ(r.err.back(), '\n') << r.err;
-  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
 }
 
 // The columns `furrow simulate --csv` documents (api/cli/simulate.cc, RunCsv).
@@ -93,16 +66,8 @@ class CliFixture : public ::testing::Test {
   // Runs `furrow ARGS` (ARGS already shell-quoted as needed) in directory `cwd`, or in the
   // test's directory if `cwd` is empty.
   RunResult Run(const std::string& args, const fs::path& cwd = {}) {
-    const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
-    const std::string cmd = "cd " + Q(cwd.empty() ? dir_ : cwd) + " && " + ShellQuote(FURROW_CLI) +
-                            " " + args + " >" + Q(out) + " 2>" + Q(err);
-    const int status = std::system(cmd.c_str());
-    RunResult r;
-    r.rc = WIFEXITED(status) ? WEXITSTATUS(status)
-                             : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-    r.out = Slurp(out);
-    r.err = Slurp(err);
-    return r;
+    return RunCaptured(
+        "cd " + Q(cwd.empty() ? dir_ : cwd) + " && " + ShellQuote(FURROW_CLI) + " " + args, dir_);
   }
 
   fs::path Write(const std::string& name, const std::string& text) {

@@ -9,13 +9,7 @@
 namespace furrow {
 namespace {
 
-Field PaperField() {
-  auto rect = [](double x0, double y0, double x1, double y1) {
-    return Ring{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
-  };
-  return {
-      "paper", rect(0, 0, 24, 15), {rect(6, 3, 9, 9), rect(0, 13.5, 6, 15), rect(6, 9, 12, 15)}};
-}
+using testing::PaperField;
 
 PlanParams ThreeMetre() {
   PlanParams p;

@@ -11,6 +11,17 @@
 
 namespace furrow::testing {
 
+// An axis-aligned rectangle, counter-clockwise.
+inline Ring Rect(double x0, double y0, double x1, double y1) {
+  return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+}
+
+// The paper's field as deploy/examples/paper-field.json has it (README: the layout we use).
+inline Field PaperField() {
+  return {
+      "paper", Rect(0, 0, 24, 15), {Rect(6, 3, 9, 9), Rect(0, 13.5, 6, 15), Rect(6, 9, 12, 15)}};
+}
+
 // Uniform draw in [a, b) from raw 64-bit output, identical on every standard library.
 inline double Uniform(std::mt19937_64& rng, double a, double b) {
   return a + (b - a) * static_cast<double>(rng() >> 11) / static_cast<double>(1ull << 53);

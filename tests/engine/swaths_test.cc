@@ -5,19 +5,14 @@
 
 #include "engine/coverage.h"
 #include "engine/field.h"
+#include "engine/field_generators.h"
 #include "engine/planner.h"
 
 namespace furrow {
 namespace {
 
-Ring Rect(double x0, double y0, double x1, double y1) {
-  return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
-}
-
-Field PaperField() {
-  return {
-      "paper", Rect(0, 0, 24, 15), {Rect(6, 3, 9, 9), Rect(0, 13.5, 6, 15), Rect(6, 9, 12, 15)}};
-}
+using testing::PaperField;
+using testing::Rect;
 
 Mission MustPlan(const Field& f, const PlanParams& p) {
   StatusOr<Mission> m = Plan(f, p);

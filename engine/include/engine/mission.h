@@ -91,6 +91,10 @@ struct MissionStats {
   double non_working_ga_m = 0;     // the same with the GA's order (<= paper), 0 if not run
 };
 
+// Lengths by segment type and the number of turns (runs of consecutive turn segments: a bulb
+// turn's three arcs are one turn); the other stats are left at zero.
+MissionStats SummarizeSegments(const std::vector<Segment>& segments);
+
 struct Mission {
   std::string field_name;
   PlanParams params;  // as used: sweep_angle_deg always set, even when "auto" was asked

@@ -1,0 +1,28 @@
+#include "cli_support.h"
+
+#include <algorithm>
+#include <iostream>
+
+namespace furrow::cli {
+
+int Fail(const char* command, int code, std::string message) {
+  std::replace(message.begin(), message.end(), '\n', ' ');
+  std::cerr << "furrow " << command << ": " << message << "\n";
+  return code;
+}
+
+std::optional<int> ParseArgs(CLI::App& app, const char* command,
+                             const std::vector<std::string>& args) {
+  try {
+    std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 wants them reversed
+    app.parse(reversed);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    return Fail(command, 2, e.what());
+  }
+  return std::nullopt;
+}
+
+}  // namespace furrow::cli
