@@ -8,3 +8,6 @@ target_link_libraries(furrow_api PUBLIC furrow_engine nlohmann_json::nlohmann_js
 file(GLOB FURROW_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_executable(furrow ${FURROW_CLI_SOURCES})
 target_link_libraries(furrow PRIVATE furrow_api)
+# Where `furrow experiment paper` finds the paper's field when not run from the checkout.
+target_compile_definitions(furrow PRIVATE
+  FURROW_PAPER_FIELD="${PROJECT_SOURCE_DIR}/deploy/examples/paper-field.json")

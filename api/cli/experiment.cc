@@ -262,7 +262,10 @@ std::string Fig8(const std::vector<NamedRun>& runs) {
 
 int RunExperiment(const std::vector<std::string>& args) {
   CLI::App app{"Rerun the paper's tracking experiment in simulation.", "furrow experiment"};
+  // The paper's field: relative to the working directory when run from a checkout, else the
+  // copy in the source tree this binary was built from.
   std::string which, out_dir, field_path = "deploy/examples/paper-field.json";
+  if (!std::filesystem::exists(field_path)) field_path = FURROW_PAPER_FIELD;
   std::string plant = "unicycle";
   int seeds = 5;
   bool print_json = false;
