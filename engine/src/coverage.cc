@@ -149,11 +149,15 @@ inline V2 Lerp(V2 a, V2 b, double t) {
 
 // A convex piece of a footprint: counter-clockwise vertices and, for each edge i (from v[i] to
 // v[i + 1]), its unit normal pointing inside and offset: signed distance(p) = n[i] . p - c[i].
+struct HalfPlane {
+  V2 n;
+  double c;
+};
 struct ConvexPiece {
   std::vector<V2> v;
-  std::vector<V2> n;
-  std::vector<double> c;
+  std::vector<HalfPlane> h;  // h[i]: edge i's inward unit normal n and offset c
   Box box;
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // the box, for the quick overlap tests
   size_t footprint = 0;
 };
 
@@ -220,11 +224,14 @@ void AppendPieces(const Segment& seg, double hw, V2 origin, size_t footprint,
       if (!(len > 0)) continue;  // repeated vertex: no edge
       piece.v.push_back(a);
       const V2 nn{-(b.y - a.y) / len, (b.x - a.x) / len};
-      piece.n.push_back(nn);
-      piece.c.push_back(Dot(nn, a));
+      piece.h.push_back({nn, Dot(nn, a)});
     }
     if (piece.v.size() < 3) continue;
     piece.box = Box(Point(x0, y0), Point(x1, y1));
+    piece.x0 = x0;
+    piece.y0 = y0;
+    piece.x1 = x1;
+    piece.y1 = y1;
     out->push_back(std::move(piece));
   }
 }
@@ -237,12 +244,12 @@ enum class EdgeOwner { kFreeSpace, kPiece };
 bool CoveredInterval(const ConvexPiece& piece, size_t piece_index, V2 a, V2 b, V2 dir,
                      EdgeOwner owner, size_t self, double tol, double* t_lo, double* t_hi) {
   double lo = 0, hi = 1;
-  for (size_t k = 0; k < piece.n.size(); ++k) {
-    const double s0 = Dot(piece.n[k], a) - piece.c[k];
-    const double s1 = Dot(piece.n[k], b) - piece.c[k];
+  for (const HalfPlane& hp : piece.h) {
+    const double s0 = Dot(hp.n, a) - hp.c;
+    const double s1 = Dot(hp.n, b) - hp.c;
     if (std::abs(s0) <= tol && std::abs(s1) <= tol) {
       // Along this edge of the piece: does the piece count as covering it?
-      const V2 along{piece.n[k].y, -piece.n[k].x};  // the piece edge's direction
+      const V2 along{hp.n.y, -hp.n.x};  // the piece edge's direction
       const bool same = Dot(along, dir) > 0;
       const bool covers = owner == EdgeOwner::kFreeSpace ? same : (!same || piece_index < self);
       if (!covers) return false;
@@ -290,6 +297,19 @@ bool InFree(const FreeSpace& free, V2 p, double x_max) {
   return in;
 }
 
+// bg::intersects(EdgeBox(a, b, pad), piece.box) without building the box (closed intervals).
+struct EdgeBounds {
+  double x0, y0, x1, y1;
+  EdgeBounds(V2 a, V2 b, double pad)
+      : x0(std::min(a.x, b.x) - pad),
+        y0(std::min(a.y, b.y) - pad),
+        x1(std::max(a.x, b.x) + pad),
+        y1(std::max(a.y, b.y) + pad) {}
+  bool Meets(const ConvexPiece& p) const {
+    return !(p.x0 > x1 || p.x1 < x0 || p.y0 > y1 || p.y1 < y0);
+  }
+};
+
 Box EdgeBox(V2 a, V2 b, double pad) {
   return Box(Point(std::min(a.x, b.x) - pad, std::min(a.y, b.y) - pad),
              Point(std::max(a.x, b.x) + pad, std::max(a.y, b.y) + pad));
@@ -300,7 +320,8 @@ Box EdgeBox(V2 a, V2 b, double pad) {
 void InsideFree(const FreeSpace& free, V2 a, V2 b, double tol,
                 std::vector<std::pair<double, double>>* inside) {
   inside->clear();
-  std::vector<size_t> near;
+  thread_local std::vector<size_t> near;
+  near.clear();
   for (auto it = free.tree.qbegin(bgi::intersects(EdgeBox(a, b, tol))); it != free.tree.qend();
        ++it) {
     near.push_back(it->second);
@@ -316,7 +337,8 @@ void InsideFree(const FreeSpace& free, V2 a, V2 b, double tol,
     if (classify(0.5) > 0) inside->emplace_back(0.0, 1.0);
     return;
   }
-  std::vector<double> ts = {0.0, 1.0};
+  thread_local std::vector<double> ts;
+  ts.assign({0.0, 1.0});
   const V2 d = b - a;
   const double len = std::hypot(d.x, d.y);
   for (size_t e : near) {
@@ -391,10 +413,10 @@ double UnionArea2(const std::vector<ConvexPiece>& pieces, const std::vector<size
         InsideFree(free, a, b, tol, &inside);
         if (inside.empty()) continue;
       }
-      const Box eb = EdgeBox(a, b, tol);
+      const EdgeBounds eb(a, b, tol);
       covered.clear();
       for (size_t j : near) {
-        if (j == i || !bg::intersects(eb, pieces[j].box)) continue;
+        if (j == i || !eb.Meets(pieces[j])) continue;
         double lo, hi;
         if (CoveredInterval(pieces[j], j, a, b, dir, EdgeOwner::kPiece, i, tol, &lo, &hi)) {
           covered.emplace_back(lo, hi);
@@ -417,10 +439,10 @@ double UnionArea2(const std::vector<ConvexPiece>& pieces, const std::vector<size
   for (const auto& [e, near_pieces] : free_edges) {
     const V2 a = free.edges[e].first, b = free.edges[e].second;
     const V2 dir = b - a;
-    const Box eb = EdgeBox(a, b, tol);
+    const EdgeBounds eb(a, b, tol);
     covered.clear();
     for (size_t j : near_pieces) {
-      if (!bg::intersects(eb, pieces[j].box)) continue;
+      if (!eb.Meets(pieces[j])) continue;
       double lo, hi;
       if (CoveredInterval(pieces[j], j, a, b, dir, EdgeOwner::kFreeSpace, 0, tol, &lo, &hi)) {
         covered.emplace_back(lo, hi);

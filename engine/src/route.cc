@@ -86,20 +86,42 @@ class TransitCache {
     offset_.push_back(0);
     for (const auto& v : problem.variants) offset_.push_back(offset_.back() + v.size());
     total_ = offset_.back();
-    if (total_ * total_ <= kDenseLimit) dense_.assign(total_ * total_, std::nan(""));
+    cells_ = problem.variants.size();
+    for (const auto& v : problem.variants) max_variants_ = std::max(max_variants_, v.size());
+    block_ = max_variants_ * max_variants_;
+    // Dense storage in blocks of one (cell, cell) pair, so that the variant DP's V x V look-ups
+    // for two successive cells share a few cache lines.
+    if (cells_ * cells_ * block_ <= kDenseLimit) {
+      dense_.assign(cells_ * cells_ * block_, std::nan(""));
+    }
   }
 
   std::size_t total() const { return total_; }
   std::size_t offset(int cell) const { return offset_[cell]; }
+  // The cost from flat variant index a (offset(ca) + va) to b: operator() without the offset
+  // look-ups, for the variant DP's inner loop.
+  // The block of cell pair (ca, cb) in dense storage (entry va * max_variants + vb), or null
+  // when the storage is sparse; At fills an entry on first use.
+  double* Block(int ca, int cb) {
+    if (dense_.empty()) return nullptr;
+    return dense_.data() + (static_cast<std::size_t>(ca) * cells_ + cb) * block_;
+  }
+  std::size_t max_variants() const { return max_variants_; }
+  double At(double* block, int ca, int va, int cb, int vb) {
+    if (block == nullptr) return (*this)(ca, va, cb, vb);
+    double& slot = block[va * max_variants_ + vb];
+    if (std::isnan(slot)) slot = Compute(ca, va, cb, vb);
+    return slot;
+  }
 
   double operator()(int ca, int va, int cb, int vb) {
-    const std::size_t a = offset_[ca] + va, b = offset_[cb] + vb;
-    const std::size_t key = a * total_ + b;
     if (!dense_.empty()) {
-      double& slot = dense_[key];
+      double& slot = dense_[DenseIndex(ca, va, cb, vb)];
       if (std::isnan(slot)) slot = Compute(ca, va, cb, vb);
       return slot;
     }
+    const std::size_t a = offset_[ca] + va, b = offset_[cb] + vb;
+    const std::size_t key = a * total_ + b;
     auto it = sparse_.find(key);
     if (it == sparse_.end()) it = sparse_.emplace(key, Compute(ca, va, cb, vb)).first;
     return it->second;
@@ -108,6 +130,10 @@ class TransitCache {
  private:
   static constexpr std::size_t kDenseLimit = std::size_t{1} << 24;  // 128 MB of doubles
 
+  std::size_t DenseIndex(int ca, int va, int cb, int vb) const {
+    return (static_cast<std::size_t>(ca) * cells_ + cb) * block_ + va * max_variants_ + vb;
+  }
+
   double Compute(int ca, int va, int cb, int vb) const {
     return Transit(problem_, problem_.variants[ca][va].exit, problem_.variants[cb][vb].entry);
   }
@@ -115,6 +141,9 @@ class TransitCache {
   const RoutingProblem& problem_;
   std::vector<std::size_t> offset_;
   std::size_t total_ = 0;
+  std::size_t cells_ = 0;
+  std::size_t max_variants_ = 0;
+  std::size_t block_ = 0;
   std::vector<double> dense_;
   std::unordered_map<std::size_t, double> sparse_;
 };
@@ -158,7 +187,8 @@ class Ga {
     Individual child;
     child.order.assign(n_, -1);
     child.variant = p2.variant;
-    std::vector<char> taken(n_, 0);
+    std::vector<char>& taken = taken_;
+    taken.assign(n_, 0);
     for (int k = i; k <= j; ++k) {
       const int c = p1.order[k];
       child.order[k] = c;
@@ -207,36 +237,48 @@ class Ga {
   // keep the lower variant index). Replaces ind's variants only when that lowers its cost.
   void OptimiseVariants(Individual& ind) {
     if (n_ == 0) return;
-    dp_cost_.assign(cache_.total(), kInf);
-    dp_from_.assign(cache_.total(), 0);
+    // Every cell appears once in the order, so the DP writes every entry: no need to clear.
+    dp_cost_.resize(cache_.total());
+    dp_from_.resize(cache_.total());
     // dp_cost_[offset(c) + v]: cheapest cost of the prefix ending with cell c worked by v.
     for (int i = 0; i < n_; ++i) {
       const int c = ind.order[i];
       const std::size_t base = cache_.offset(c);
-      for (int v = 0; v < VariantCount(c); ++v) {
-        const double inner = problem_.variants[c][v].inner_non_working_m;
-        if (i == 0) {
-          dp_cost_[base + v] = inner;
-          continue;
+      const int vc = VariantCount(c);
+      const int pc = i > 0 ? ind.order[i - 1] : -1;
+      const int vpc = i > 0 ? VariantCount(pc) : 0;
+      const std::size_t pbase = i > 0 ? cache_.offset(pc) : 0;
+      if (i == 0) {
+        for (int v = 0; v < vc; ++v) {
+          dp_cost_[base + v] = problem_.variants[c][v].inner_non_working_m;
+          dp_from_[base + v] = 0;
         }
-        const int pc = ind.order[i - 1];
-        const std::size_t pbase = cache_.offset(pc);
-        double best = kInf;
-        int best_u = 0;
-        for (int u = 0; u < VariantCount(pc); ++u) {
-          const double total = dp_cost_[pbase + u] + cache_(pc, u, c, v);
-          if (total < best) {
-            best = total;
-            best_u = u;
+        continue;
+      }
+      // For each v the minimum over u, u ascending with a strict "<" (ties keep the lower u),
+      // as nested loops v-then-u would; u outside walks the cache's rows contiguously.
+      double* best = dp_cost_.data() + base;
+      int* best_u = dp_from_.data() + base;
+      for (int v = 0; v < vc; ++v) {
+        best[v] = kInf;
+        best_u[v] = 0;
+      }
+      double* block = cache_.Block(pc, c);
+      for (int u = 0; u < vpc; ++u) {
+        const double prefix = dp_cost_[pbase + u];
+        for (int v = 0; v < vc; ++v) {
+          const double total = prefix + cache_.At(block, pc, u, c, v);
+          if (total < best[v]) {
+            best[v] = total;
+            best_u[v] = u;
           }
         }
-        dp_cost_[base + v] = best + inner;
-        dp_from_[base + v] = best_u;
       }
+      for (int v = 0; v < vc; ++v) best[v] += problem_.variants[c][v].inner_non_working_m;
     }
     Individual& out = scratch_;
-    out.order = ind.order;
-    out.variant = ind.variant;
+    out.variant.resize(n_);  // every cell is in the order: the loop below sets them all
+    bool changed = false;
     const int last = ind.order[n_ - 1];
     int v = 0;
     for (int u = 1; u < VariantCount(last); ++u) {
@@ -245,8 +287,13 @@ class Ga {
     for (int i = n_ - 1; i >= 0; --i) {
       const int c = ind.order[i];
       out.variant[c] = v;
+      changed |= ind.variant[c] != v;
       v = dp_from_[cache_.offset(c) + v];
     }
+    // Unchanged variants: Evaluate(out) would equal ind.cost (every caller passes an evaluated
+    // individual), so nothing would be accepted.
+    if (!changed) return;
+    out.order = ind.order;
     // The DP sums in another order: confirm with the one summation before accepting.
     if (Evaluate(out) < ind.cost) std::swap(ind, out);
   }
@@ -361,6 +408,7 @@ class Ga {
   std::vector<double> dp_cost_;
   std::vector<int> dp_from_;
   Individual scratch_;
+  std::vector<char> taken_;  // Crossover's scratch
 };
 
 }  // namespace

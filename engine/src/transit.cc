@@ -10,6 +10,8 @@
 #include <boost/geometry/index/rtree.hpp>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <queue>
 #include <sstream>
 #include <utility>
@@ -101,6 +103,24 @@ struct TransitPlanner::Impl {
   double tolerance_m = 1e-3;
   double eps_m = 1e-9;  // numerical zero for orientation tests, scaled to the field's extent
   double max_x = 0;
+  // Per node v, lazily: the nodes w of v's component such that the line from v to w is tangent
+  // at w (WedgeSide(nodes[v].pos, w) != 2), ascending. Only those can follow v on a shortest
+  // path; the list saves Search a pass over all nodes for every expanded node.
+  mutable std::vector<std::vector<int>> tangent_from;
+  mutable std::unique_ptr<std::once_flag[]> tangent_once;
+  // Per node: its position and prev - pos, next - pos (as WedgeSide computes them), packed.
+  // Per component of C, its nodes ascending: index, position and prev - pos, next - pos (as
+  // WedgeSide computes them), packed for TangentFrom.
+  struct ComponentGeom {
+    std::vector<int> index;
+    std::vector<double> x, y, px, py, nx, ny;
+  };
+  std::vector<ComponentGeom> component_geom;
+
+  // Side (+1 left, -1 right, 0 undecided) of node w's obstacle wedge seen along the line x->w;
+  // 2 when the wedge straddles the line (the line is not tangent at w).
+  int WedgeSide(const Vec2& x, int w) const;
+  const std::vector<int>& TangentFrom(int v) const;
 
   // Component of C containing p (or within tolerance of it), or -1. `inside` (optional) tells
   // whether p is in C proper rather than only within the tolerance of it.
@@ -197,6 +217,57 @@ bool TransitPlanner::Impl::SegmentInside(const Vec2& a, const Vec2& b) const {
   return true;
 }
 
+int TransitPlanner::Impl::WedgeSide(const Vec2& x, int w) const {
+  const double eps = eps_m;
+  const Node& node = nodes[w];
+  const Vec2 d = node.pos - x;
+  // Fast path, with the same answer: when both cross products are clearly away from the
+  // threshold eps * len, their signs decide without the square root and the divisions.
+  const double len2 = d.squaredNorm();
+  const double thr2 = eps * eps * len2 * (1 + 1e-6);
+  if (len2 > 4 * eps * eps) {
+    const double cp = Cross(d, node.prev - node.pos);
+    const double cn = Cross(d, node.next - node.pos);
+    if (cp * cp > thr2 && cn * cn > thr2) {
+      if ((cp > 0) != (cn > 0)) return 2;
+      return cp > 0 ? 1 : -1;
+    }
+  }
+  const double len = d.norm();
+  if (len <= eps) return 0;
+  const double sp = Cross(d, node.prev - node.pos) / len;
+  const double sn = Cross(d, node.next - node.pos) / len;
+  const int a = sp > eps ? 1 : (sp < -eps ? -1 : 0);
+  const int b = sn > eps ? 1 : (sn < -eps ? -1 : 0);
+  if (a != 0 && b != 0 && a != b) return 2;
+  return a != 0 ? a : b;
+}
+
+const std::vector<int>& TransitPlanner::Impl::TangentFrom(int v) const {
+  std::call_once(tangent_once[v], [&] {
+    const double eps = eps_m;
+    const Vec2& pv = nodes[v].pos;
+    std::vector<int>& out = tangent_from[v];
+    // WedgeSide(pv, w) != 2 over the component's nodes, its fast path inlined on packed data.
+    const ComponentGeom& cg = component_geom[nodes[v].component];
+    const double eps2 = eps * eps;
+    for (size_t k = 0; k < cg.index.size(); ++k) {
+      const double dx = cg.x[k] - pv.x(), dy = cg.y[k] - pv.y();
+      const double len2 = dx * dx + dy * dy;
+      const double thr2 = eps2 * len2 * (1 + 1e-6);
+      const double cp = dx * cg.py[k] - dy * cg.px[k];
+      const double cn = dx * cg.ny[k] - dy * cg.nx[k];
+      if (len2 > 4 * eps2 && cp * cp > thr2 && cn * cn > thr2) {
+        if ((cp > 0) == (cn > 0)) out.push_back(cg.index[k]);
+      } else if (WedgeSide(pv, cg.index[k]) != 2) {
+        out.push_back(cg.index[k]);
+      }
+    }
+    out.shrink_to_fit();
+  });
+  return tangent_from[v];
+}
+
 namespace {
 
 struct OpenEntry {
@@ -226,20 +297,7 @@ StatusOr<std::vector<Vec2>> TransitPlanner::Impl::Search(const Vec2& from, bool 
     return i == source ? from : (i == target ? to : nodes[i].pos);
   };
   const double eps = eps_m;
-  // Side (+1 left, -1 right, 0 undecided) of node w's obstacle wedge seen along the line x->w;
-  // 2 when the wedge straddles the line (the line is not tangent at w).
-  auto wedge_side = [&](const Vec2& x, int w) {
-    const Node& node = nodes[w];
-    const Vec2 d = node.pos - x;
-    const double len = d.norm();
-    if (len <= eps) return 0;
-    const double sp = Cross(d, node.prev - node.pos) / len;
-    const double sn = Cross(d, node.next - node.pos) / len;
-    const int a = sp > eps ? 1 : (sp < -eps ? -1 : 0);
-    const int b = sn > eps ? 1 : (sn < -eps ? -1 : 0);
-    if (a != 0 && b != 0 && a != b) return 2;
-    return a != 0 ? a : b;
-  };
+  auto wedge_side = [&](const Vec2& x, int w) { return WedgeSide(x, w); };
 
   std::vector<double> g(n + 2, std::numeric_limits<double>::infinity());
   std::vector<int> parent(n + 2, -1);
@@ -283,15 +341,26 @@ StatusOr<std::vector<Vec2>> TransitPlanner::Impl::Search(const Vec2& from, bool 
       const double gw = e.g + (to - pv).norm();
       open.push({gw, gw, target, v});
     }
-    for (int w = 0; w < n; ++w) {
-      if (closed[w] || nodes[w].component != component) continue;
-      const Vec2& pw = nodes[w].pos;
-      if (v != source || from_inside) {
-        if (wedge_side(pv, w) == 2) continue;  // not tangent at w: never a bend of a shortest path
-        if (!taut_at_v(pw)) continue;
+    if (v == source) {
+      for (int w = 0; w < n; ++w) {
+        if (closed[w] || nodes[w].component != component) continue;
+        const Vec2& pw = nodes[w].pos;
+        if (from_inside) {
+          if (wedge_side(pv, w) == 2)
+            continue;  // not tangent at w: never a bend of a shortest path
+        }
+        const double gw = e.g + (pw - pv).norm();
+        open.push({gw + (to - pw).norm(), gw, w, v});
       }
-      const double gw = e.g + (pw - pv).norm();
-      open.push({gw + (to - pw).norm(), gw, w, v});
+    } else {
+      // Same candidates, in the same order, as testing every node of the component.
+      for (const int w : TangentFrom(v)) {
+        if (closed[w]) continue;
+        const Vec2& pw = nodes[w].pos;
+        if (!taut_at_v(pw)) continue;
+        const double gw = e.g + (pw - pv).norm();
+        open.push({gw + (to - pw).norm(), gw, w, v});
+      }
     }
   }
   if (!closed[target]) {
@@ -375,6 +444,21 @@ StatusOr<TransitPlanner> TransitPlanner::Create(const MultiPolygon& free_space, 
     for (const auto& hole : poly.holes) add_ring(hole, static_cast<int>(k));
   }
   impl->eps_m = 1e-9 * extent;
+  impl->tangent_from.resize(impl->nodes.size());
+  impl->component_geom.resize(impl->config_space.size());
+  for (size_t i = 0; i < impl->nodes.size(); ++i) {
+    const Node& node = impl->nodes[i];
+    const Vec2 ep = node.prev - node.pos, en = node.next - node.pos;
+    Impl::ComponentGeom& cg = impl->component_geom[node.component];
+    cg.index.push_back(static_cast<int>(i));
+    cg.x.push_back(node.pos.x());
+    cg.y.push_back(node.pos.y());
+    cg.px.push_back(ep.x());
+    cg.py.push_back(ep.y());
+    cg.nx.push_back(en.x());
+    cg.ny.push_back(en.y());
+  }
+  impl->tangent_once = std::make_unique<std::once_flag[]>(impl->nodes.size());
   impl->tree = EdgeTree(values.begin(), values.end());  // packed: best query performance
   TransitPlanner planner;
   planner.impl_ = std::move(impl);
