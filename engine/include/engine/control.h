@@ -123,6 +123,9 @@ struct TrackingLawParams {
   double eps_w_radps = 2;
   double max_speed_mps = 3;
   double max_angular_speed_radps = 2;
+  // Feedforward preview (ours; 0 = the paper's law): the reference turn rate wr is taken this
+  // many seconds of travel ahead of the reference point, so that it leads the actuators' lag.
+  double preview_s = 0;
 };
 
 struct TrackingLawOutput {

@@ -31,9 +31,14 @@ TrackingLawOutput TrackingLaw(const TrackingLawParams& params, const Pose2D& pos
 
 ControlOutput TrackingLawController::Compute(const Measurement& measured,
                                              const ControlReference& ref) {
-  const TrackingLawOutput law =
-      TrackingLaw(params_, measured.pose, ref.point.position, ref.point.heading_rad, ref.speed_mps,
-                  ref.angular_speed_radps);
+  double wr = ref.angular_speed_radps;
+  if (params_.preview_s > 0 && ref.cursor != nullptr) {
+    const double ahead =
+        std::min(ref.point.s_m + params_.preview_s * std::abs(ref.speed_mps), ref.next_stop_s_m);
+    wr = ref.speed_mps * ref.cursor->At(ahead, ref.point.index).curvature_1pm;
+  }
+  const TrackingLawOutput law = TrackingLaw(params_, measured.pose, ref.point.position,
+                                            ref.point.heading_rad, ref.speed_mps, wr);
   return {law.command, law.angular_saturated || law.linear_saturated};
 }
 

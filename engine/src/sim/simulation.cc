@@ -100,6 +100,7 @@ TrackingLawParams TunedTrackingLawDefaults() {
   TrackingLawParams p;
   p.k1_1ps = 4;
   p.k3 = 1;
+  p.preview_s = 0.2;  // the turn actuator's lag time constant (PlantParams)
   return p;
 }
 

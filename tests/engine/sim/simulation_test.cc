@@ -113,6 +113,25 @@ TEST(SimulationTest, IsDeterministicForASeed) {
   EXPECT_NE(a->tracked_length_m, c->tracked_length_m);
 }
 
+// Ours: the tuned law's feedforward preview (wr taken 0.2 s of travel ahead, the turn
+// actuator's lag) follows the paper's 0.15 m semicircles closer than without it, and closer
+// than pure pursuit with the same inner loops.
+TEST(SimulationTest, FeedforwardPreviewLeadsTheTurns) {
+  const Mission mission = PaperCell4();
+  auto turn_rms = [&mission](SimulationConfig config) {
+    const StatusOr<SimulationResult> run = Simulate(mission, config);
+    EXPECT_TRUE(run.ok());
+    EXPECT_EQ(run->outcome, RunOutcome::kReachedEnd);
+    return ComputeMetrics(mission, *run).lateral_turns.rms;
+  };
+  SimulationConfig with_preview = Config("tuned-law+ff-pi");
+  SimulationConfig without = with_preview;
+  without.tuned_law.preview_s = 0;
+  const double preview_rms = turn_rms(with_preview);
+  EXPECT_LT(preview_rms, 0.5 * turn_rms(without));
+  EXPECT_LT(preview_rms, turn_rms(Config("pure-pursuit+ff-pi")));
+}
+
 TEST(SimulationTest, RunEndsAtThePathsEnd) {
   const Mission mission = PaperCell4();
   for (const char* name : {"ideal", "pid", "stanley"}) {
