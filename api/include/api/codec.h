@@ -41,23 +41,10 @@ struct ApiError {
 
 // Holds a T or an ApiError. Accessing value() of a failed result is a programming error.
 template <typename T>
-class ApiResult {
+class ApiResult : public ValueOr<T, ApiError> {
  public:
-  ApiResult(ApiError error) : data_(std::move(error)) {}  // NOLINT: implicit by design
-  ApiResult(T value) : data_(std::move(value)) {}         // NOLINT: implicit by design
-
-  bool ok() const { return std::holds_alternative<T>(data_); }
-  const ApiError& error() const { return std::get<ApiError>(data_); }
-  const T& value() const& { return std::get<T>(data_); }
-  T& value() & { return std::get<T>(data_); }
-  T&& value() && { return std::get<T>(std::move(data_)); }
-  const T& operator*() const& { return value(); }
-  T& operator*() & { return value(); }
-  const T* operator->() const { return &value(); }
-  T* operator->() { return &value(); }
-
- private:
-  std::variant<ApiError, T> data_;
+  using ValueOr<T, ApiError>::ValueOr;
+  const ApiError& error() const { return this->error_value(); }
 };
 
 // Escapes one reference token for a JSON pointer ("~" -> "~0", "/" -> "~1").

@@ -49,15 +49,15 @@ class Status {
   std::string message_;
 };
 
-// Holds a T or a non-ok Status. Accessing value() of a failed StatusOr is a programming error.
-template <typename T>
-class StatusOr {
+// Holds a T or an error E; the shared core of StatusOr and the api's ApiResult. Accessing
+// value() of a failed result is a programming error.
+template <typename T, typename E>
+class ValueOr {
  public:
-  StatusOr(Status status) : data_(std::move(status)) {}  // NOLINT: implicit by design
-  StatusOr(T value) : data_(std::move(value)) {}         // NOLINT: implicit by design
+  ValueOr(E error) : data_(std::move(error)) {}  // NOLINT: implicit by design
+  ValueOr(T value) : data_(std::move(value)) {}  // NOLINT: implicit by design
 
   bool ok() const { return std::holds_alternative<T>(data_); }
-  Status status() const { return ok() ? Status::Ok() : std::get<Status>(data_); }
   const T& value() const& { return std::get<T>(data_); }
   T& value() & { return std::get<T>(data_); }
   T&& value() && { return std::get<T>(std::move(data_)); }
@@ -66,8 +66,19 @@ class StatusOr {
   const T* operator->() const { return &value(); }
   T* operator->() { return &value(); }
 
+ protected:
+  const E& error_value() const { return std::get<E>(data_); }
+
  private:
-  std::variant<Status, T> data_;
+  std::variant<E, T> data_;
+};
+
+// Holds a T or a non-ok Status.
+template <typename T>
+class StatusOr : public ValueOr<T, Status> {
+ public:
+  using ValueOr<T, Status>::ValueOr;
+  Status status() const { return this->ok() ? Status::Ok() : this->error_value(); }
 };
 
 }  // namespace furrow
