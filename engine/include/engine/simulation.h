@@ -91,7 +91,8 @@ struct SimulationConfig {
   SensorParams sensors;
   TrackingLawParams law;
   // "tuned-law" (ours): eq. 2 with k1 = 4 1/s, k3 = 1, so that the heading loop gain
-  // k1 k3 = 4 1/s stays below the turn actuator's bandwidth (1 / 0.2 s) instead of 32 1/s.
+  // k1 k3 = 4 1/s stays below the turn actuator's bandwidth (1 / 0.2 s) instead of 32 1/s, and
+  // a 0.2 s preview of the feedforward turn rate (the actuator's lag).
   TrackingLawParams tuned_law = TunedTrackingLawDefaults();
   PurePursuitParams pure_pursuit;
   StanleyParams stanley;
