@@ -7,6 +7,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +15,9 @@
 namespace furrow::cli {
 
 int Fail(const char* command, int code, std::string message);
+
+// A seed flag's value: a non-negative decimal integer that fits 64 bits, or nothing.
+std::optional<std::uint64_t> ParseSeed(const std::string& text);
 
 std::optional<int> ParseArgs(CLI::App& app, const char* command,
                              const std::vector<std::string>& args);

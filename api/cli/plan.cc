@@ -58,17 +58,6 @@ std::optional<double> ParseSweepAngle(const std::string& text) {
   return value;
 }
 
-std::uint64_t ParseSeed(const std::string& text) {
-  const bool digits = !text.empty() && std::all_of(text.begin(), text.end(),
-                                                   [](char c) { return c >= '0' && c <= '9'; });
-  errno = 0;
-  const unsigned long long value = digits ? std::strtoull(text.c_str(), nullptr, 10) : 0;
-  if (!digits || errno == ERANGE) {
-    throw BadInput{"--seed: expected a non-negative integer, got '" + text + "'"};
-  }
-  return static_cast<std::uint64_t>(value);
-}
-
 std::string ReadFile(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
@@ -160,7 +149,11 @@ int RunPlan(const std::vector<std::string>& args) {
         throw BadInput{"--order: expected 'paper' or 'ga', got '" + order + "'"};
       }
     }
-    if (seed_opt->count() > 0) params.seed = ParseSeed(seed);
+    if (seed_opt->count() > 0) {
+      const std::optional<std::uint64_t> value = ParseSeed(seed);
+      if (!value) throw BadInput{"--seed: expected a non-negative integer, got '" + seed + "'"};
+      params.seed = *value;
+    }
     if (radius_opt->count() > 0) {
       params.robot.min_turn_radius_m =
           ParsePositive("--min-turn-radius", min_turn_radius, "metres");

@@ -137,14 +137,9 @@ int RunSimulate(const std::vector<std::string>& args) {
 
   try {
     SimulationConfig config;
-    const bool digits =
-        !seed.empty() && seed.size() <= 20 &&
-        std::all_of(seed.begin(), seed.end(), [](char c) { return c >= '0' && c <= '9'; });
-    errno = 0;
-    config.seed = digits ? std::strtoull(seed.c_str(), nullptr, 10) : 0;
-    if (!digits || errno == ERANGE) {
-      return Fail(2, "--seed: expected a non-negative integer, got '" + seed + "'");
-    }
+    const std::optional<std::uint64_t> seed_value = ParseSeed(seed);
+    if (!seed_value) return Fail(2, "--seed: expected a non-negative integer, got '" + seed + "'");
+    config.seed = *seed_value;
     StatusOr<ControllerSpec> spec = ParseController(controller);
     if (!spec.ok()) return Fail(2, "--controller: " + spec.status().message());
     config.controller = *spec;
