@@ -137,9 +137,8 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const Clock
     }
     problem.adjacency.push_back(std::move(adjacent));
   }
-  // The GA compares many orders: it estimates transits by straight lines. Real transits are
-  // planned for the finalists below.
-  problem.transit_cost = [](const Vec2& a, const Vec2& b) { return (b - a).norm(); };
+  // No transit_cost: the GA compares many orders, so it estimates transits by straight lines
+  // (route.h's default). Real transits are planned for the finalists below.
 
   auto realize = [&](const Route& route) -> StatusOr<RealizedRoute> {
     RealizedRoute out;
