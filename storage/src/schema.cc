@@ -1,0 +1,120 @@
+#include "schema.h"
+
+#include <string>
+
+namespace furrow::storage {
+namespace {
+
+// kMigrations[i] takes user_version i to i + 1. Never edit a released migration: add one.
+const char* const kMigrations[] = {
+    // 1: the REST resources. AUTOINCREMENT so that a deleted id is never handed out again (a
+    // client holding /v1/fields/7 must not silently see another field).
+    R"sql(
+CREATE TABLE fields (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  name TEXT NOT NULL,
+  field_json TEXT NOT NULL,
+  geojson TEXT NOT NULL DEFAULT '',
+  projection TEXT NOT NULL DEFAULT '',
+  etag TEXT NOT NULL,
+  created_unix_ms INTEGER NOT NULL
+);
+CREATE TABLE missions (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  field_id INTEGER NOT NULL REFERENCES fields(id) ON DELETE CASCADE,
+  status TEXT NOT NULL CHECK (status IN ('planned', 'dispatched', 'accepted', 'running',
+                                         'completed', 'aborted', 'cancelled')),
+  robot_id TEXT NOT NULL DEFAULT '',
+  request_json TEXT NOT NULL,
+  document TEXT NOT NULL,
+  etag TEXT NOT NULL,
+  created_unix_ms INTEGER NOT NULL,
+  updated_unix_ms INTEGER NOT NULL
+);
+CREATE INDEX missions_by_field ON missions(field_id, id);
+CREATE INDEX missions_by_status ON missions(status, id);
+CREATE TABLE robots (
+  id TEXT PRIMARY KEY,
+  name TEXT NOT NULL,
+  last_seen_unix_ms INTEGER NOT NULL,
+  state_json TEXT NOT NULL DEFAULT ''
+) WITHOUT ROWID;
+CREATE TABLE api_tokens (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  name TEXT NOT NULL,
+  role TEXT NOT NULL CHECK (role IN ('viewer', 'operator', 'admin')),
+  hash TEXT NOT NULL UNIQUE,
+  created_unix_ms INTEGER NOT NULL
+);
+-- Exactly one of field_id / mission_id names the resource a POST created; the cascades remove
+-- the key with its resource, so a replay never points at a deleted row.
+CREATE TABLE idempotency_keys (
+  scope TEXT NOT NULL,
+  key TEXT NOT NULL,
+  field_id INTEGER REFERENCES fields(id) ON DELETE CASCADE,
+  mission_id INTEGER REFERENCES missions(id) ON DELETE CASCADE,
+  request_hash TEXT NOT NULL,
+  created_unix_ms INTEGER NOT NULL,
+  PRIMARY KEY (scope, key),
+  CHECK ((field_id IS NULL) <> (mission_id IS NULL))
+) WITHOUT ROWID;
+CREATE INDEX idempotency_by_field ON idempotency_keys(field_id) WHERE field_id IS NOT NULL;
+CREATE INDEX idempotency_by_mission ON idempotency_keys(mission_id) WHERE mission_id IS NOT NULL;
+)sql",
+    // 2: telemetry samples. WITHOUT ROWID: the rows live in the (mission_id, seq) b-tree itself,
+    // one b-tree instead of table + index, and a re-delivered sample hits the key.
+    R"sql(
+CREATE TABLE telemetry (
+  mission_id INTEGER NOT NULL REFERENCES missions(id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL CHECK (seq >= 0),
+  t_s REAL NOT NULL,
+  x_m REAL NOT NULL,
+  y_m REAL NOT NULL,
+  heading_rad REAL NOT NULL,
+  speed_mps REAL NOT NULL,
+  lateral_error_m REAL NOT NULL,
+  heading_error_rad REAL NOT NULL,
+  segment INTEGER NOT NULL,
+  PRIMARY KEY (mission_id, seq)
+) WITHOUT ROWID;
+)sql",
+};
+static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion);
+
+StatusOr<int> UserVersion(Connection& connection) {
+  StatusOr<std::string> text = connection.QueryText("PRAGMA user_version");
+  if (!text.ok()) return text.status();
+  return std::stoi(*text);
+}
+
+Status TooNew(int version) {
+  return Status(StatusCode::kFailedPrecondition,
+                "the database has schema version " + std::to_string(version) +
+                    ", newer than this Furrow's " + std::to_string(kSchemaVersion) +
+                    "; it was written by a newer release");
+}
+
+}  // namespace
+
+StatusOr<int> Migrate(Connection& connection, int target_version) {
+  for (;;) {
+    // The version is read inside the write transaction: another process opening the same file
+    // at the same moment waits here and then sees our result.
+    Transaction tx(connection);
+    if (Status s = tx.Begin(Transaction::Kind::kWrite); !s.ok()) return s;
+    StatusOr<int> version = UserVersion(connection);
+    if (!version.ok()) return version.status();
+    if (*version > kSchemaVersion) return TooNew(*version);
+    if (*version >= target_version) return *version;
+    const int next = *version + 1;
+    if (Status s = connection.Exec(kMigrations[*version]); !s.ok()) {
+      return Status(s.code(), "migration " + std::to_string(next) + ": " + s.message());
+    }
+    if (Status s = connection.Exec("PRAGMA user_version = " + std::to_string(next)); !s.ok()) {
+      return s;
+    }
+    if (Status s = tx.Commit(); !s.ok()) return s;
+  }
+}
+
+}  // namespace furrow::storage

@@ -1,0 +1,176 @@
+#include "telemetry_writer.h"
+
+#include <algorithm>
+#include <unordered_map>
+#include <utility>
+
+namespace furrow::storage {
+
+SqliteTelemetryWriter::SqliteTelemetryWriter(std::unique_ptr<Connection> connection, int batch_rows,
+                                             int flush_interval_ms)
+    : connection_(std::move(connection)),
+      batch_rows_(static_cast<size_t>(std::max(batch_rows, 1))),
+      flush_interval_(std::max(flush_interval_ms, 0)),
+      thread_([this] { Run(); }) {}
+
+SqliteTelemetryWriter::~SqliteTelemetryWriter() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stopping_ = true;
+  }
+  work_cv_.notify_one();
+  thread_.join();
+}
+
+void SqliteTelemetryWriter::Enqueue(std::vector<TelemetryRow> rows) {
+  if (rows.empty()) return;
+  bool wake = false;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (queue_.empty()) oldest_queued_ = std::chrono::steady_clock::now();
+    queued_rows_ += rows.size();
+    rows_enqueued_ += static_cast<int64_t>(rows.size());
+    queue_.push_back(std::move(rows));
+    // Wake the writer only when it has something new to decide: a first row starts its
+    // deadline, a full batch ends the wait. Other enqueues leave it asleep.
+    wake = queue_.size() == 1 || queued_rows_ >= batch_rows_;
+  }
+  if (wake) work_cv_.notify_one();
+}
+
+Status SqliteTelemetryWriter::Flush() {
+  std::unique_lock<std::mutex> lock(mu_);
+  const int64_t target = rows_enqueued_;
+  if (rows_done_ < target) {
+    flush_target_ = std::max(flush_target_, target);
+    work_cv_.notify_one();
+    done_cv_.wait(lock, [&] { return rows_done_ >= target; });
+  }
+  return std::exchange(unreported_error_, Status::Ok());
+}
+
+int64_t SqliteTelemetryWriter::RowsWritten() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return rows_written_;
+}
+
+int64_t SqliteTelemetryWriter::RowsDropped() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return rows_dropped_;
+}
+
+void SqliteTelemetryWriter::SetCommitCallback(CommitCallback callback) {
+  std::lock_guard<std::mutex> lock(mu_);
+  callback_ = std::move(callback);
+}
+
+StatusOr<std::string> SqliteTelemetryWriter::QueryText(const std::string& sql) {
+  std::lock_guard<std::mutex> lock(connection_mu_);
+  return connection_->QueryText(sql);
+}
+
+void SqliteTelemetryWriter::Run() {
+  std::unique_lock<std::mutex> lock(mu_);
+  for (;;) {
+    work_cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+    if (queue_.empty()) return;  // stopping with nothing left
+    work_cv_.wait_until(lock, oldest_queued_ + flush_interval_, [&] {
+      return stopping_ || queued_rows_ >= batch_rows_ || flush_target_ > rows_done_;
+    });
+    std::vector<std::vector<TelemetryRow>> chunks = std::move(queue_);
+    queue_.clear();
+    const size_t taken = std::exchange(queued_rows_, 0);
+    lock.unlock();
+    Status status = WriteAll(chunks);
+    lock.lock();
+    rows_done_ += static_cast<int64_t>(taken);
+    if (!status.ok() && unreported_error_.ok()) unreported_error_ = std::move(status);
+    done_cv_.notify_all();
+  }
+}
+
+Status SqliteTelemetryWriter::WriteAll(const std::vector<std::vector<TelemetryRow>>& chunks) {
+  std::lock_guard<std::mutex> connection_lock(connection_mu_);
+  Status first_error;
+  std::vector<const TelemetryRow*> batch;
+  batch.reserve(batch_rows_);
+  auto write = [&] {
+    Status s = WriteBatch(batch);
+    if (!s.ok()) {
+      std::lock_guard<std::mutex> lock(mu_);
+      rows_dropped_ += static_cast<int64_t>(batch.size());
+      if (first_error.ok()) first_error = std::move(s);
+    }
+    batch.clear();
+  };
+  for (const std::vector<TelemetryRow>& chunk : chunks) {
+    for (const TelemetryRow& row : chunk) {
+      batch.push_back(&row);
+      if (batch.size() == batch_rows_) write();
+    }
+  }
+  if (!batch.empty()) write();
+  return first_error;
+}
+
+Status SqliteTelemetryWriter::WriteBatch(const std::vector<const TelemetryRow*>& batch) {
+  Transaction tx(*connection_);
+  if (Status s = tx.Begin(Transaction::Kind::kWrite); !s.ok()) return s;
+  StatusOr<Statement> exists = connection_->Prepare("SELECT 1 FROM missions WHERE id = ?1");
+  if (!exists.ok()) return exists.status();
+  StatusOr<Statement> insert = connection_->Prepare(
+      "INSERT OR IGNORE INTO telemetry (mission_id, seq, t_s, x_m, y_m, heading_rad, speed_mps, "
+      "lateral_error_m, heading_error_rad, segment) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, "
+      "?10)");
+  if (!insert.ok()) return insert.status();
+
+  // Missions cannot vanish during the batch: we hold the write lock. Checking each mission
+  // once keeps one bad row from failing the foreign key and with it the whole batch.
+  std::unordered_map<int64_t, bool> known;
+  std::vector<int64_t> missions;
+  int64_t written = 0, dropped = 0;
+  for (const TelemetryRow* row : batch) {
+    auto it = known.find(row->mission_id);
+    if (it == known.end()) {
+      exists->Bind(1, row->mission_id);
+      StatusOr<bool> found = exists->Step();
+      exists->Reset();
+      if (!found.ok()) return found.status();
+      it = known.emplace(row->mission_id, *found).first;
+      if (*found) missions.push_back(row->mission_id);
+    }
+    if (!it->second || row->seq < 0) {
+      ++dropped;
+      continue;
+    }
+    insert->Bind(1, row->mission_id)
+        .Bind(2, row->seq)
+        .Bind(3, row->t_s)
+        .Bind(4, row->x_m)
+        .Bind(5, row->y_m)
+        .Bind(6, row->heading_rad)
+        .Bind(7, row->speed_mps)
+        .Bind(8, row->lateral_error_m)
+        .Bind(9, row->heading_error_rad)
+        .Bind(10, row->segment);
+    Status s = insert->Run();
+    insert->Reset();
+    if (!s.ok()) return s;
+    written += sqlite3_changes(connection_->db());
+  }
+  if (Status s = tx.Commit(); !s.ok()) return s;
+
+  CommitCallback callback;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    rows_written_ += written;
+    rows_dropped_ += dropped;
+    callback = callback_;
+  }
+  if (callback) {
+    for (int64_t mission_id : missions) callback(mission_id);
+  }
+  return Status::Ok();
+}
+
+}  // namespace furrow::storage

@@ -1,0 +1,113 @@
+// Open and migrate: the pragmas each connection runs with, migration from an empty file and from
+// a version-1 file, idempotent reopen, a newer file refused.
+#include "../../storage/src/schema.h"
+#include "../../storage/src/sqlite_store.h"
+#include "storage_fixture.h"
+
+namespace furrow::storage {
+namespace {
+
+std::vector<std::string> Pragma(Store& store, const std::string& name) {
+  StatusOr<std::vector<std::string>> values =
+      dynamic_cast<SqliteStore&>(store).PragmaOnEachConnection(name);
+  EXPECT_TRUE(values.ok()) << values.status().ToString();
+  return values.ok() ? *values : std::vector<std::string>{};
+}
+
+TEST_F(StoreTest, EveryConnectionRunsWalForeignKeysAndNormalSync) {
+  const size_t connections = 2 + static_cast<size_t>(options_.read_connections);
+  EXPECT_EQ(Pragma(*store_, "journal_mode"), std::vector<std::string>(connections, "wal"));
+  EXPECT_EQ(Pragma(*store_, "foreign_keys"), std::vector<std::string>(connections, "1"));
+  EXPECT_EQ(Pragma(*store_, "synchronous"), std::vector<std::string>(connections, "1"));
+  EXPECT_EQ(Pragma(*store_, "busy_timeout"), std::vector<std::string>(connections, "5000"));
+  // Readers cannot write even by mistake.
+  std::vector<std::string> query_only = {"0", "0"};
+  query_only.resize(connections, "1");
+  EXPECT_EQ(Pragma(*store_, "query_only"), query_only);
+  // WAL is recorded in the file: a plain connection sees it too.
+  EXPECT_EQ(RawDb(options_.path).Text("PRAGMA journal_mode"), "wal");
+}
+
+TEST_F(StoreTest, SynchronousFullIsAppliedWhenAsked) {
+  options_.synchronous_full = true;
+  options_.read_connections = 2;
+  Reopen();
+  EXPECT_EQ(Pragma(*store_, "synchronous"), std::vector<std::string>(4, "2"));
+}
+
+TEST_F(StoreTest, EmptyFileIsMigratedToTheNewestVersionAndReopenIsIdempotent) {
+  EXPECT_EQ(store_->SchemaVersion(), kSchemaVersion);
+  EXPECT_EQ(RawDb(options_.path).Int("PRAGMA user_version"), kSchemaVersion);
+  const int64_t field = AddField("kept");
+  Reopen();
+  EXPECT_EQ(store_->SchemaVersion(), kSchemaVersion);
+  EXPECT_EQ(store_->GetField(field)->name, "kept");
+  RawDb raw(options_.path);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = "
+                    "'telemetry'"),
+            1);
+}
+
+TEST(Migrations, VersionOneFileIsUpgradedKeepingItsRows) {
+  TempDir dir;
+  const std::string path = dir.File("old.db");
+  {
+    StatusOr<std::unique_ptr<Connection>> connection =
+        Connection::Open({path, true, false, false, 1000});
+    ASSERT_TRUE(connection.ok());
+    StatusOr<int> version = Migrate(**connection, 1);
+    ASSERT_TRUE(version.ok()) << version.status().ToString();
+    EXPECT_EQ(*version, 1);
+  }
+  {
+    RawDb raw(path);
+    EXPECT_EQ(raw.Int("PRAGMA user_version"), 1);
+    EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_schema WHERE name = 'telemetry'"), 0);
+    raw.Exec(
+        "INSERT INTO fields (name, field_json, etag, created_unix_ms) "
+        "VALUES ('old', '{}', 'e0', 1)");
+    raw.Exec(
+        "INSERT INTO missions (field_id, status, request_json, document, etag, "
+        "created_unix_ms, updated_unix_ms) VALUES (1, 'planned', '{}', '{}', 'e1', 1, 1)");
+  }
+  StoreOptions options;
+  options.path = path;
+  StatusOr<std::unique_ptr<Store>> store = Store::Open(options);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  EXPECT_EQ((*store)->SchemaVersion(), 2);
+  EXPECT_EQ((*store)->GetField(1)->name, "old");
+  EXPECT_EQ((*store)->GetMission(1)->etag, "e1");
+  (*store)->telemetry_writer().Enqueue({TelemetryRow{1, 0}});
+  ASSERT_TRUE((*store)->telemetry_writer().Flush().ok());
+  EXPECT_EQ((*store)->SummarizeTelemetry(1)->count, 1);
+}
+
+TEST(Migrations, NewerFileIsRefusedAndLeftAlone) {
+  TempDir dir;
+  const std::string path = dir.File("future.db");
+  RawDb(path).Exec("CREATE TABLE future (x); PRAGMA user_version = " +
+                   std::to_string(kSchemaVersion + 1));
+  StoreOptions options;
+  options.path = path;
+  StatusOr<std::unique_ptr<Store>> store = Store::Open(options);
+  EXPECT_EQ(store.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(store.status().message().find("newer"), std::string::npos) << store.status().message();
+  RawDb raw(path);
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), kSchemaVersion + 1);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_schema WHERE name = 'fields'"), 0);
+}
+
+TEST(Migrations, BadOptionsAreRefused) {
+  TempDir dir;
+  StoreOptions options;
+  EXPECT_EQ(Store::Open(options).status().code(), StatusCode::kInvalidArgument);
+  options.path = dir.File("x.db");
+  options.read_connections = 0;
+  EXPECT_EQ(Store::Open(options).status().code(), StatusCode::kInvalidArgument);
+  options.read_connections = 1;
+  options.path = dir.File("missing-dir/x.db");
+  EXPECT_EQ(Store::Open(options).status().code(), StatusCode::kInternal);
+}
+
+}  // namespace
+}  // namespace furrow::storage
