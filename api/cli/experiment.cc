@@ -26,7 +26,6 @@ namespace furrow::cli {
 // Defined in simulate.cc.
 StatusOr<std::string> ReadTextFile(const std::string& path);
 Status WriteTextFile(const std::string& path, const std::string& text);
-nlohmann::json RunMetricsToJson(const RunMetrics& m);
 std::string RunCsv(const Mission& mission, const SimulationResult& run, int every);
 
 namespace {

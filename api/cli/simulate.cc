@@ -1,6 +1,6 @@
 // `furrow simulate MISSION.json`: drives one mission with the tracking engine and prints the
-// run's metrics. Also home of the run formatting (metrics JSON, per-sample CSV) that
-// `furrow experiment` shares (declared there).
+// run's metrics. Also home of the run formatting (per-sample CSV) that `furrow experiment`
+// shares (declared there); the metrics JSON is api::RunMetricsToJson().
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cerrno>
@@ -39,30 +39,6 @@ Status WriteTextFile(const std::string& path, const std::string& text) {
   out.close();
   if (!out) return Status::InvalidArgument("cannot write " + path + ": " + std::strerror(errno));
   return Status::Ok();
-}
-
-nlohmann::json ErrorStatsToJson(const ErrorStats& s) {
-  return {{"rms", s.rms}, {"p95", s.p95}, {"max", s.max}, {"samples", s.count}};
-}
-
-nlohmann::json RunMetricsToJson(const RunMetrics& m) {
-  return {
-      {"outcome", RunOutcomeName(m.outcome)},
-      {"planned_length_m", m.planned_length_m},
-      {"tracked_length_m", m.tracked_length_m},
-      {"run_time_s", m.run_time_s},
-      {"lateral_m", ErrorStatsToJson(m.lateral)},
-      {"lateral_straights_m", ErrorStatsToJson(m.lateral_straights)},
-      {"lateral_turns_m", ErrorStatsToJson(m.lateral_turns)},
-      {"heading_rad", ErrorStatsToJson(m.heading)},
-      {"heading_straights_rad", ErrorStatsToJson(m.heading_straights)},
-      {"heading_turns_rad", ErrorStatsToJson(m.heading_turns)},
-      {"actuator_saturation_share", m.actuator_saturation_share},
-      {"law_saturation_share", m.law_saturation_share},
-      {"settling_mean_m", m.mean_settling_m},
-      {"settling_max_m", m.max_settling_m},
-      {"turns_left", m.settling_distances_m.size()},
-  };
 }
 
 std::string RunCsv(const Mission& mission, const SimulationResult& run, int every) {
@@ -171,7 +147,7 @@ int RunSimulate(const std::vector<std::string>& args) {
       }
     }
     if (print_json) {
-      nlohmann::json j = RunMetricsToJson(metrics);
+      nlohmann::json j = api::RunMetricsToJson(metrics);
       j["controller"] = ControllerName(config.controller);
       j["plant"] = PlantKindName(config.plant.kind);
       j["seed"] = config.seed;

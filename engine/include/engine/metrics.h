@@ -10,6 +10,21 @@
 // travelled from the turn's exit to the last sample on the segment that follows it with
 // |lateral| >= settle_band_m (0 if none); one entry per turn left. Saturation shares count samples
 // whose actuator signal reached |u| = 1 on a channel, or whose path controller clipped its command.
+//
+// MetricsFromTrack() is pure too: the same metrics from reported poses (a robot's telemetry)
+// instead of a simulation. Each pose's errors are taken against the closest point of the planned
+// path as in Simulate(): within 0.5 m (plus the distance moved since the previous pose) of arc
+// length of the previous pose's closest point, never crossing a stop (kink) of the path until
+// the pose reaches it (within ProgressParams::stop_capture_m, or projecting onto it). Heading
+// statistics leave out the poses after a stop until the heading is within
+// ProgressParams::stop_align_tolerance_rad of the path's, the turn toward the next piece that
+// Simulate() marks `pivoting`. Tracked length = the sum of the distances between consecutive
+// poses; run time = last t_s - first t_s; planned length = the path's length; settling from the
+// errors and the distances between poses, as ComputeMetrics(). Saturation shares are 0 (poses
+// do not tell). Outcome: kReachedEnd when the last pose's closest point is within 0.5 m of arc
+// length of the path's end and the pose within 0.5 m of the end point, kIncomplete otherwise
+// (also for an empty track, which gives zero lengths, time and errors). Poses with a non-finite
+// member are skipped. Sort the track by time (or sequence) before the call.
 #pragma once
 
 #include <vector>
@@ -49,5 +64,15 @@ struct RunMetrics {
 
 RunMetrics ComputeMetrics(const Mission& mission, const SimulationResult& run,
                           double settle_band_m = 0.05);
+
+// One reported pose of a tracked run.
+struct TrackedPose {
+  double t_s = 0;
+  Pose2D pose;
+  double speed_mps = 0;
+};
+
+RunMetrics MetricsFromTrack(const Mission& mission, const std::vector<TrackedPose>& track,
+                            double settle_band_m = 0.05);
 
 }  // namespace furrow

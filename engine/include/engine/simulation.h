@@ -132,8 +132,11 @@ struct SimSample {
   double odometer_m = 0;
 };
 
-enum class RunOutcome { kReachedEnd, kLateralErrorAbort, kTimeout };
-const char* RunOutcomeName(RunOutcome outcome);  // "reached_end", "lateral_error", "timeout"
+// kIncomplete: a reported track (MetricsFromTrack) that ends short of the path's end; Simulate()
+// never returns it.
+enum class RunOutcome { kReachedEnd, kLateralErrorAbort, kTimeout, kIncomplete };
+// "reached_end", "lateral_error", "timeout", "incomplete"
+const char* RunOutcomeName(RunOutcome outcome);
 
 struct SimulationResult {
   RunOutcome outcome = RunOutcome::kReachedEnd;

@@ -4,11 +4,16 @@
 #include <cmath>
 #include <memory>
 
+#include "control/path_stops.h"
 #include "engine/path.h"
 
 namespace furrow {
 
 namespace {
+
+// The true errors are taken against the closest path point within this arc length of the
+// reference.
+constexpr double kTruthWindow_m = 0.5;
 
 constexpr std::pair<const char*, PathControllerKind> kPathNames[] = {
     {"tracking-law", PathControllerKind::kTrackingLaw},
@@ -169,6 +174,8 @@ const char* RunOutcomeName(RunOutcome outcome) {
       return "lateral_error";
     case RunOutcome::kTimeout:
       return "timeout";
+    case RunOutcome::kIncomplete:
+      return "incomplete";
   }
   return "?";
 }
@@ -198,12 +205,7 @@ StatusOr<SimulationResult> Simulate(const Mission& mission, const SimulationConf
       std::max(progress.min_timeout_s, progress.timeout_factor * PathDuration(path));
 
   // Arc lengths of the stops inside the path (kinks) and of its end, in order.
-  std::vector<double> stops_s;
-  for (size_t i = 1; i + 1 < path.size(); ++i) {
-    if (path[i].speed_mps <= 0) stops_s.push_back(path[i].s_m);
-  }
-  stops_s.push_back(path.back().s_m);
-  size_t next_stop = 0;
+  const std::vector<double> stops_s = PathStops(path);
 
   SimulationResult result;
   result.samples.reserve(static_cast<size_t>(std::min(timeout_s / config.period_s, 4e6)) / 2);
@@ -219,29 +221,20 @@ StatusOr<SimulationResult> Simulate(const Mission& mission, const SimulationConf
     const Measurement measured = plant.Measure(config.sensors, rng);
     // The projection never looks past the next stop: a stop is passed only as described below.
     const double s_from = path[ref_index].s_m;
-    while (next_stop + 1 < stops_s.size() && stops_s[next_stop] <= s_from) ++next_stop;
-    const double ahead =
-        std::clamp(stops_s[next_stop] - s_from - 1e-9, 0.0, progress.search_ahead_m);
+    const double ahead = std::clamp(StopsAround(stops_s, s_from).ahead_s_m - s_from - 1e-9, 0.0,
+                                    progress.search_ahead_m);
     PathPoint ref = cursor.Project(measured.pose.position(), ref_index, 0, ahead);
-    const int next = ref.index + 1;
-    if (next + 1 < static_cast<int>(path.size()) && path[next].speed_mps <= 0 &&
-        ((measured.pose.position() - path[next].position).norm() < progress.stop_capture_m ||
-         ref.s_m >= path[next].s_m - 1e-9)) {
-      ref = cursor.Project(measured.pose.position(), next, 0, progress.search_ahead_m);
+    if (const int stop = ReachedStop(path, ref, measured.pose.position(), progress.stop_capture_m);
+        stop >= 0) {
+      ref = cursor.Project(measured.pose.position(), stop, 0, progress.search_ahead_m);
       aligning = true;
     }
     ref_index = ref.index;
     // The closest path point to the true position, within 0.5 m of arc length of the
     // reference and between the stops around it (where the path may double back on itself).
-    const double s_ref_sample = path[ref_index].s_m;
-    const bool stop_passed = stops_s[next_stop] <= s_ref_sample;
-    const double stop_behind =
-        stop_passed ? stops_s[next_stop] : (next_stop > 0 ? stops_s[next_stop - 1] : 0.0);
-    const double stop_ahead =
-        stop_passed && next_stop + 1 < stops_s.size() ? stops_s[next_stop + 1] : stops_s[next_stop];
-    const PathPoint truth = cursor.Project(state.pose.position(), ref_index,
-                                           std::clamp(s_ref_sample - stop_behind - 1e-9, 0.0, 0.5),
-                                           std::clamp(stop_ahead - s_ref_sample - 1e-9, 0.0, 0.5));
+    const PathError truth =
+        ErrorBetweenStops(cursor, stops_s, ref_index, state.pose, kTruthWindow_m);
+    const double stop_ahead = StopsAround(stops_s, path[ref_index].s_m).ahead_s_m;
 
     SimSample sample;
     sample.t_s = state.time_s;
@@ -250,9 +243,9 @@ StatusOr<SimulationResult> Simulate(const Mission& mission, const SimulationConf
     sample.angular_speed_radps = state.angular_speed_radps;
     sample.ref_position = ref.position;
     sample.ref_s_m = ref.s_m;
-    sample.lateral_error_m = LateralError(truth, state.pose.position());
-    sample.heading_error_rad = WrapAngle(state.pose.theta_rad - truth.heading_rad);
-    sample.segment = truth.segment;
+    sample.lateral_error_m = truth.lateral_m;
+    sample.heading_error_rad = truth.heading_rad;
+    sample.segment = truth.closest.segment;
     sample.odometer_m = state.odometer_m;
 
     const bool at_end = cursor.length_m() - ref.s_m <= progress.end_tolerance_m;

@@ -1,0 +1,83 @@
+// GeoJSON (RFC 7946) fields and missions, and the projection between WGS 84 longitude/latitude
+// and a field's local metric frame.
+//
+// Contract: nothing here throws; fallible calls return an ApiResult (codec.h) whose error has an
+// RFC 6901 pointer into the input document.
+//
+// The projection string, kept with a field posted as GeoJSON, reads
+//   "EPSG:<code> +e0=<E> +n0=<N>"     e.g. "EPSG:32632 +e0=649187 +n0=5318235"
+// <code> is the WGS 84 / UTM zone CRS (32601..32660 north, 32701..32760 south) and (E, N) the
+// local frame's origin in it, whole metres: local (x, y) = (easting - E, northing - N), so X is
+// the grid's east and Y its north (they differ from true east and north by the grid convergence,
+// under 3.5 degrees inside the UTM region). The zone is the standard 6-degree zone of the
+// boundary's centroid longitude (the Norway and Svalbard exceptions are not applied: the
+// projection stays valid a few degrees outside its zone), north or south by the centroid's
+// latitude; the origin is the boundary's bounding-box minimum, rounded down to whole metres.
+// Fields must lie inside the UTM region, 80 S to 84 N. A field straddling the antimeridian is not
+// supported (it fails the extent limit).
+//
+// Thread safety: every function may run on many threads at once. PROJ contexts are not
+// thread-safe, so each thread gets its own context and transformations on first use (a few
+// milliseconds), kept for reuse and destroyed when the thread exits.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <utility>
+
+#include "api/codec.h"
+#include "engine/field.h"
+#include "engine/geometry.h"
+
+namespace furrow::api {
+
+struct GeoField {
+  Field field;             // local metres; rings without the closing repeat, as given otherwise
+  std::string projection;  // see above
+};
+
+// Decodes a GeoJSON Feature whose geometry is a Polygon in WGS 84 [lon, lat] (an optional third
+// number, the altitude, is ignored): the first ring is the boundary, further rings obstacles;
+// properties.name (optional string, at most kMaxFieldNameLength characters) becomes the field's
+// name; other properties and foreign members are ignored. Strict: `type` must be "Feature"
+// (/type), `geometry` an object of type "Polygon" (/geometry/type), every ring an array of at
+// least 4 positions whose last repeats the first (/geometry/coordinates/N[/K]), every position
+// 2 or 3 finite numbers with lon in [-180, 180] and lat in [-90, 90] and inside the UTM region
+// (/geometry/coordinates/N/K/0 or /1). The field is then projected (see above) and checked with
+// furrow::ValidateField(field, limits); its errors point into the rings: boundary vertex K at
+// /geometry/coordinates/0/K, obstacle N at /geometry/coordinates/N+1, whole-field limits at
+// /geometry/coordinates (the details quote local metres).
+ApiResult<GeoField> FieldFromGeoJson(const nlohmann::json& feature, const FieldLimits& limits = {});
+
+// A mission document (MissionToJson's output, decoded with MissionFromJson; `field` optional) as
+// a GeoJSON FeatureCollection, in this order:
+//  - the field, when the document has `field`: a Polygon, boundary then obstacles, properties
+//    {"layer": "field", "name"};
+//  - each cell: a Polygon, properties {"layer": "cell", "cell", "area_m2"};
+//  - each segment in driving order: a LineString (arcs sampled every at most 0.1 m), properties
+//    {"layer": "segment", "index", "type", "kind", "cell", "length_m"}.
+// Rings are closed and oriented as RFC 7946 asks (outer counter-clockwise, holes clockwise).
+// With a projection the coordinates are [lon, lat] rounded to 1e-7 degrees, and the collection
+// has "projection" and "crs_note": "WGS 84 longitude/latitude (RFC 7946)". With projection ""
+// they are the local [x, y] metres rounded to 0.1 mm, which is not WGS 84: "crs_note" says
+// "local metric frame of the field: x east, y north, metres" (RFC 7946 dropped `crs`).
+// Errors: the document's decoding error (pointer into the document), or kInvalidArgument with
+// pointer "" for a projection that does not parse.
+ApiResult<nlohmann::json> MissionToGeoJson(const nlohmann::json& mission_document,
+                                           std::string_view projection);
+
+// The sampled path of a mission document as CSV: header `i,x_m,y_m,speed_mps,segment_type`,
+// plus `,lon,lat` when `projection` is not "", then one row per sample of the path that
+// MissionFromJson rebuilds (the document's `path`): x and y in metres to 0.1 mm, speed to
+// 0.1 mm/s, segment_type the sample's segment type name, lon and lat to 1e-7 degrees. Lines end
+// with "\n". Returns "" (not even the header) when the document does not decode or the
+// projection does not parse; MissionToGeoJson() on the same input says why.
+std::string MissionPathCsv(const nlohmann::json& mission_document, std::string_view projection);
+
+// WGS 84 (lon, lat) in degrees to the local frame of `projection`, and back. Errors:
+// kInvalidArgument for a projection that does not parse or a non-finite or out-of-range input.
+ApiResult<Vec2> ProjectLonLat(std::string_view projection, double lon, double lat);
+ApiResult<std::pair<double, double>> UnprojectToLonLat(std::string_view projection, Vec2 local);
+
+}  // namespace furrow::api
