@@ -1,0 +1,220 @@
+#include "server/config.h"
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <charconv>
+#include <vector>
+
+namespace furrow::server {
+namespace {
+
+// Options that an environment variable can set. CLI11 lets a config file win over the
+// environment, so the environment is applied here instead, as if it were given as flags that
+// the command line overrides.
+struct EnvOption {
+  const char* flag;
+  const char* env;
+};
+constexpr EnvOption kEnvOptions[] = {
+    {"--config", "FURROW_CONFIG"},
+    {"--listen", "FURROW_LISTEN"},
+    {"--data-dir", "FURROW_DATA_DIR"},
+    {"--threads", "FURROW_THREADS"},
+    {"--max-body-bytes", "FURROW_MAX_BODY_BYTES"},
+    {"--max-header-bytes", "FURROW_MAX_HEADER_BYTES"},
+    {"--header-timeout-s", "FURROW_HEADER_TIMEOUT_S"},
+    {"--idle-timeout-s", "FURROW_IDLE_TIMEOUT_S"},
+    {"--body-timeout-s", "FURROW_BODY_TIMEOUT_S"},
+    {"--drain-timeout-s", "FURROW_DRAIN_TIMEOUT_S"},
+    {"--sync", "FURROW_SYNC"},
+    {"--log-level", "FURROW_LOG_LEVEL"},
+};
+
+std::string EnvNameOf(const std::string& flag) {
+  for (const EnvOption& option : kEnvOptions) {
+    if (flag == option.flag) return option.env;
+  }
+  return "";
+}
+
+bool OnCommandLine(const std::vector<std::string>& args, const std::string& flag) {
+  return std::any_of(args.begin(), args.end(), [&](const std::string& arg) {
+    return arg == flag || arg.rfind(flag + "=", 0) == 0;
+  });
+}
+
+// Adds a server option with its environment variable named in the help text.
+template <typename T>
+CLI::Option* AddOption(CLI::App& app, const std::string& flag, const std::string& type, T& value,
+                       const std::string& description) {
+  return app.add_option(flag, value, description + " [env " + EnvNameOf(flag) + "]")
+      ->type_name(type)
+      ->capture_default_str();
+}
+
+constexpr char kFooter[] = R"(
+Every option can also be set by its environment variable or, without the leading dashes, as a
+key of the config file (TOML or INI, e.g. `listen = "0.0.0.0:8080"`). Precedence:
+flag > environment > config file > default.
+
+Subcommands:
+  furrowd token create --role viewer|operator|admin [--name N] [--db PATH | --data-dir DIR]
+      create an API token and print it once on stdout
+  furrowd backup --to PATH [--data-dir DIR]
+      write a consistent copy of the database while furrowd runs or not
+
+On first start with no tokens, furrowd writes an admin token to DATA_DIR/admin.token (mode 0600).
+Logs are JSON lines on stderr. SIGTERM or SIGINT stops gracefully: requests in flight finish.
+Exit codes: 0 success, 1 runtime failure, 2 bad configuration or usage.)";
+
+}  // namespace
+
+StatusOr<std::pair<std::string, uint16_t>> ParseListen(const std::string& listen) {
+  const size_t colon = listen.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == listen.size()) {
+    return Status::InvalidArgument("listen address '" + listen + "' is not HOST:PORT");
+  }
+  std::string host = listen.substr(0, colon);
+  if (host.front() == '[') {
+    if (host.back() != ']' || host.size() < 3) {
+      return Status::InvalidArgument("listen address '" + listen + "' has a bad [IPv6] host");
+    }
+    host = host.substr(1, host.size() - 2);
+  } else if (host.find(':') != std::string::npos) {
+    return Status::InvalidArgument("listen address '" + listen +
+                                   "': write an IPv6 host in brackets, [::1]:8080");
+  }
+  const std::string port_text = listen.substr(colon + 1);
+  unsigned port = 0;
+  const auto [end, ec] =
+      std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
+  if (ec != std::errc() || end != port_text.data() + port_text.size() || port > 65535) {
+    return Status::InvalidArgument("listen address '" + listen + "': port '" + port_text +
+                                   "' is not a number in 0..65535");
+  }
+  return std::make_pair(host, static_cast<uint16_t>(port));
+}
+
+HttpServerOptions ServerConfig::ServerOptions() const {
+  HttpServerOptions options;
+  auto host_port = ParseListen(listen);
+  if (host_port.ok()) std::tie(options.host, options.port) = *host_port;
+  options.threads = threads;
+  options.max_body_bytes = static_cast<size_t>(max_body_bytes);
+  options.max_header_bytes = static_cast<size_t>(max_header_bytes);
+  options.header_timeout_s = header_timeout_s;
+  options.idle_timeout_s = idle_timeout_s;
+  options.body_timeout_s = body_timeout_s;
+  options.drain_timeout_s = drain_timeout_s;
+  return options;
+}
+
+LogLevel ServerConfig::Level() const {
+  return ParseLogLevel(log_level).value_or(LogLevel::kInfo);
+}
+
+StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const EnvLookup& env) {
+  Invocation inv;
+  ServerConfig& c = inv.config;
+
+  CLI::App app("furrowd: Furrow's REST/JSON daemon (fields, missions, telemetry, tokens).",
+               "furrowd");
+  app.footer(kFooter);
+  app.set_config("--config", "", "read options from this TOML/INI file [env FURROW_CONFIG]")
+      ->type_name("FILE");
+  app.allow_config_extras(CLI::config_extras_mode::error);
+  AddOption(app, "--listen", "HOST:PORT", c.listen,
+            "address to listen on, HOST:PORT (port 0: ephemeral)")
+      ->check([](const std::string& value) {
+        auto parsed = ParseListen(value);
+        return parsed.ok() ? std::string() : parsed.status().message();
+      });
+  AddOption(app, "--data-dir", "DIR", c.data_dir,
+            "directory of furrow.db and admin.token (made 0700)")
+      ->check([](const std::string& value) {
+        return value.empty() ? std::string("the data dir must not be empty") : std::string();
+      });
+  AddOption(app, "--threads", "N", c.threads, "worker threads (each handles one request at a time)")
+      ->check(CLI::Range(1, 1024));
+  AddOption(app, "--max-body-bytes", "BYTES", c.max_body_bytes, "largest request body (413 beyond)")
+      ->check(CLI::Range(int64_t{1}, int64_t{1} << 30));
+  AddOption(app, "--max-header-bytes", "BYTES", c.max_header_bytes,
+            "largest request line plus header (431 beyond)")
+      ->check(CLI::Range(int64_t{1024}, int64_t{1} << 20));
+  AddOption(app, "--header-timeout-s", "SECONDS", c.header_timeout_s,
+            "seconds for a whole request header to arrive")
+      ->check(CLI::PositiveNumber);
+  AddOption(app, "--idle-timeout-s", "SECONDS", c.idle_timeout_s,
+            "seconds a kept-alive connection may stay silent")
+      ->check(CLI::PositiveNumber);
+  AddOption(app, "--body-timeout-s", "SECONDS", c.body_timeout_s,
+            "seconds to receive a request body, and to send a response")
+      ->check(CLI::PositiveNumber);
+  AddOption(app, "--drain-timeout-s", "SECONDS", c.drain_timeout_s,
+            "seconds requests in flight get to finish on shutdown")
+      ->check(CLI::PositiveNumber);
+  AddOption(app, "--sync", "MODE", c.sync,
+            "SQLite synchronous mode: normal (a power cut may lose the last commits) or full")
+      ->check(CLI::IsMember({"normal", "full"}));
+  AddOption(app, "--log-level", "LEVEL", c.log_level, "least severe log level written")
+      ->check(CLI::IsMember({"debug", "info", "warn", "error"}));
+
+  CLI::App* token = app.add_subcommand("token", "manage API tokens");
+  token->footer("");  // subcommands would inherit the long footer
+  token->require_subcommand(1);
+  token->fallthrough();
+  CLI::App* create = token->add_subcommand("create", "create a token and print it once on stdout");
+  create->footer("");
+  create->fallthrough();
+  create->add_option("--role", inv.token_role, "the token's role")
+      ->required()
+      ->check(CLI::IsMember({"viewer", "operator", "admin"}));
+  create->add_option("--name", inv.token_name, "a label for the token")->capture_default_str();
+  create->add_option("--db", inv.token_db, "the database file (default: DATA_DIR/furrow.db)");
+
+  CLI::App* backup = app.add_subcommand("backup", "copy the database consistently (online)");
+  backup->footer("");
+  backup->fallthrough();
+  backup->add_option("--to", inv.backup_to, "the copy's path")->required();
+  app.require_subcommand(0, 1);
+
+  std::vector<std::string> args(argv + std::min(argc, 1), argv + argc);
+  std::vector<std::string> from_env;
+  std::vector<std::string> injected;
+  for (const EnvOption& option : kEnvOptions) {
+    const char* value = env(option.env);
+    if (value == nullptr || *value == '\0' || OnCommandLine(args, option.flag)) continue;
+    injected.push_back(std::string(option.flag) + "=" + value);
+    from_env.push_back(option.env);
+  }
+  args.insert(args.begin(), injected.begin(), injected.end());
+  std::reverse(args.begin(), args.end());  // CLI11 takes the arguments last first
+
+  try {
+    app.parse(args);
+  } catch (const CLI::CallForHelp&) {
+    inv.command = Command::kHelp;
+    inv.help_text = app.help();
+    return inv;
+  } catch (const CLI::ParseError& e) {
+    std::string message = e.what();
+    if (!from_env.empty()) {
+      message += " (environment applied:";
+      for (const std::string& name : from_env) message += " " + name;
+      message += ")";
+    }
+    return Status::InvalidArgument(message);
+  }
+  if (auto* config = app.get_config_ptr(); config != nullptr && config->count() > 0) {
+    c.config_file = config->as<std::string>();
+  }
+  if (create->parsed()) {
+    inv.command = Command::kTokenCreate;
+    if (inv.token_name.empty()) return Status::InvalidArgument("--name must not be empty");
+  } else if (backup->parsed()) {
+    inv.command = Command::kBackup;
+  }
+  return inv;
+}
+
+}  // namespace furrow::server

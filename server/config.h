@@ -1,0 +1,69 @@
+// furrowd's configuration: command-line flags, FURROW_* environment variables and an optional
+// TOML/INI config file (CLI11), and the subcommands `token create` and `backup`.
+//
+// Contract: every option has a flag (--listen), an environment variable (FURROW_LISTEN) and a
+// config-file key (listen = "..."); precedence is flag > environment > config file > default.
+// The config file is named by --config or FURROW_CONFIG; a missing file, an unknown key or a
+// bad value anywhere is an error. ParseInvocation never throws and never prints: the caller
+// prints the help text or the error (and exits 2 on errors).
+#pragma once
+
+#include <cstdint>
+#include <cstdlib>
+#include <functional>
+#include <string>
+#include <utility>
+
+#include "engine/status.h"
+#include "server/http_server.h"
+#include "server/log.h"
+
+namespace furrow::server {
+
+struct ServerConfig {
+  std::string listen = "127.0.0.1:8080";   // HOST:PORT, IPv6 as [::1]:8080; port 0 = ephemeral
+  std::string data_dir = "./furrow-data";  // holds furrow.db and admin.token
+  int threads = 4;
+  int64_t max_body_bytes = 4 * 1024 * 1024;
+  int64_t max_header_bytes = 16 * 1024;
+  double header_timeout_s = 10;
+  double idle_timeout_s = 60;
+  double body_timeout_s = 30;
+  double drain_timeout_s = 10;
+  std::string sync = "normal";  // SQLite synchronous: "normal" or "full"
+  std::string log_level = "info";
+  std::string config_file;  // the file read, "" when none
+
+  std::string DatabasePath() const { return data_dir + "/furrow.db"; }
+  std::string AdminTokenPath() const { return data_dir + "/admin.token"; }
+  // Valid only for a config that ParseInvocation accepted.
+  HttpServerOptions ServerOptions() const;
+  LogLevel Level() const;
+};
+
+enum class Command { kServe, kHelp, kTokenCreate, kBackup };
+
+struct Invocation {
+  Command command = Command::kServe;
+  ServerConfig config;
+  std::string help_text;  // kHelp: what to print on stdout
+  // kTokenCreate
+  std::string token_role;  // "viewer", "operator" or "admin" (storage::ParseRole accepts it)
+  std::string token_name = "cli";
+  std::string token_db;  // --db; empty: the data dir's database
+  // kBackup
+  std::string backup_to;
+};
+
+// Returns the value of an environment variable, or nullptr when it is unset.
+using EnvLookup = std::function<const char*(const char* name)>;
+
+// Parses argv (argv[0] is the program name). Errors are kInvalidArgument with a one-paragraph
+// message for the user naming the option (and the environment variables that were applied).
+StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv,
+                                     const EnvLookup& env = std::getenv);
+
+// Splits "HOST:PORT" ("[v6]:PORT"); kInvalidArgument when malformed.
+StatusOr<std::pair<std::string, uint16_t>> ParseListen(const std::string& listen);
+
+}  // namespace furrow::server

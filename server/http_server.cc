@@ -1,0 +1,443 @@
+// The only Boost.Beast translation unit of furrowd (see http_server.h for the contract).
+#include "server/http_server.h"
+
+#include <algorithm>
+#include <atomic>
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <cctype>
+#include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+namespace furrow::server {
+namespace {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+using tcp = asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
+using ErrorCode = beast::error_code;
+
+Clock::duration Seconds(double s) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
+
+std::string FormatEndpoint(const tcp::endpoint& endpoint) {
+  const asio::ip::address address = endpoint.address();
+  const std::string host = address.is_v6() ? "[" + address.to_string() + "]" : address.to_string();
+  return host + ":" + std::to_string(endpoint.port());
+}
+
+std::string Lower(std::string_view text) {
+  std::string out(text);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+// Framing headers are the transport's business; a handler's copy would contradict ours.
+bool IsFramingHeader(std::string_view name) {
+  const std::string lower = Lower(name);
+  return lower == "content-length" || lower == "transfer-encoding" || lower == "connection";
+}
+
+bool IsHttpParseError(const ErrorCode& ec) {
+  return ec.category() == http::make_error_code(http::error::bad_method).category();
+}
+
+class Session;
+
+// The state shared by the acceptor and the sessions.
+class Core {
+ public:
+  Core(const HttpServerOptions& options, api::HttpHandler* handler)
+      : options(options), handler(handler) {}
+
+  void Register(uint64_t id, std::weak_ptr<Session> session) {
+    std::lock_guard<std::mutex> lock(mu_);
+    sessions_.emplace(id, std::move(session));
+  }
+  void Unregister(uint64_t id) {
+    std::lock_guard<std::mutex> lock(mu_);
+    sessions_.erase(id);
+    if (sessions_.empty()) sessions_empty_.notify_all();
+  }
+  std::vector<std::shared_ptr<Session>> LiveSessions() {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::vector<std::shared_ptr<Session>> live;
+    for (auto& [id, weak] : sessions_) {
+      if (auto session = weak.lock()) live.push_back(std::move(session));
+    }
+    return live;
+  }
+  // True when every session ended within `timeout`.
+  bool WaitForNoSessions(Clock::duration timeout) {
+    std::unique_lock<std::mutex> lock(mu_);
+    return sessions_empty_.wait_for(lock, timeout, [this] { return sessions_.empty(); });
+  }
+
+  const HttpServerOptions options;
+  api::HttpHandler* const handler;
+  std::atomic<bool> stopping{false};
+  std::atomic<uint64_t> next_session_id{1};
+
+ private:
+  std::mutex mu_;
+  std::condition_variable sessions_empty_;
+  std::unordered_map<uint64_t, std::weak_ptr<Session>> sessions_;
+};
+
+// One connection: a loop of wait-for-bytes, read header, read body, handle, write, all on the
+// connection's strand.
+class Session : public std::enable_shared_from_this<Session> {
+ public:
+  Session(Core& core, tcp::socket socket, uint64_t id)
+      : core_(core), id_(id), stream_(std::move(socket)) {
+    ErrorCode ec;
+    const tcp::endpoint remote = stream_.socket().remote_endpoint(ec);
+    peer_ = ec ? "unknown" : FormatEndpoint(remote);
+    // Responses are written whole; Nagle would only delay the last segment.
+    stream_.socket().set_option(tcp::no_delay(true), ec);
+  }
+  ~Session() { core_.Unregister(id_); }
+
+  void Start() {
+    asio::dispatch(stream_.get_executor(), [self = shared_from_this()] {
+      self->WaitForRequest(Clock::now() + Seconds(self->core_.options.header_timeout_s));
+    });
+  }
+
+  // Closes the connection if it is waiting for a request; requests in progress finish first.
+  void OnServerStop() {
+    asio::post(stream_.get_executor(), [self = shared_from_this()] {
+      if (self->state_ == State::kIdle) self->Close();
+    });
+  }
+
+  void ForceClose() {
+    asio::post(stream_.get_executor(), [self = shared_from_this()] { self->Close(); });
+  }
+
+ private:
+  enum class State { kIdle, kReadingHeader, kReadingBody, kHandling, kWriting, kClosing };
+
+  // Waits for the first byte of the next request (unless pipelined bytes are buffered).
+  void WaitForRequest(Clock::time_point first_byte_deadline) {
+    if (core_.stopping) return Close();
+    parser_.emplace();
+    parser_->header_limit(static_cast<std::uint32_t>(core_.options.max_header_bytes));
+    parser_->body_limit(core_.options.max_body_bytes);
+    if (buffer_.size() > 0) {
+      request_start_ = Clock::now();
+      return ReadHeader(request_start_ + Seconds(core_.options.header_timeout_s));
+    }
+    state_ = State::kIdle;
+    stream_.expires_at(first_byte_deadline);
+    // For the first request the header deadline counts from the accept, not the first byte.
+    const bool first_request = requests_ == 0;
+    stream_.async_read_some(buffer_.prepare(4096), [self = shared_from_this(), first_request,
+                                                    first_byte_deadline](ErrorCode ec,
+                                                                         std::size_t n) {
+      if (ec) return self->Close();
+      self->buffer_.commit(n);
+      self->request_start_ = Clock::now();
+      self->ReadHeader(first_request
+                           ? first_byte_deadline
+                           : self->request_start_ + Seconds(self->core_.options.header_timeout_s));
+    });
+  }
+
+  void ReadHeader(Clock::time_point deadline) {
+    state_ = State::kReadingHeader;
+    stream_.expires_at(deadline);
+    http::async_read_header(
+        stream_, buffer_, *parser_,
+        [self = shared_from_this()](ErrorCode ec, std::size_t) { self->OnHeader(ec); });
+  }
+
+  void OnHeader(ErrorCode ec) {
+    if (ec) return OnReadError(ec);
+    ++requests_;
+    const auto& message = parser_->get();
+    if (parser_->is_done()) return Dispatch();
+    const bool expects_continue =
+        Lower(message[http::field::expect]) == "100-continue" && message.version() == 11;
+    state_ = State::kReadingBody;
+    stream_.expires_after(Seconds(core_.options.body_timeout_s));
+    if (!expects_continue) return ReadBody();
+    static const std::string kContinue = "HTTP/1.1 100 Continue\r\n\r\n";
+    asio::async_write(stream_, asio::buffer(kContinue),
+                      [self = shared_from_this()](ErrorCode write_ec, std::size_t) {
+                        if (write_ec) return self->Close();
+                        self->ReadBody();
+                      });
+  }
+
+  void ReadBody() {
+    http::async_read(stream_, buffer_, *parser_,
+                     [self = shared_from_this()](ErrorCode ec, std::size_t) {
+                       if (ec) return self->OnReadError(ec);
+                       self->Dispatch();
+                     });
+  }
+
+  void OnReadError(const ErrorCode& ec) {
+    if (ec == http::error::header_limit) {
+      return Reject(431, "the request header exceeds the limit of " +
+                             std::to_string(core_.options.max_header_bytes) + " bytes");
+    }
+    if (ec == http::error::body_limit) {
+      return Reject(413, "the request body exceeds the limit of " +
+                             std::to_string(core_.options.max_body_bytes) + " bytes");
+    }
+    // A message cut short by the peer or by a deadline gets no answer: nobody waits for it.
+    if (IsHttpParseError(ec) && ec != http::error::end_of_stream &&
+        ec != http::error::partial_message) {
+      return Reject(400, "the request is not valid HTTP/1.1: " + ec.message());
+    }
+    Close();
+  }
+
+  // Answers a request the transport refused, then closes the connection.
+  void Reject(int status, const std::string& detail) {
+    const auto& message = parser_->get();
+    api::HttpRequest request = BaseRequest();
+    request.method = std::string(message.method_string());
+    request.target = std::string(message.target());
+    api::HttpResponse response = api::ProblemResponse(status, detail, request.target);
+    response.close_connection = true;
+    Write(std::move(request), std::move(response), 11);
+  }
+
+  api::HttpRequest BaseRequest() const {
+    api::HttpRequest request;
+    request.peer = peer_;
+    return request;
+  }
+
+  void Dispatch() {
+    state_ = State::kHandling;
+    auto message = parser_->release();
+    api::HttpRequest request = BaseRequest();
+    request.method = std::string(message.method_string());
+    request.target = std::string(message.target());
+    for (const auto& field : message) {
+      auto [it, inserted] = request.headers.emplace(Lower(field.name_string()), field.value());
+      if (!inserted) it->second.append(", ").append(field.value());
+    }
+    request.body = std::move(message.body());
+    api::HttpResponse response;
+    try {
+      response = core_.handler->Handle(request);
+    } catch (const std::exception& e) {
+      // Handlers promise not to throw; if one does, the pool thread must survive it.
+      response =
+          api::ProblemResponse(500, std::string("unexpected error: ") + e.what(), request.target);
+    }
+    if (!message.keep_alive() || Lower(response.Header("connection")) == "close") {
+      response.close_connection = true;
+    }
+    Write(std::move(request), std::move(response), message.version());
+  }
+
+  void Write(api::HttpRequest request, api::HttpResponse response, unsigned version) {
+    state_ = State::kWriting;
+    request_ = std::move(request);
+    response_ = std::move(response);
+    keep_alive_ = !response_.close_connection && !core_.stopping;
+
+    reply_ = {};
+    reply_.version(version);
+    reply_.result(static_cast<unsigned>(response_.status));
+    reply_.reason(api::ReasonPhrase(response_.status));
+    for (const auto& [name, value] : response_.headers) {
+      if (!IsFramingHeader(name)) reply_.insert(name, value);
+    }
+    reply_.keep_alive(keep_alive_);
+    const int status_class = response_.status / 100;
+    if (status_class != 1 && response_.status != 204 && response_.status != 304) {
+      // A HEAD response announces the body's length but carries no body.
+      reply_.content_length(response_.body.size());
+      if (request_.method != "HEAD") {
+        reply_.body() = {response_.body.data(), response_.body.size()};
+      }
+    }
+    stream_.expires_after(Seconds(core_.options.body_timeout_s));
+    http::async_write(stream_, reply_, [self = shared_from_this()](ErrorCode ec, std::size_t) {
+      self->OnWritten(ec);
+    });
+  }
+
+  void OnWritten(ErrorCode ec) {
+    const double duration_s = std::chrono::duration<double>(Clock::now() - request_start_).count();
+    core_.handler->Observe(request_, response_, duration_s);
+    request_ = {};
+    response_ = {};
+    reply_ = {};
+    if (ec) return Close();
+    if (!keep_alive_ || core_.stopping) return LingeringClose();
+    WaitForRequest(Clock::now() + Seconds(core_.options.idle_timeout_s));
+  }
+
+  // Half-closes and discards what the client still sends for a moment, so that the client
+  // reads our last response instead of a reset caused by its unread bytes.
+  void LingeringClose() {
+    state_ = State::kClosing;
+    ErrorCode ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    if (ec) return Close();
+    stream_.expires_after(Seconds(std::min(1.0, core_.options.header_timeout_s)));
+    Discard();
+  }
+
+  void Discard() {
+    buffer_.clear();
+    stream_.async_read_some(buffer_.prepare(4096),
+                            [self = shared_from_this()](ErrorCode ec, std::size_t) {
+                              if (ec) return self->Close();
+                              self->Discard();
+                            });
+  }
+
+  void Close() {
+    state_ = State::kClosing;
+    ErrorCode ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
+    stream_.close();
+  }
+
+  Core& core_;
+  const uint64_t id_;
+  beast::tcp_stream stream_;
+  std::string peer_;
+  beast::flat_buffer buffer_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+  State state_ = State::kIdle;
+  int64_t requests_ = 0;
+  Clock::time_point request_start_;
+  api::HttpRequest request_;
+  api::HttpResponse response_;  // owns the bytes that reply_ points to
+  http::response<http::span_body<const char>> reply_;
+  bool keep_alive_ = true;
+};
+
+class BeastHttpServer : public HttpServer {
+ public:
+  BeastHttpServer(const HttpServerOptions& options, api::HttpHandler* handler)
+      : core_(options, handler),
+        work_(asio::make_work_guard(io_)),
+        acceptor_(asio::make_strand(io_)),
+        retry_timer_(acceptor_.get_executor()) {}
+
+  ~BeastHttpServer() override { Stop(); }
+
+  Status Listen() {
+    const HttpServerOptions& o = core_.options;
+    if (o.threads < 1) return Status::InvalidArgument("threads must be at least 1");
+    ErrorCode ec;
+    tcp::resolver resolver(io_);
+    auto results = resolver.resolve(o.host, std::to_string(o.port),
+                                    tcp::resolver::numeric_service | tcp::resolver::passive, ec);
+    if (ec || results.empty()) {
+      return Status::InvalidArgument("cannot resolve listen host '" + o.host +
+                                     "': " + ec.message());
+    }
+    const tcp::endpoint endpoint = results.begin()->endpoint();
+    const std::string where = FormatEndpoint(endpoint);
+    if (acceptor_.open(endpoint.protocol(), ec); ec) {
+      return Status::Internal("cannot open a socket for " + where + ": " + ec.message());
+    }
+    acceptor_.set_option(asio::socket_base::reuse_address(true), ec);
+    if (acceptor_.bind(endpoint, ec); ec) {
+      return Status::Internal("cannot bind " + where + ": " + ec.message());
+    }
+    if (acceptor_.listen(asio::socket_base::max_listen_connections, ec); ec) {
+      return Status::Internal("cannot listen on " + where + ": " + ec.message());
+    }
+    bound_ = acceptor_.local_endpoint(ec);
+    Accept();
+    for (int i = 0; i < o.threads; ++i) threads_.emplace_back([this] { io_.run(); });
+    return Status::Ok();
+  }
+
+  uint16_t port() const override { return bound_.port(); }
+  std::string address() const override { return FormatEndpoint(bound_); }
+
+  void Stop() override {
+    std::lock_guard<std::mutex> lock(stop_mu_);
+    if (stopped_) return;
+    stopped_ = true;
+    core_.stopping = true;
+    asio::post(acceptor_.get_executor(), [this] {
+      ErrorCode ec;
+      acceptor_.close(ec);
+      retry_timer_.cancel();
+    });
+    for (auto& session : core_.LiveSessions()) session->OnServerStop();
+    if (!core_.WaitForNoSessions(Seconds(core_.options.drain_timeout_s))) {
+      for (auto& session : core_.LiveSessions()) session->ForceClose();
+      // Closing completes every pending operation at once; only a running Handle() can delay
+      // a session's end, and handlers return in bounded time.
+      core_.WaitForNoSessions(Seconds(core_.options.drain_timeout_s));
+    }
+    work_.reset();
+    io_.stop();
+    for (auto& thread : threads_) thread.join();
+    threads_.clear();
+    // The posted close may not have run when no session kept the threads busy.
+    ErrorCode ec;
+    acceptor_.close(ec);
+  }
+
+ private:
+  void Accept() {
+    acceptor_.async_accept(asio::make_strand(io_), [this](ErrorCode ec, tcp::socket socket) {
+      if (core_.stopping) return;
+      if (ec) {
+        // Out of file descriptors and the like: retry soon rather than spin.
+        retry_timer_.expires_after(std::chrono::milliseconds(100));
+        retry_timer_.async_wait([this](ErrorCode timer_ec) {
+          if (!timer_ec && !core_.stopping) Accept();
+        });
+        return;
+      }
+      const uint64_t id = core_.next_session_id++;
+      auto session = std::make_shared<Session>(core_, std::move(socket), id);
+      core_.Register(id, session);
+      session->Start();
+      Accept();
+    });
+  }
+
+  // Declared first so that sessions still held by io_'s pending handlers can unregister
+  // while io_ is destroyed.
+  Core core_;
+  asio::io_context io_;
+  asio::executor_work_guard<asio::io_context::executor_type> work_;
+  tcp::acceptor acceptor_;
+  asio::steady_timer retry_timer_;
+  tcp::endpoint bound_;
+  std::vector<std::thread> threads_;
+  std::mutex stop_mu_;
+  bool stopped_ = false;
+};
+
+}  // namespace
+
+StatusOr<std::unique_ptr<HttpServer>> HttpServer::Start(const HttpServerOptions& options,
+                                                        api::HttpHandler* handler) {
+  if (handler == nullptr) return Status::InvalidArgument("HttpServer needs a handler");
+  auto server = std::make_unique<BeastHttpServer>(options, handler);
+  if (Status status = server->Listen(); !status.ok()) return status;
+  return std::unique_ptr<HttpServer>(std::move(server));
+}
+
+}  // namespace furrow::server

@@ -1,0 +1,66 @@
+// HttpServer: furrowd's HTTP/1.1 transport (Boost.Beast), behind an interface free of Beast so
+// that only http_server.cc pays Beast's compile time.
+//
+// Contract:
+//  - Start() binds host:port (port 0 picks an ephemeral port; port() tells which) and serves
+//    connections on `threads` threads running one io_context. Every connection is a chain of
+//    asynchronous operations on its own strand; no thread ever blocks on a socket.
+//  - Per connection, requests are read and answered one at a time (pipelined requests are
+//    buffered and answered in order), with keep-alive unless the request or the response asks
+//    for `Connection: close`.
+//  - handler->Handle() runs on the pool thread that read the request, so at most `threads`
+//    requests are handled at once; a slow handler (planning takes up to ~1 s) delays only its
+//    own connection while fewer than `threads` handlers are busy. Accepting runs on the same
+//    pool. handler->Observe() is called after each response has been written (or failed),
+//    including the server's own error responses below (route "" for those).
+//  - Limits: a header over max_header_bytes gets 431; a body over max_body_bytes gets 413
+//    (announced by Content-Length or found while reading a chunked body); a request line or
+//    header that is not HTTP gets 400. These are application/problem+json responses with
+//    `Connection: close`, after which the connection is closed. The header must arrive whole
+//    within header_timeout_s of its first byte (of the accept for a connection's first request),
+//    a kept-alive connection may stay silent for idle_timeout_s, the body must arrive within
+//    body_timeout_s of the header's end and the response must be written within body_timeout_s;
+//    a connection that misses a deadline is closed without a response.
+//  - Stop() (also run by the destructor) stops accepting, closes idle connections, lets
+//    requests in flight finish and be answered (with `Connection: close`) for up to
+//    drain_timeout_s, then closes what is left, waits for running Handle() calls to return and
+//    joins the threads. It is idempotent and may not be called from a handler.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "api/http.h"
+#include "engine/status.h"
+
+namespace furrow::server {
+
+struct HttpServerOptions {
+  std::string host = "127.0.0.1";  // a numeric address or a name that resolves locally
+  uint16_t port = 0;               // 0: an ephemeral port
+  int threads = 4;
+  std::size_t max_body_bytes = 4 * 1024 * 1024;
+  std::size_t max_header_bytes = 16 * 1024;  // request line and header fields together
+  double header_timeout_s = 10;
+  double idle_timeout_s = 60;
+  double body_timeout_s = 30;
+  double drain_timeout_s = 10;
+};
+
+class HttpServer {
+ public:
+  // Binds and starts serving; `handler` is not owned and must outlive the server. Fails with
+  // kInvalidArgument on bad options and kInternal when the address cannot be bound.
+  static StatusOr<std::unique_ptr<HttpServer>> Start(const HttpServerOptions& options,
+                                                     api::HttpHandler* handler);
+  virtual ~HttpServer() = default;
+
+  virtual uint16_t port() const = 0;
+  // The bound address, "127.0.0.1:8080" (IPv6 as "[::1]:8080").
+  virtual std::string address() const = 0;
+  virtual void Stop() = 0;
+};
+
+}  // namespace furrow::server

@@ -1,0 +1,163 @@
+// furrowd: parses the configuration, opens the store, serves HTTP until SIGTERM/SIGINT, then
+// drains the requests in flight and closes the store (which flushes the telemetry writer).
+#include <pthread.h>
+#include <signal.h>
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include "api/service.h"
+#include "server/config.h"
+#include "server/http_server.h"
+#include "server/log.h"
+#include "storage/store.h"
+
+namespace furrow::server {
+namespace {
+
+storage::StoreOptions StoreOptionsFor(const ServerConfig& config, const std::string& path) {
+  storage::StoreOptions options;
+  options.path = path;
+  options.synchronous_full = config.sync == "full";
+  options.read_connections = config.threads;  // one per worker: reads never queue
+  return options;
+}
+
+// Creates the data dir (mode 0700: it holds the database and the admin token).
+Status MakeDataDir(const std::string& dir) {
+  std::error_code ec;
+  const std::filesystem::path path(dir);
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
+  if (::mkdir(dir.c_str(), 0700) != 0 && errno != EEXIST) {
+    return Status::Internal("cannot create the data dir " + dir + ": " + std::strerror(errno));
+  }
+  if (!std::filesystem::is_directory(path, ec)) {
+    return Status::Internal("the data dir " + dir + " is not a directory");
+  }
+  return Status::Ok();
+}
+
+int Fail(Logger& logger, const std::string& what, const Status& status) {
+  logger.Log(LogLevel::kError, "fatal", {{"step", what}, {"error", status.ToString()}});
+  return 1;
+}
+
+int Serve(const ServerConfig& config) {
+  Logger logger(config.Level());
+  // Blocked before any thread starts, so that every thread inherits the mask and the signals
+  // reach only the sigwait() below.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  // A closed stderr pipe must not kill the daemon.
+  signal(SIGPIPE, SIG_IGN);
+
+  if (Status status = MakeDataDir(config.data_dir); !status.ok()) {
+    return Fail(logger, "data_dir", status);
+  }
+  auto store = storage::Store::Open(StoreOptionsFor(config, config.DatabasePath()));
+  if (!store.ok()) return Fail(logger, "open_store", store.status());
+  auto created = api::EnsureAdminToken(**store, config.AdminTokenPath());
+  if (!created.ok()) return Fail(logger, "admin_token", created.status());
+  if (*created)
+    logger.Log(LogLevel::kInfo, "admin_token_created", {{"path", config.AdminTokenPath()}});
+
+  api::ServiceOptions service_options;
+  service_options.store = store->get();
+  std::unique_ptr<api::Service> service = api::NewService(service_options);
+  RequestLog handler(service.get(), &logger);
+  auto server = HttpServer::Start(config.ServerOptions(), &handler);
+  if (!server.ok()) return Fail(logger, "listen", server.status());
+  logger.Lifecycle("listening", {{"address", (*server)->address()},
+                                 {"data_dir", config.data_dir},
+                                 {"threads", config.threads}});
+
+  int signal_number = 0;
+  sigwait(&stop_signals, &signal_number);
+  logger.Lifecycle("shutdown", {{"signal", signal_number == SIGINT ? "SIGINT" : "SIGTERM"},
+                                {"drain_timeout_s", config.drain_timeout_s}});
+  (*server)->Stop();
+  service.reset();
+  store->reset();  // flushes the telemetry writer and closes the database
+  logger.Lifecycle("stopped");
+  return 0;
+}
+
+// Opens an existing database; a missing file is an error rather than a new empty database
+// (a token in a database the daemon never uses would be a silent mistake).
+StatusOr<std::unique_ptr<storage::Store>> OpenExisting(const ServerConfig& config,
+                                                       const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    return Status::NotFound("no database at " + path +
+                            " (start furrowd once with this data dir, or pass the right path)");
+  }
+  return storage::Store::Open(StoreOptionsFor(config, path));
+}
+
+int TokenCreate(const Invocation& inv) {
+  const std::string path = inv.token_db.empty() ? inv.config.DatabasePath() : inv.token_db;
+  auto store = OpenExisting(inv.config, path);
+  if (!store.ok()) {
+    std::fprintf(stderr, "furrowd: %s\n", store.status().message().c_str());
+    return 1;
+  }
+  const storage::Role role = storage::ParseRole(inv.token_role).value_or(storage::Role::kViewer);
+  auto token = api::CreateToken(**store, role, inv.token_name);
+  if (!token.ok()) {
+    std::fprintf(stderr, "furrowd: %s\n", token.status().ToString().c_str());
+    return 1;
+  }
+  std::printf("%s\n", token->c_str());
+  std::fprintf(stderr, "created %s token '%s' in %s; it is shown only this once\n",
+               storage::RoleName(role), inv.token_name.c_str(), path.c_str());
+  return 0;
+}
+
+int Backup(const Invocation& inv) {
+  auto store = OpenExisting(inv.config, inv.config.DatabasePath());
+  if (!store.ok()) {
+    std::fprintf(stderr, "furrowd: %s\n", store.status().message().c_str());
+    return 1;
+  }
+  if (Status status = (*store)->Backup(inv.backup_to); !status.ok()) {
+    std::fprintf(stderr, "furrowd: backup failed: %s\n", status.ToString().c_str());
+    return 1;
+  }
+  std::fprintf(stderr, "backed up %s to %s\n", inv.config.DatabasePath().c_str(),
+               inv.backup_to.c_str());
+  return 0;
+}
+
+}  // namespace
+}  // namespace furrow::server
+
+int main(int argc, char** argv) {
+  using namespace furrow::server;
+  // The database, its backups and the admin token hold secrets (token hashes): owner only.
+  ::umask(0077);
+  auto inv = ParseInvocation(argc, argv);
+  if (!inv.ok()) {
+    std::fprintf(stderr, "furrowd: %s\nRun 'furrowd --help' for the options.\n",
+                 inv.status().message().c_str());
+    return 2;
+  }
+  switch (inv->command) {
+    case Command::kHelp:
+      std::fputs(inv->help_text.c_str(), stdout);
+      return 0;
+    case Command::kTokenCreate:
+      return TokenCreate(*inv);
+    case Command::kBackup:
+      return Backup(*inv);
+    case Command::kServe:
+      break;
+  }
+  return Serve(inv->config);
+}

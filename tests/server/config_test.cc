@@ -1,0 +1,214 @@
+// furrowd's configuration (server/config.h): flags, environment, config file, defaults, and
+// the errors for bad values.
+#include "server/config.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace furrow::server {
+namespace {
+
+class ConfigTest : public ::testing::Test {
+ protected:
+  StatusOr<Invocation> Parse(std::vector<std::string> args) {
+    args.insert(args.begin(), "furrowd");
+    std::vector<const char*> argv;
+    for (const auto& arg : args) argv.push_back(arg.c_str());
+    return ParseInvocation(static_cast<int>(argv.size()), argv.data(),
+                           [this](const char* name) -> const char* {
+                             auto it = env_.find(name);
+                             return it == env_.end() ? nullptr : it->second.c_str();
+                           });
+  }
+  std::string WriteConfig(const std::string& text) {
+    const std::string path = ::testing::TempDir() + "furrowd-config-" + std::to_string(::getpid()) +
+                             "-" + std::to_string(files_++) + ".toml";
+    std::ofstream(path) << text;
+    written_.push_back(path);
+    return path;
+  }
+  void TearDown() override {
+    for (const auto& path : written_) std::remove(path.c_str());
+  }
+
+  std::map<std::string, std::string> env_;
+  std::vector<std::string> written_;
+  int files_ = 0;
+};
+
+TEST_F(ConfigTest, DefaultsServe) {
+  auto inv = Parse({});
+  ASSERT_TRUE(inv.ok()) << inv.status().ToString();
+  EXPECT_EQ(inv->command, Command::kServe);
+  const ServerConfig& c = inv->config;
+  EXPECT_EQ(c.listen, "127.0.0.1:8080");
+  EXPECT_EQ(c.data_dir, "./furrow-data");
+  EXPECT_EQ(c.DatabasePath(), "./furrow-data/furrow.db");
+  EXPECT_EQ(c.threads, 4);
+  EXPECT_EQ(c.max_body_bytes, 4 * 1024 * 1024);
+  EXPECT_EQ(c.header_timeout_s, 10);
+  EXPECT_EQ(c.idle_timeout_s, 60);
+  EXPECT_EQ(c.drain_timeout_s, 10);
+  EXPECT_EQ(c.sync, "normal");
+  EXPECT_EQ(c.Level(), LogLevel::kInfo);
+  const HttpServerOptions options = c.ServerOptions();
+  EXPECT_EQ(options.host, "127.0.0.1");
+  EXPECT_EQ(options.port, 8080);
+  EXPECT_EQ(options.threads, 4);
+}
+
+TEST_F(ConfigTest, PrecedenceIsFlagThenEnvironmentThenFileThenDefault) {
+  const std::string file = WriteConfig(
+      "listen = \"127.0.0.1:1111\"\nthreads = 3\nidle-timeout-s = 7\nsync = \"full\"\n");
+  env_["FURROW_LISTEN"] = "127.0.0.1:2222";
+  env_["FURROW_THREADS"] = "5";
+  auto inv = Parse({"--config", file, "--listen", "127.0.0.1:3333"});
+  ASSERT_TRUE(inv.ok()) << inv.status().ToString();
+  const ServerConfig& c = inv->config;
+  EXPECT_EQ(c.listen, "127.0.0.1:3333");  // flag over environment and file
+  EXPECT_EQ(c.threads, 5);                // environment over file
+  EXPECT_EQ(c.idle_timeout_s, 7);         // file over default
+  EXPECT_EQ(c.sync, "full");
+  EXPECT_EQ(c.drain_timeout_s, 10);  // default
+  EXPECT_EQ(c.config_file, file);
+}
+
+TEST_F(ConfigTest, ConfigFileCanComeFromTheEnvironment) {
+  env_["FURROW_CONFIG"] = WriteConfig("data-dir = \"/srv/furrow\"\n");
+  auto inv = Parse({"--listen=127.0.0.1:0"});
+  ASSERT_TRUE(inv.ok()) << inv.status().ToString();
+  EXPECT_EQ(inv->config.data_dir, "/srv/furrow");
+  EXPECT_EQ(inv->config.ServerOptions().port, 0);
+}
+
+TEST_F(ConfigTest, IpV6ListenAddress) {
+  auto inv = Parse({"--listen", "[::1]:9000"});
+  ASSERT_TRUE(inv.ok()) << inv.status().ToString();
+  EXPECT_EQ(inv->config.ServerOptions().host, "::1");
+  EXPECT_EQ(inv->config.ServerOptions().port, 9000);
+}
+
+TEST_F(ConfigTest, BadValuesAreErrors) {
+  const std::vector<std::vector<std::string>> bad = {
+      {"--listen", "localhost"},
+      {"--listen", "127.0.0.1:99999"},
+      {"--listen", "::1:80"},
+      {"--threads", "0"},
+      {"--threads", "many"},
+      {"--max-body-bytes", "-5"},
+      {"--header-timeout-s", "0"},
+      {"--sync", "sometimes"},
+      {"--log-level", "loud"},
+      {"--no-such-option"},
+      {"--data-dir", ""},
+      {"token"},
+      {"token", "create"},
+      {"token", "create", "--role", "root"},
+      {"backup"},
+      {"--config", "/nonexistent/furrowd.toml"},
+  };
+  for (const auto& args : bad) {
+    auto inv = Parse(args);
+    EXPECT_FALSE(inv.ok()) << args[0] << (args.size() > 1 ? " " + args[1] : "");
+    if (!inv.ok()) {
+      EXPECT_FALSE(inv.status().message().empty());
+    }
+  }
+}
+
+TEST_F(ConfigTest, BadEnvironmentValueNamesTheVariable) {
+  env_["FURROW_THREADS"] = "zero";
+  auto inv = Parse({});
+  ASSERT_FALSE(inv.ok());
+  EXPECT_NE(inv.status().message().find("FURROW_THREADS"), std::string::npos)
+      << inv.status().message();
+}
+
+TEST_F(ConfigTest, BadConfigFileIsAnError) {
+  auto unknown = Parse({"--config", WriteConfig("listne = \"127.0.0.1:1\"\n")});
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.status().message().find("listne"), std::string::npos)
+      << unknown.status().message();
+  auto bad_value = Parse({"--config", WriteConfig("threads = -2\n")});
+  EXPECT_FALSE(bad_value.ok());
+}
+
+TEST_F(ConfigTest, HelpDocumentsEveryOptionAndItsEnvironmentVariable) {
+  auto inv = Parse({"--help"});
+  ASSERT_TRUE(inv.ok()) << inv.status().ToString();
+  EXPECT_EQ(inv->command, Command::kHelp);
+  for (const char* text :
+       {"--listen", "FURROW_LISTEN", "--data-dir", "--threads", "--max-body-bytes",
+        "--max-header-bytes", "--header-timeout-s", "--idle-timeout-s", "--body-timeout-s",
+        "--drain-timeout-s", "--sync", "--log-level", "--config", "FURROW_CONFIG", "token create",
+        "backup", "flag > environment > config file > default"}) {
+    EXPECT_NE(inv->help_text.find(text), std::string::npos) << text;
+  }
+}
+
+// deploy/furrowd.example.conf lists every option with its default, commented out.
+TEST_F(ConfigTest, ExampleConfigFileUncommentedGivesTheDefaults) {
+  std::ifstream in(std::string(FURROW_SOURCE_DIR) + "/deploy/furrowd.example.conf");
+  ASSERT_TRUE(in.good());
+  std::string text;
+  int keys = 0;
+  for (std::string line; std::getline(in, line);) {
+    // "# key = value" lines are settings; other comments are prose.
+    if (line.rfind("# ", 0) == 0 && line.find(" = ") != std::string::npos &&
+        line.find(' ', 2) == line.find(" = ")) {
+      text += line.substr(2) + "\n";
+      ++keys;
+    }
+  }
+  EXPECT_EQ(keys, 11);
+  auto from_file = Parse({"--config", WriteConfig(text)});
+  ASSERT_TRUE(from_file.ok()) << from_file.status().ToString();
+  auto defaults = Parse({});
+  ASSERT_TRUE(defaults.ok());
+  const ServerConfig& a = from_file->config;
+  const ServerConfig& b = defaults->config;
+  EXPECT_EQ(a.listen, b.listen);
+  EXPECT_EQ(a.data_dir, b.data_dir);
+  EXPECT_EQ(a.threads, b.threads);
+  EXPECT_EQ(a.max_body_bytes, b.max_body_bytes);
+  EXPECT_EQ(a.max_header_bytes, b.max_header_bytes);
+  EXPECT_EQ(a.header_timeout_s, b.header_timeout_s);
+  EXPECT_EQ(a.idle_timeout_s, b.idle_timeout_s);
+  EXPECT_EQ(a.body_timeout_s, b.body_timeout_s);
+  EXPECT_EQ(a.drain_timeout_s, b.drain_timeout_s);
+  EXPECT_EQ(a.sync, b.sync);
+  EXPECT_EQ(a.log_level, b.log_level);
+}
+
+TEST_F(ConfigTest, TokenCreateSubcommand) {
+  auto inv = Parse({"token", "create", "--role", "operator", "--name", "ci", "--data-dir", "/d"});
+  ASSERT_TRUE(inv.ok()) << inv.status().ToString();
+  EXPECT_EQ(inv->command, Command::kTokenCreate);
+  EXPECT_EQ(inv->token_role, "operator");
+  EXPECT_EQ(inv->token_name, "ci");
+  EXPECT_EQ(inv->config.DatabasePath(), "/d/furrow.db");
+  EXPECT_EQ(inv->token_db, "");
+  auto with_db = Parse({"token", "create", "--role", "admin", "--db", "/x/y.db"});
+  ASSERT_TRUE(with_db.ok()) << with_db.status().ToString();
+  EXPECT_EQ(with_db->token_db, "/x/y.db");
+  EXPECT_EQ(with_db->token_name, "cli");
+}
+
+TEST_F(ConfigTest, BackupSubcommand) {
+  env_["FURROW_DATA_DIR"] = "/var/lib/furrow";
+  auto inv = Parse({"backup", "--to", "/tmp/copy.db"});
+  ASSERT_TRUE(inv.ok()) << inv.status().ToString();
+  EXPECT_EQ(inv->command, Command::kBackup);
+  EXPECT_EQ(inv->backup_to, "/tmp/copy.db");
+  EXPECT_EQ(inv->config.DatabasePath(), "/var/lib/furrow/furrow.db");
+}
+
+}  // namespace
+}  // namespace furrow::server
