@@ -9,7 +9,8 @@ packages=(
   libsqlite3-dev sqlite3 libproj-dev proj-data
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
-  libcli11-dev curl
+  libcli11-dev libssl-dev curl python3
+  wrk nginx-light  # HTTP benchmark (tests/bench/http_bench.sh)
 )
 
 missing=()

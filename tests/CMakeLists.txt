@@ -21,12 +21,37 @@ if(FURROW_API_TESTS)
   gtest_discover_tests(api_tests DISCOVERY_TIMEOUT 60)
 endif()
 
+file(GLOB_RECURSE FURROW_STORAGE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/storage/*_test.cc)
+if(FURROW_STORAGE_TESTS)
+  add_executable(storage_tests ${FURROW_STORAGE_TESTS})
+  target_include_directories(storage_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(storage_tests PRIVATE furrow_storage SQLite::SQLite3 GTest::gtest_main)
+  gtest_discover_tests(storage_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+# furrowd as a real process on an ephemeral loopback port, driven by a real HTTP client.
+file(GLOB_RECURSE FURROW_SERVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)
+if(FURROW_SERVER_TESTS)
+  # tests/support: a blocking HTTP client and a furrowd child process, for every server test.
+  file(GLOB FURROW_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cc)
+  add_executable(server_tests ${FURROW_SERVER_TESTS} ${FURROW_TEST_SUPPORT})
+  target_include_directories(server_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(server_tests PRIVATE furrow_server furrow_api furrow_storage
+    GTest::gtest_main Threads::Threads)
+  target_compile_definitions(server_tests PRIVATE
+    FURROWD="$<TARGET_FILE:furrowd>"
+    FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(server_tests furrowd)
+  gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60)
+endif()
+
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   file(GLOB FURROW_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cc)
   if(FURROW_BENCH_SOURCES)
     add_executable(furrow_bench ${FURROW_BENCH_SOURCES})
     target_include_directories(furrow_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    target_link_libraries(furrow_bench PRIVATE furrow_engine benchmark::benchmark_main)
+    target_link_libraries(furrow_bench PRIVATE furrow_engine furrow_storage SQLite::SQLite3
+      benchmark::benchmark_main)
   endif()
 endif()

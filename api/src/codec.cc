@@ -453,6 +453,10 @@ MissionStats ComputeStats(const Mission& mission) {
   return stats;
 }
 
+json ErrorStatsToJson(const ErrorStats& s) {
+  return {{"rms", s.rms}, {"p95", s.p95}, {"max", s.max}, {"samples", s.count}};
+}
+
 }  // namespace
 
 // ---- public ------------------------------------------------------------------------------------
@@ -476,16 +480,73 @@ std::string EscapePointerToken(std::string_view token) {
   return out;
 }
 
+// Follows a SAX parse to name the value being read when the parser gives up; used to point at a
+// number that overflows a double, which is valid JSON syntax but no finite number.
+namespace {
+class PointerTracker {
+ public:
+  bool null() { return Value(); }
+  bool boolean(bool) { return Value(); }
+  bool number_integer(json::number_integer_t) { return Value(); }
+  bool number_unsigned(json::number_unsigned_t) { return Value(); }
+  bool number_float(json::number_float_t, const std::string&) { return Value(); }
+  bool string(std::string&) { return Value(); }
+  bool binary(json::binary_t&) { return Value(); }
+  bool start_object(std::size_t) { return Push(false); }
+  bool key(std::string& key) {
+    stack_.back().key = key;
+    return true;
+  }
+  bool end_object() { return Pop(); }
+  bool start_array(std::size_t) { return Push(true); }
+  bool end_array() { return Pop(); }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) {
+    for (const Frame& frame : stack_) {
+      pointer += "/" + (frame.array ? std::to_string(frame.index) : EscapePointerToken(frame.key));
+    }
+    return false;
+  }
+  std::string pointer;
+
+ private:
+  struct Frame {
+    bool array = false;
+    std::size_t index = 0;
+    std::string key;
+  };
+  bool Value() {
+    if (!stack_.empty() && stack_.back().array) ++stack_.back().index;
+    return true;
+  }
+  bool Push(bool array) {
+    stack_.push_back({array, 0, ""});
+    return true;
+  }
+  bool Pop() {
+    stack_.pop_back();
+    return Value();
+  }
+  std::vector<Frame> stack_;
+};
+}  // namespace
+
 ApiResult<json> ParseJson(std::string_view text) {
   try {
     return json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     std::string what = e.what();
     // Drop nlohmann's "[json.exception.parse_error.101] " prefix.
     if (auto close = what.find("] "); what.rfind("[json.exception", 0) == 0 && close != what.npos) {
       what = what.substr(close + 2);
     }
-    return Error("", "invalid JSON: " + AsciiOnly(OneLine(what)));
+    what = AsciiOnly(OneLine(what));
+    if (dynamic_cast<const json::out_of_range*>(&e) != nullptr) {  // a number overflowed
+      PointerTracker tracker;
+      json::sax_parse(text.begin(), text.end(), &tracker);
+      return ApiError{StatusCode::kOutOfRange, tracker.pointer,
+                      "not a finite number (" + what + ")"};
+    }
+    return Error("", "invalid JSON: " + what);
   } catch (const std::exception& e) {
     return Error("", "invalid JSON: " + OneLine(e.what()));
   }
@@ -743,6 +804,26 @@ json MissionToJson(const Mission& mission, const MissionJsonOptions& options) {
   out["order"] = mission.order;
   if (options.field != nullptr) out["field"] = FieldToJson(*options.field);
   return out;
+}
+
+json RunMetricsToJson(const RunMetrics& m) {
+  return {
+      {"outcome", RunOutcomeName(m.outcome)},
+      {"planned_length_m", m.planned_length_m},
+      {"tracked_length_m", m.tracked_length_m},
+      {"run_time_s", m.run_time_s},
+      {"lateral_m", ErrorStatsToJson(m.lateral)},
+      {"lateral_straights_m", ErrorStatsToJson(m.lateral_straights)},
+      {"lateral_turns_m", ErrorStatsToJson(m.lateral_turns)},
+      {"heading_rad", ErrorStatsToJson(m.heading)},
+      {"heading_straights_rad", ErrorStatsToJson(m.heading_straights)},
+      {"heading_turns_rad", ErrorStatsToJson(m.heading_turns)},
+      {"actuator_saturation_share", m.actuator_saturation_share},
+      {"law_saturation_share", m.law_saturation_share},
+      {"settling_mean_m", m.mean_settling_m},
+      {"settling_max_m", m.max_settling_m},
+      {"turns_left", m.settling_distances_m.size()},
+  };
 }
 
 static ApiResult<Mission> MissionFromJsonImpl(const json& j) {

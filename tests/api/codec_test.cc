@@ -55,8 +55,18 @@ TEST(ParseJson, InvalidTextIsOneLineWithoutPointer) {
   EXPECT_EQ(r.error().ToString().find('\n'), std::string::npos);
 }
 
-TEST(ParseJson, OverflowingNumberIsAnError) {
-  EXPECT_FALSE(ParseJson("[1e400]").ok());
+TEST(ParseJson, OverflowingNumberIsOutOfRangeWithItsPointer) {
+  ApiResult<json> r = ParseJson("[1e400]");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, StatusCode::kOutOfRange);
+  EXPECT_EQ(r.error().pointer, "/0");
+  r = ParseJson(R"({"name": "x", "boundary": [[0, 0], [1, 2], [-1e999, 3]]})");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().pointer, "/boundary/2/0");
+  EXPECT_NE(r.error().detail.find("finite"), std::string::npos) << r.error().detail;
+  r = ParseJson(R"({"a/b": {"c": [true, {"d": 1e999}]}})");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().pointer, "/a~1b/c/1/d");
 }
 
 TEST(ParseJson, EmptyTextIsAnError) {

@@ -22,6 +22,7 @@
 #include <variant>
 
 #include "engine/field.h"
+#include "engine/metrics.h"
 #include "engine/mission.h"
 #include "engine/status.h"
 
@@ -50,7 +51,9 @@ class ApiResult : public ValueOr<T, ApiError> {
 // Escapes one reference token for a JSON pointer ("~" -> "~0", "/" -> "~1").
 std::string EscapePointerToken(std::string_view token);
 
-// Parses JSON text. Errors: kInvalidArgument, pointer "", detail with the byte offset.
+// Parses JSON text. Errors: kInvalidArgument, pointer "", detail with the byte offset, for bad
+// syntax; kOutOfRange with the pointer to the number for a number that overflows a double
+// (valid syntax, but not a finite number).
 ApiResult<nlohmann::json> ParseJson(std::string_view text);
 
 // Maps an engine Status from ValidateField() to an ApiError, deriving the pointer from the
@@ -90,6 +93,13 @@ struct MissionJsonOptions {
 // The mission document of issue 2 item 7: field_name, params, segments, path, speeds_mps,
 // stats, cells, order (and `field` when options.field is set).
 nlohmann::json MissionToJson(const Mission& mission, const MissionJsonOptions& options = {});
+
+// The metrics of a run (simulated or tracked): outcome (RunOutcomeName), planned_length_m,
+// tracked_length_m, run_time_s; the error statistics lateral_m, lateral_straights_m,
+// lateral_turns_m (m) and heading_rad, heading_straights_rad, heading_turns_rad (rad), each
+// {rms, p95, max, samples}; actuator_saturation_share, law_saturation_share (0..1);
+// settling_mean_m, settling_max_m (m) and turns_left (the number of settling distances).
+nlohmann::json RunMetricsToJson(const RunMetrics& metrics);
 
 // Decodes a mission document: params and segments required (segments non-empty, contiguous
 // within 1 mm, each consistent with its own geometry within 1 mm); field_name, stats, cells and

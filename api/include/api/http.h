@@ -1,0 +1,63 @@
+// The HTTP surface that request handlers see, independent of any socket library.
+//
+// Contract: the server (server/) parses the wire format, enforces the transport limits (header
+// and body size, timeouts) and calls HttpHandler::Handle() once per complete request, from any
+// of its worker threads at the same time; Handle() never throws and always returns a response.
+// After the response has been written (or the write failed), the server calls Observe() with
+// the time from the first byte of the request to the last byte of the response.
+// Header names are compared case-insensitively; HttpRequest stores them lower-cased.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace furrow::api {
+
+struct HttpRequest {
+  std::string method;                          // "GET", "POST", ...
+  std::string target;                          // path and query, e.g. "/v1/fields?page_size=5"
+  std::map<std::string, std::string> headers;  // lower-case names
+  std::string body;
+  std::string peer;  // "127.0.0.1:53422", for logs
+
+  // The header's value, or "" when absent. `name` must be lower-case.
+  std::string_view Header(std::string_view name) const;
+};
+
+struct HttpResponse {
+  int status = 200;
+  std::vector<std::pair<std::string, std::string>> headers;  // Content-Type included
+  std::string body;
+  // The route template that served the request ("/v1/fields/{id}"), or "" when none matched;
+  // used for logs and metrics so that ids do not explode label sets.
+  std::string route;
+  bool close_connection = false;
+
+  void SetHeader(std::string name, std::string value);
+  std::string_view Header(std::string_view name) const;  // case-insensitive; "" when absent
+};
+
+// A response carrying an RFC 9457 problem document (application/problem+json):
+// {"type", "title", "status", "detail", "instance", "pointer" (when not empty)}. `type` is
+// "https://furrow.dev/problems/<slug>" where slug is the title lower-cased with dashes.
+HttpResponse ProblemResponse(int status, std::string_view detail, std::string_view instance,
+                             std::string_view pointer = "");
+
+// The reason phrase of a status code ("Not Found"); "Unknown" for codes not listed.
+const char* ReasonPhrase(int status);
+
+class HttpHandler {
+ public:
+  virtual ~HttpHandler() = default;
+  virtual HttpResponse Handle(const HttpRequest& request) = 0;
+  virtual void Observe(const HttpRequest& request, const HttpResponse& response,
+                       double duration_s) {
+    (void)request, (void)response, (void)duration_s;
+  }
+};
+
+}  // namespace furrow::api

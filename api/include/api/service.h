@@ -1,0 +1,50 @@
+// Service: furrowd's request handlers — routing, authentication, validation and the resources
+// of the v1 API — over a Store. It knows nothing of sockets: the server hands it parsed
+// requests (api/http.h).
+//
+// Contract: Handle() is thread-safe and never throws; every error is an
+// application/problem+json response with the right 4xx/5xx status. Writes are single Store
+// transactions, so a failed request leaves nothing half-written. The routes, their roles and
+// their documentation live in one table (see OpenApiDocument()).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "api/http.h"
+#include "engine/field.h"
+#include "engine/status.h"
+#include "storage/store.h"
+
+namespace furrow::api {
+
+struct ServiceOptions {
+  storage::Store* store = nullptr;  // not owned; must outlive the service
+  FieldLimits field_limits;
+  int default_page_size = 50;
+  int max_page_size = 500;
+  int max_telemetry_limit = 100000;  // rows per telemetry read
+};
+
+class Service : public HttpHandler {
+ public:
+  // The Prometheus text served at /metrics.
+  virtual std::string MetricsText() const = 0;
+  // The OpenAPI 3 document served at /v1/openapi.json.
+  virtual std::string OpenApiDocument() const = 0;
+};
+
+std::unique_ptr<Service> NewService(const ServiceOptions& options);
+
+// A new random bearer token ("fw_" + 43 base64url characters) with `role`, stored as its hash.
+StatusOr<std::string> CreateToken(storage::Store& store, storage::Role role,
+                                  const std::string& name);
+
+// On a database without tokens, creates an admin token and writes it to `token_path` (mode
+// 0600, replacing any old file). Returns true when it created one.
+StatusOr<bool> EnsureAdminToken(storage::Store& store, const std::string& token_path);
+
+// Hex SHA-256 of `text`.
+std::string Sha256Hex(std::string_view text);
+
+}  // namespace furrow::api

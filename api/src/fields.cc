@@ -1,0 +1,167 @@
+// The /v1/fields routes: create (native JSON or GeoJSON), list, read, delete.
+#include "api/codec.h"
+#include "api/geojson.h"
+#include "routes.h"
+
+namespace furrow::api {
+namespace {
+
+using nlohmann::json;
+
+json FieldResource(const storage::FieldRecord& record) {
+  json resource = {{"id", record.id},
+                   {"name", record.name},
+                   {"created_at", IsoTime(record.created_unix_ms)},
+                   {"source", record.geojson.empty() ? "native" : "geojson"},
+                   {"field", json::parse(record.field_json)}};
+  ApiResult<Field> field = FieldFromJsonUnchecked(resource["field"]);
+  if (field.ok()) {
+    StatusOr<ValidField> valid = ValidateField(*field);
+    if (valid.ok()) resource["area_m2"] = valid->free_area_m2;
+  }
+  if (!record.geojson.empty()) {
+    resource["geojson"] = json::parse(record.geojson);
+    resource["projection"] = record.projection;
+  }
+  return resource;
+}
+
+HttpResponse FieldResponse(int status, const storage::FieldRecord& record) {
+  HttpResponse response = JsonResponse(status, FieldResource(record).dump());
+  SetETag(&response, record.etag);
+  if (status == 201) response.SetHeader("Location", "/v1/fields/" + std::to_string(record.id));
+  return response;
+}
+
+// The field resource created under an idempotency claim: the first request's response.
+HttpResponse ReplayField(const ServiceContext& context, const storage::InsertOutcome& stored,
+                         const storage::IdempotencyClaim& claim, const RoutedRequest& request) {
+  if (auto problem = ReusedKeyProblem(stored, claim, request)) return *problem;
+  StatusOr<storage::FieldRecord> record = context.store().GetField(stored.id);
+  if (!record.ok()) return StoreProblem(record.status(), request);
+  HttpResponse response = FieldResponse(201, *record);
+  response.SetHeader("Idempotent-Replayed", "true");
+  return response;
+}
+
+HttpResponse CreateField(const ServiceContext& context, const RoutedRequest& request) {
+  HttpResponse problem;
+  std::optional<storage::IdempotencyClaim> claim;
+  if (!ReadIdempotencyClaim(request, &claim, &problem)) return problem;
+  if (claim) {
+    StatusOr<std::optional<storage::InsertOutcome>> stored =
+        context.store().LookupIdempotency(claim->scope, claim->key);
+    if (!stored.ok()) return StoreProblem(stored.status(), request);
+    if (*stored) return ReplayField(context, **stored, *claim, request);
+  }
+  std::optional<json> body =
+      ReadJsonBody(request, {"application/json", "application/geo+json"}, &problem);
+  if (!body) return problem;
+
+  storage::FieldRecord record;
+  const bool is_geojson = body->is_object() && body->contains("type");
+  if (is_geojson) {
+    ApiResult<GeoField> geo = FieldFromGeoJson(*body, context.options.field_limits);
+    if (!geo.ok()) return InvalidProblem(geo.error(), request);
+    record.name = geo->field.name;
+    record.field_json = FieldToJson(geo->field).dump();
+    record.geojson = body->dump();
+    record.projection = geo->projection;
+  } else {
+    ApiResult<Field> field = FieldFromJson(*body, context.options.field_limits);
+    if (!field.ok()) return InvalidProblem(field.error(), request);
+    record.name = field->name;
+    record.field_json = FieldToJson(*field).dump();
+  }
+  StatusOr<storage::InsertOutcome> outcome =
+      context.store().InsertField(std::move(record), claim ? &*claim : nullptr);
+  if (!outcome.ok()) return StoreProblem(outcome.status(), request);
+  if (outcome->replayed) return ReplayField(context, *outcome, *claim, request);
+  StatusOr<storage::FieldRecord> stored = context.store().GetField(outcome->id);
+  if (!stored.ok()) return StoreProblem(stored.status(), request);
+  return FieldResponse(201, *stored);
+}
+
+HttpResponse ListFields(const ServiceContext& context, const RoutedRequest& request) {
+  HttpResponse problem;
+  std::optional<storage::ListQuery> page = ReadPage(context, request, &problem);
+  if (!page) return problem;
+  StatusOr<std::vector<storage::FieldRecord>> fields = context.store().ListFields(*page);
+  if (!fields.ok()) return StoreProblem(fields.status(), request);
+  json items = json::array();
+  for (const storage::FieldRecord& record : *fields) {
+    json item = FieldResource(record);
+    item.erase("geojson");  // the list stays light; GET /v1/fields/{id} has everything
+    items.push_back(std::move(item));
+  }
+  const std::string next =
+      NextPageToken(fields->empty() ? 0 : fields->back().id, fields->size(), page->limit);
+  json out = {{"fields", items}, {"next_page_token", next.empty() ? json() : json(next)}};
+  return JsonResponse(200, out.dump());
+}
+
+HttpResponse GetField(const ServiceContext& context, const RoutedRequest& request) {
+  HttpResponse problem;
+  std::optional<int64_t> id = PathId(request, &problem);
+  if (!id) return problem;
+  StatusOr<storage::FieldRecord> record = context.store().GetField(*id);
+  if (!record.ok()) return StoreProblem(record.status(), request);
+  if (auto not_modified = NotModified(request, record->etag)) return *not_modified;
+  return FieldResponse(200, *record);
+}
+
+HttpResponse DeleteField(const ServiceContext& context, const RoutedRequest& request) {
+  HttpResponse problem;
+  std::optional<int64_t> id = PathId(request, &problem);
+  if (!id) return problem;
+  Status status = context.store().DeleteField(*id);
+  if (!status.ok()) return StoreProblem(status, request);
+  HttpResponse response;
+  response.status = 204;
+  return response;
+}
+
+}  // namespace
+
+void AddFieldRoutes(const ServiceContext& context, std::vector<Route>* routes) {
+  using storage::Role;
+  routes->push_back({"POST",
+                     "/v1/fields",
+                     Role::kOperator,
+                     "Create a field from native field JSON or a GeoJSON Polygon Feature (WGS84)",
+                     {201, 400, 401, 403, 413, 415, 422},
+                     "FieldInput",
+                     "Field",
+                     {},
+                     [context](const RoutedRequest& r) { return CreateField(context, r); }});
+  routes->push_back({"GET",
+                     "/v1/fields",
+                     Role::kViewer,
+                     "List fields, oldest first",
+                     {200, 400, 401, 403},
+                     "",
+                     "FieldList",
+                     {"page_size", "page_token"},
+                     [context](const RoutedRequest& r) { return ListFields(context, r); }});
+  routes->push_back({"GET",
+                     "/v1/fields/{id}",
+                     Role::kViewer,
+                     "Read a field",
+                     {200, 304, 401, 403, 404},
+                     "",
+                     "Field",
+                     {},
+                     [context](const RoutedRequest& r) { return GetField(context, r); }});
+  routes->push_back({"DELETE",
+                     "/v1/fields/{id}",
+                     Role::kOperator,
+                     "Delete a field with its missions and telemetry (409 while a mission on it "
+                     "is active)",
+                     {204, 401, 403, 404, 409},
+                     "",
+                     "",
+                     {},
+                     [context](const RoutedRequest& r) { return DeleteField(context, r); }});
+}
+
+}  // namespace furrow::api

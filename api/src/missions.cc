@@ -1,0 +1,341 @@
+// The /v1/missions routes: plan and store, list, read (JSON, GeoJSON, CSV), telemetry, report.
+#include <climits>
+#include <sstream>
+
+#include "api/codec.h"
+#include "api/geojson.h"
+#include "engine/metrics.h"
+#include "engine/planner.h"
+#include "routes.h"
+
+namespace furrow::api {
+namespace {
+
+using nlohmann::json;
+
+constexpr char kJson[] = "application/json";
+constexpr char kGeoJson[] = "application/geo+json";
+constexpr char kCsv[] = "text/csv";
+
+json MissionEnvelope(const storage::MissionRecord& record) {
+  return {{"id", record.id},
+          {"field_id", record.field_id},
+          {"status", storage::MissionStatusName(record.status)},
+          {"robot_id", record.robot_id.empty() ? json() : json(record.robot_id)},
+          {"created_at", IsoTime(record.created_unix_ms)},
+          {"updated_at", IsoTime(record.updated_unix_ms)}};
+}
+
+// The envelope's members followed by the planner document's, without re-parsing the (large)
+// document: both are JSON objects, so "{a}" + "{b}" becomes "{a,b}".
+std::string MissionBody(const storage::MissionRecord& record) {
+  std::string body = MissionEnvelope(record).dump();
+  body.pop_back();
+  if (record.document.size() > 2) body += ',';
+  body.append(record.document, 1, std::string::npos);
+  return body;
+}
+
+HttpResponse MissionJsonResponse(int status, const storage::MissionRecord& record) {
+  HttpResponse response = JsonResponse(status, MissionBody(record));
+  SetETag(&response, record.etag);
+  if (status == 201) {
+    response.SetHeader("Location", "/v1/missions/" + std::to_string(record.id));
+  }
+  return response;
+}
+
+HttpResponse ReplayMission(const ServiceContext& context, const storage::InsertOutcome& stored,
+                           const storage::IdempotencyClaim& claim, const RoutedRequest& request) {
+  if (auto problem = ReusedKeyProblem(stored, claim, request)) return *problem;
+  StatusOr<storage::MissionRecord> record = context.store().GetMission(stored.id);
+  if (!record.ok()) return StoreProblem(record.status(), request);
+  HttpResponse response = MissionJsonResponse(201, *record);
+  response.SetHeader("Idempotent-Replayed", "true");
+  return response;
+}
+
+HttpResponse CreateMission(const ServiceContext& context, const RoutedRequest& request) {
+  HttpResponse problem;
+  std::optional<storage::IdempotencyClaim> claim;
+  if (!ReadIdempotencyClaim(request, &claim, &problem)) return problem;
+  if (claim) {
+    StatusOr<std::optional<storage::InsertOutcome>> stored =
+        context.store().LookupIdempotency(claim->scope, claim->key);
+    if (!stored.ok()) return StoreProblem(stored.status(), request);
+    if (*stored) return ReplayMission(context, **stored, *claim, request);
+  }
+  std::optional<json> body = ReadJsonBody(request, {kJson}, &problem);
+  if (!body) return problem;
+  if (!body->is_object()) {
+    return InvalidProblem({StatusCode::kInvalidArgument, "", "expected a JSON object"}, request);
+  }
+  auto field_id = body->find("field_id");
+  if (field_id == body->end()) {
+    return InvalidProblem({StatusCode::kInvalidArgument, "/field_id", "is required"}, request);
+  }
+  if (!field_id->is_number_integer() || field_id->get<int64_t>() <= 0) {
+    return InvalidProblem(
+        {StatusCode::kInvalidArgument, "/field_id", "must be a positive integer field id"},
+        request);
+  }
+  const int64_t field_id_value = field_id->get<int64_t>();
+  json params_json = *body;
+  params_json.erase("field_id");
+  ApiResult<PlanParams> params = PlanParamsFromJson(params_json);
+  if (!params.ok()) return InvalidProblem(params.error(), request);
+
+  StatusOr<storage::FieldRecord> field_record = context.store().GetField(field_id_value);
+  if (!field_record.ok()) {
+    if (field_record.status().code() == StatusCode::kNotFound) {
+      return ProblemResponse(422, "field " + std::to_string(field_id_value) + " does not exist",
+                             request.http.target, "/field_id");
+    }
+    return StoreProblem(field_record.status(), request);
+  }
+  ApiResult<Field> field = FieldFromJson(json::parse(field_record->field_json));
+  if (!field.ok()) return ProblemResponse(500, "stored field is invalid", request.http.target);
+  StatusOr<Mission> mission = Plan(*field, *params);
+  if (!mission.ok()) {
+    return ProblemResponse(422, "the field cannot be planned: " + mission.status().message(),
+                           request.http.target);
+  }
+  MissionJsonOptions options;
+  options.field = &*field;
+  storage::MissionRecord record;
+  record.field_id = field_id_value;
+  record.request_json = body->dump();
+  record.document = MissionToJson(*mission, options).dump();
+  StatusOr<storage::InsertOutcome> outcome =
+      context.store().InsertMission(std::move(record), claim ? &*claim : nullptr);
+  if (!outcome.ok()) return StoreProblem(outcome.status(), request);
+  if (outcome->replayed) return ReplayMission(context, *outcome, *claim, request);
+  StatusOr<storage::MissionRecord> stored = context.store().GetMission(outcome->id);
+  if (!stored.ok()) return StoreProblem(stored.status(), request);
+  return MissionJsonResponse(201, *stored);
+}
+
+HttpResponse ListMissions(const ServiceContext& context, const RoutedRequest& request) {
+  HttpResponse problem;
+  std::optional<storage::ListQuery> page = ReadPage(context, request, &problem);
+  if (!page) return problem;
+  storage::MissionFilter filter;
+  if (request.query.count("field_id")) {
+    std::optional<int64_t> field_id = QueryInteger(request, "field_id", 1, INT64_MAX, 0, &problem);
+    if (!field_id) return problem;
+    filter.field_id = *field_id;
+  }
+  if (auto status = request.query.find("status"); status != request.query.end()) {
+    filter.status = storage::ParseMissionStatus(status->second);
+    if (!filter.status) {
+      return ProblemResponse(400,
+                             "status must be one of planned, dispatched, accepted, running, "
+                             "completed, aborted, cancelled; not \"" +
+                                 status->second + "\"",
+                             request.http.target);
+    }
+  }
+  StatusOr<std::vector<storage::MissionRecord>> missions =
+      context.store().ListMissions(filter, *page);
+  if (!missions.ok()) return StoreProblem(missions.status(), request);
+  json items = json::array();
+  for (const storage::MissionRecord& record : *missions) items.push_back(MissionEnvelope(record));
+  const std::string next =
+      NextPageToken(missions->empty() ? 0 : missions->back().id, missions->size(), page->limit);
+  json out = {{"missions", items}, {"next_page_token", next.empty() ? json() : json(next)}};
+  return JsonResponse(200, out.dump());
+}
+
+// Reads the {id} mission; on failure returns nullopt with the problem.
+std::optional<storage::MissionRecord> ReadMission(const ServiceContext& context,
+                                                  const RoutedRequest& request,
+                                                  HttpResponse* problem) {
+  std::optional<int64_t> id = PathId(request, problem);
+  if (!id) return std::nullopt;
+  StatusOr<storage::MissionRecord> record = context.store().GetMission(*id);
+  if (!record.ok()) {
+    *problem = StoreProblem(record.status(), request);
+    return std::nullopt;
+  }
+  return std::move(record).value();
+}
+
+HttpResponse GetMission(const ServiceContext& context, const RoutedRequest& request) {
+  HttpResponse problem;
+  std::optional<std::string> media = Negotiate(request, {kJson, kGeoJson, kCsv});
+  if (!media) {
+    return ProblemResponse(406,
+                           "missions are served as application/json, application/geo+json "
+                           "or text/csv",
+                           request.http.target);
+  }
+  std::optional<storage::MissionRecord> record = ReadMission(context, request, &problem);
+  if (!record) return problem;
+  if (*media == kJson) {
+    if (auto not_modified = NotModified(request, record->etag)) return *not_modified;
+    return MissionJsonResponse(200, *record);
+  }
+  // Each representation has its own ETag: a cache must not answer one with another.
+  const std::string etag = record->etag + (*media == kCsv ? "-csv" : "-geo");
+  if (auto not_modified = NotModified(request, etag)) return *not_modified;
+  StatusOr<storage::FieldRecord> field = context.store().GetField(record->field_id);
+  if (!field.ok()) return StoreProblem(field.status(), request);
+  const json document = json::parse(record->document);
+  HttpResponse response;
+  if (*media == kCsv) {
+    std::string csv = MissionPathCsv(document, field->projection);
+    if (csv.empty()) return ProblemResponse(500, "stored mission has no path", request.http.target);
+    response = JsonResponse(200, std::move(csv), "text/csv; charset=utf-8");
+  } else {
+    ApiResult<json> geojson = MissionToGeoJson(document, field->projection);
+    if (!geojson.ok()) return ProblemResponse(500, geojson.error().detail, request.http.target);
+    response = JsonResponse(200, geojson->dump(), kGeoJson);
+  }
+  SetETag(&response, etag);
+  return response;
+}
+
+json TelemetryRowToJson(const storage::TelemetryRow& row) {
+  return {{"seq", row.seq},
+          {"t_s", row.t_s},
+          {"x_m", row.x_m},
+          {"y_m", row.y_m},
+          {"heading_rad", row.heading_rad},
+          {"speed_mps", row.speed_mps},
+          {"lateral_error_m", row.lateral_error_m},
+          {"heading_error_rad", row.heading_error_rad},
+          {"segment", row.segment}};
+}
+
+std::string TelemetryCsv(const std::vector<storage::TelemetryRow>& rows) {
+  std::ostringstream out;
+  out.precision(10);
+  out << "seq,t_s,x_m,y_m,heading_rad,speed_mps,lateral_error_m,heading_error_rad,segment\n";
+  for (const storage::TelemetryRow& row : rows) {
+    out << row.seq << ',' << row.t_s << ',' << row.x_m << ',' << row.y_m << ',' << row.heading_rad
+        << ',' << row.speed_mps << ',' << row.lateral_error_m << ',' << row.heading_error_rad << ','
+        << row.segment << '\n';
+  }
+  return out.str();
+}
+
+HttpResponse GetTelemetry(const ServiceContext& context, const RoutedRequest& request) {
+  HttpResponse problem;
+  std::optional<std::string> media = Negotiate(request, {kJson, kCsv});
+  if (!media) {
+    return ProblemResponse(406, "telemetry is served as application/json or text/csv",
+                           request.http.target);
+  }
+  storage::TelemetryQuery query;
+  std::optional<int64_t> after = QueryInteger(request, "after_seq", -1, INT64_MAX, -1, &problem);
+  if (!after) return problem;
+  std::optional<int64_t> limit =
+      QueryInteger(request, "limit", 1, context.options.max_telemetry_limit, 1000, &problem);
+  if (!limit) return problem;
+  std::optional<int64_t> every = QueryInteger(request, "every", 1, 1000000, 1, &problem);
+  if (!every) return problem;
+  query.after_seq = *after;
+  query.limit = static_cast<int>(*limit);
+  query.every = static_cast<int>(*every);
+
+  std::optional<int64_t> id = PathId(request, &problem);
+  if (!id) return problem;
+  if (StatusOr<storage::MissionRecord> record = context.store().GetMission(*id); !record.ok()) {
+    return StoreProblem(record.status(), request);
+  }
+  StatusOr<std::vector<storage::TelemetryRow>> rows = context.store().ReadTelemetry(*id, query);
+  if (!rows.ok()) return StoreProblem(rows.status(), request);
+  if (*media == kCsv) return JsonResponse(200, TelemetryCsv(*rows), "text/csv; charset=utf-8");
+  json samples = json::array();
+  for (const storage::TelemetryRow& row : *rows) samples.push_back(TelemetryRowToJson(row));
+  const bool full = static_cast<int64_t>(rows->size()) == *limit;
+  json out = {{"mission_id", *id},
+              {"samples", samples},
+              {"next_after_seq", full ? json(rows->back().seq) : json()}};
+  return JsonResponse(200, out.dump());
+}
+
+HttpResponse GetReport(const ServiceContext& context, const RoutedRequest& request) {
+  HttpResponse problem;
+  std::optional<storage::MissionRecord> record = ReadMission(context, request, &problem);
+  if (!record) return problem;
+  ApiResult<Mission> mission = MissionFromJson(json::parse(record->document));
+  if (!mission.ok()) return ProblemResponse(500, "stored mission is invalid", request.http.target);
+  storage::TelemetryQuery all;
+  all.limit = INT_MAX;
+  StatusOr<std::vector<storage::TelemetryRow>> rows =
+      context.store().ReadTelemetry(record->id, all);
+  if (!rows.ok()) return StoreProblem(rows.status(), request);
+  StatusOr<storage::TelemetrySummary> summary = context.store().SummarizeTelemetry(record->id);
+  if (!summary.ok()) return StoreProblem(summary.status(), request);
+  std::vector<TrackedPose> track;
+  track.reserve(rows->size());
+  for (const storage::TelemetryRow& row : *rows) {
+    track.push_back({row.t_s, Pose2D{row.x_m, row.y_m, row.heading_rad}, row.speed_mps});
+  }
+  json out = {{"mission_id", record->id},
+              {"status", storage::MissionStatusName(record->status)},
+              {"sample_count", summary->count},
+              {"seq",
+               {{"min", summary->min_seq},
+                {"max", summary->max_seq},
+                {"contiguous", summary->contiguous_seq},
+                {"missing", summary->missing}}},
+              {"metrics", RunMetricsToJson(MetricsFromTrack(*mission, track))}};
+  return JsonResponse(200, out.dump());
+}
+
+}  // namespace
+
+void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes) {
+  using storage::Role;
+  routes->push_back({"POST",
+                     "/v1/missions",
+                     Role::kOperator,
+                     "Plan a coverage mission on a stored field and store it",
+                     {201, 400, 401, 403, 413, 415, 422},
+                     "MissionRequest",
+                     "Mission",
+                     {},
+                     [context](const RoutedRequest& r) { return CreateMission(context, r); }});
+  routes->push_back({"GET",
+                     "/v1/missions",
+                     Role::kViewer,
+                     "List missions, oldest first",
+                     {200, 400, 401, 403},
+                     "",
+                     "MissionList",
+                     {"field_id", "status", "page_size", "page_token"},
+                     [context](const RoutedRequest& r) { return ListMissions(context, r); }});
+  routes->push_back({"GET",
+                     "/v1/missions/{id}",
+                     Role::kViewer,
+                     "Read a mission: JSON, GeoJSON (Accept: application/geo+json) or the "
+                     "sampled path as CSV (Accept: text/csv)",
+                     {200, 304, 401, 403, 404, 406},
+                     "",
+                     "Mission",
+                     {},
+                     [context](const RoutedRequest& r) { return GetMission(context, r); }});
+  routes->push_back({"GET",
+                     "/v1/missions/{id}/telemetry",
+                     Role::kViewer,
+                     "Stored telemetry samples in seq order (JSON or CSV)",
+                     {200, 400, 401, 403, 404, 406},
+                     "",
+                     "Telemetry",
+                     {"after_seq", "limit", "every"},
+                     [context](const RoutedRequest& r) { return GetTelemetry(context, r); }});
+  routes->push_back({"GET",
+                     "/v1/missions/{id}/report",
+                     Role::kViewer,
+                     "Planned vs tracked: lengths, run time, errors on straights and turns, "
+                     "sample gaps",
+                     {200, 401, 403, 404},
+                     "",
+                     "Report",
+                     {},
+                     [context](const RoutedRequest& r) { return GetReport(context, r); }});
+}
+
+}  // namespace furrow::api

@@ -1,0 +1,105 @@
+// The v1 route table and what its handlers share. Private to the api library.
+//
+// A handler gets the matched request (path parameters decoded), the caller's role and the
+// service's dependencies, and returns a complete response; errors are problem responses.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "api/codec.h"
+#include "api/http.h"
+#include "api/service.h"
+#include "storage/store.h"
+
+namespace furrow::api {
+
+// A request after routing: the path split from the query, path parameters by name.
+struct RoutedRequest {
+  const HttpRequest& http;
+  std::string path;
+  std::map<std::string, std::string> query;        // decoded; the last value of a repeated key
+  std::map<std::string, std::string> path_params;  // {id} -> "12"
+};
+
+using RouteHandler = std::function<HttpResponse(const RoutedRequest&)>;
+
+struct Route {
+  std::string method;
+  std::string path;                       // template, e.g. "/v1/fields/{id}"
+  std::optional<storage::Role> role;      // nullopt: open to everyone
+  std::string summary;                    // one line, for the OpenAPI document
+  std::vector<int> statuses;              // documented response codes
+  std::string request_schema;             // components/schemas name, "" when no body
+  std::string response_schema;            // components/schemas name of the success body, or ""
+  std::vector<std::string> query_params;  // documented query parameters
+  RouteHandler handler;
+};
+
+// The service's dependencies, as the resource handlers see them.
+struct ServiceContext {
+  ServiceOptions options;
+  storage::Store& store() const { return *options.store; }
+};
+
+// Each resource module adds its routes.
+void AddFieldRoutes(const ServiceContext& context, std::vector<Route>* routes);
+void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes);
+void AddTokenRoutes(const ServiceContext& context, std::vector<Route>* routes);
+
+// The OpenAPI 3.0 document for `routes`.
+std::string BuildOpenApiDocument(const std::vector<Route>& routes);
+
+// Helpers shared by the resource modules.
+HttpResponse JsonResponse(int status, std::string body,
+                          std::string_view content_type = "application/json");
+// Maps a failed store call to a problem (404, 409, 507, 500).
+HttpResponse StoreProblem(const Status& status, const RoutedRequest& request);
+// A problem for a decoding error: 422 with the pointer.
+HttpResponse InvalidProblem(const ApiError& error, const RoutedRequest& request);
+// Parses the body as JSON after checking Content-Type against `allowed` media types (415) and
+// the JSON syntax (400). On failure returns the problem in *problem.
+std::optional<nlohmann::json> ReadJsonBody(const RoutedRequest& request,
+                                           const std::vector<std::string>& allowed,
+                                           HttpResponse* problem);
+// The {id} path parameter as a positive integer; 404 problem when it is not one.
+std::optional<int64_t> PathId(const RoutedRequest& request, HttpResponse* problem);
+// Pagination: page_size (1..max) and page_token (opaque) -> ListQuery; 400 problem when bad.
+std::optional<storage::ListQuery> ReadPage(const ServiceContext& context,
+                                           const RoutedRequest& request, HttpResponse* problem);
+// The next_page_token for a page that ended at `last_id` ("" when the page was not full).
+std::string NextPageToken(int64_t last_id, std::size_t rows, int page_size);
+// An integer query parameter within [min, max] (or `fallback` when absent); 400 when bad.
+std::optional<int64_t> QueryInteger(const RoutedRequest& request, const std::string& name,
+                                    int64_t min, int64_t max, int64_t fallback,
+                                    HttpResponse* problem);
+// Conditional GET: sets ETag (quoted `etag`); returns 304 when If-None-Match matches.
+std::optional<HttpResponse> NotModified(const RoutedRequest& request, const std::string& etag);
+void SetETag(HttpResponse* response, const std::string& etag);
+// Which representation the Accept header asks for among `offered` (first is the default when
+// Accept is absent or */*); nullopt when none is acceptable (406).
+std::optional<std::string> Negotiate(const RoutedRequest& request,
+                                     const std::vector<std::string>& offered);
+// ISO 8601 UTC with milliseconds.
+std::string IsoTime(int64_t unix_ms);
+
+}  // namespace furrow::api
+
+namespace furrow::api {
+
+// Idempotency-Key support for POSTs that create a resource. ReadIdempotencyClaim() leaves
+// *claim empty when the header is absent, and returns false with a 400 problem when the key is
+// empty or over 200 bytes.
+bool ReadIdempotencyClaim(const RoutedRequest& request,
+                          std::optional<storage::IdempotencyClaim>* claim, HttpResponse* problem);
+// For a claim already stored: 422 when the body differs, else nullopt (the caller replays the
+// first response).
+std::optional<HttpResponse> ReusedKeyProblem(const storage::InsertOutcome& stored,
+                                             const storage::IdempotencyClaim& claim,
+                                             const RoutedRequest& request);
+
+}  // namespace furrow::api

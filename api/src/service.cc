@@ -1,0 +1,365 @@
+// The service: route matching, authentication, metrics and the top-level error boundary.
+#include "api/service.h"
+
+#include <strings.h>
+
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <sstream>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "routes.h"
+
+namespace furrow::api {
+namespace {
+
+using storage::Role;
+
+std::vector<std::string> SplitPath(std::string_view path) {
+  std::vector<std::string> parts;
+  std::size_t start = 1;
+  while (start <= path.size()) {
+    std::size_t end = path.find('/', start);
+    if (end == std::string_view::npos) end = path.size();
+    parts.emplace_back(path.substr(start, end - start));
+    start = end + 1;
+  }
+  return parts;
+}
+
+int HexValue(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+// Percent-decoding; '+' is a space in query strings only.
+std::optional<std::string> PercentDecode(std::string_view text, bool plus_is_space) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '%') {
+      if (i + 2 >= text.size()) return std::nullopt;
+      const int hi = HexValue(text[i + 1]), lo = HexValue(text[i + 2]);
+      if (hi < 0 || lo < 0) return std::nullopt;
+      out += static_cast<char>(hi * 16 + lo);
+      i += 2;
+    } else if (plus_is_space && text[i] == '+') {
+      out += ' ';
+    } else {
+      out += text[i];
+    }
+  }
+  return out;
+}
+
+// Matches a path against a template; fills the {name} parameters.
+bool MatchTemplate(const std::vector<std::string>& pattern, const std::vector<std::string>& path,
+                   std::map<std::string, std::string>* params) {
+  if (pattern.size() != path.size()) return false;
+  std::map<std::string, std::string> found;
+  for (std::size_t i = 0; i < pattern.size(); ++i) {
+    const std::string& p = pattern[i];
+    if (p.size() > 2 && p.front() == '{' && p.back() == '}') {
+      if (path[i].empty()) return false;
+      found[p.substr(1, p.size() - 2)] = path[i];
+    } else if (p != path[i]) {
+      return false;
+    }
+  }
+  *params = std::move(found);
+  return true;
+}
+
+// Request counts by (route, method, status) and a latency histogram, in Prometheus text format.
+class RequestMetrics {
+ public:
+  static constexpr std::array<double, 12> kBucketsS = {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025,
+                                                       0.05,   0.1,   0.25,   0.5,   1,    2.5};
+
+  void Record(const std::string& method, const std::string& route, int status, double duration_s) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++requests_[{route.empty() ? "unmatched" : route, method, status}];
+    Histogram& h = latency_[route.empty() ? "unmatched" : route];
+    for (std::size_t i = 0; i < kBucketsS.size(); ++i) {
+      if (duration_s <= kBucketsS[i]) ++h.buckets[i];
+    }
+    ++h.count;
+    h.sum_s += duration_s;
+  }
+
+  void Write(std::ostringstream& out) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    out << "# HELP furrow_http_requests_total HTTP requests by route, method and status.\n"
+           "# TYPE furrow_http_requests_total counter\n";
+    for (const auto& [key, count] : requests_) {
+      out << "furrow_http_requests_total{route=\"" << std::get<0>(key) << "\",method=\""
+          << std::get<1>(key) << "\",status=\"" << std::get<2>(key) << "\"} " << count << "\n";
+    }
+    out << "# HELP furrow_http_request_duration_seconds Time from the request's first byte to "
+           "the response's last.\n"
+           "# TYPE furrow_http_request_duration_seconds histogram\n";
+    for (const auto& [route, h] : latency_) {
+      const std::string label = "route=\"" + route + "\"";
+      for (std::size_t i = 0; i < kBucketsS.size(); ++i) {
+        out << "furrow_http_request_duration_seconds_bucket{" << label << ",le=\"" << kBucketsS[i]
+            << "\"} " << h.buckets[i] << "\n";
+      }
+      out << "furrow_http_request_duration_seconds_bucket{" << label << ",le=\"+Inf\"} " << h.count
+          << "\n";
+      out << "furrow_http_request_duration_seconds_sum{" << label << "} " << h.sum_s << "\n";
+      out << "furrow_http_request_duration_seconds_count{" << label << "} " << h.count << "\n";
+    }
+  }
+
+ private:
+  struct Histogram {
+    std::array<int64_t, kBucketsS.size()> buckets{};
+    int64_t count = 0;
+    double sum_s = 0;
+  };
+  mutable std::mutex mutex_;
+  std::map<std::tuple<std::string, std::string, int>, int64_t> requests_;
+  std::map<std::string, Histogram> latency_;
+};
+
+// Valid token hashes seen so far, so that hot reads do not query the database. Only this process
+// deletes tokens (and evicts them here); tokens created elsewhere are found on a cache miss.
+class TokenCache {
+ public:
+  std::optional<Role> Find(const std::string& hash) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = roles_.find(hash);
+    if (it == roles_.end()) return std::nullopt;
+    return it->second;
+  }
+  void Put(const std::string& hash, Role role) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (roles_.size() > 10000) roles_.clear();  // bounded; misses just read the database
+    roles_[hash] = role;
+  }
+  void Clear() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    roles_.clear();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::unordered_map<std::string, Role> roles_;
+};
+
+class ServiceImpl : public Service {
+ public:
+  explicit ServiceImpl(const ServiceOptions& options) : context_{options} {
+    AddRoutes();
+    for (const Route& route : routes_) patterns_.push_back(SplitPath(route.path));
+    openapi_ = BuildOpenApiDocument(routes_);
+  }
+
+  HttpResponse Handle(const HttpRequest& request) override {
+    try {
+      return HandleUnguarded(request);
+    } catch (const std::exception& e) {
+      return ProblemResponse(500, std::string("internal error: ") + e.what(), request.target);
+    } catch (...) {
+      return ProblemResponse(500, "internal error", request.target);
+    }
+  }
+
+  void Observe(const HttpRequest& request, const HttpResponse& response,
+               double duration_s) override {
+    metrics_.Record(request.method, response.route, response.status, duration_s);
+  }
+
+  std::string MetricsText() const override {
+    std::ostringstream out;
+    metrics_.Write(out);
+    out << "# HELP furrow_telemetry_rows_written_total Telemetry samples stored.\n"
+           "# TYPE furrow_telemetry_rows_written_total counter\n"
+           "furrow_telemetry_rows_written_total "
+        << context_.store().telemetry_writer().RowsWritten() << "\n";
+    out << "# HELP furrow_database_size_bytes Database file plus write-ahead log.\n"
+           "# TYPE furrow_database_size_bytes gauge\n"
+           "furrow_database_size_bytes "
+        << context_.store().DatabaseSizeBytes() << "\n";
+    return out.str();
+  }
+
+  std::string OpenApiDocument() const override { return openapi_; }
+
+ private:
+  void AddRoutes() {
+    routes_.push_back(
+        {"GET",
+         "/healthz",
+         std::nullopt,
+         "Liveness probe",
+         {200},
+         "",
+         "Health",
+         {},
+         [](const RoutedRequest&) { return JsonResponse(200, R"({"status":"ok"})"); }});
+    routes_.push_back({"GET",
+                       "/metrics",
+                       Role::kViewer,
+                       "Prometheus metrics",
+                       {200, 401, 403},
+                       "",
+                       "",
+                       {},
+                       [this](const RoutedRequest&) {
+                         HttpResponse response;
+                         response.SetHeader("Content-Type", "text/plain; version=0.0.4");
+                         response.body = MetricsText();
+                         return response;
+                       }});
+    routes_.push_back({"GET",
+                       "/v1/openapi.json",
+                       Role::kViewer,
+                       "This OpenAPI document",
+                       {200, 401, 403},
+                       "",
+                       "",
+                       {},
+                       [this](const RoutedRequest&) { return JsonResponse(200, openapi_); }});
+    AddFieldRoutes(context_, &routes_);
+    AddMissionRoutes(context_, &routes_);
+    AddTokenRoutes(context_, &routes_);
+    // Token deletions must take effect at once: evict the cache after each one.
+    for (Route& route : routes_) {
+      if (route.method == "DELETE" && route.path == "/v1/tokens/{id}") {
+        route.handler = [this, inner = route.handler](const RoutedRequest& request) {
+          HttpResponse response = inner(request);
+          tokens_.Clear();
+          return response;
+        };
+      }
+    }
+  }
+
+  HttpResponse HandleUnguarded(const HttpRequest& request) {
+    const std::size_t query_start = request.target.find('?');
+    const std::string_view raw_path = std::string_view(request.target).substr(0, query_start);
+    std::optional<std::string> path = PercentDecode(raw_path, false);
+    if (!path || path->empty() || path->front() != '/') {
+      return ProblemResponse(400, "the request target is not a valid path", request.target);
+    }
+    std::map<std::string, std::string> query;
+    if (query_start != std::string::npos) {
+      if (!ParseQuery(std::string_view(request.target).substr(query_start + 1), &query)) {
+        return ProblemResponse(400, "the query string is not valid percent-encoding",
+                               request.target);
+      }
+    }
+
+    const std::vector<std::string> parts = SplitPath(*path);
+    std::vector<std::string> allowed;
+    for (std::size_t i = 0; i < routes_.size(); ++i) {
+      std::map<std::string, std::string> params;
+      if (!MatchTemplate(patterns_[i], parts, &params)) continue;
+      const Route& route = routes_[i];
+      const bool head_as_get = request.method == "HEAD" && route.method == "GET";
+      if (route.method != request.method && !head_as_get) {
+        allowed.push_back(route.method);
+        if (route.method == "GET") allowed.push_back("HEAD");
+        continue;
+      }
+      HttpResponse response = Authorize(route, request);
+      if (response.status == 0) {
+        RoutedRequest routed{request, *path, std::move(query), std::move(params)};
+        response = route.handler(routed);
+      }
+      response.route = route.path;
+      if (head_as_get) response.body.clear();
+      return response;
+    }
+    if (!allowed.empty()) {
+      std::string allow;
+      for (const std::string& method : allowed) allow += (allow.empty() ? "" : ", ") + method;
+      HttpResponse response = ProblemResponse(
+          405, "method " + request.method + " is not allowed here; allowed: " + allow,
+          request.target);
+      response.SetHeader("Allow", allow);
+      return response;
+    }
+    return ProblemResponse(404, "no route matches " + *path, request.target);
+  }
+
+  static bool ParseQuery(std::string_view text, std::map<std::string, std::string>* query) {
+    std::size_t start = 0;
+    while (start <= text.size()) {
+      std::size_t end = text.find('&', start);
+      if (end == std::string_view::npos) end = text.size();
+      std::string_view pair = text.substr(start, end - start);
+      if (!pair.empty()) {
+        const std::size_t eq = pair.find('=');
+        auto key = PercentDecode(pair.substr(0, eq), true);
+        auto value = PercentDecode(
+            eq == std::string_view::npos ? std::string_view() : pair.substr(eq + 1), true);
+        if (!key || !value) return false;
+        (*query)[*key] = *value;
+      }
+      start = end + 1;
+    }
+    return true;
+  }
+
+  // Status 0 means "authorised"; otherwise the 401/403 problem.
+  HttpResponse Authorize(const Route& route, const HttpRequest& request) {
+    HttpResponse ok;
+    ok.status = 0;
+    if (!route.role) return ok;
+    std::string_view header = request.Header("authorization");
+    constexpr std::string_view kScheme = "Bearer ";
+    std::string token;
+    if (header.size() > kScheme.size() &&
+        strncasecmp(header.data(), kScheme.data(), kScheme.size()) == 0) {
+      token = std::string(header.substr(kScheme.size()));
+    }
+    if (token.empty()) return Unauthorized(request, "this route needs a bearer token");
+    const std::string hash = Sha256Hex(token);
+    std::optional<Role> role = tokens_.Find(hash);
+    if (!role) {
+      StatusOr<storage::TokenRecord> record = context_.store().FindTokenByHash(hash);
+      if (!record.ok()) {
+        if (record.status().code() != StatusCode::kNotFound) {
+          return ProblemResponse(500, record.status().message(), request.target);
+        }
+        return Unauthorized(request, "the bearer token is not valid");
+      }
+      role = record->role;
+      tokens_.Put(hash, *role);
+    }
+    if (*role < *route.role) {
+      return ProblemResponse(403,
+                             std::string("this route needs the ") + storage::RoleName(*route.role) +
+                                 " role; the token has " + storage::RoleName(*role),
+                             request.target);
+    }
+    return ok;
+  }
+
+  static HttpResponse Unauthorized(const HttpRequest& request, std::string_view detail) {
+    HttpResponse response = ProblemResponse(401, detail, request.target);
+    response.SetHeader("WWW-Authenticate", "Bearer realm=\"furrow\"");
+    return response;
+  }
+
+  ServiceContext context_;
+  std::vector<Route> routes_;
+  std::vector<std::vector<std::string>> patterns_;
+  std::string openapi_;
+  RequestMetrics metrics_;
+  TokenCache tokens_;
+};
+
+}  // namespace
+
+std::unique_ptr<Service> NewService(const ServiceOptions& options) {
+  return std::make_unique<ServiceImpl>(options);
+}
+
+}  // namespace furrow::api
