@@ -33,53 +33,47 @@ HttpResponse FieldResponse(int status, const storage::FieldRecord& record) {
   return response;
 }
 
-// The field resource created under an idempotency claim: the first request's response.
-HttpResponse ReplayField(const ServiceContext& context, const storage::InsertOutcome& stored,
-                         const storage::IdempotencyClaim& claim, const RoutedRequest& request) {
-  if (auto problem = ReusedKeyProblem(stored, claim, request)) return *problem;
-  StatusOr<storage::FieldRecord> record = context.store().GetField(stored.id);
-  if (!record.ok()) return StoreProblem(record.status(), request);
-  HttpResponse response = FieldResponse(201, *record);
-  response.SetHeader("Idempotent-Replayed", "true");
-  return response;
-}
-
 HttpResponse CreateField(const ServiceContext& context, const RoutedRequest& request) {
-  HttpResponse problem;
-  std::optional<storage::IdempotencyClaim> claim;
-  if (!ReadIdempotencyClaim(request, &claim, &problem)) return problem;
-  if (claim) {
-    StatusOr<std::optional<storage::InsertOutcome>> stored =
-        context.store().LookupIdempotency(claim->scope, claim->key);
+  auto create = [&](const storage::IdempotencyClaim* claim,
+                    HttpResponse* problem) -> std::optional<storage::InsertOutcome> {
+    std::optional<json> body =
+        ReadJsonBody(request, {"application/json", "application/geo+json"}, problem);
+    if (!body) return std::nullopt;
+    storage::FieldRecord record;
+    const bool is_geojson = body->is_object() && body->contains("type");
+    if (is_geojson) {
+      ApiResult<GeoField> geo = FieldFromGeoJson(*body, context.options.field_limits);
+      if (!geo.ok()) {
+        *problem = InvalidProblem(geo.error(), request);
+        return std::nullopt;
+      }
+      record.name = geo->field.name;
+      record.field_json = FieldToJson(geo->field).dump();
+      record.geojson = body->dump();
+      record.projection = geo->projection;
+    } else {
+      ApiResult<Field> field = FieldFromJson(*body, context.options.field_limits);
+      if (!field.ok()) {
+        *problem = InvalidProblem(field.error(), request);
+        return std::nullopt;
+      }
+      record.name = field->name;
+      record.field_json = FieldToJson(*field).dump();
+    }
+    StatusOr<storage::InsertOutcome> outcome =
+        context.store().InsertField(std::move(record), claim);
+    if (!outcome.ok()) {
+      *problem = StoreProblem(outcome.status(), request);
+      return std::nullopt;
+    }
+    return *outcome;
+  };
+  auto respond = [&](int64_t id) {
+    StatusOr<storage::FieldRecord> stored = context.store().GetField(id);
     if (!stored.ok()) return StoreProblem(stored.status(), request);
-    if (*stored) return ReplayField(context, **stored, *claim, request);
-  }
-  std::optional<json> body =
-      ReadJsonBody(request, {"application/json", "application/geo+json"}, &problem);
-  if (!body) return problem;
-
-  storage::FieldRecord record;
-  const bool is_geojson = body->is_object() && body->contains("type");
-  if (is_geojson) {
-    ApiResult<GeoField> geo = FieldFromGeoJson(*body, context.options.field_limits);
-    if (!geo.ok()) return InvalidProblem(geo.error(), request);
-    record.name = geo->field.name;
-    record.field_json = FieldToJson(geo->field).dump();
-    record.geojson = body->dump();
-    record.projection = geo->projection;
-  } else {
-    ApiResult<Field> field = FieldFromJson(*body, context.options.field_limits);
-    if (!field.ok()) return InvalidProblem(field.error(), request);
-    record.name = field->name;
-    record.field_json = FieldToJson(*field).dump();
-  }
-  StatusOr<storage::InsertOutcome> outcome =
-      context.store().InsertField(std::move(record), claim ? &*claim : nullptr);
-  if (!outcome.ok()) return StoreProblem(outcome.status(), request);
-  if (outcome->replayed) return ReplayField(context, *outcome, *claim, request);
-  StatusOr<storage::FieldRecord> stored = context.store().GetField(outcome->id);
-  if (!stored.ok()) return StoreProblem(stored.status(), request);
-  return FieldResponse(201, *stored);
+    return FieldResponse(201, *stored);
+  };
+  return IdempotentCreate(context, request, create, respond);
 }
 
 HttpResponse ListFields(const ServiceContext& context, const RoutedRequest& request) {

@@ -211,6 +211,9 @@ std::string IsoTime(int64_t unix_ms) {
   return full;
 }
 
+namespace {
+
+// Leaves *claim empty when the header is absent; false with a 400 problem for a bad key.
 bool ReadIdempotencyClaim(const RoutedRequest& request,
                           std::optional<storage::IdempotencyClaim>* claim, HttpResponse* problem) {
   auto it = request.http.headers.find("idempotency-key");
@@ -225,13 +228,35 @@ bool ReadIdempotencyClaim(const RoutedRequest& request,
   return true;
 }
 
-std::optional<HttpResponse> ReusedKeyProblem(const storage::InsertOutcome& stored,
-                                             const storage::IdempotencyClaim& claim,
-                                             const RoutedRequest& request) {
-  if (stored.stored_request_hash == claim.request_hash) return std::nullopt;
-  return ProblemResponse(
-      422, "Idempotency-Key \"" + claim.key + "\" was already used with a different request body",
-      request.http.target, "");
+}  // namespace
+
+HttpResponse IdempotentCreate(const ServiceContext& context, const RoutedRequest& request,
+                              const CreateStep& create, const RespondStep& respond) {
+  HttpResponse problem;
+  std::optional<storage::IdempotencyClaim> claim;
+  if (!ReadIdempotencyClaim(request, &claim, &problem)) return problem;
+  auto replay = [&](const storage::InsertOutcome& stored) {
+    if (stored.stored_request_hash != claim->request_hash) {
+      return ProblemResponse(
+          422,
+          "Idempotency-Key \"" + claim->key + "\" was already used with a different request body",
+          request.http.target);
+    }
+    HttpResponse response = respond(stored.id);
+    if (response.status == 201) response.SetHeader("Idempotent-Replayed", "true");
+    return response;
+  };
+  if (claim) {
+    // Checked before the work (planning can take a second), and again by the insert itself.
+    StatusOr<std::optional<storage::InsertOutcome>> stored =
+        context.store().LookupIdempotency(claim->scope, claim->key);
+    if (!stored.ok()) return StoreProblem(stored.status(), request);
+    if (*stored) return replay(**stored);
+  }
+  std::optional<storage::InsertOutcome> outcome = create(claim ? &*claim : nullptr, &problem);
+  if (!outcome) return problem;
+  if (outcome->replayed) return replay(*outcome);
+  return respond(outcome->id);
 }
 
 }  // namespace furrow::api

@@ -45,60 +45,52 @@ HttpResponse MissionJsonResponse(int status, const storage::MissionRecord& recor
   return response;
 }
 
-HttpResponse ReplayMission(const ServiceContext& context, const storage::InsertOutcome& stored,
-                           const storage::IdempotencyClaim& claim, const RoutedRequest& request) {
-  if (auto problem = ReusedKeyProblem(stored, claim, request)) return *problem;
-  StatusOr<storage::MissionRecord> record = context.store().GetMission(stored.id);
-  if (!record.ok()) return StoreProblem(record.status(), request);
-  HttpResponse response = MissionJsonResponse(201, *record);
-  response.SetHeader("Idempotent-Replayed", "true");
-  return response;
-}
-
-HttpResponse CreateMission(const ServiceContext& context, const RoutedRequest& request) {
-  HttpResponse problem;
-  std::optional<storage::IdempotencyClaim> claim;
-  if (!ReadIdempotencyClaim(request, &claim, &problem)) return problem;
-  if (claim) {
-    StatusOr<std::optional<storage::InsertOutcome>> stored =
-        context.store().LookupIdempotency(claim->scope, claim->key);
-    if (!stored.ok()) return StoreProblem(stored.status(), request);
-    if (*stored) return ReplayMission(context, **stored, *claim, request);
-  }
-  std::optional<json> body = ReadJsonBody(request, {kJson}, &problem);
-  if (!body) return problem;
+// Validates the planning request and plans it; nullopt with *problem on failure.
+std::optional<storage::MissionRecord> PlanRequestedMission(const ServiceContext& context,
+                                                           const RoutedRequest& request,
+                                                           HttpResponse* problem) {
+  auto fail = [&](HttpResponse response) {
+    *problem = std::move(response);
+    return std::nullopt;
+  };
+  std::optional<json> body = ReadJsonBody(request, {kJson}, problem);
+  if (!body) return std::nullopt;
   if (!body->is_object()) {
-    return InvalidProblem({StatusCode::kInvalidArgument, "", "expected a JSON object"}, request);
+    return fail(
+        InvalidProblem({StatusCode::kInvalidArgument, "", "expected a JSON object"}, request));
   }
   auto field_id = body->find("field_id");
   if (field_id == body->end()) {
-    return InvalidProblem({StatusCode::kInvalidArgument, "/field_id", "is required"}, request);
+    return fail(
+        InvalidProblem({StatusCode::kInvalidArgument, "/field_id", "is required"}, request));
   }
   if (!field_id->is_number_integer() || field_id->get<int64_t>() <= 0) {
-    return InvalidProblem(
+    return fail(InvalidProblem(
         {StatusCode::kInvalidArgument, "/field_id", "must be a positive integer field id"},
-        request);
+        request));
   }
   const int64_t field_id_value = field_id->get<int64_t>();
   json params_json = *body;
   params_json.erase("field_id");
   ApiResult<PlanParams> params = PlanParamsFromJson(params_json);
-  if (!params.ok()) return InvalidProblem(params.error(), request);
+  if (!params.ok()) return fail(InvalidProblem(params.error(), request));
 
   StatusOr<storage::FieldRecord> field_record = context.store().GetField(field_id_value);
   if (!field_record.ok()) {
     if (field_record.status().code() == StatusCode::kNotFound) {
-      return ProblemResponse(422, "field " + std::to_string(field_id_value) + " does not exist",
-                             request.http.target, "/field_id");
+      return fail(ProblemResponse(422,
+                                  "field " + std::to_string(field_id_value) + " does not exist",
+                                  request.http.target, "/field_id"));
     }
-    return StoreProblem(field_record.status(), request);
+    return fail(StoreProblem(field_record.status(), request));
   }
   ApiResult<Field> field = FieldFromJson(json::parse(field_record->field_json));
-  if (!field.ok()) return ProblemResponse(500, "stored field is invalid", request.http.target);
+  if (!field.ok())
+    return fail(ProblemResponse(500, "stored field is invalid", request.http.target));
   StatusOr<Mission> mission = Plan(*field, *params);
   if (!mission.ok()) {
-    return ProblemResponse(422, "the field cannot be planned: " + mission.status().message(),
-                           request.http.target);
+    return fail(ProblemResponse(422, "the field cannot be planned: " + mission.status().message(),
+                                request.http.target));
   }
   MissionJsonOptions options;
   options.field = &*field;
@@ -106,13 +98,28 @@ HttpResponse CreateMission(const ServiceContext& context, const RoutedRequest& r
   record.field_id = field_id_value;
   record.request_json = body->dump();
   record.document = MissionToJson(*mission, options).dump();
-  StatusOr<storage::InsertOutcome> outcome =
-      context.store().InsertMission(std::move(record), claim ? &*claim : nullptr);
-  if (!outcome.ok()) return StoreProblem(outcome.status(), request);
-  if (outcome->replayed) return ReplayMission(context, *outcome, *claim, request);
-  StatusOr<storage::MissionRecord> stored = context.store().GetMission(outcome->id);
-  if (!stored.ok()) return StoreProblem(stored.status(), request);
-  return MissionJsonResponse(201, *stored);
+  return record;
+}
+
+HttpResponse CreateMission(const ServiceContext& context, const RoutedRequest& request) {
+  auto create = [&](const storage::IdempotencyClaim* claim,
+                    HttpResponse* problem) -> std::optional<storage::InsertOutcome> {
+    std::optional<storage::MissionRecord> record = PlanRequestedMission(context, request, problem);
+    if (!record) return std::nullopt;
+    StatusOr<storage::InsertOutcome> outcome =
+        context.store().InsertMission(std::move(*record), claim);
+    if (!outcome.ok()) {
+      *problem = StoreProblem(outcome.status(), request);
+      return std::nullopt;
+    }
+    return *outcome;
+  };
+  auto respond = [&](int64_t id) {
+    StatusOr<storage::MissionRecord> stored = context.store().GetMission(id);
+    if (!stored.ok()) return StoreProblem(stored.status(), request);
+    return MissionJsonResponse(201, *stored);
+  };
+  return IdempotentCreate(context, request, create, respond);
 }
 
 HttpResponse ListMissions(const ServiceContext& context, const RoutedRequest& request) {

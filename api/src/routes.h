@@ -91,15 +91,15 @@ std::string IsoTime(int64_t unix_ms);
 
 namespace furrow::api {
 
-// Idempotency-Key support for POSTs that create a resource. ReadIdempotencyClaim() leaves
-// *claim empty when the header is absent, and returns false with a 400 problem when the key is
-// empty or over 200 bytes.
-bool ReadIdempotencyClaim(const RoutedRequest& request,
-                          std::optional<storage::IdempotencyClaim>* claim, HttpResponse* problem);
-// For a claim already stored: 422 when the body differs, else nullopt (the caller replays the
-// first response).
-std::optional<HttpResponse> ReusedKeyProblem(const storage::InsertOutcome& stored,
-                                             const storage::IdempotencyClaim& claim,
-                                             const RoutedRequest& request);
+// A POST that creates a resource, under the request's Idempotency-Key when it has one.
+// `create` validates and inserts (passing the claim, or nullptr, to the Store) and returns the
+// outcome, or nullopt with *problem set; `respond` renders the 201 response for a stored id.
+// A key already stored with the same body replays respond(first id) marked
+// Idempotent-Replayed: true; with a different body it is 422; a bad key is 400.
+using CreateStep = std::function<std::optional<storage::InsertOutcome>(
+    const storage::IdempotencyClaim* claim, HttpResponse* problem)>;
+using RespondStep = std::function<HttpResponse(int64_t id)>;
+HttpResponse IdempotentCreate(const ServiceContext& context, const RoutedRequest& request,
+                              const CreateStep& create, const RespondStep& respond);
 
 }  // namespace furrow::api
