@@ -7,6 +7,10 @@ if(FURROW_SERVER_SOURCES)
   target_compile_definitions(furrow_server PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)
   target_link_libraries(furrow_server PUBLIC furrow_api furrow_storage Boost::headers
     Threads::Threads CLI11::CLI11)
+  # The fleet link (dds/); FleetManager and furrowd's main need it.
+  if(TARGET furrow_dds)
+    target_link_libraries(furrow_server PUBLIC furrow_dds)
+  endif()
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
   add_executable(furrowd main.cc)

@@ -28,6 +28,10 @@ constexpr EnvOption kEnvOptions[] = {
     {"--drain-timeout-s", "FURROW_DRAIN_TIMEOUT_S"},
     {"--sync", "FURROW_SYNC"},
     {"--log-level", "FURROW_LOG_LEVEL"},
+    {"--dds-profile", "FURROW_DDS_PROFILE"},
+    {"--domain", "FURROW_DOMAIN"},
+    {"--robot-lease-s", "FURROW_ROBOT_LEASE_S"},
+    {"--dispatch-resend-s", "FURROW_DISPATCH_RESEND_S"},
 };
 
 std::string EnvNameOf(const std::string& flag) {
@@ -158,6 +162,22 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
       ->check(CLI::IsMember({"normal", "full"}));
   AddOption(app, "--log-level", "LEVEL", c.log_level, "least severe log level written")
       ->check(CLI::IsMember({"debug", "info", "warn", "error"}));
+  AddOption(app, "--dds-profile", "loopback|FILE.xml", c.dds_profile,
+            "fleet link transport: loopback (nothing leaves the machine) or a Fast DDS XML "
+            "profiles file")
+      ->check([](const std::string& value) {
+        std::string path = value;
+        return value == "loopback" ? std::string() : CLI::ExistingFile(path);
+      });
+  AddOption(app, "--domain", "N", c.domain, "DDS domain id of the fleet link")
+      ->check(CLI::Range(0, 232));
+  AddOption(app, "--robot-lease-s", "SECONDS", c.robot_lease_s,
+            "a robot silent this long is offline and its mission aborted (agents must offer "
+            "--liveliness-lease-s at most this)")
+      ->check(CLI::PositiveNumber);
+  AddOption(app, "--dispatch-resend-s", "SECONDS", c.dispatch_resend_s,
+            "re-send an unacknowledged mission or command this often")
+      ->check(CLI::PositiveNumber);
 
   CLI::App* token = app.add_subcommand("token", "manage API tokens");
   token->footer("");  // subcommands would inherit the long footer

@@ -32,7 +32,13 @@ struct ServerConfig {
   double drain_timeout_s = 10;
   std::string sync = "normal";  // SQLite synchronous: "normal" or "full"
   std::string log_level = "info";
-  std::string config_file;  // the file read, "" when none
+  // Fleet link (dds/participant.h): "loopback" or a Fast DDS XML profiles file; DDS domain.
+  std::string dds_profile = "loopback";
+  int domain = 0;
+  // A robot silent this long is offline; robots must offer a liveliness lease at most this.
+  double robot_lease_s = 2;
+  double dispatch_resend_s = 1;  // period of re-sending an unacknowledged order or command
+  std::string config_file;       // the file read, "" when none
 
   std::string DatabasePath() const { return data_dir + "/furrow.db"; }
   std::string AdminTokenPath() const { return data_dir + "/admin.token"; }

@@ -12,6 +12,7 @@
 #include <exception>
 #include <mutex>
 #include <optional>
+#include <sstream>
 #include <thread>
 #include <unordered_map>
 #include <utility>
@@ -54,6 +55,50 @@ bool IsHttpParseError(const ErrorCode& ec) {
 }
 
 class Session;
+
+// The producer's side of a streamed response. Write() and Close() post to the session's
+// strand, so they never block; the session reports written bytes back so that a client that
+// does not read cannot make the queue grow without bound.
+class StreamHandle : public api::ResponseStream {
+ public:
+  StreamHandle(std::weak_ptr<Session> session, asio::any_io_executor executor,
+               std::size_t max_queued_bytes)
+      : session_(std::move(session)),
+        executor_(std::move(executor)),
+        max_queued_bytes_(max_queued_bytes) {}
+
+  bool Write(std::string bytes) override;
+  void Close() override;
+  void Hold(std::shared_ptr<void> resource) override {
+    std::unique_lock<std::mutex> lock(mu_);
+    if (ended_) {
+      lock.unlock();
+      return;  // `resource` is dropped here, outside the lock
+    }
+    held_.push_back(std::move(resource));
+  }
+
+  // Session side (on the strand).
+  void Written(std::size_t producer_bytes) { queued_bytes_ -= producer_bytes; }
+  // Ends the stream for the producer and hands back what it held, for the caller to drop
+  // outside the lock (a held subscription may wait for its running callback on destruction).
+  std::vector<std::shared_ptr<void>> End() {
+    open_ = false;
+    std::lock_guard<std::mutex> lock(mu_);
+    ended_ = true;
+    return std::move(held_);
+  }
+
+ private:
+  const std::weak_ptr<Session> session_;
+  const asio::any_io_executor executor_;
+  const std::size_t max_queued_bytes_;
+  std::atomic<bool> open_{true};
+  std::atomic<std::size_t> queued_bytes_{0};
+  std::mutex mu_;
+  bool ended_ = false;                       // guarded by mu_
+  std::vector<std::shared_ptr<void>> held_;  // guarded by mu_
+};
 
 // The state shared by the acceptor and the sessions.
 class Core {
@@ -107,7 +152,10 @@ class Session : public std::enable_shared_from_this<Session> {
     // Responses are written whole; Nagle would only delay the last segment.
     stream_.socket().set_option(tcp::no_delay(true), ec);
   }
-  ~Session() { core_.Unregister(id_); }
+  ~Session() {
+    ReleaseStream();
+    core_.Unregister(id_);
+  }
 
   void Start() {
     asio::dispatch(stream_.get_executor(), [self = shared_from_this()] {
@@ -119,7 +167,34 @@ class Session : public std::enable_shared_from_this<Session> {
   void OnServerStop() {
     asio::post(stream_.get_executor(), [self = shared_from_this()] {
       if (self->state_ == State::kIdle) self->Close();
+      if (self->state_ == State::kStreaming) self->EndStream();
     });
+  }
+
+  // Streamed responses (on the strand). Producer bytes are appended to pending_; one write is
+  // in flight at a time.
+  void QueueStreamBytes(std::string bytes) {
+    if (state_ != State::kStreaming || stream_ending_) {
+      if (handle_) handle_->Written(bytes.size());
+      return;
+    }
+    pending_producer_bytes_ += bytes.size();
+    pending_.append(bytes);
+    if (!writing_) WriteNextChunk();
+  }
+
+  // Ends the stream after the queued bytes.
+  void EndStream() {
+    if (state_ != State::kStreaming || stream_ending_) return;
+    stream_ending_ = true;
+    if (!writing_) WriteNextChunk();
+  }
+
+  // Ends the stream now: the client is gone, too slow, or a write failed.
+  void AbortStream() {
+    if (state_ != State::kStreaming) return;
+    ReleaseStream();
+    Close();
   }
 
   void ForceClose() {
@@ -127,7 +202,15 @@ class Session : public std::enable_shared_from_this<Session> {
   }
 
  private:
-  enum class State { kIdle, kReadingHeader, kReadingBody, kHandling, kWriting, kClosing };
+  enum class State {
+    kIdle,
+    kReadingHeader,
+    kReadingBody,
+    kHandling,
+    kWriting,
+    kStreaming,
+    kClosing
+  };
 
   // Waits for the first byte of the next request (unless pipelined bytes are buffered).
   void WaitForRequest(Clock::time_point first_byte_deadline) {
@@ -252,6 +335,7 @@ class Session : public std::enable_shared_from_this<Session> {
     state_ = State::kWriting;
     request_ = std::move(request);
     response_ = std::move(response);
+    if (response_.start_stream) return WriteStreamHeader(version);
     keep_alive_ = !response_.close_connection && !core_.stopping;
 
     reply_ = {};
@@ -287,6 +371,114 @@ class Session : public std::enable_shared_from_this<Session> {
     WaitForRequest(Clock::now() + Seconds(core_.options.idle_timeout_s));
   }
 
+  // The header of a streamed response: no Content-Length, the body ends with the connection.
+  void WriteStreamHeader(unsigned version) {
+    keep_alive_ = false;
+    http::response<http::empty_body> head;
+    head.version(version);
+    head.result(static_cast<unsigned>(response_.status));
+    head.reason(api::ReasonPhrase(response_.status));
+    for (const auto& [name, value] : response_.headers) {
+      if (!IsFramingHeader(name)) head.insert(name, value);
+    }
+    head.set(http::field::connection, "close");
+    std::ostringstream text;
+    text << head.base();
+    in_flight_ = text.str();
+    stream_.expires_after(Seconds(core_.options.body_timeout_s));
+    asio::async_write(stream_, asio::buffer(in_flight_),
+                      [self = shared_from_this()](ErrorCode ec, std::size_t) {
+                        self->OnStreamHeaderWritten(ec);
+                      });
+  }
+
+  void OnStreamHeaderWritten(ErrorCode ec) {
+    const double duration_s = std::chrono::duration<double>(Clock::now() - request_start_).count();
+    core_.handler->Observe(request_, response_, duration_s);
+    auto start = std::move(response_.start_stream);
+    const bool head_only = request_.method == "HEAD";
+    request_ = {};
+    response_ = {};
+    in_flight_.clear();
+    if (ec) return Close();
+    if (head_only) return LingeringClose();
+    state_ = State::kStreaming;
+    handle_ = std::make_shared<StreamHandle>(weak_from_this(), stream_.get_executor(),
+                                             core_.options.max_stream_queue_bytes);
+    heartbeat_.emplace(stream_.get_executor());
+    // The peer watch is a read that never times out; writes set their own deadline.
+    stream_.expires_never();
+    WatchPeer();
+    ArmHeartbeat();
+    start(handle_);
+    if (core_.stopping) EndStream();
+  }
+
+  // Reads (and discards) while streaming, to learn at once when the client goes away.
+  void WatchPeer() {
+    buffer_.clear();
+    stream_.async_read_some(buffer_.prepare(4096),
+                            [self = shared_from_this()](ErrorCode ec, std::size_t) {
+                              if (!ec) return self->WatchPeer();
+                              if (self->stream_ending_) return self->Close();
+                              self->AbortStream();
+                            });
+  }
+
+  void ArmHeartbeat() {
+    heartbeat_->expires_after(Seconds(core_.options.stream_heartbeat_s));
+    heartbeat_->async_wait([self = shared_from_this()](ErrorCode ec) {
+      if (ec || self->state_ != State::kStreaming || self->stream_ending_) return;
+      if (!self->writing_ && self->pending_.empty()) self->StartStreamWrite(":\n\n", 0);
+      self->ArmHeartbeat();
+    });
+  }
+
+  void WriteNextChunk() {
+    if (state_ != State::kStreaming) return;
+    if (!pending_.empty()) {
+      std::string chunk = std::move(pending_);
+      pending_.clear();
+      return StartStreamWrite(std::move(chunk), std::exchange(pending_producer_bytes_, 0));
+    }
+    if (stream_ending_) FinishStream();
+  }
+
+  void StartStreamWrite(std::string bytes, std::size_t producer_bytes) {
+    writing_ = true;
+    in_flight_ = std::move(bytes);
+    stream_.expires_after(Seconds(core_.options.body_timeout_s));
+    asio::async_write(stream_, asio::buffer(in_flight_),
+                      [self = shared_from_this(), producer_bytes](ErrorCode ec, std::size_t) {
+                        self->writing_ = false;
+                        if (self->handle_) self->handle_->Written(producer_bytes);
+                        if (ec) return self->AbortStream();
+                        self->WriteNextChunk();
+                      });
+  }
+
+  // Every byte is out: half-close, and close when the client does (the peer watch sees it) or
+  // after a moment.
+  void FinishStream() {
+    ReleaseStream();
+    ErrorCode ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    if (ec) return Close();
+    heartbeat_->cancel();
+    heartbeat_->expires_after(Seconds(std::min(1.0, core_.options.header_timeout_s)));
+    heartbeat_->async_wait([self = shared_from_this()](ErrorCode timer_ec) {
+      if (!timer_ec) self->Close();
+    });
+  }
+
+  // Tells the producer the stream is over and drops what it held.
+  void ReleaseStream() {
+    stream_ending_ = true;
+    if (!handle_) return;
+    std::vector<std::shared_ptr<void>> held = handle_->End();
+    held.clear();
+  }
+
   // Half-closes and discards what the client still sends for a moment, so that the client
   // reads our last response instead of a reset caused by its unread bytes.
   void LingeringClose() {
@@ -312,6 +504,7 @@ class Session : public std::enable_shared_from_this<Session> {
     ErrorCode ec;
     stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
     stream_.close();
+    if (heartbeat_) heartbeat_->cancel();
   }
 
   Core& core_;
@@ -327,7 +520,38 @@ class Session : public std::enable_shared_from_this<Session> {
   api::HttpResponse response_;  // owns the bytes that reply_ points to
   http::response<http::span_body<const char>> reply_;
   bool keep_alive_ = true;
+  // Streamed responses.
+  std::shared_ptr<StreamHandle> handle_;
+  std::optional<asio::steady_timer> heartbeat_;  // heartbeats, then the linger after the end
+  std::string pending_;                          // producer bytes not yet written
+  std::size_t pending_producer_bytes_ = 0;
+  std::string in_flight_;  // the bytes of the write in progress
+  bool writing_ = false;
+  bool stream_ending_ = false;  // no more producer bytes are taken
 };
+
+bool StreamHandle::Write(std::string bytes) {
+  if (!open_) return false;
+  const std::size_t size = bytes.size();
+  if (queued_bytes_.fetch_add(size) + size > max_queued_bytes_) {
+    open_ = false;
+    asio::post(executor_, [weak = session_] {
+      if (auto session = weak.lock()) session->AbortStream();
+    });
+    return false;
+  }
+  asio::post(executor_, [weak = session_, bytes = std::move(bytes)]() mutable {
+    if (auto session = weak.lock()) session->QueueStreamBytes(std::move(bytes));
+  });
+  return true;
+}
+
+void StreamHandle::Close() {
+  if (!open_.exchange(false)) return;
+  asio::post(executor_, [weak = session_] {
+    if (auto session = weak.lock()) session->EndStream();
+  });
+}
 
 class BeastHttpServer : public HttpServer {
  public:

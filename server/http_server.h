@@ -21,10 +21,21 @@
 //    a kept-alive connection may stay silent for idle_timeout_s, the body must arrive within
 //    body_timeout_s of the header's end and the response must be written within body_timeout_s;
 //    a connection that misses a deadline is closed without a response.
+//  - Streamed responses (api::HttpResponse::start_stream): the header goes out without
+//    Content-Length and with `Connection: close`, then start_stream is called on the
+//    connection's strand; the stream's bytes are queued and written in order, asynchronously.
+//    A comment line ":\n\n" (an SSE heartbeat) is written every stream_heartbeat_s while no
+//    other bytes are being written, so that proxies and clients see a live connection. The stream
+//    ends when the producer calls Close() (after its queued bytes), when the client closes or a
+//    write fails or misses body_timeout_s, when more than max_stream_queue_bytes wait (a client too
+//    slow to read), or on Stop(); from then on Write() returns false and held resources are
+//    released. Observe() is called once the header is written (its duration is the time to first
+//    byte).
 //  - Stop() (also run by the destructor) stops accepting, closes idle connections, lets
-//    requests in flight finish and be answered (with `Connection: close`) for up to
-//    drain_timeout_s, then closes what is left, waits for running Handle() calls to return and
-//    joins the threads. It is idempotent and may not be called from a handler.
+//    requests in flight finish and be answered (with `Connection: close`) and ends open
+//    streams after their queued bytes, for up to drain_timeout_s, then closes what is left, waits
+//    for running Handle() calls to return and joins the threads. It is idempotent and may not be
+//    called from a handler.
 #pragma once
 
 #include <cstddef>
@@ -47,6 +58,8 @@ struct HttpServerOptions {
   double idle_timeout_s = 60;
   double body_timeout_s = 30;
   double drain_timeout_s = 10;
+  double stream_heartbeat_s = 15;
+  std::size_t max_stream_queue_bytes = 4 * 1024 * 1024;
 };
 
 class HttpServer {

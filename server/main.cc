@@ -1,5 +1,7 @@
-// furrowd: parses the configuration, opens the store, serves HTTP until SIGTERM/SIGINT, then
-// drains the requests in flight and closes the store (which flushes the telemetry writer).
+// furrowd: parses the configuration, opens the store, starts the fleet manager and its DDS link,
+// serves HTTP until SIGTERM/SIGINT, then stops in dependency order: the HTTP server (requests in
+// flight finish, event streams end), the fleet manager, the link, and the store (which flushes
+// the telemetry writer).
 #include <pthread.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -11,7 +13,9 @@
 #include <string>
 
 #include "api/service.h"
+#include "dds/fleet_link.h"
 #include "server/config.h"
+#include "server/fleet_manager.h"
 #include "server/http_server.h"
 #include "server/log.h"
 #include "storage/store.h"
@@ -68,15 +72,36 @@ int Serve(const ServerConfig& config) {
   if (*created)
     logger.Log(LogLevel::kInfo, "admin_token_created", {{"path", config.AdminTokenPath()}});
 
+  FleetManagerOptions fleet_options;
+  fleet_options.store = store->get();
+  fleet_options.logger = &logger;
+  fleet_options.dispatch_resend_s = config.dispatch_resend_s;
+  auto fleet_manager = FleetManager::Create(fleet_options);
+  if (!fleet_manager.ok()) return Fail(logger, "fleet_manager", fleet_manager.status());
+  fleet::DdsOptions dds_options;
+  dds_options.profile = config.dds_profile;
+  dds_options.domain = config.domain;
+  dds_options.participant_name = "furrowd";
+  dds_options.liveliness_lease_s = config.robot_lease_s;
+  auto link = fleet::FleetLink::Create(dds_options, (*fleet_manager)->LinkCallbacks());
+  if (!link.ok()) return Fail(logger, "fleet_link", link.status());
+  (*fleet_manager)->Start(link->get());
+
   api::ServiceOptions service_options;
   service_options.store = store->get();
+  service_options.fleet = fleet_manager->get();
   std::unique_ptr<api::Service> service = api::NewService(service_options);
   RequestLog handler(service.get(), &logger);
   auto server = HttpServer::Start(config.ServerOptions(), &handler);
-  if (!server.ok()) return Fail(logger, "listen", server.status());
+  if (!server.ok()) {
+    (*fleet_manager)->Stop();  // before the link goes: the manager's worker sends on it
+    return Fail(logger, "listen", server.status());
+  }
   logger.Lifecycle("listening", {{"address", (*server)->address()},
                                  {"data_dir", config.data_dir},
-                                 {"threads", config.threads}});
+                                 {"threads", config.threads},
+                                 {"dds_profile", config.dds_profile},
+                                 {"domain", config.domain}});
 
   int signal_number = 0;
   sigwait(&stop_signals, &signal_number);
@@ -84,6 +109,9 @@ int Serve(const ServerConfig& config) {
                                 {"drain_timeout_s", config.drain_timeout_s}});
   (*server)->Stop();
   service.reset();
+  (*fleet_manager)->Stop();  // no more link callbacks reach it, no more sends
+  link->reset();
+  fleet_manager->reset();
   store->reset();  // flushes the telemetry writer and closes the database
   logger.Lifecycle("stopped");
   return 0;

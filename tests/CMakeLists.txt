@@ -38,10 +38,12 @@ if(FURROW_SERVER_TESTS)
   target_include_directories(server_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(server_tests PRIVATE furrow_server furrow_api furrow_storage
     GTest::gtest_main Threads::Threads)
+  # The fleet integration tests also run furrow-agent processes.
   target_compile_definitions(server_tests PRIVATE
     FURROWD="$<TARGET_FILE:furrowd>"
+    FURROW_AGENT="$<TARGET_FILE:furrow-agent>"
     FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_dependencies(server_tests furrowd)
+  add_dependencies(server_tests furrowd furrow-agent)
   gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60)
 endif()
 
@@ -54,4 +56,39 @@ if(benchmark_FOUND)
     target_link_libraries(furrow_bench PRIVATE furrow_engine furrow_storage SQLite::SQLite3
       benchmark::benchmark_main)
   endif()
+endif()
+
+# The DDS layer: real participants on the loopback profile, each test process on its own domain
+# (tests/support/dds_domain.h). Tests reach dds/src for the participant internals.
+file(GLOB FURROW_DDS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dds/*_test.cc)
+if(FURROW_DDS_TESTS AND TARGET furrow_dds)
+  add_executable(dds_tests ${FURROW_DDS_TESTS})
+  target_include_directories(dds_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+    ${PROJECT_SOURCE_DIR}/dds/src)
+  target_link_libraries(dds_tests PRIVATE furrow_dds furrow_fleet_types GTest::gtest_main
+    Threads::Threads)
+  target_compile_definitions(dds_tests PRIVATE FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(dds_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+# furrow-agent: the control loop and backends in-process, the ros2 backend against the real
+# fake-ros2-base process, and the whole furrow-agent process against a test-side FleetLink.
+file(GLOB FURROW_AGENT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/agent/*_test.cc)
+if(FURROW_AGENT_TESTS AND TARGET furrow_agent_core)
+  # A ROS 2 base driver's stand-in, speaking ROS 2's types over Fast DDS.
+  add_executable(fake-ros2-base ${CMAKE_CURRENT_SOURCE_DIR}/agent/fake_ros2_base.cc)
+  target_include_directories(fake-ros2-base PRIVATE ${PROJECT_SOURCE_DIR}/dds/src)
+  target_link_libraries(fake-ros2-base PRIVATE furrow_agent_core furrow_dds furrow_ros2_msgs
+    furrow_fleet_types CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+
+  add_executable(agent_tests ${FURROW_AGENT_TESTS}
+    ${CMAKE_CURRENT_SOURCE_DIR}/support/child_process.cc)
+  target_include_directories(agent_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(agent_tests PRIVATE furrow_agent_core furrow_dds furrow_engine
+    nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
+  target_compile_definitions(agent_tests PRIVATE
+    FURROW_AGENT="$<TARGET_FILE:furrow-agent>"
+    FAKE_ROS2_BASE="$<TARGET_FILE:fake-ros2-base>")
+  add_dependencies(agent_tests furrow-agent fake-ros2-base)
+  gtest_discover_tests(agent_tests DISCOVERY_TIMEOUT 60)
 endif()

@@ -17,15 +17,6 @@ constexpr char kJson[] = "application/json";
 constexpr char kGeoJson[] = "application/geo+json";
 constexpr char kCsv[] = "text/csv";
 
-json MissionEnvelope(const storage::MissionRecord& record) {
-  return {{"id", record.id},
-          {"field_id", record.field_id},
-          {"status", storage::MissionStatusName(record.status)},
-          {"robot_id", record.robot_id.empty() ? json() : json(record.robot_id)},
-          {"created_at", IsoTime(record.created_unix_ms)},
-          {"updated_at", IsoTime(record.updated_unix_ms)}};
-}
-
 // The envelope's members followed by the planner document's, without re-parsing the (large)
 // document: both are JSON objects, so "{a}" + "{b}" becomes "{a,b}".
 std::string MissionBody(const storage::MissionRecord& record) {
@@ -293,6 +284,15 @@ HttpResponse GetReport(const ServiceContext& context, const RoutedRequest& reque
 }
 
 }  // namespace
+
+json MissionEnvelope(const storage::MissionRecord& record) {
+  return {{"id", record.id},
+          {"field_id", record.field_id},
+          {"status", storage::MissionStatusName(record.status)},
+          {"robot_id", record.robot_id.empty() ? json() : json(record.robot_id)},
+          {"created_at", IsoTime(record.created_unix_ms)},
+          {"updated_at", IsoTime(record.updated_unix_ms)}};
+}
 
 void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes) {
   using storage::Role;

@@ -94,6 +94,19 @@ constexpr const char* kSchemas = R"json({
       "max": {"type": "integer"}, "contiguous": {"type": "integer"},
       "missing": {"type": "integer"}}},
     "metrics": {"type": "object", "description": "planned and tracked length (m), run time (s), lateral (m) and heading (rad) error statistics overall, on straights and on turns"}}},
+  "DispatchRequest": {"type": "object", "required": ["robot_id"], "additionalProperties": false,
+    "properties": {"robot_id": {"type": "string", "minLength": 1}}},
+  "Robot": {"type": "object", "properties": {"id": {"type": "string"},
+    "status": {"type": "string", "enum": ["online", "busy", "offline"]},
+    "last_seen": {"type": "string", "format": "date-time", "nullable": true},
+    "mission_id": {"type": "integer", "nullable": true},
+    "mode": {"type": "string", "description": "the robot's own report: idle, accepted, running, paused, completed, aborted, cancelled"},
+    "progress": {"type": "number", "minimum": 0, "maximum": 1},
+    "pose": {"type": "object", "properties": {"x_m": {"type": "number"},
+      "y_m": {"type": "number"}, "heading_rad": {"type": "number"}}},
+    "speed_mps": {"type": "number"}}},
+  "RobotList": {"type": "object", "properties": {
+    "robots": {"type": "array", "items": {"$ref": "#/components/schemas/Robot"}}}},
   "TokenRequest": {"type": "object", "required": ["role"], "additionalProperties": false,
     "properties": {"role": {"type": "string", "enum": ["viewer", "operator", "admin"]},
       "name": {"type": "string", "maxLength": 200}}},
@@ -119,8 +132,11 @@ json Operation(const Route& route) {
   }
   json parameters = json::array();
   if (route.path.find("{id}") != std::string::npos) {
-    parameters.push_back(
-        {{"name", "id"}, {"in", "path"}, {"required", true}, {"schema", {{"type", "integer"}}}});
+    const bool text_id = route.path.rfind("/v1/robots/", 0) == 0;  // robot ids are names
+    parameters.push_back({{"name", "id"},
+                          {"in", "path"},
+                          {"required", true},
+                          {"schema", {{"type", text_id ? "string" : "integer"}}}});
   }
   for (const std::string& name : route.query_params) {
     const bool is_text = name == "status" || name == "page_token";
@@ -148,10 +164,13 @@ json Operation(const Route& route) {
     json response = {{"description", ReasonPhrase(status)}};
     if (status >= 400) {
       response["content"] = {{"application/problem+json", {{"schema", Ref("Problem")}}}};
-    } else if ((status == 200 || status == 201) && !route.response_schema.empty()) {
+    } else if (status / 100 == 2 && !route.response_schema.empty()) {
       response["content"] = {{"application/json", {{"schema", Ref(route.response_schema)}}}};
     } else if (status == 200 && route.path == "/metrics") {
       response["content"] = {{"text/plain", {{"schema", {{"type", "string"}}}}}};
+    } else if (status == 200 && route.path.size() > 7 &&
+               route.path.compare(route.path.size() - 7, 7, "/events") == 0) {
+      response["content"] = {{"text/event-stream", {{"schema", {{"type", "string"}}}}}};
     }
     responses[std::to_string(status)] = response;
   }

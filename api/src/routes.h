@@ -50,6 +50,8 @@ struct ServiceContext {
 void AddFieldRoutes(const ServiceContext& context, std::vector<Route>* routes);
 void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes);
 void AddTokenRoutes(const ServiceContext& context, std::vector<Route>* routes);
+// Robots, dispatch, cancel and the mission event stream (over ServiceOptions::fleet).
+void AddFleetRoutes(const ServiceContext& context, std::vector<Route>* routes);
 
 // The OpenAPI 3.0 document for `routes`.
 std::string BuildOpenApiDocument(const std::vector<Route>& routes);
@@ -84,6 +86,8 @@ void SetETag(HttpResponse* response, const std::string& etag);
 // Accept is absent or */*); nullopt when none is acceptable (406).
 std::optional<std::string> Negotiate(const RoutedRequest& request,
                                      const std::vector<std::string>& offered);
+// A mission's summary: id, field_id, status, robot_id, created_at, updated_at.
+nlohmann::json MissionEnvelope(const storage::MissionRecord& record);
 // ISO 8601 UTC with milliseconds.
 std::string IsoTime(int64_t unix_ms);
 

@@ -228,6 +228,7 @@ class ServiceImpl : public Service {
     AddFieldRoutes(context_, &routes_);
     AddMissionRoutes(context_, &routes_);
     AddTokenRoutes(context_, &routes_);
+    AddFleetRoutes(context_, &routes_);
     // Token deletions must take effect at once: evict the cache after each one.
     for (Route& route : routes_) {
       if (route.method == "DELETE" && route.path == "/v1/tokens/{id}") {
@@ -273,7 +274,6 @@ class ServiceImpl : public Service {
         response = route.handler(routed);
       }
       response.route = route.path;
-      if (head_as_get) response.body.clear();
       return response;
     }
     if (!allowed.empty()) {

@@ -66,19 +66,21 @@ TEST_F(DaemonTest, MetricsCountRequestsByRouteAndStatus) {
   // A request is counted once its response has been written, so the count may trail the
   // client by a moment: poll.
   const std::string counted_404 = R"(route="/v1/fields/{id}",method="GET",status="404"} 1)";
+  const std::string counted_201 =
+      R"(furrow_http_requests_total{route="/v1/fields",method="POST",status="201"} 1)";
   ClientResponse metrics;
   for (int attempt = 0; attempt < 100; ++attempt) {
     metrics = Call("GET", "/metrics", viewer_);
-    if (metrics.body.find(counted_404) != std::string::npos) break;
+    if (metrics.body.find(counted_404) != std::string::npos &&
+        metrics.body.find(counted_201) != std::string::npos) {
+      break;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   ASSERT_EQ(metrics.status, 200);
   EXPECT_EQ(metrics.Header("Content-Type").rfind("text/plain", 0), 0u);
   const std::string& text = metrics.body;
-  EXPECT_NE(
-      text.find(R"(furrow_http_requests_total{route="/v1/fields",method="POST",status="201"} 1)"),
-      std::string::npos)
-      << text;
+  EXPECT_NE(text.find(counted_201), std::string::npos) << text;
   EXPECT_NE(text.find(counted_404), std::string::npos);
   EXPECT_NE(
       text.find("furrow_http_request_duration_seconds_bucket{route=\"/v1/fields\",le=\"+Inf\"}"),

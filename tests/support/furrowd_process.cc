@@ -1,90 +1,19 @@
 #include "support/furrowd_process.h"
 
-#include <fcntl.h>
-#include <poll.h>
-#include <signal.h>
 #include <stdlib.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <algorithm>
 #include <cctype>
 #include <cerrno>
-#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #ifndef FURROWD
 #error "FURROWD must name the furrowd binary"
 #endif
 
-extern char** environ;
-
 namespace furrow::testing {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-Clock::time_point DeadlineIn(double seconds) {
-  return Clock::now() +
-         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
-}
-
-int ExitCode(int wait_status) {
-  if (WIFEXITED(wait_status)) return WEXITSTATUS(wait_status);
-  if (WIFSIGNALED(wait_status)) return 128 + WTERMSIG(wait_status);
-  return -1;
-}
-
-// Starts FURROWD with `args`; the child's stdout and stderr go to the given descriptors (-1:
-// inherited). Everything the child needs is prepared before fork(), since only
-// async-signal-safe calls are allowed between fork() and exec() in a threaded process.
-StatusOr<pid_t> Spawn(const std::vector<std::string>& args, const EnvList& env, int stdout_fd,
-                      int stderr_fd) {
-  std::vector<std::string> arg_strings = {FURROWD};
-  arg_strings.insert(arg_strings.end(), args.begin(), args.end());
-  std::vector<std::string> env_strings;
-  for (char** entry = environ; *entry != nullptr; ++entry) {
-    if (std::strncmp(*entry, "FURROW_", 7) != 0) env_strings.emplace_back(*entry);
-  }
-  for (const auto& [name, value] : env) env_strings.push_back(name + "=" + value);
-  std::vector<char*> argv, envp;
-  for (auto& s : arg_strings) argv.push_back(s.data());
-  for (auto& s : env_strings) envp.push_back(s.data());
-  argv.push_back(nullptr);
-  envp.push_back(nullptr);
-  const pid_t parent = ::getpid();
-
-  const pid_t pid = ::fork();
-  if (pid < 0) return Status::Internal(std::string("fork: ") + std::strerror(errno));
-  if (pid == 0) {
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (::getppid() != parent) ::_exit(127);  // the parent died before prctl
-    sigset_t none;
-    sigemptyset(&none);
-    ::sigprocmask(SIG_SETMASK, &none, nullptr);
-    if (stdout_fd >= 0) ::dup2(stdout_fd, STDOUT_FILENO);
-    if (stderr_fd >= 0) ::dup2(stderr_fd, STDERR_FILENO);
-    ::execve(argv[0], argv.data(), envp.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-// Waits for `pid` until the deadline; the wait status, or -1 on timeout.
-int WaitUntil(pid_t pid, Clock::time_point deadline) {
-  while (true) {
-    int status = 0;
-    const pid_t done = ::waitpid(pid, &status, WNOHANG);
-    if (done == pid) return status;
-    if (done < 0 && errno != EINTR) return 0;
-    if (Clock::now() >= deadline) return -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-}
 
 std::string ReadFileTrimmed(const std::string& path) {
   std::ifstream in(path);
@@ -120,92 +49,38 @@ FurrowdProcess::~FurrowdProcess() {
 }
 
 Status FurrowdProcess::Launch() {
-  int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0) return Status::Internal("pipe2 failed");
   std::vector<std::string> args = {"--listen", "127.0.0.1:0", "--data-dir", data_dir_};
   args.insert(args.end(), options_.args.begin(), options_.args.end());
-  size_t log_start;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    log_start = stderr_.size();
-    stderr_closed_ = false;
+  StatusOr<std::unique_ptr<ChildProcess>> child = ChildProcess::Start(FURROWD, args, options_.env);
+  if (!child.ok()) return child.status();
+  child_ = std::move(child).value();
+  if (!child_->WaitForLogEvent("listening", options_.start_timeout_s)) {
+    const std::string output = child_->StderrText();
+    Kill();
+    return Status::Internal("furrowd did not log \"listening\" (stderr: " + output + ")");
   }
-  auto pid = Spawn(args, options_.env, -1, fds[1]);
-  ::close(fds[1]);
-  if (!pid.ok()) {
-    ::close(fds[0]);
-    return pid.status();
-  }
-  pid_ = *pid;
-  stderr_fd_ = fds[0];
-  stderr_thread_ = std::thread([this] {
-    char chunk[4096];
-    ssize_t n;
-    while ((n = ::read(stderr_fd_, chunk, sizeof(chunk))) != 0) {
-      if (n < 0 && errno == EINTR) continue;
-      if (n < 0) break;
-      std::lock_guard<std::mutex> lock(mu_);
-      stderr_.append(chunk, static_cast<size_t>(n));
-      stderr_grew_.notify_all();
-    }
-    std::lock_guard<std::mutex> lock(mu_);
-    stderr_closed_ = true;
-    stderr_grew_.notify_all();
-  });
-
-  // Wait for this run's "listening" line.
-  const Clock::time_point deadline = DeadlineIn(options_.start_timeout_s);
-  std::unique_lock<std::mutex> lock(mu_);
-  size_t scanned = log_start;
-  while (true) {
-    size_t end;
-    while ((end = stderr_.find('\n', scanned)) != std::string::npos) {
-      const auto line = nlohmann::json::parse(stderr_.substr(scanned, end - scanned), nullptr,
-                                              /*allow_exceptions=*/false);
-      scanned = end + 1;
-      if (line.is_object() && line.value("event", "") == "listening") {
-        const std::string address = line.value("address", "");
-        port_ = static_cast<uint16_t>(std::stoi(address.substr(address.rfind(':') + 1)));
-        lock.unlock();
-        admin_token_ = ReadFileTrimmed(data_dir_ + "/admin.token");
-        return Status::Ok();
-      }
-    }
-    if (stderr_closed_ || stderr_grew_.wait_until(lock, deadline) == std::cv_status::timeout) {
-      const std::string output = stderr_.substr(log_start);
-      lock.unlock();
-      Kill();
-      return Status::Internal("furrowd did not log \"listening\" (stderr: " + output + ")");
-    }
-  }
+  const std::string address = child_->LogEvents("listening").back().value("address", "");
+  port_ = static_cast<uint16_t>(std::stoi(address.substr(address.rfind(':') + 1)));
+  admin_token_ = ReadFileTrimmed(data_dir_ + "/admin.token");
+  return Status::Ok();
 }
 
-int FurrowdProcess::Reap(int status) {
-  pid_ = -1;
-  if (stderr_thread_.joinable()) stderr_thread_.join();
-  if (stderr_fd_ >= 0) ::close(stderr_fd_);
-  stderr_fd_ = -1;
-  return status;
+void FurrowdProcess::Retire() {
+  if (!child_) return;
+  earlier_stderr_ += child_->StderrText();
+  child_.reset();
 }
 
 StatusOr<int> FurrowdProcess::Stop(double timeout_s, int signal) {
-  if (pid_ <= 0) return Status(StatusCode::kFailedPrecondition, "furrowd is not running");
-  ::kill(pid_, signal);
-  const int status = WaitUntil(pid_, DeadlineIn(timeout_s));
-  if (status == -1) {
-    Kill();
-    return Status::Internal("furrowd did not exit within " + std::to_string(timeout_s) + " s");
-  }
-  return ExitCode(Reap(status));
+  if (!running()) return Status(StatusCode::kFailedPrecondition, "furrowd is not running");
+  StatusOr<int> code = child_->Stop(timeout_s, signal);
+  Retire();
+  return code;
 }
 
 void FurrowdProcess::Kill() {
-  if (pid_ <= 0) return;
-  ::kill(pid_, SIGKILL);
-  int status = 0;
-  while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
-  }
-  Reap(status);
+  if (child_) child_->Kill();
+  Retire();
 }
 
 Status FurrowdProcess::Restart() {
@@ -218,77 +93,22 @@ Status FurrowdProcess::Restart() {
 }
 
 std::string FurrowdProcess::StderrText() const {
-  std::lock_guard<std::mutex> lock(mu_);
-  return stderr_;
+  return earlier_stderr_ + (child_ ? child_->StderrText() : "");
 }
 
 std::vector<nlohmann::json> FurrowdProcess::LogEvents(std::string_view event) const {
-  std::istringstream lines(StderrText());
-  std::vector<nlohmann::json> events;
-  for (std::string line; std::getline(lines, line);) {
-    auto json = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (json.is_object() && (event.empty() || json.value("event", "") == event)) {
-      events.push_back(std::move(json));
-    }
-  }
-  return events;
+  return JsonLogLines(StderrText(), event);
 }
 
 bool FurrowdProcess::WaitForLogEvent(std::string_view event, double timeout_s, size_t count) const {
-  const Clock::time_point deadline = DeadlineIn(timeout_s);
-  while (LogEvents(event).size() < count) {
-    std::unique_lock<std::mutex> lock(mu_);
-    if (stderr_grew_.wait_until(lock, deadline) == std::cv_status::timeout) {
-      lock.unlock();
-      return LogEvents(event).size() >= count;
-    }
-  }
-  return true;
+  const size_t earlier = JsonLogLines(earlier_stderr_, event).size();
+  if (earlier >= count) return true;
+  return child_ && child_->WaitForLogEvent(event, timeout_s, count - earlier);
 }
 
 CommandResult RunFurrowd(const std::vector<std::string>& args, const EnvList& env,
                          double timeout_s) {
-  CommandResult result;
-  int out[2], err[2];
-  if (::pipe2(out, O_CLOEXEC) != 0) return result;
-  if (::pipe2(err, O_CLOEXEC) != 0) {
-    ::close(out[0]);
-    ::close(out[1]);
-    return result;
-  }
-  auto pid = Spawn(args, env, out[1], err[1]);
-  ::close(out[1]);
-  ::close(err[1]);
-  const Clock::time_point deadline = DeadlineIn(timeout_s);
-  pollfd fds[2] = {{out[0], POLLIN, 0}, {err[0], POLLIN, 0}};
-  std::string* sinks[2] = {&result.stdout_text, &result.stderr_text};
-  int open_pipes = pid.ok() ? 2 : 0;
-  while (open_pipes > 0 && Clock::now() < deadline) {
-    const auto left_ms =
-        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
-    if (::poll(fds, 2, static_cast<int>(std::max<int64_t>(left_ms, 0))) <= 0) continue;
-    for (int i = 0; i < 2; ++i) {
-      if (fds[i].fd < 0 || fds[i].revents == 0) continue;
-      char chunk[4096];
-      const ssize_t n = ::read(fds[i].fd, chunk, sizeof(chunk));
-      if (n > 0) {
-        sinks[i]->append(chunk, static_cast<size_t>(n));
-      } else if (n == 0 || errno != EINTR) {
-        fds[i].fd = -1;
-        --open_pipes;
-      }
-    }
-  }
-  ::close(out[0]);
-  ::close(err[0]);
-  if (!pid.ok()) return result;
-  int status = WaitUntil(*pid, deadline);
-  if (status == -1) {
-    ::kill(*pid, SIGKILL);
-    ::waitpid(*pid, &status, 0);
-  }
-  result.exit_code = ExitCode(status);
-  return result;
+  return RunCommand(FURROWD, args, env, timeout_s);
 }
 
 }  // namespace furrow::testing

@@ -1,33 +1,26 @@
 // FurrowdProcess: the real furrowd binary (FURROWD) as a child process for integration tests.
 //
 // Contract: Start() runs `furrowd --listen 127.0.0.1:0 --data-dir DIR` plus the extra arguments,
-// DIR being a fresh temporary directory (removed by the destructor) unless one is given. The
-// child's environment is the test's minus every FURROW_* variable, plus the given variables.
-// Start() returns once furrowd logged its "listening" line (port() is then known) and reads
-// the admin token furrowd wrote to DIR/admin.token. The child's stderr is drained on a thread
-// into a buffer that tests can read (StderrText(), LogEvents()). The child gets SIGKILL when
-// the test thread that started it dies, and the destructor kills it if it still runs, so a
-// failing test leaves no daemon behind.
+// DIR being a fresh temporary directory (removed by the destructor) unless one is given, as a
+// ChildProcess (environment, stderr capture and clean-up as described there). Start() returns
+// once furrowd logged its "listening" line (port() is then known) and reads the admin token
+// furrowd wrote to DIR/admin.token.
 #pragma once
 
 #include <sys/types.h>
 
-#include <condition_variable>
 #include <memory>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
-#include <thread>
 #include <utility>
 #include <vector>
 
 #include "engine/status.h"
+#include "support/child_process.h"
 #include "support/http_client.h"
 
 namespace furrow::testing {
-
-using EnvList = std::vector<std::pair<std::string, std::string>>;
 
 struct FurrowdOptions {
   std::vector<std::string> args;  // after --listen and --data-dir (later flags win)
@@ -44,8 +37,8 @@ class FurrowdProcess {
   FurrowdProcess& operator=(const FurrowdProcess&) = delete;
 
   uint16_t port() const { return port_; }
-  pid_t pid() const { return pid_; }
-  bool running() const { return pid_ > 0; }
+  pid_t pid() const { return child_ ? child_->pid() : -1; }
+  bool running() const { return child_ && child_->running(); }
   const std::string& data_dir() const { return data_dir_; }
   std::string database_path() const { return data_dir_ + "/furrow.db"; }
   // The admin token furrowd created on its first start ("" if the file does not exist).
@@ -72,27 +65,16 @@ class FurrowdProcess {
  private:
   explicit FurrowdProcess(FurrowdOptions options) : options_(std::move(options)) {}
   Status Launch();
-  // Reaps the child and joins the stderr thread; returns the raw wait status.
-  int Reap(int status);
+  // Keeps the stopped child's stderr in earlier_stderr_.
+  void Retire();
 
   FurrowdOptions options_;
   std::string data_dir_;
   bool owns_data_dir_ = false;
-  pid_t pid_ = -1;
   uint16_t port_ = 0;
   std::string admin_token_;
-  int stderr_fd_ = -1;
-  std::thread stderr_thread_;
-  mutable std::mutex mu_;
-  mutable std::condition_variable stderr_grew_;
-  std::string stderr_;          // guarded by mu_
-  bool stderr_closed_ = false;  // guarded by mu_
-};
-
-struct CommandResult {
-  int exit_code = -1;  // 128 + n when killed by signal n
-  std::string stdout_text;
-  std::string stderr_text;
+  std::unique_ptr<ChildProcess> child_;
+  std::string earlier_stderr_;  // of the runs before a restart
 };
 
 // Runs `furrowd args...` to completion (for subcommands and --help), with the same

@@ -9,7 +9,9 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -28,6 +30,19 @@ struct HttpRequest {
   std::string_view Header(std::string_view name) const;
 };
 
+// The body of a streamed response (Server-Sent Events), written after the header.
+class ResponseStream {
+ public:
+  virtual ~ResponseStream() = default;
+  // Queues bytes for the client; false once the client is gone or the stream closed (the
+  // producer should stop). Never blocks.
+  virtual bool Write(std::string bytes) = 0;
+  // Ends the body; the server closes the connection after the queued bytes.
+  virtual void Close() = 0;
+  // Keeps `resource` (e.g. a subscription feeding the stream) alive until the stream ends.
+  virtual void Hold(std::shared_ptr<void> resource) = 0;
+};
+
 struct HttpResponse {
   int status = 200;
   std::vector<std::pair<std::string, std::string>> headers;  // Content-Type included
@@ -36,6 +51,10 @@ struct HttpResponse {
   // used for logs and metrics so that ids do not explode label sets.
   std::string route;
   bool close_connection = false;
+  // When set, the server writes the status line and headers without Content-Length (and with
+  // Connection: close), then calls start_stream once with the stream; `body` is ignored.
+  // The server ends open streams on shutdown.
+  std::function<void(std::shared_ptr<ResponseStream>)> start_stream;
 
   void SetHeader(std::string name, std::string value);
   std::string_view Header(std::string_view name) const;  // case-insensitive; "" when absent

@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include "api/fleet.h"
 #include "api/http.h"
 #include "engine/field.h"
 #include "engine/status.h"
@@ -20,6 +21,8 @@ namespace furrow::api {
 
 struct ServiceOptions {
   storage::Store* store = nullptr;  // not owned; must outlive the service
+  // Robots, dispatch, cancel and live events; not owned. Null: those routes answer 503.
+  Fleet* fleet = nullptr;
   FieldLimits field_limits;
   int default_page_size = 50;
   int max_page_size = 500;

@@ -1,0 +1,181 @@
+// The fleet routes: robots, dispatch and cancel of missions, and a mission's live event stream
+// (Server-Sent Events), all over the Fleet interface (api/fleet.h).
+#include "api/fleet.h"
+#include "routes.h"
+
+namespace furrow::api {
+namespace {
+
+using nlohmann::json;
+
+HttpResponse NoFleet(const RoutedRequest& request) {
+  return ProblemResponse(503, "this furrowd runs without a fleet link", request.http.target);
+}
+
+json RobotToJson(const RobotView& robot) {
+  return {
+      {"id", robot.id},
+      {"status", robot.status},
+      {"last_seen", robot.last_seen_unix_ms > 0 ? json(IsoTime(robot.last_seen_unix_ms)) : json()},
+      {"mission_id", robot.mission_id > 0 ? json(robot.mission_id) : json()},
+      {"mode", robot.mode},
+      {"progress", robot.progress},
+      {"pose", {{"x_m", robot.x_m}, {"y_m", robot.y_m}, {"heading_rad", robot.heading_rad}}},
+      {"speed_mps", robot.speed_mps}};
+}
+
+// 202 with the mission's summary after a successful dispatch or cancel.
+HttpResponse Accepted(const ServiceContext& context, int64_t mission_id,
+                      const RoutedRequest& request) {
+  StatusOr<storage::MissionRecord> record = context.store().GetMission(mission_id);
+  if (!record.ok()) return StoreProblem(record.status(), request);
+  HttpResponse response = JsonResponse(202, MissionEnvelope(*record).dump());
+  response.SetHeader("Location", "/v1/missions/" + std::to_string(mission_id));
+  return response;
+}
+
+HttpResponse Dispatch(const ServiceContext& context, const RoutedRequest& request) {
+  HttpResponse problem;
+  std::optional<int64_t> id = PathId(request, &problem);
+  if (!id) return problem;
+  std::optional<json> body = ReadJsonBody(request, {"application/json"}, &problem);
+  if (!body) return problem;
+  if (!body->is_object()) {
+    return InvalidProblem({StatusCode::kInvalidArgument, "", "expected a JSON object"}, request);
+  }
+  auto robot_id = body->find("robot_id");
+  if (robot_id == body->end()) {
+    return InvalidProblem({StatusCode::kInvalidArgument, "/robot_id", "is required"}, request);
+  }
+  if (!robot_id->is_string() || robot_id->get_ref<const std::string&>().empty()) {
+    return InvalidProblem({StatusCode::kInvalidArgument, "/robot_id", "must be a non-empty string"},
+                          request);
+  }
+  for (const auto& [key, value] : body->items()) {
+    if (key != "robot_id") {
+      return InvalidProblem({StatusCode::kInvalidArgument, "/" + key, "is not a known member"},
+                            request);
+    }
+  }
+  if (!context.options.fleet) return NoFleet(request);
+  Status status = context.options.fleet->Dispatch(*id, robot_id->get<std::string>());
+  if (!status.ok()) return StoreProblem(status, request);
+  return Accepted(context, *id, request);
+}
+
+HttpResponse Cancel(const ServiceContext& context, const RoutedRequest& request) {
+  HttpResponse problem;
+  std::optional<int64_t> id = PathId(request, &problem);
+  if (!id) return problem;
+  if (!context.options.fleet) return NoFleet(request);
+  Status status = context.options.fleet->Cancel(*id);
+  if (!status.ok()) return StoreProblem(status, request);
+  return Accepted(context, *id, request);
+}
+
+HttpResponse ListRobots(const ServiceContext& context, const RoutedRequest& request) {
+  if (!context.options.fleet) return NoFleet(request);
+  json robots = json::array();
+  for (const RobotView& robot : context.options.fleet->ListRobots()) {
+    robots.push_back(RobotToJson(robot));
+  }
+  return JsonResponse(200, json{{"robots", robots}}.dump());
+}
+
+HttpResponse GetRobot(const ServiceContext& context, const RoutedRequest& request) {
+  if (!context.options.fleet) return NoFleet(request);
+  StatusOr<RobotView> robot = context.options.fleet->GetRobot(request.path_params.at("id"));
+  if (!robot.ok()) return StoreProblem(robot.status(), request);
+  return JsonResponse(200, RobotToJson(*robot).dump());
+}
+
+// One SSE frame. data_json is a single-line JSON dump, so one data line suffices.
+std::string EventFrame(const FleetEvent& event) {
+  return "event: " + event.event + "\ndata: " + event.data_json + "\n\n";
+}
+
+HttpResponse Events(const ServiceContext& context, const RoutedRequest& request) {
+  HttpResponse problem;
+  std::optional<int64_t> id = PathId(request, &problem);
+  if (!id) return problem;
+  std::optional<int64_t> hz = QueryInteger(request, "hz", 1, 50, 5, &problem);
+  if (!hz) return problem;
+  if (StatusOr<storage::MissionRecord> record = context.store().GetMission(*id); !record.ok()) {
+    return StoreProblem(record.status(), request);
+  }
+  Fleet* fleet = context.options.fleet;
+  if (!fleet) return NoFleet(request);
+  HttpResponse response;
+  response.SetHeader("Content-Type", "text/event-stream");
+  response.SetHeader("Cache-Control", "no-cache");
+  // Reverse proxies (nginx) would otherwise buffer the stream.
+  response.SetHeader("X-Accel-Buffering", "no");
+  response.start_stream = [fleet, mission_id = *id,
+                           hz = static_cast<double>(*hz)](std::shared_ptr<ResponseStream> stream) {
+    // A weak reference: the stream holds the subscription, which must not keep the stream.
+    std::weak_ptr<ResponseStream> weak = stream;
+    std::unique_ptr<Fleet::Subscription> subscription =
+        fleet->Subscribe(mission_id, hz, [weak](const FleetEvent& event) {
+          std::shared_ptr<ResponseStream> live = weak.lock();
+          if (!live) return;
+          live->Write(EventFrame(event));
+          if (event.last) live->Close();
+        });
+    stream->Hold(std::shared_ptr<Fleet::Subscription>(std::move(subscription)));
+  };
+  return response;
+}
+
+}  // namespace
+
+void AddFleetRoutes(const ServiceContext& context, std::vector<Route>* routes) {
+  using storage::Role;
+  routes->push_back({"POST",
+                     "/v1/missions/{id}/dispatch",
+                     Role::kOperator,
+                     "Send a planned (or aborted, cancelled) mission to an idle online robot",
+                     {202, 400, 401, 403, 404, 409, 415, 422, 503},
+                     "DispatchRequest",
+                     "MissionSummary",
+                     {},
+                     [context](const RoutedRequest& r) { return Dispatch(context, r); }});
+  routes->push_back({"POST",
+                     "/v1/missions/{id}/cancel",
+                     Role::kOperator,
+                     "Cancel a planned mission, or ask its robot to stop an active one",
+                     {202, 401, 403, 404, 409, 503},
+                     "",
+                     "MissionSummary",
+                     {},
+                     [context](const RoutedRequest& r) { return Cancel(context, r); }});
+  routes->push_back({"GET",
+                     "/v1/missions/{id}/events",
+                     Role::kViewer,
+                     "Server-Sent Events: the mission's status changes and downsampled "
+                     "telemetry, until it ends",
+                     {200, 400, 401, 403, 404, 503},
+                     "",
+                     "",
+                     {"hz"},
+                     [context](const RoutedRequest& r) { return Events(context, r); }});
+  routes->push_back({"GET",
+                     "/v1/robots",
+                     Role::kViewer,
+                     "Every robot furrowd has seen, with status, pose and current mission",
+                     {200, 401, 403, 503},
+                     "",
+                     "RobotList",
+                     {},
+                     [context](const RoutedRequest& r) { return ListRobots(context, r); }});
+  routes->push_back({"GET",
+                     "/v1/robots/{id}",
+                     Role::kViewer,
+                     "One robot",
+                     {200, 401, 403, 404, 503},
+                     "",
+                     "Robot",
+                     {},
+                     [context](const RoutedRequest& r) { return GetRobot(context, r); }});
+}
+
+}  // namespace furrow::api

@@ -1,0 +1,273 @@
+#include "agent.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <utility>
+
+#include "engine/path.h"
+
+namespace furrow::agent {
+
+namespace {
+
+using fleet::RobotMode;
+
+std::string OutcomeDetail(RunOutcome outcome, const TrackStep& step, double time_s,
+                          double timeout_s) {
+  char buf[160];
+  if (outcome == RunOutcome::kLateralErrorAbort) {
+    std::snprintf(buf, sizeof buf, "%s: %.3f m off the path", RunOutcomeName(outcome),
+                  step.lateral_error_m);
+  } else {
+    std::snprintf(buf, sizeof buf, "%s: %.1f s > %.1f s", RunOutcomeName(outcome), time_s,
+                  timeout_s);
+  }
+  return buf;
+}
+
+}  // namespace
+
+Agent::Agent(AgentConfig config, RobotBackend& backend, fleet::RobotLink* link)
+    : config_(std::move(config)), backend_(backend), link_(link) {
+  state_.robot_id = config_.robot_id;
+  UpdatePose();
+}
+
+bool Agent::active() const {
+  return state_.mode == RobotMode::kAccepted || state_.mode == RobotMode::kRunning ||
+         state_.mode == RobotMode::kPaused;
+}
+
+void Agent::OnMission(const fleet::MissionOrder& order) {
+  std::lock_guard<std::mutex> lock(inbox_mu_);
+  orders_.push_back(order);
+}
+
+void Agent::OnCommand(const fleet::Command& command) {
+  std::lock_guard<std::mutex> lock(inbox_mu_);
+  commands_.push_back(command);
+}
+
+void Agent::Tick(double wall_now_s) {
+  DrainInbox(wall_now_s);
+  if (state_.mode == RobotMode::kAccepted) {
+    state_.mode = RobotMode::kRunning;
+    changed_ = true;
+  }
+  const VelocityCommand command = active() ? Control() : VelocityCommand{};
+  if (active()) {
+    backend_.SendVelocity(command);
+  } else {
+    backend_.Stop();
+  }
+  last_command_ = command;
+  backend_.Advance();
+  UpdatePose();
+  if (wall_now_s - last_flush_wall_s_ >= config_.telemetry_batch_period_s) {
+    FlushTelemetry(wall_now_s);
+  }
+  Publish(wall_now_s);
+}
+
+void Agent::Shutdown(double wall_now_s) {
+  backend_.Stop();
+  last_command_ = {};
+  if (active()) Finish(RobotMode::kAborted, "agent stopped");
+  FlushTelemetry(wall_now_s);
+  changed_ = true;
+  Publish(wall_now_s);
+}
+
+void Agent::DrainInbox(double wall_now_s) {
+  std::deque<fleet::MissionOrder> orders;
+  std::deque<fleet::Command> commands;
+  {
+    std::lock_guard<std::mutex> lock(inbox_mu_);
+    orders.swap(orders_);
+    commands.swap(commands_);
+  }
+  for (const fleet::MissionOrder& order : orders) HandleOrder(order, wall_now_s);
+  for (const fleet::Command& command : commands) HandleCommand(command);
+}
+
+void Agent::HandleOrder(const fleet::MissionOrder& order, double wall_now_s) {
+  if (order.robot_id != config_.robot_id) return;
+  if (order.dispatch_id == state_.dispatch_id && state_.mission_id != 0) return;  // a re-send
+  if (active()) {
+    if (order.mission_id == state_.mission_id) {
+      // furrowd dispatched the mission being worked on again (e.g. after its restart).
+      state_.dispatch_id = order.dispatch_id;
+    } else {
+      Log("rejected", "mission " + std::to_string(order.mission_id) + " (dispatch " +
+                          std::to_string(order.dispatch_id) + "): busy with mission " +
+                          std::to_string(state_.mission_id));
+    }
+    changed_ = true;  // the state shows what the robot works on
+    return;
+  }
+
+  FlushTelemetry(wall_now_s);  // anything left of the previous mission
+  tracker_.reset();
+  paused_ = false;
+  steps_ = 0;
+  state_.mission_id = order.mission_id;
+  state_.dispatch_id = order.dispatch_id;
+  state_.progress = 0;
+  state_.last_seq = -1;
+  state_.mission_time_s = 0;
+  state_.detail.clear();
+  changed_ = true;
+
+  Status status = order.robot.Validate();
+  if (status.ok() && !(std::isfinite(order.sample_step_m) && order.sample_step_m > 0)) {
+    status = Status::InvalidArgument("sample_step_m must be positive and finite");
+  }
+  if (status.ok()) {
+    PlanParams params;
+    params.robot = order.robot;
+    params.sample_step_m = order.sample_step_m;
+    StatusOr<std::unique_ptr<MissionTracker>> tracker = MissionTracker::Create(
+        MissionFromSegments(order.segments, params), ConfigForRobot(config_.control, order.robot));
+    status = tracker.ok() ? backend_.BeginMission((*tracker)->mission()) : tracker.status();
+    if (status.ok()) tracker_ = std::move(*tracker);
+  }
+  if (!status.ok()) {
+    state_.mode = RobotMode::kAborted;
+    state_.detail = "invalid mission: " + status.message();
+    Log("rejected", "mission " + std::to_string(order.mission_id) + ": " + state_.detail);
+  } else {
+    state_.mode = RobotMode::kAccepted;
+    char what[160];
+    std::snprintf(what, sizeof what, "mission %lld (dispatch %u, %zu segments, %.1f m)",
+                  static_cast<long long>(order.mission_id), order.dispatch_id,
+                  order.segments.size(), tracker_->length_m());
+    Log("accepted", what);
+  }
+  Publish(wall_now_s);
+}
+
+void Agent::HandleCommand(const fleet::Command& command) {
+  if (command.robot_id != config_.robot_id) return;
+  if (command.command_id == state_.command_id && state_.command_id != 0) return;  // a re-send
+  const bool applies = active() && command.mission_id == state_.mission_id;
+  if (applies) {
+    switch (command.kind) {
+      case fleet::CommandKind::kCancel:
+        Finish(RobotMode::kCancelled, "");
+        break;
+      case fleet::CommandKind::kPause:
+        paused_ = true;
+        break;
+      case fleet::CommandKind::kResume:
+        paused_ = false;
+        break;
+    }
+  }
+  Log("command", std::string(fleet::CommandKindName(command.kind)) + " " +
+                     std::to_string(command.command_id) + " for mission " +
+                     std::to_string(command.mission_id) +
+                     (applies ? " applied" : " does not apply"));
+  state_.command_id = command.command_id;  // echoed either way, so furrowd stops re-sending
+  changed_ = true;
+}
+
+VelocityCommand Agent::Control() {
+  const std::optional<PoseReading> reading = backend_.LatestPose();
+  std::string hold;
+  if (!reading || backend_.now_s() - reading->stamp_s > config_.pose_timeout_s) {
+    hold = "holding: pose stale";
+  } else if (config_.on_link_loss == LinkLossPolicy::kStop && link_ != nullptr &&
+             link_->seconds_since_link_up() > config_.link_timeout_s) {
+    hold = "holding: link to furrowd lost";
+  }
+  const RobotMode mode = paused_ || !hold.empty() ? RobotMode::kPaused : RobotMode::kRunning;
+  if (mode != state_.mode || hold != state_.detail) {
+    if (hold != state_.detail) Log("hold", hold.empty() ? "released" : hold);
+    state_.mode = mode;
+    state_.detail = hold;
+    changed_ = true;
+  }
+  if (mode == RobotMode::kPaused) return {};
+
+  const double time_s = static_cast<double>(steps_) * config_.control.period_s;
+  const TrackStep step = tracker_->Update(reading->measured, reading->true_pose, time_s);
+  state_.mission_time_s = time_s;
+  // The projection may step back a little within a piece; progress reported only grows.
+  state_.progress = std::max(state_.progress, step.progress);
+  // Samples at telemetry_hz of mission time, and the last period of the mission.
+  if (step.finished || time_s * config_.telemetry_hz + 1e-9 >= state_.last_seq + 1.0) {
+    TakeSample(step, *reading);
+  }
+  if (step.finished) {
+    if (step.outcome == RunOutcome::kReachedEnd) {
+      Finish(RobotMode::kCompleted, "");
+    } else {
+      Finish(RobotMode::kAborted, OutcomeDetail(step.outcome, step, time_s, tracker_->timeout_s()));
+    }
+    return {};
+  }
+  ++steps_;
+  return step.command;
+}
+
+void Agent::TakeSample(const TrackStep& step, const PoseReading& reading) {
+  fleet::TelemetrySample sample;
+  sample.seq = ++state_.last_seq;
+  sample.t_s = state_.mission_time_s;
+  sample.x_m = reading.true_pose.x_m;
+  sample.y_m = reading.true_pose.y_m;
+  sample.heading_rad = reading.true_pose.theta_rad;
+  sample.speed_mps = reading.true_speed_mps;
+  sample.lateral_error_m = step.lateral_error_m;
+  sample.heading_error_rad = step.heading_error_rad;
+  sample.segment = step.segment;
+  pending_.push_back(sample);
+}
+
+void Agent::Finish(RobotMode mode, std::string detail) {
+  Log("ended", "mission " + std::to_string(state_.mission_id) + ": " +
+                   (mode == RobotMode::kCompleted   ? std::string("completed")
+                    : mode == RobotMode::kCancelled ? std::string("cancelled")
+                                                    : "aborted (" + detail + ")"));
+  state_.mode = mode;
+  state_.detail = std::move(detail);
+  tracker_.reset();
+  paused_ = false;
+  changed_ = true;
+  // The batch goes out with this Tick's flush check forced.
+  last_flush_wall_s_ = -1e9;
+}
+
+void Agent::FlushTelemetry(double wall_now_s) {
+  last_flush_wall_s_ = wall_now_s;
+  if (pending_.empty() || link_ == nullptr) return;
+  if (Status s = link_->SendTelemetry(state_.mission_id, std::move(pending_)); !s.ok()) {
+    // The link keeps what it could not send for the re-send after a reconnect.
+    Log("error", "telemetry: " + s.message());
+  }
+  pending_.clear();
+}
+
+void Agent::UpdatePose() {
+  if (const std::optional<PoseReading> reading = backend_.LatestPose()) {
+    state_.x_m = reading->true_pose.x_m;
+    state_.y_m = reading->true_pose.y_m;
+    state_.heading_rad = reading->true_pose.theta_rad;
+    state_.speed_mps = reading->true_speed_mps;
+  }
+}
+
+void Agent::Publish(double wall_now_s) {
+  if (link_ == nullptr) return;
+  if (!changed_ && wall_now_s - last_publish_wall_s_ < config_.state_period_s) return;
+  if (Status s = link_->PublishState(state_); !s.ok()) Log("error", "state: " + s.message());
+  changed_ = false;
+  last_publish_wall_s_ = wall_now_s;
+}
+
+void Agent::Log(const std::string& event, const std::string& message) const {
+  if (config_.log) config_.log(event, message);
+}
+
+}  // namespace furrow::agent

@@ -1,0 +1,115 @@
+// Agent: furrow-agent's mission logic — orders and commands in, the control loop against a
+// RobotBackend, state and telemetry out through a fleet::RobotLink.
+//
+// Contract:
+//  - OnMission() / OnCommand() may be called from any thread (Fast DDS listener threads); they
+//    only queue. Everything else runs on the control loop's thread: Tick() once per control
+//    period (config.period_s of backend time), with the wall clock's reading for the state and
+//    telemetry cadences.
+//  - Orders: a repeated dispatch_id is ignored; an order for another mission while one is
+//    accepted, running or paused is rejected by staying on the current mission (the state keeps
+//    showing its mission and dispatch ids); a new dispatch of the current mission only updates
+//    the echoed dispatch_id. Otherwise the path is rebuilt with SamplePath(order.segments,
+//    order.robot, order.sample_step_m), the state goes accepted (echoing dispatch_id), then
+//    running on the next Tick(). An order that does not sample into a path is acknowledged with
+//    mode aborted and the reason in `detail`.
+//  - Tracking: MissionTracker::Update() every period of mission time; mission time stops while
+//    paused or held. Telemetry samples (seq from 0 per mission, no gaps) are taken at
+//    telemetry_hz of mission time and at the mission's last period, and sent in batches every
+//    telemetry_batch_period_s of wall time and when the mission ends.
+//  - Ends: completed (progress 1) at the path's end; aborted (detail: the RunOutcome name) on the
+//    lateral-error or timeout rule; cancelled on a cancel command. Zero velocity after each.
+//  - Commands (dedup by command_id, echoed once applied, also when they do not apply):
+//    cancel, pause (zero velocity, mode paused, mission time stops), resume.
+//  - Safety holds (zero velocity, mission time stops, mode paused with the reason in detail,
+//    released by themselves): no pose for pose_timeout_s of backend time; the link to furrowd
+//    lost for more than link_timeout_s when on_link_loss is kStop (kContinue keeps going; the
+//    link keeps the unacknowledged telemetry). Idle robots are always commanded zero.
+//  - State: published at every change of mode, ids or detail, and every state_period_s of
+//    wall time otherwise. Shutdown() commands zero velocity, aborts an active mission (detail
+//    "agent stopped"), flushes telemetry and publishes the final state.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "backend.h"
+#include "dds/robot_link.h"
+#include "dds/types.h"
+#include "engine/simulation.h"
+#include "tracker.h"
+
+namespace furrow::agent {
+
+enum class LinkLossPolicy { kContinue, kStop };
+
+struct AgentConfig {
+  std::string robot_id;
+  // Controller, progress rules and period; the robot's limits come with each order.
+  SimulationConfig control;
+  double telemetry_hz = 10;
+  double telemetry_batch_period_s = 0.2;  // wall time
+  double state_period_s = 0.2;            // wall time
+  double pose_timeout_s = 1;              // backend time
+  double link_timeout_s = 5;              // wall time
+  LinkLossPolicy on_link_loss = LinkLossPolicy::kContinue;
+  // Receives one (event, message) per event: accepted, rejected, ended, command, hold;
+  // null = silent.
+  std::function<void(const std::string& event, const std::string& message)> log;
+};
+
+class Agent {
+ public:
+  // `backend` and `link` must outlive the agent; `link` may be null until AttachLink().
+  Agent(AgentConfig config, RobotBackend& backend, fleet::RobotLink* link);
+
+  void AttachLink(fleet::RobotLink* link) { link_ = link; }
+  void OnMission(const fleet::MissionOrder& order);
+  void OnCommand(const fleet::Command& command);
+
+  void Tick(double wall_now_s);
+  void Shutdown(double wall_now_s);
+
+  const fleet::RobotState& state() const { return state_; }
+  // The command given to the backend in the last Tick().
+  const VelocityCommand& last_command() const { return last_command_; }
+  bool active() const;  // accepted, running or paused
+
+ private:
+  void DrainInbox(double wall_now_s);
+  void HandleOrder(const fleet::MissionOrder& order, double wall_now_s);
+  void HandleCommand(const fleet::Command& command);
+  VelocityCommand Control();
+  void Finish(fleet::RobotMode mode, std::string detail);
+  void TakeSample(const TrackStep& step, const PoseReading& reading);
+  void FlushTelemetry(double wall_now_s);
+  void UpdatePose();
+  void Publish(double wall_now_s);
+  void Log(const std::string& event, const std::string& message) const;
+
+  const AgentConfig config_;
+  RobotBackend& backend_;
+  fleet::RobotLink* link_;
+
+  std::mutex inbox_mu_;
+  std::deque<fleet::MissionOrder> orders_;  // guarded by inbox_mu_
+  std::deque<fleet::Command> commands_;     // guarded by inbox_mu_
+
+  fleet::RobotState state_;
+  std::unique_ptr<MissionTracker> tracker_;
+  bool paused_ = false;  // by command
+  int64_t steps_ = 0;    // control periods of mission time
+  std::vector<fleet::TelemetrySample> pending_;
+  double last_flush_wall_s_ = 0;
+  double last_publish_wall_s_ = -1e9;
+  bool changed_ = true;
+  VelocityCommand last_command_;
+};
+
+}  // namespace furrow::agent

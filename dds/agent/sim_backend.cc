@@ -1,0 +1,84 @@
+#include "sim_backend.h"
+
+#include <algorithm>
+#include <utility>
+
+namespace furrow::agent {
+
+StatusOr<std::unique_ptr<SimBackend>> SimBackend::Create(const SimulationConfig& config) {
+  std::unique_ptr<SimBackend> backend(new SimBackend(config));
+  if (Status s = backend->Reset(config.plant, Pose2D{}); !s.ok()) return s;
+  return backend;
+}
+
+Status SimBackend::Reset(const PlantParams& params, const Pose2D& start) {
+  PlantParams plant_params = params;
+  plant_params.ideal_actuators =
+      plant_params.ideal_actuators || config_.controller.loop == LoopKind::kIdeal;
+  StatusOr<Plant> plant = Plant::Create(plant_params, start, config_.period_s, config_.substeps);
+  if (!plant.ok()) return plant.status();
+  plant_.emplace(std::move(*plant));
+  rng_ = NormalRng(config_.seed);
+  drive_loop_ = MakeVelocityLoop(config_);
+  steer_loop_ = MakeVelocityLoop(config_);
+  engaged_ = false;
+  u_ = {};
+  Measure();
+  return Status::Ok();
+}
+
+Status SimBackend::BeginMission(const Mission& mission) {
+  if (mission.path.empty()) return Status::InvalidArgument("mission has no sampled path");
+  const PathSample& first = mission.path.front();
+  PlantParams params = config_.plant;
+  params.wheelbase_m = mission.params.robot.wheelbase_m;
+  return Reset(params, Pose2D{first.position.x(), first.position.y(), first.heading_rad});
+}
+
+void SimBackend::SendVelocity(const VelocityCommand& command) {
+  if (!drive_loop_) {  // LoopKind::kIdeal
+    u_ = plant_->Inverse(command);
+    return;
+  }
+  const Measurement& measured = reading_->measured;
+  const double e_drive = (command.speed_mps - measured.speed_mps) / config_.speed_scale_mps;
+  const double e_steer =
+      (command.angular_speed_radps - measured.angular_speed_radps) / config_.turn_scale_radps;
+  if (!engaged_) {
+    // Bumpless start from the actuators' resting signals, as Simulate() does.
+    drive_loop_->Reset(0, e_drive);
+    steer_loop_->Reset(0, e_steer);
+    engaged_ = true;
+  }
+  u_.drive = drive_loop_->Update(e_drive);
+  u_.steer = steer_loop_->Update(e_steer);
+  if (config_.controller.loop == LoopKind::kFeedforwardPi) {
+    // The loops only trim the kinematic inverse.
+    const ActuatorCommand ff = plant_->Inverse(command);
+    u_.drive = std::clamp(ff.drive + u_.drive, -1.0, 1.0);
+    u_.steer = std::clamp(ff.steer + u_.steer, -1.0, 1.0);
+  }
+}
+
+void SimBackend::Stop() {
+  u_ = {};
+  engaged_ = false;
+}
+
+void SimBackend::Advance() {
+  plant_->Step(u_);
+  time_s_ += config_.period_s;
+  Measure();
+}
+
+void SimBackend::Measure() {
+  const PlantState& state = plant_->state();
+  PoseReading reading;
+  reading.measured = plant_->Measure(config_.sensors, rng_);
+  reading.true_pose = state.pose;
+  reading.true_speed_mps = state.speed_mps;
+  reading.stamp_s = time_s_;
+  reading_ = reading;
+}
+
+}  // namespace furrow::agent

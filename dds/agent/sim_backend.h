@@ -1,0 +1,51 @@
+// SimBackend: the engine's simulated robot behind RobotBackend — the plant, sensor and inner
+// velocity-loop models `furrow simulate` uses, from one SimulationConfig.
+//
+// Contract: Create() fails with kInvalidArgument on a bad plant, period or sub-step count. The
+// robot starts at rest at the origin. BeginMission() puts it at rest on the mission's first
+// sample with the mission robot's wheelbase, restarts the sensor noise from config.seed and
+// the inner loops from scratch, so that a mission driven without pauses reproduces
+// furrow::Simulate(mission, ConfigForRobot(config, robot)) sample for sample. SendVelocity()
+// runs the inner loops (or the kinematic inverse for LoopKind::kIdeal) on the current
+// measurement; Advance() steps the plant by config.period_s and takes the next measurement.
+#pragma once
+
+#include <memory>
+#include <optional>
+
+#include "backend.h"
+#include "engine/plant.h"
+#include "engine/simulation.h"
+
+namespace furrow::agent {
+
+class SimBackend : public RobotBackend {
+ public:
+  static StatusOr<std::unique_ptr<SimBackend>> Create(const SimulationConfig& config);
+
+  Status BeginMission(const Mission& mission) override;
+  void SendVelocity(const VelocityCommand& command) override;
+  void Stop() override;
+  void Advance() override;
+  std::optional<PoseReading> LatestPose() const override { return reading_; }
+  double now_s() const override { return time_s_; }
+  bool simulated() const override { return true; }
+
+  const PlantState& plant_state() const { return plant_->state(); }
+
+ private:
+  explicit SimBackend(const SimulationConfig& config) : config_(config), rng_(config.seed) {}
+  Status Reset(const PlantParams& params, const Pose2D& start);
+  void Measure();
+
+  SimulationConfig config_;
+  std::optional<Plant> plant_;
+  NormalRng rng_;
+  std::unique_ptr<VelocityLoop> drive_loop_, steer_loop_;
+  bool engaged_ = false;  // the loops have had their bumpless start
+  ActuatorCommand u_;
+  std::optional<PoseReading> reading_;
+  double time_s_ = 0;  // the backend's clock: total simulated time, across missions
+};
+
+}  // namespace furrow::agent

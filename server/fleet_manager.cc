@@ -1,0 +1,842 @@
+#include "server/fleet_manager.h"
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "api/codec.h"
+
+namespace furrow::server {
+namespace {
+
+using fleet::RobotMode;
+using nlohmann::json;
+using storage::MissionStatus;
+using SteadyClock = std::chrono::steady_clock;
+
+constexpr int64_t kIdEpochUnixS = 1577836800;  // 2020-01-01T00:00:00Z
+constexpr auto kTick = std::chrono::milliseconds(100);
+
+SteadyClock::duration Seconds(double s) {
+  return std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(s));
+}
+
+Status FailedPrecondition(std::string message) {
+  return Status(StatusCode::kFailedPrecondition, std::move(message));
+}
+
+bool IsTerminal(MissionStatus status) {
+  return status == MissionStatus::kCompleted || status == MissionStatus::kAborted ||
+         status == MissionStatus::kCancelled;
+}
+
+bool IsWorking(RobotMode mode) {
+  return mode == RobotMode::kAccepted || mode == RobotMode::kRunning || mode == RobotMode::kPaused;
+}
+
+std::optional<RobotMode> ParseMode(const std::string& name) {
+  for (RobotMode mode :
+       {RobotMode::kIdle, RobotMode::kAccepted, RobotMode::kRunning, RobotMode::kPaused,
+        RobotMode::kCompleted, RobotMode::kAborted, RobotMode::kCancelled}) {
+    if (name == fleet::RobotModeName(mode)) return mode;
+  }
+  return std::nullopt;
+}
+
+// The mission status a robot's mode stands for; nullopt for idle (no claim about the mission).
+std::optional<MissionStatus> StatusForMode(RobotMode mode) {
+  switch (mode) {
+    case RobotMode::kIdle:
+      return std::nullopt;
+    case RobotMode::kAccepted:
+      return MissionStatus::kAccepted;
+    case RobotMode::kRunning:
+    case RobotMode::kPaused:
+      return MissionStatus::kRunning;
+    case RobotMode::kCompleted:
+      return MissionStatus::kCompleted;
+    case RobotMode::kAborted:
+      return MissionStatus::kAborted;
+    case RobotMode::kCancelled:
+      return MissionStatus::kCancelled;
+  }
+  return std::nullopt;
+}
+
+// The next status on the way from `from` to `to`: the forward lifecycle is walked one step at a
+// time (the Store allows no skips); aborted and cancelled are reached directly.
+MissionStatus NextStep(MissionStatus from, MissionStatus to) {
+  if (to == MissionStatus::kAborted || to == MissionStatus::kCancelled) return to;
+  if (from == MissionStatus::kDispatched) return MissionStatus::kAccepted;
+  if (from == MissionStatus::kAccepted) return MissionStatus::kRunning;
+  return MissionStatus::kCompleted;
+}
+
+struct Robot {
+  std::string id;
+  bool alive = false;
+  bool have_state = false;
+  fleet::RobotState state;
+  int64_t last_seen_unix_ms = 0;
+  SteadyClock::time_point last_persist{};
+  std::string persisted_status;  // status at the last UpsertRobot, "" before any
+  bool dirty = false;            // changed since the last UpsertRobot
+};
+
+// A mission that is active in the Store and followed here.
+struct Tracked {
+  int64_t mission_id = 0;
+  std::string robot_id;
+  MissionStatus status = MissionStatus::kDispatched;
+  double progress = 0;
+  double emitted_progress = -1;  // progress in the last status event
+  uint32_t dispatch_id = 0;
+  std::optional<fleet::MissionOrder> order;  // set until the robot echoes it
+  std::optional<fleet::Command> cancel;      // set until the robot echoes it
+  SteadyClock::time_point next_send{};
+  // Taken over from the Store at start: the robot's report of this mission counts as the echo
+  // whatever its dispatch id (the order may predate this process).
+  bool resumed = false;
+  std::optional<SteadyClock::time_point> resume_deadline;  // until the robot is seen
+};
+
+struct Subscriber {
+  int64_t mission_id = 0;
+  double min_period_s = 0.2;
+  double next_t_s = -std::numeric_limits<double>::infinity();
+  std::function<void(const api::FleetEvent&)> on_event;
+  bool ended = false;  // the final status went out
+};
+
+// What the link's callbacks and the telemetry writer hand to the worker. Shared, because the
+// writer may still run a copy of its commit callback after the manager cleared it.
+struct Inbox {
+  struct Item {
+    bool is_state = false;
+    fleet::RobotState state;  // is_state
+    std::string robot_id;
+    bool alive = false;  // !is_state
+    int64_t at_unix_ms = 0;
+  };
+  std::mutex mu;
+  std::condition_variable cv;
+  bool stopped = false;
+  std::deque<Item> items;
+  std::set<int64_t> committed;                    // missions with newly committed telemetry
+  std::map<int64_t, std::string> mission_robots;  // who sends each mission's telemetry
+};
+
+json StateJson(const Robot& robot, const std::string& status) {
+  const fleet::RobotState& s = robot.state;
+  return {{"status", status},
+          {"mission_id", s.mission_id},
+          {"mode", robot.have_state ? fleet::RobotModeName(s.mode) : ""},
+          {"progress", s.progress},
+          {"x_m", s.x_m},
+          {"y_m", s.y_m},
+          {"heading_rad", s.heading_rad},
+          {"speed_mps", s.speed_mps},
+          {"dispatch_id", s.dispatch_id},
+          {"command_id", s.command_id},
+          {"detail", s.detail}};
+}
+
+class Manager;
+
+class SubscriptionImpl : public api::Fleet::Subscription {
+ public:
+  SubscriptionImpl(Manager* manager, uint64_t id) : manager_(manager), id_(id) {}
+  ~SubscriptionImpl() override;
+
+ private:
+  Manager* const manager_;
+  const uint64_t id_;
+};
+
+class Manager : public FleetManager {
+ public:
+  explicit Manager(const FleetManagerOptions& options)
+      : options_(options), store_(*options.store), inbox_(std::make_shared<Inbox>()) {}
+  ~Manager() override { Stop(); }
+
+  Status Load() {
+    StatusOr<std::vector<storage::RobotRecord>> records = store_.ListRobots();
+    if (!records.ok()) return records.status();
+    for (const storage::RobotRecord& record : *records) {
+      Robot& robot = robots_[record.id];
+      robot.id = record.id;
+      robot.last_seen_unix_ms = record.last_seen_unix_ms;
+      robot.persisted_status = "offline";
+      json state = json::parse(record.state_json, nullptr, false);
+      if (!state.is_object()) continue;
+      fleet::RobotState& s = robot.state;
+      s.robot_id = record.id;
+      s.mission_id = state.value("mission_id", int64_t{0});
+      s.progress = state.value("progress", 0.0);
+      s.x_m = state.value("x_m", 0.0);
+      s.y_m = state.value("y_m", 0.0);
+      s.heading_rad = state.value("heading_rad", 0.0);
+      s.speed_mps = state.value("speed_mps", 0.0);
+      s.dispatch_id = state.value("dispatch_id", uint32_t{0});
+      s.command_id = state.value("command_id", uint32_t{0});
+      s.detail = state.value("detail", "");
+      if (auto mode = ParseMode(state.value("mode", ""))) {
+        s.mode = *mode;
+        robot.have_state = true;
+      }
+      SeeIds(s);
+    }
+    const auto deadline = SteadyClock::now() + Seconds(options_.resume_grace_s);
+    for (MissionStatus status :
+         {MissionStatus::kDispatched, MissionStatus::kAccepted, MissionStatus::kRunning}) {
+      storage::MissionFilter filter;
+      filter.status = status;
+      storage::ListQuery page;
+      page.limit = 500;
+      for (;;) {
+        StatusOr<std::vector<storage::MissionRecord>> missions = store_.ListMissions(filter, page);
+        if (!missions.ok()) return missions.status();
+        for (const storage::MissionRecord& record : *missions) {
+          Tracked tracked;
+          tracked.mission_id = record.id;
+          tracked.robot_id = record.robot_id;
+          tracked.status = record.status;
+          tracked.resumed = true;
+          tracked.resume_deadline = deadline;
+          if (status == MissionStatus::kDispatched) {
+            StatusOr<fleet::MissionOrder> order = BuildOrder(record);
+            if (!order.ok()) return order.status();
+            tracked.order = std::move(order).value();
+            tracked.dispatch_id = NextId();
+            tracked.order->dispatch_id = tracked.dispatch_id;
+          }
+          Robot& robot = robots_[record.robot_id];
+          robot.id = record.robot_id;
+          tracked_[record.id] = std::move(tracked);
+          Log(LogLevel::kInfo, "mission_resumed",
+              {{"mission_id", record.id},
+               {"robot_id", record.robot_id},
+               {"status", storage::MissionStatusName(record.status)}});
+        }
+        if (static_cast<int>(missions->size()) < page.limit) break;
+        page.after_id = missions->back().id;
+      }
+    }
+    return Status::Ok();
+  }
+
+  fleet::FleetLinkCallbacks LinkCallbacks() override {
+    fleet::FleetLinkCallbacks callbacks;
+    callbacks.on_state = [this](const fleet::RobotState& state) {
+      Inbox::Item item;
+      item.is_state = true;
+      item.state = state;
+      item.robot_id = state.robot_id;
+      Post(std::move(item));
+    };
+    callbacks.on_robot_alive = [this](const std::string& robot_id, bool alive) {
+      Inbox::Item item;
+      item.robot_id = robot_id;
+      item.alive = alive;
+      Post(std::move(item));
+    };
+    callbacks.on_telemetry = [this](const fleet::TelemetryBatch& batch) { OnTelemetry(batch); };
+    return callbacks;
+  }
+
+  void Start(fleet::FleetLink* link) override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (worker_.joinable() || stopped_) return;
+      link_ = link;
+    }
+    store_.telemetry_writer().SetCommitCallback([inbox = inbox_](int64_t mission_id) {
+      {
+        std::lock_guard<std::mutex> lock(inbox->mu);
+        inbox->committed.insert(mission_id);
+      }
+      inbox->cv.notify_one();
+    });
+    worker_ = std::thread([this] { Run(); });
+  }
+
+  void Stop() override {
+    {
+      std::lock_guard<std::mutex> lock(inbox_->mu);
+      inbox_->stopped = true;
+    }
+    inbox_->cv.notify_one();
+    std::lock_guard<std::mutex> stop_lock(stop_mu_);
+    if (worker_.joinable()) {
+      worker_.join();
+      store_.telemetry_writer().SetCommitCallback(nullptr);
+    }
+    std::lock_guard<std::mutex> lock(mu_);
+    stopped_ = true;
+    link_ = nullptr;
+  }
+
+  Status Dispatch(int64_t mission_id, const std::string& robot_id) override {
+    // The order is built before taking the lock: sampling a large mission takes a while.
+    StatusOr<storage::MissionRecord> record = store_.GetMission(mission_id);
+    if (!record.ok()) return record.status();
+    StatusOr<fleet::MissionOrder> order = BuildOrder(*record);
+    if (!order.ok()) return order.status();
+    order->robot_id = robot_id;
+
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopped_ || link_ == nullptr) return Status::Internal("the fleet link is not running");
+    auto robot = robots_.find(robot_id);
+    if (robot == robots_.end()) {
+      return Status::NotFound("robot '" + robot_id + "' is not known (furrowd has never seen it)");
+    }
+    const std::string robot_status = StatusOf(robot->second);
+    if (robot_status != "online") {
+      return FailedPrecondition("robot '" + robot_id + "' is " + robot_status +
+                                BusyDetail(robot->second));
+    }
+    // Read again under the lock: a concurrent dispatch or cancel may have changed it.
+    record = store_.GetMission(mission_id);
+    if (!record.ok()) return record.status();
+    const MissionStatus status = record->status;
+    if (status != MissionStatus::kPlanned && status != MissionStatus::kAborted &&
+        status != MissionStatus::kCancelled) {
+      return FailedPrecondition("mission " + std::to_string(mission_id) + " is " +
+                                storage::MissionStatusName(status) +
+                                "; only planned, aborted or cancelled missions can be dispatched");
+    }
+    StatusOr<storage::MissionRecord> updated =
+        store_.UpdateMissionStatus(mission_id, MissionStatus::kDispatched, robot_id);
+    if (!updated.ok()) return updated.status();
+
+    Tracked& tracked = tracked_[mission_id];
+    tracked = Tracked{};
+    tracked.mission_id = mission_id;
+    tracked.robot_id = robot_id;
+    tracked.dispatch_id = NextId();
+    order->dispatch_id = tracked.dispatch_id;
+    tracked.order = std::move(order).value();
+    SendDue(tracked, SteadyClock::now());
+    EmitStatus(tracked);
+    Log(LogLevel::kInfo, "mission_dispatched",
+        {{"mission_id", mission_id}, {"robot_id", robot_id}, {"dispatch_id", tracked.dispatch_id}});
+    Persist(robot->second);
+    return Status::Ok();
+  }
+
+  Status Cancel(int64_t mission_id) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopped_ || link_ == nullptr) return Status::Internal("the fleet link is not running");
+    StatusOr<storage::MissionRecord> record = store_.GetMission(mission_id);
+    if (!record.ok()) return record.status();
+    auto tracked = tracked_.find(mission_id);
+    if (record->status == MissionStatus::kPlanned || tracked == tracked_.end()) {
+      if (record->status != MissionStatus::kPlanned && !storage::IsActive(record->status)) {
+        return FailedPrecondition("mission " + std::to_string(mission_id) + " is " +
+                                  storage::MissionStatusName(record->status) +
+                                  "; only planned or active missions can be cancelled");
+      }
+      StatusOr<storage::MissionRecord> updated =
+          store_.UpdateMissionStatus(mission_id, MissionStatus::kCancelled);
+      if (!updated.ok()) return updated.status();
+      Tracked gone;
+      gone.mission_id = mission_id;
+      gone.robot_id = record->robot_id;
+      gone.status = MissionStatus::kCancelled;
+      EmitStatus(gone);
+      return Status::Ok();
+    }
+    Tracked& t = tracked->second;
+    if (t.cancel) return Status::Ok();  // already on its way
+    t.order.reset();                    // a cancel supersedes an unacknowledged order
+    t.cancel = fleet::Command{t.robot_id, NextId(), mission_id, fleet::CommandKind::kCancel};
+    t.next_send = {};
+    SendDue(t, SteadyClock::now());
+    Log(LogLevel::kInfo, "mission_cancel_sent",
+        {{"mission_id", mission_id},
+         {"robot_id", t.robot_id},
+         {"command_id", t.cancel->command_id}});
+    return Status::Ok();
+  }
+
+  std::vector<api::RobotView> ListRobots() override {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::vector<api::RobotView> views;
+    for (const auto& [id, robot] : robots_) views.push_back(View(robot));
+    return views;
+  }
+
+  StatusOr<api::RobotView> GetRobot(const std::string& robot_id) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto robot = robots_.find(robot_id);
+    if (robot == robots_.end()) {
+      return Status::NotFound("robot '" + robot_id + "' is not known (furrowd has never seen it)");
+    }
+    return View(robot->second);
+  }
+
+  std::unique_ptr<Subscription> Subscribe(
+      int64_t mission_id, double max_telemetry_hz,
+      std::function<void(const api::FleetEvent&)> on_event) override {
+    // mu_ first: no status change can slip between reading the status and registering.
+    std::lock_guard<std::mutex> lock(mu_);
+    Tracked current;
+    current.mission_id = mission_id;
+    auto tracked = tracked_.find(mission_id);
+    bool known = true;
+    if (tracked != tracked_.end()) {
+      current = tracked->second;
+    } else if (StatusOr<storage::MissionRecord> record = store_.GetMission(mission_id);
+               record.ok()) {
+      current.status = record->status;
+      current.robot_id = record->robot_id;
+      if (IsTerminal(record->status)) {
+        auto robot = robots_.find(record->robot_id);
+        if (robot != robots_.end() && robot->second.state.mission_id == mission_id) {
+          current.progress = robot->second.state.progress;
+        }
+      }
+    } else {
+      known = false;
+    }
+    std::lock_guard<std::mutex> subs_lock(subs_mu_);
+    const uint64_t id = next_subscriber_id_++;
+    Subscriber& subscriber = subscribers_[id];
+    subscriber.mission_id = mission_id;
+    subscriber.min_period_s = max_telemetry_hz > 0 ? 1.0 / max_telemetry_hz : 0;
+    subscriber.on_event = std::move(on_event);
+    if (known) Deliver(subscriber, StatusEvent(current));
+    return std::make_unique<SubscriptionImpl>(this, id);
+  }
+
+  void Unsubscribe(uint64_t id) {
+    std::lock_guard<std::mutex> lock(subs_mu_);
+    subscribers_.erase(id);
+  }
+
+ private:
+  void Log(LogLevel level, std::string_view event, const json& fields) {
+    if (options_.logger) options_.logger->Log(level, event, fields);
+  }
+
+  void Post(Inbox::Item item) {
+    item.at_unix_ms = options_.now_unix_ms();
+    {
+      std::lock_guard<std::mutex> lock(inbox_->mu);
+      if (inbox_->stopped) return;
+      inbox_->items.push_back(std::move(item));
+    }
+    inbox_->cv.notify_one();
+  }
+
+  StatusOr<fleet::MissionOrder> BuildOrder(const storage::MissionRecord& record) {
+    json document = json::parse(record.document, nullptr, false);
+    api::ApiResult<Mission> mission = api::MissionFromJson(document);
+    if (!mission.ok()) {
+      return Status::Internal("stored mission " + std::to_string(record.id) +
+                              " is invalid: " + mission.error().detail);
+    }
+    fleet::MissionOrder order;
+    order.robot_id = record.robot_id;
+    order.mission_id = record.id;
+    order.segments = std::move(mission->segments);
+    order.robot = mission->params.robot;
+    order.sample_step_m = mission->params.sample_step_m;
+    return order;
+  }
+
+  // Ids grow across restarts (see the header): time, then anything this process or a robot
+  // has seen.
+  uint32_t NextId() {
+    const int64_t now_s = options_.now_unix_ms() / 1000 - kIdEpochUnixS;
+    const uint32_t from_time = static_cast<uint32_t>(std::clamp<int64_t>(now_s, 1, UINT32_MAX));
+    last_id_ = std::max({last_id_ + 1, from_time, max_seen_id_ + 1});
+    return last_id_;
+  }
+
+  void SeeIds(const fleet::RobotState& state) {
+    max_seen_id_ = std::max({max_seen_id_, state.dispatch_id, state.command_id});
+  }
+
+  Tracked* TrackedFor(const std::string& robot_id) {
+    for (auto& [id, tracked] : tracked_) {
+      if (tracked.robot_id == robot_id) return &tracked;
+    }
+    return nullptr;
+  }
+
+  std::string StatusOf(const Robot& robot) {
+    if (!robot.alive) return "offline";
+    if (TrackedFor(robot.id) != nullptr || (robot.have_state && IsWorking(robot.state.mode))) {
+      return "busy";
+    }
+    return "online";
+  }
+
+  std::string BusyDetail(const Robot& robot) {
+    if (const Tracked* t = TrackedFor(robot.id)) {
+      return " with mission " + std::to_string(t->mission_id);
+    }
+    if (robot.alive && robot.have_state && IsWorking(robot.state.mode)) {
+      return " (it reports " + std::string(fleet::RobotModeName(robot.state.mode)) +
+             " on mission " + std::to_string(robot.state.mission_id) + ")";
+    }
+    return "";
+  }
+
+  api::RobotView View(const Robot& robot) {
+    api::RobotView view;
+    view.id = robot.id;
+    view.status = StatusOf(robot);
+    view.last_seen_unix_ms = robot.last_seen_unix_ms;
+    const Tracked* tracked = TrackedFor(robot.id);
+    view.mission_id = tracked ? tracked->mission_id : robot.state.mission_id;
+    view.mode = robot.have_state ? fleet::RobotModeName(robot.state.mode) : "unknown";
+    view.progress = robot.state.progress;
+    view.x_m = robot.state.x_m;
+    view.y_m = robot.state.y_m;
+    view.heading_rad = robot.state.heading_rad;
+    view.speed_mps = robot.state.speed_mps;
+    return view;
+  }
+
+  void Persist(Robot& robot) {
+    const std::string status = StatusOf(robot);
+    storage::RobotRecord record;
+    record.id = robot.id;
+    record.name = robot.id;
+    record.last_seen_unix_ms = robot.last_seen_unix_ms;
+    record.state_json = StateJson(robot, status).dump();
+    if (Status s = store_.UpsertRobot(record); !s.ok()) {
+      Log(LogLevel::kError, "robot_persist_failed",
+          {{"robot_id", robot.id}, {"error", s.ToString()}});
+    }
+    robot.persisted_status = status;
+    robot.last_persist = SteadyClock::now();
+    robot.dirty = false;
+  }
+
+  // Status events (under mu_).
+  api::FleetEvent StatusEvent(const Tracked& t) {
+    json data = {{"mission_id", t.mission_id},
+                 {"status", storage::MissionStatusName(t.status)},
+                 {"robot_id", t.robot_id.empty() ? json() : json(t.robot_id)},
+                 {"progress", t.progress}};
+    return {"status", data.dump(), IsTerminal(t.status)};
+  }
+
+  void EmitStatus(Tracked& t) {
+    t.emitted_progress = t.progress;
+    const api::FleetEvent event = StatusEvent(t);
+    std::lock_guard<std::mutex> lock(subs_mu_);
+    for (auto& [id, subscriber] : subscribers_) {
+      if (subscriber.mission_id == t.mission_id) Deliver(subscriber, event);
+    }
+  }
+
+  // Under subs_mu_.
+  static void Deliver(Subscriber& subscriber, const api::FleetEvent& event) {
+    if (subscriber.ended) return;
+    subscriber.on_event(event);
+    if (event.last) subscriber.ended = true;
+  }
+
+  // Moves the mission towards `target` in the Store, step by step. When the Store refuses, the
+  // stored status is taken over (and followed from there).
+  void Advance(Tracked& t, MissionStatus target) {
+    while (t.status != target && !IsTerminal(t.status)) {
+      const MissionStatus next = NextStep(t.status, target);
+      StatusOr<storage::MissionRecord> updated = store_.UpdateMissionStatus(t.mission_id, next);
+      if (!updated.ok()) {
+        Log(LogLevel::kError, "mission_status_failed",
+            {{"mission_id", t.mission_id},
+             {"to", storage::MissionStatusName(next)},
+             {"error", updated.status().ToString()}});
+        if (StatusOr<storage::MissionRecord> stored = store_.GetMission(t.mission_id);
+            stored.ok()) {
+          t.status = stored->status;
+        } else {
+          t.status = MissionStatus::kAborted;  // deleted underneath us: stop following it
+        }
+        EmitStatus(t);
+        return;
+      }
+      t.status = next;
+      // An ended mission's order must not reach the robot again when it rejoins.
+      if (IsTerminal(next) && link_ != nullptr && !t.robot_id.empty()) {
+        link_->RetractMission(t.robot_id);
+      }
+      EmitStatus(t);
+      Log(LogLevel::kInfo, "mission_status",
+          {{"mission_id", t.mission_id},
+           {"robot_id", t.robot_id},
+           {"status", storage::MissionStatusName(next)}});
+    }
+  }
+
+  // Applies a robot's report to its tracked mission.
+  void Follow(Tracked& t, const fleet::RobotState& s) {
+    if (t.cancel && s.command_id == t.cancel->command_id) {
+      t.cancel.reset();
+      // The robot applied the cancel; a mission that ended otherwise just before keeps that end.
+      const bool on_it = s.mission_id == t.mission_id;
+      if (on_it && (s.mode == RobotMode::kCompleted || s.mode == RobotMode::kAborted)) {
+        Advance(t, *StatusForMode(s.mode));
+      } else {
+        Advance(t, MissionStatus::kCancelled);
+      }
+      return;
+    }
+    const bool started =
+        t.status == MissionStatus::kAccepted || t.status == MissionStatus::kRunning;
+    if (started && (s.mission_id != t.mission_id || s.mode == RobotMode::kIdle)) {
+      // The robot took the mission and now reports something else: it restarted without it.
+      Log(LogLevel::kWarn, "robot_dropped_mission",
+          {{"robot_id", t.robot_id}, {"mission_id", t.mission_id}});
+      Advance(t, MissionStatus::kAborted);
+      return;
+    }
+    if (s.mission_id != t.mission_id) return;  // still on an older mission, or rejected ours
+    std::optional<MissionStatus> target = StatusForMode(s.mode);
+    if (!target) return;
+    if (t.status == MissionStatus::kDispatched) {
+      if (s.dispatch_id != t.dispatch_id && !t.resumed) return;  // an earlier run's report
+      t.order.reset();
+    }
+    t.progress = s.progress;
+    if (*target != t.status) {
+      Advance(t, *target);
+    } else if (t.progress - t.emitted_progress >= 0.01) {
+      EmitStatus(t);
+    }
+  }
+
+  void ApplyState(const Inbox::Item& item) {
+    const fleet::RobotState& s = item.state;
+    if (s.robot_id.empty()) return;
+    Robot& robot = robots_[s.robot_id];
+    robot.id = s.robot_id;
+    robot.alive = true;  // a state sample comes from a live writer
+    robot.have_state = true;
+    robot.state = s;
+    robot.last_seen_unix_ms = item.at_unix_ms;
+    robot.dirty = true;
+    SeeIds(s);
+    if (Tracked* t = TrackedFor(s.robot_id)) {
+      t->resume_deadline.reset();
+      Follow(*t, s);
+      if (IsTerminal(t->status)) tracked_.erase(t->mission_id);
+    } else if (IsWorking(s.mode)) {
+      auto lost = lost_missions_.find(s.robot_id);
+      if (lost != lost_missions_.end() && lost->second == s.mission_id) {
+        Log(LogLevel::kWarn, "robot_still_running_aborted_mission",
+            {{"robot_id", s.robot_id}, {"mission_id", s.mission_id}});
+        lost_missions_.erase(lost);
+      }
+    }
+    if (StatusOf(robot) != robot.persisted_status) Persist(robot);
+  }
+
+  void ApplyAlive(const Inbox::Item& item) {
+    Robot& robot = robots_[item.robot_id];
+    robot.id = item.robot_id;
+    robot.alive = item.alive;
+    robot.dirty = true;
+    if (item.alive) {
+      robot.last_seen_unix_ms = item.at_unix_ms;
+      if (Tracked* t = TrackedFor(item.robot_id)) t->resume_deadline.reset();
+      Log(LogLevel::kInfo, "robot_online", {{"robot_id", item.robot_id}});
+    } else {
+      Log(LogLevel::kWarn, "robot_offline", {{"robot_id", item.robot_id}});
+      if (Tracked* t = TrackedFor(item.robot_id)) AbortLost(*t, "robot_lost");
+    }
+    if (StatusOf(robot) != robot.persisted_status) Persist(robot);
+  }
+
+  void AbortLost(Tracked& t, std::string_view why) {
+    Log(LogLevel::kWarn, why, {{"robot_id", t.robot_id}, {"mission_id", t.mission_id}});
+    lost_missions_[t.robot_id] = t.mission_id;
+    Advance(t, MissionStatus::kAborted);
+    tracked_.erase(t.mission_id);
+  }
+
+  // Sends the unacknowledged order or command when it is due (only to a live robot: DDS would
+  // not reach it otherwise, and transient-local delivers the last one on rediscovery).
+  void SendDue(Tracked& t, SteadyClock::time_point now) {
+    if (now < t.next_send || link_ == nullptr) return;
+    auto robot = robots_.find(t.robot_id);
+    if (robot == robots_.end() || !robot->second.alive) return;
+    Status sent = Status::Ok();
+    if (t.cancel) {
+      sent = link_->SendCommand(*t.cancel);
+    } else if (t.order) {
+      sent = link_->SendMission(*t.order);
+    } else {
+      return;
+    }
+    if (!sent.ok()) {
+      Log(LogLevel::kError, "fleet_send_failed",
+          {{"mission_id", t.mission_id}, {"error", sent.ToString()}});
+    }
+    t.next_send = now + Seconds(options_.dispatch_resend_s);
+  }
+
+  void Tick(SteadyClock::time_point now) {
+    std::vector<int64_t> expired;
+    for (auto& [id, t] : tracked_) {
+      if (t.resume_deadline && now >= *t.resume_deadline) expired.push_back(id);
+    }
+    for (int64_t id : expired) AbortLost(tracked_.at(id), "robot_not_seen_after_restart");
+    for (auto& [id, t] : tracked_) SendDue(t, now);
+    for (auto& [id, robot] : robots_) {
+      if (robot.dirty && now - robot.last_persist >= Seconds(options_.persist_interval_s)) {
+        Persist(robot);
+      }
+    }
+  }
+
+  // Acknowledges stored telemetry (outside mu_: only Store reads and the link).
+  void SendAcks(std::set<int64_t>& due, const std::map<int64_t, std::string>& mission_robots,
+                SteadyClock::time_point now) {
+    for (auto it = due.begin(); it != due.end();) {
+      SteadyClock::time_point& next = next_ack_[*it];
+      if (now < next) {
+        ++it;
+        continue;
+      }
+      next = now + Seconds(options_.ack_interval_s);
+      const int64_t mission_id = *it;
+      it = due.erase(it);
+      auto robot = mission_robots.find(mission_id);
+      if (robot == mission_robots.end()) continue;
+      StatusOr<storage::TelemetrySummary> summary = store_.SummarizeTelemetry(mission_id);
+      if (!summary.ok() || summary->contiguous_seq < 0) continue;
+      std::lock_guard<std::mutex> lock(mu_);
+      if (link_ == nullptr) return;
+      Status sent = link_->SendAck({robot->second, mission_id, summary->contiguous_seq});
+      if (!sent.ok()) {
+        Log(LogLevel::kError, "fleet_ack_failed",
+            {{"mission_id", mission_id}, {"error", sent.ToString()}});
+      }
+    }
+  }
+
+  void Run() {
+    std::set<int64_t> acks_due;
+    std::map<int64_t, std::string> mission_robots;
+    for (;;) {
+      std::deque<Inbox::Item> items;
+      {
+        std::unique_lock<std::mutex> lock(inbox_->mu);
+        inbox_->cv.wait_for(lock, kTick, [&] {
+          return inbox_->stopped || !inbox_->items.empty() || !inbox_->committed.empty();
+        });
+        if (inbox_->stopped) return;
+        items.swap(inbox_->items);
+        acks_due.insert(inbox_->committed.begin(), inbox_->committed.end());
+        inbox_->committed.clear();
+        if (!acks_due.empty()) mission_robots = inbox_->mission_robots;
+      }
+      const SteadyClock::time_point now = SteadyClock::now();
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        for (const Inbox::Item& item : items) {
+          if (item.is_state) {
+            ApplyState(item);
+          } else {
+            ApplyAlive(item);
+          }
+        }
+        Tick(now);
+      }
+      SendAcks(acks_due, mission_robots, now);
+    }
+  }
+
+  void OnTelemetry(const fleet::TelemetryBatch& batch) {
+    if (batch.samples.empty()) return;
+    {
+      std::lock_guard<std::mutex> lock(inbox_->mu);
+      if (inbox_->stopped) return;
+      inbox_->mission_robots[batch.mission_id] = batch.robot_id;
+    }
+    std::vector<storage::TelemetryRow> rows;
+    rows.reserve(batch.samples.size());
+    for (const fleet::TelemetrySample& s : batch.samples) {
+      rows.push_back({batch.mission_id, s.seq, s.t_s, s.x_m, s.y_m, s.heading_rad, s.speed_mps,
+                      s.lateral_error_m, s.heading_error_rad, s.segment});
+    }
+    store_.telemetry_writer().Enqueue(std::move(rows));
+
+    std::lock_guard<std::mutex> lock(subs_mu_);
+    for (auto& [id, subscriber] : subscribers_) {
+      if (subscriber.mission_id != batch.mission_id || subscriber.ended) continue;
+      for (const fleet::TelemetrySample& s : batch.samples) {
+        if (s.t_s < subscriber.next_t_s) continue;
+        subscriber.next_t_s = s.t_s + subscriber.min_period_s;
+        json data = {{"mission_id", batch.mission_id},
+                     {"robot_id", batch.robot_id},
+                     {"seq", s.seq},
+                     {"t_s", s.t_s},
+                     {"x_m", s.x_m},
+                     {"y_m", s.y_m},
+                     {"heading_rad", s.heading_rad},
+                     {"speed_mps", s.speed_mps},
+                     {"lateral_error_m", s.lateral_error_m},
+                     {"heading_error_rad", s.heading_error_rad},
+                     {"segment", s.segment}};
+        subscriber.on_event({"telemetry", data.dump(), false});
+      }
+    }
+  }
+
+  const FleetManagerOptions options_;
+  storage::Store& store_;
+  const std::shared_ptr<Inbox> inbox_;
+  std::thread worker_;
+  std::mutex stop_mu_;
+
+  std::mutex mu_;  // everything below until subs_mu_; taken before subs_mu_
+  bool stopped_ = false;
+  fleet::FleetLink* link_ = nullptr;
+  std::map<std::string, Robot> robots_;
+  std::map<int64_t, Tracked> tracked_;
+  std::map<std::string, int64_t> lost_missions_;  // robot -> the mission aborted when it was lost
+  uint32_t last_id_ = 0;
+  uint32_t max_seen_id_ = 0;
+
+  std::mutex subs_mu_;
+  uint64_t next_subscriber_id_ = 1;
+  std::map<uint64_t, Subscriber> subscribers_;
+
+  std::map<int64_t, SteadyClock::time_point> next_ack_;  // worker thread only
+};
+
+SubscriptionImpl::~SubscriptionImpl() {
+  manager_->Unsubscribe(id_);
+}
+
+}  // namespace
+
+StatusOr<std::unique_ptr<FleetManager>> FleetManager::Create(const FleetManagerOptions& options) {
+  if (options.store == nullptr) return Status::InvalidArgument("FleetManager needs a store");
+  if (!(options.dispatch_resend_s > 0) || !(options.persist_interval_s > 0)) {
+    return Status::InvalidArgument("dispatch_resend_s and persist_interval_s must be positive");
+  }
+  auto manager = std::make_unique<Manager>(options);
+  if (Status status = manager->Load(); !status.ok()) return status;
+  return std::unique_ptr<FleetManager>(std::move(manager));
+}
+
+}  // namespace furrow::server

@@ -1,0 +1,61 @@
+// FleetManager: furrowd's fleet logic — robots, dispatch and cancel, mission status from the
+// robots' reports, telemetry ingest and acknowledgement — over a Store and a FleetLink. It
+// implements api::Fleet for the HTTP handlers.
+//
+// Contract:
+//  - Create() loads the robots the Store knows (all offline until they report) and the missions
+//    that are active in the Store (dispatched, accepted, running), which it resumes: it waits for
+//    their robots' state (transient-local, so it arrives soon after discovery) and follows it; a
+//    resumed mission still `dispatched` gets its order again. A resumed mission whose robot is
+//    not seen within resume_grace_s is aborted.
+//  - LinkCallbacks() are what FleetLink::Create() needs; they only queue (states, liveliness)
+//    or enqueue to the telemetry writer and feed subscribers, so DDS listener threads never
+//    wait for the database. Start(link) begins the worker thread that applies the queue, writes
+//    the Store and re-sends unacknowledged orders and commands every dispatch_resend_s.
+//  - Mission status follows the robot: dispatched -> accepted when the state echoes the order's
+//    dispatch_id; running, completed, aborted, cancelled from the robot's mode for that mission
+//    (intermediate steps are written when the robot skipped them). A robot that loses
+//    liveliness goes offline and its active mission is aborted; if it comes back still running
+//    that mission, the mission stays aborted (logged).
+//  - Dispatch ids and command ids grow across restarts: each is max(previous + 1, seconds since
+//    2020-01-01, highest id seen in any robot's state + 1).
+//  - Robots are persisted (Store::UpsertRobot) on every status change and at most once per
+//    persist_interval_s otherwise.
+//  - Telemetry acks: after the writer commits rows of a mission, the worker reads the mission's
+//    contiguous seq and sends it to the robot (at most once per ack_interval_s per mission).
+//  - Stop() ends the worker and makes later link callbacks no-ops; call it before destroying the
+//    link, and destroy the manager after the link. Every public method is thread-safe.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "api/fleet.h"
+#include "dds/fleet_link.h"
+#include "engine/status.h"
+#include "server/log.h"
+#include "storage/store.h"
+
+namespace furrow::server {
+
+struct FleetManagerOptions {
+  storage::Store* store = nullptr;  // not owned; must outlive the manager
+  Logger* logger = nullptr;         // not owned; null: no logs
+  double dispatch_resend_s = 1;
+  double persist_interval_s = 1;
+  double ack_interval_s = 0.2;
+  double resume_grace_s = 10;
+  storage::UnixMsClock now_unix_ms = storage::SystemUnixMsClock();
+};
+
+class FleetManager : public api::Fleet {
+ public:
+  static StatusOr<std::unique_ptr<FleetManager>> Create(const FleetManagerOptions& options);
+
+  virtual fleet::FleetLinkCallbacks LinkCallbacks() = 0;
+  // `link` is not owned and must stay alive until Stop() returns.
+  virtual void Start(fleet::FleetLink* link) = 0;
+  virtual void Stop() = 0;
+};
+
+}  // namespace furrow::server

@@ -1,0 +1,408 @@
+// The agent's control loop in-process: the sim backend (the engine's plant) driven through
+// Agent::Tick(), with a recording RobotLink standing in for the network (the real link is
+// exercised by agent_process_test.cc).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <vector>
+
+#include "agent.h"
+#include "engine/field_generators.h"
+#include "engine/planner.h"
+#include "engine/simulation.h"
+#include "sim_backend.h"
+#include "tracker.h"
+
+namespace furrow::agent {
+namespace {
+
+using fleet::RobotMode;
+
+// Records what the agent publishes; the link state is set by the test.
+class RecordingLink : public fleet::RobotLink {
+ public:
+  Status PublishState(const fleet::RobotState& state) override {
+    states.push_back(state);
+    return Status::Ok();
+  }
+  Status SendTelemetry(int64_t mission_id, std::vector<fleet::TelemetrySample> samples) override {
+    batches.push_back({config_robot, mission_id, std::move(samples)});
+    return Status::Ok();
+  }
+  bool link_up() const override { return lost_s == 0; }
+  double seconds_since_link_up() const override { return lost_s; }
+  std::size_t unacked_samples() const override { return 0; }
+  int64_t dropped_samples() const override { return 0; }
+
+  std::vector<fleet::TelemetrySample> AllSamples() const {
+    std::vector<fleet::TelemetrySample> all;
+    for (const auto& b : batches) all.insert(all.end(), b.samples.begin(), b.samples.end());
+    return all;
+  }
+
+  std::string config_robot = "r1";
+  std::vector<fleet::RobotState> states;
+  std::vector<fleet::TelemetryBatch> batches;
+  double lost_s = 0;
+};
+
+// A real sim backend whose pose can be frozen, as a base whose odometry stops.
+class FreezableBackend : public RobotBackend {
+ public:
+  explicit FreezableBackend(std::unique_ptr<SimBackend> sim) : sim_(std::move(sim)) {}
+  Status BeginMission(const Mission& m) override { return sim_->BeginMission(m); }
+  void SendVelocity(const VelocityCommand& c) override { sim_->SendVelocity(c); }
+  void Stop() override { sim_->Stop(); }
+  void Advance() override {
+    sim_->Advance();
+    if (!frozen) pose_ = sim_->LatestPose();
+  }
+  std::optional<PoseReading> LatestPose() const override {
+    return frozen ? pose_ : sim_->LatestPose();
+  }
+  double now_s() const override { return sim_->now_s(); }
+  bool simulated() const override { return true; }
+  SimBackend& sim() { return *sim_; }
+
+  bool frozen = false;
+
+ private:
+  std::unique_ptr<SimBackend> sim_;
+  std::optional<PoseReading> pose_;
+};
+
+Mission SmallMission() {
+  PlanParams params;
+  params.order = CellOrderMethod::kPaper;
+  params.measure_coverage = false;
+  params.swath_width_m = 0.5;
+  StatusOr<Mission> mission = Plan(Field{"small", testing::Rect(0, 0, 3, 1.5), {}}, params);
+  EXPECT_TRUE(mission.ok()) << mission.status().message();
+  return *mission;
+}
+
+fleet::MissionOrder OrderFor(const Mission& mission, int64_t mission_id, uint32_t dispatch_id) {
+  fleet::MissionOrder order;
+  order.robot_id = "r1";
+  order.mission_id = mission_id;
+  order.dispatch_id = dispatch_id;
+  order.segments = mission.segments;
+  order.robot = mission.params.robot;
+  order.sample_step_m = mission.params.sample_step_m;
+  return order;
+}
+
+fleet::Command CommandFor(fleet::CommandKind kind, int64_t mission_id, uint32_t command_id) {
+  fleet::Command command;
+  command.robot_id = "r1";
+  command.mission_id = mission_id;
+  command.command_id = command_id;
+  command.kind = kind;
+  return command;
+}
+
+AgentConfig Config() {
+  AgentConfig config;
+  config.robot_id = "r1";
+  config.control.plant.kind = PlantKind::kUnicycle;
+  return config;
+}
+
+std::unique_ptr<FreezableBackend> MakeBackend(const AgentConfig& config) {
+  StatusOr<std::unique_ptr<SimBackend>> sim = SimBackend::Create(config.control);
+  EXPECT_TRUE(sim.ok());
+  return std::make_unique<FreezableBackend>(std::move(*sim));
+}
+
+// Runs the agent with a wall clock that advances one control period per tick (time scale 1).
+struct Harness {
+  explicit Harness(AgentConfig config = Config())
+      : backend(MakeBackend(config)),
+        agent(config, *backend, &link),
+        period_s(config.control.period_s) {}
+
+  void Tick(int n = 1) {
+    for (int i = 0; i < n; ++i) {
+      agent.Tick(wall_s);
+      wall_s += period_s;
+    }
+  }
+  // Ticks until the agent is no longer active; false if that takes more than max_ticks.
+  bool RunToEnd(int max_ticks = 200000) {
+    for (int i = 0; i < max_ticks; ++i) {
+      Tick();
+      if (!agent.active()) return true;
+    }
+    return false;
+  }
+
+  RecordingLink link;
+  std::unique_ptr<FreezableBackend> backend;
+  Agent agent;
+  double period_s;
+  double wall_s = 100;
+};
+
+void ExpectContiguous(const std::vector<fleet::TelemetrySample>& samples) {
+  for (size_t i = 0; i < samples.size(); ++i) ASSERT_EQ(samples[i].seq, static_cast<int64_t>(i));
+}
+
+TEST(AgentLoopTest, SimMissionReproducesFurrowSimulateSampleForSample) {
+  const Mission mission = SmallMission();
+  AgentConfig config = Config();
+  config.telemetry_hz = 1 / config.control.period_s;  // one sample per period, as Simulate()
+  Harness h(config);
+  h.agent.OnMission(OrderFor(mission, 7, 1));
+  ASSERT_TRUE(h.RunToEnd());
+
+  StatusOr<SimulationResult> run =
+      Simulate(mission, ConfigForRobot(config.control, mission.params.robot));
+  ASSERT_TRUE(run.ok());
+  ASSERT_EQ(run->outcome, RunOutcome::kReachedEnd);
+  const std::vector<fleet::TelemetrySample> samples = h.link.AllSamples();
+  ASSERT_EQ(samples.size(), run->samples.size());
+  ExpectContiguous(samples);
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const SimSample& want = run->samples[i];
+    ASSERT_NEAR(samples[i].t_s, want.t_s, 1e-9) << i;  // the plant sums its periods
+    ASSERT_EQ(samples[i].x_m, want.pose.x_m) << i;
+    ASSERT_EQ(samples[i].y_m, want.pose.y_m) << i;
+    ASSERT_EQ(samples[i].lateral_error_m, want.lateral_error_m) << i;
+    ASSERT_EQ(samples[i].segment, want.segment) << i;
+  }
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kCompleted);
+  EXPECT_EQ(h.agent.state().progress, 1);
+}
+
+TEST(AgentLoopTest, TracksAPlannedMissionWithTelemetryAtItsRate) {
+  const Mission mission = SmallMission();
+  AgentConfig config = Config();  // 50 Hz control, 10 Hz telemetry, batches every 0.2 s
+  config.control.controller = *ParseController("tuned-law+ff-pi");
+  Harness h(config);
+  h.agent.OnMission(OrderFor(mission, 7, 3));
+  h.Tick();
+  ASSERT_FALSE(h.link.states.empty());
+  // The first state after the order echoes it: accepted, then running.
+  std::vector<RobotMode> modes;
+  for (const auto& s : h.link.states) {
+    if (modes.empty() || modes.back() != s.mode) modes.push_back(s.mode);
+  }
+  EXPECT_EQ(modes, (std::vector<RobotMode>{RobotMode::kAccepted, RobotMode::kRunning}));
+  EXPECT_EQ(h.link.states.front().dispatch_id, 3u);
+  EXPECT_EQ(h.link.states.front().mission_id, 7);
+
+  double last_progress = 0;
+  for (int i = 0; i < 200000 && h.agent.active(); ++i) {
+    h.Tick();
+    ASSERT_GE(h.agent.state().progress, last_progress);
+    last_progress = h.agent.state().progress;
+  }
+  ASSERT_EQ(h.agent.state().mode, RobotMode::kCompleted);
+  EXPECT_EQ(h.link.states.back().mode, RobotMode::kCompleted);
+  EXPECT_EQ(h.link.states.back().progress, 1);
+  EXPECT_EQ(h.agent.last_command().speed_mps, 0);
+  EXPECT_EQ(h.agent.last_command().angular_speed_radps, 0);
+
+  const std::vector<fleet::TelemetrySample> samples = h.link.AllSamples();
+  ExpectContiguous(samples);
+  ASSERT_GT(samples.size(), 10u);
+  EXPECT_EQ(h.link.states.back().last_seq, samples.back().seq);
+  double sum_sq = 0;
+  for (size_t i = 1; i + 1 < samples.size(); ++i) {
+    EXPECT_NEAR(samples[i].t_s - samples[i - 1].t_s, 0.1, 1e-9) << i;
+    sum_sq += samples[i].lateral_error_m * samples[i].lateral_error_m;
+  }
+  EXPECT_LT(std::sqrt(sum_sq / samples.size()), 0.05);
+  // The run ends at the path's end, with the final sample.
+  const PathSample& end = mission.path.back();
+  EXPECT_NEAR(samples.back().x_m, end.position.x(), 0.1);
+  EXPECT_NEAR(samples.back().y_m, end.position.y(), 0.1);
+  // Batched at 0.2 s of wall time: about two samples per batch at time scale 1.
+  EXPECT_LT(h.link.batches.size(), samples.size());
+  for (const auto& b : h.link.batches) {
+    EXPECT_EQ(b.mission_id, 7);
+    EXPECT_LE(b.samples.size(), 3u);
+  }
+}
+
+TEST(AgentLoopTest, DuplicateOrdersAreIgnoredAndABusyRobotStaysOnItsMission) {
+  const Mission mission = SmallMission();
+  Harness h;
+  h.agent.OnMission(OrderFor(mission, 7, 1));
+  h.Tick(50);
+  const double t_before = h.agent.state().mission_time_s;
+  h.agent.OnMission(OrderFor(mission, 7, 1));  // a re-send
+  h.agent.OnMission(OrderFor(mission, 8, 2));  // another mission while busy
+  h.Tick(10);
+  EXPECT_EQ(h.agent.state().mission_id, 7);
+  EXPECT_EQ(h.agent.state().dispatch_id, 1u);
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kRunning);
+  EXPECT_GT(h.agent.state().mission_time_s, t_before);  // not restarted
+  ASSERT_TRUE(h.RunToEnd());
+  // Once free, the re-sent order for the other mission is taken.
+  h.agent.OnMission(OrderFor(mission, 8, 2));
+  h.Tick();
+  EXPECT_EQ(h.agent.state().mission_id, 8);
+  EXPECT_EQ(h.agent.state().dispatch_id, 2u);
+  EXPECT_EQ(h.agent.state().last_seq, 0);  // seq starts again per mission
+}
+
+TEST(AgentLoopTest, PauseStopsTheRobotAndMissionTimeResumeContinuesToTheEnd) {
+  const Mission mission = SmallMission();
+  Harness h;
+  h.agent.OnMission(OrderFor(mission, 7, 1));
+  h.Tick(100);
+  h.agent.OnCommand(CommandFor(fleet::CommandKind::kPause, 7, 11));
+  h.Tick();
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kPaused);
+  EXPECT_EQ(h.agent.state().command_id, 11u);
+  EXPECT_EQ(h.link.states.back().command_id, 11u);
+  EXPECT_EQ(h.agent.last_command().speed_mps, 0);
+  const double paused_at = h.agent.state().mission_time_s;
+  const int64_t seq_at = h.agent.state().last_seq;
+  h.Tick(150);  // 3 s
+  EXPECT_EQ(h.agent.state().mission_time_s, paused_at);
+  EXPECT_EQ(h.agent.state().last_seq, seq_at);
+  // Came to rest: it moves less than 2 cm in the last second of the pause.
+  const Vec2 rest = h.backend->sim().plant_state().pose.position();
+  h.Tick(50);
+  EXPECT_LT((h.backend->sim().plant_state().pose.position() - rest).norm(), 0.02);
+
+  h.agent.OnCommand(CommandFor(fleet::CommandKind::kResume, 7, 12));
+  h.Tick();
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kRunning);
+  EXPECT_EQ(h.agent.state().command_id, 12u);
+  ASSERT_TRUE(h.RunToEnd());
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kCompleted);
+  ExpectContiguous(h.link.AllSamples());
+}
+
+TEST(AgentLoopTest, CancelStopsTheRobotAndEndsTheMission) {
+  const Mission mission = SmallMission();
+  Harness h;
+  h.agent.OnMission(OrderFor(mission, 7, 1));
+  h.Tick(100);
+  h.agent.OnCommand(CommandFor(fleet::CommandKind::kCancel, 7, 5));
+  h.Tick();
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kCancelled);
+  EXPECT_EQ(h.agent.state().command_id, 5u);
+  EXPECT_EQ(h.agent.last_command().speed_mps, 0);
+  EXPECT_EQ(h.agent.last_command().angular_speed_radps, 0);
+  const size_t samples = h.link.AllSamples().size();
+  EXPECT_EQ(static_cast<int64_t>(samples), h.agent.state().last_seq + 1);  // all flushed
+  h.Tick(100);
+  EXPECT_EQ(h.link.AllSamples().size(), samples);
+  const Vec2 rest = h.backend->sim().plant_state().pose.position();
+  h.Tick(50);
+  EXPECT_LT((h.backend->sim().plant_state().pose.position() - rest).norm(), 0.02);
+  // A command for a mission that is not running is echoed but changes nothing.
+  h.agent.OnCommand(CommandFor(fleet::CommandKind::kResume, 7, 6));
+  h.Tick();
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kCancelled);
+  EXPECT_EQ(h.agent.state().command_id, 6u);
+}
+
+TEST(AgentLoopTest, AStalePoseHoldsTheRobotAtZeroVelocityUntilItUpdates) {
+  const Mission mission = SmallMission();
+  AgentConfig config = Config();
+  config.pose_timeout_s = 0.5;
+  Harness h(config);
+  h.agent.OnMission(OrderFor(mission, 7, 1));
+  h.Tick(100);
+  ASSERT_GT(std::abs(h.agent.last_command().speed_mps), 0.05);
+  h.backend->frozen = true;
+  h.Tick(24);  // 0.48 s: still within the timeout
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kRunning);
+  h.Tick(3);
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kPaused);
+  EXPECT_EQ(h.agent.state().detail, "holding: pose stale");
+  EXPECT_EQ(h.link.states.back().detail, "holding: pose stale");
+  EXPECT_EQ(h.agent.last_command().speed_mps, 0);
+  EXPECT_EQ(h.agent.last_command().angular_speed_radps, 0);
+  const double held_at = h.agent.state().mission_time_s;
+  h.Tick(50);
+  EXPECT_EQ(h.agent.state().mission_time_s, held_at);
+  h.backend->frozen = false;
+  h.Tick(2);
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kRunning);
+  EXPECT_EQ(h.agent.state().detail, "");
+  ASSERT_TRUE(h.RunToEnd());
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kCompleted);
+}
+
+TEST(AgentLoopTest, LinkLossStopsTheRobotOnlyWhenConfiguredTo) {
+  const Mission mission = SmallMission();
+  for (LinkLossPolicy policy : {LinkLossPolicy::kStop, LinkLossPolicy::kContinue}) {
+    AgentConfig config = Config();
+    config.on_link_loss = policy;
+    config.link_timeout_s = 5;
+    Harness h(config);
+    h.agent.OnMission(OrderFor(mission, 7, 1));
+    h.Tick(50);
+    h.link.lost_s = 4.9;
+    h.Tick();
+    EXPECT_EQ(h.agent.state().mode, RobotMode::kRunning);
+    h.link.lost_s = 5.1;
+    h.Tick();
+    if (policy == LinkLossPolicy::kStop) {
+      EXPECT_EQ(h.agent.state().mode, RobotMode::kPaused);
+      EXPECT_EQ(h.agent.state().detail, "holding: link to furrowd lost");
+      EXPECT_EQ(h.agent.last_command().speed_mps, 0);
+    } else {
+      EXPECT_EQ(h.agent.state().mode, RobotMode::kRunning);
+      EXPECT_NE(h.agent.last_command().speed_mps, 0);
+    }
+    h.link.lost_s = 0;  // the link returns
+    ASSERT_TRUE(h.RunToEnd());
+    EXPECT_EQ(h.agent.state().mode, RobotMode::kCompleted);
+  }
+}
+
+TEST(AgentLoopTest, AbortsOnTheEnginesLateralErrorRule) {
+  const Mission mission = SmallMission();
+  AgentConfig config = Config();
+  config.control.plant.drift_mps = Vec2(0, 3);  // a slope the robot cannot hold against
+  Harness h(config);
+  h.agent.OnMission(OrderFor(mission, 7, 1));
+  ASSERT_TRUE(h.RunToEnd());
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kAborted);
+  EXPECT_EQ(h.agent.state().detail.rfind("lateral_error", 0), 0u) << h.agent.state().detail;
+  EXPECT_EQ(h.agent.last_command().speed_mps, 0);
+}
+
+TEST(AgentLoopTest, AnOrderWithoutAPathIsAcknowledgedAsAborted) {
+  Harness h;
+  fleet::MissionOrder order = OrderFor(SmallMission(), 9, 4);
+  order.segments.clear();
+  h.agent.OnMission(order);
+  h.Tick();
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kAborted);
+  EXPECT_EQ(h.agent.state().dispatch_id, 4u);
+  EXPECT_NE(h.agent.state().detail.find("invalid mission"), std::string::npos);
+}
+
+TEST(AgentLoopTest, ShutdownStopsAndReportsAnActiveMissionAborted) {
+  Harness h;
+  h.agent.OnMission(OrderFor(SmallMission(), 7, 1));
+  h.Tick(100);
+  h.agent.Shutdown(h.wall_s);
+  EXPECT_EQ(h.agent.last_command().speed_mps, 0);
+  EXPECT_EQ(h.link.states.back().mode, RobotMode::kAborted);
+  EXPECT_EQ(h.link.states.back().detail, "agent stopped");
+  EXPECT_EQ(static_cast<int64_t>(h.link.AllSamples().size()), h.link.states.back().last_seq + 1);
+}
+
+TEST(AgentLoopTest, IdleRobotPublishesItsStateAtFiveHertz) {
+  Harness h;
+  h.Tick(50);  // 1 s
+  EXPECT_GE(h.link.states.size(), 5u);
+  EXPECT_LE(h.link.states.size(), 6u);
+  EXPECT_EQ(h.link.states.back().mode, RobotMode::kIdle);
+  EXPECT_EQ(h.link.states.back().robot_id, "r1");
+}
+
+}  // namespace
+}  // namespace furrow::agent

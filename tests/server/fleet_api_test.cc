@@ -1,0 +1,213 @@
+// The fleet routes through a real furrowd process (its own DDS domain, loopback) with a scripted
+// robot in the test process: dispatch and cancel over HTTP, the robots resource, and the
+// Server-Sent Events stream of a mission from its first status to its end.
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "api_fixture.h"
+#include "fleet_support.h"
+
+namespace furrow::testing {
+namespace {
+
+using fleet::RobotMode;
+using nlohmann::json;
+
+class FleetApiTest : public ApiTest {
+ protected:
+  FurrowdOptions Options() const override {
+    FurrowdOptions options;
+    options.args = {"--domain", std::to_string(TestDdsDomain()), "--robot-lease-s",
+                    "1",        "--dispatch-resend-s",           "0.2"};
+    return options;
+  }
+
+  int64_t NewMission() {
+    if (field_id_ == 0) {
+      field_id_ = CreateField(R"({"name":"small","boundary":[[0,0],[12,0],[12,6],[0,6]]})");
+    }
+    return CreateMission(field_id_, {{"swath_width_m", 1.0}, {"measure_coverage", false}});
+  }
+
+  json Robot(const std::string& id) { return Json(Call("GET", "/v1/robots/" + id, viewer_)); }
+
+  bool WaitForRobotStatus(const std::string& id, const std::string& status) {
+    return WaitUntil(
+        [&] {
+          ClientResponse response = Call("GET", "/v1/robots/" + id, viewer_);
+          return response.status == 200 && Json(response).value("status", "") == status;
+        },
+        10);
+  }
+
+  std::string MissionStatus(int64_t id) {
+    return Json(Call("GET", "/v1/missions/" + std::to_string(id), viewer_)).value("status", "");
+  }
+
+  // Opens the event stream; the caller reads it with ReadUntilClose.
+  HttpClient OpenEvents(int64_t mission_id, const std::string& query = "") {
+    HttpClient client = daemon_->Client(10);
+    EXPECT_TRUE(client.Connect().ok());
+    EXPECT_TRUE(client
+                    .SendRaw("GET /v1/missions/" + std::to_string(mission_id) + "/events" + query +
+                             " HTTP/1.1\r\nHost: t\r\nAuthorization: Bearer " + viewer_ +
+                             "\r\nAccept: text/event-stream\r\n\r\n")
+                    .ok());
+    return client;
+  }
+
+  int64_t field_id_ = 0;
+};
+
+// The events of an SSE body, as (event, data JSON).
+std::vector<std::pair<std::string, json>> ParseEvents(const std::string& bytes) {
+  std::vector<std::pair<std::string, json>> events;
+  std::size_t at = bytes.find("\r\n\r\n");
+  if (at == std::string::npos) return events;
+  at += 4;
+  while (at < bytes.size()) {
+    const std::size_t end = bytes.find("\n\n", at);
+    if (end == std::string::npos) break;
+    const std::string frame = bytes.substr(at, end - at);
+    at = end + 2;
+    std::string event, data;
+    std::size_t line_start = 0;
+    while (line_start <= frame.size()) {
+      std::size_t line_end = frame.find('\n', line_start);
+      if (line_end == std::string::npos) line_end = frame.size();
+      const std::string line = frame.substr(line_start, line_end - line_start);
+      if (line.rfind("event: ", 0) == 0) event = line.substr(7);
+      if (line.rfind("data: ", 0) == 0) data = line.substr(6);
+      line_start = line_end + 1;
+    }
+    if (!event.empty()) events.emplace_back(event, json::parse(data, nullptr, false));
+  }
+  return events;
+}
+
+TEST_F(FleetApiTest, DispatchRunsAMissionAndTheEventStreamFollowsItToTheEnd) {
+  ScriptedRobot robot("r1");
+  robot.Report();
+  ASSERT_TRUE(WaitForRobotStatus("r1", "online")) << Robot("r1").dump();
+  const int64_t mission = NewMission();
+
+  HttpClient events = OpenEvents(mission, "?hz=50");
+  std::string stream;
+  std::thread reader([&] { stream = events.ReadUntilClose(20); });
+
+  ClientResponse dispatched = Call("POST", "/v1/missions/" + std::to_string(mission) + "/dispatch",
+                                   operator_, R"({"robot_id":"r1"})");
+  ASSERT_EQ(dispatched.status, 202) << dispatched.body;
+  EXPECT_EQ(Json(dispatched)["status"], "dispatched");
+  EXPECT_EQ(Json(dispatched)["robot_id"], "r1");
+  std::optional<fleet::MissionOrder> order = robot.WaitForOrder();
+  ASSERT_TRUE(order);
+  robot.Work(*order, RobotMode::kRunning, 0.5);
+  ASSERT_TRUE(WaitUntil([&] { return MissionStatus(mission) == "running"; }, 10));
+  json listed = Json(Call("GET", "/v1/robots", viewer_));
+  ASSERT_EQ(listed["robots"].size(), 1u);
+  const json r1 = listed["robots"][0];
+  EXPECT_EQ(r1["id"], "r1");
+  EXPECT_EQ(r1["status"], "busy");
+  EXPECT_EQ(r1["mission_id"], mission);
+  EXPECT_EQ(r1["mode"], "running");
+  EXPECT_DOUBLE_EQ(r1["progress"].get<double>(), 0.5);
+  EXPECT_TRUE(r1["pose"].contains("heading_rad"));
+  EXPECT_EQ(r1["last_seen"].get<std::string>().back(), 'Z');
+
+  std::vector<fleet::TelemetrySample> samples(20);
+  for (int i = 0; i < 20; ++i) {
+    samples[i].seq = i;
+    samples[i].t_s = i * 0.1;
+  }
+  ASSERT_TRUE(robot.link().SendTelemetry(mission, samples).ok());
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        return Json(Call("GET", "/v1/missions/" + std::to_string(mission) + "/report",
+                         viewer_))["seq"]["contiguous"] == 19;
+      },
+      10));
+  robot.Work(*order, RobotMode::kCompleted, 1.0);
+  reader.join();
+
+  std::vector<std::pair<std::string, json>> parsed = ParseEvents(stream);
+  ASSERT_FALSE(parsed.empty()) << stream;
+  EXPECT_NE(stream.find("Content-Type: text/event-stream"), std::string::npos) << stream;
+  EXPECT_EQ(parsed.front().first, "status");
+  EXPECT_EQ(parsed.front().second["status"], "planned");
+  EXPECT_EQ(parsed.back().first, "status");
+  EXPECT_EQ(parsed.back().second["status"], "completed");
+  EXPECT_EQ(parsed.back().second["mission_id"], mission);
+  int telemetry = 0;
+  for (const auto& [event, data] : parsed) {
+    if (event == "telemetry") {
+      ++telemetry;
+      EXPECT_TRUE(data.contains("x_m")) << data.dump();
+    }
+  }
+  EXPECT_EQ(telemetry, 20);  // 10 Hz of mission time under the 50 Hz cap
+  EXPECT_EQ(MissionStatus(mission), "completed");
+}
+
+TEST_F(FleetApiTest, EventStreamOfACancelledPlannedMissionEndsAfterTheCancel) {
+  const int64_t mission = NewMission();
+  HttpClient events = OpenEvents(mission);
+  std::string stream;
+  std::thread reader([&] { stream = events.ReadUntilClose(10); });
+  // Let the subscription start before the change.
+  ASSERT_TRUE(daemon_->WaitForLogEvent("request", 5, 5));  // tokens, field, mission, events
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ClientResponse cancelled =
+      Call("POST", "/v1/missions/" + std::to_string(mission) + "/cancel", operator_);
+  ASSERT_EQ(cancelled.status, 202) << cancelled.body;
+  EXPECT_EQ(Json(cancelled)["status"], "cancelled");
+  reader.join();
+  std::vector<std::pair<std::string, json>> parsed = ParseEvents(stream);
+  ASSERT_EQ(parsed.size(), 2u) << stream;
+  EXPECT_EQ(parsed[0].second["status"], "planned");
+  EXPECT_EQ(parsed[1].second["status"], "cancelled");
+  // Cancelling again: not active or planned.
+  ExpectProblem(Call("POST", "/v1/missions/" + std::to_string(mission) + "/cancel", operator_),
+                409);
+}
+
+TEST_F(FleetApiTest, DispatchErrors) {
+  const int64_t mission = NewMission();
+  const std::string dispatch = "/v1/missions/" + std::to_string(mission) + "/dispatch";
+  ExpectProblem(Call("POST", dispatch, operator_, R"({"robot_id":"ghost"})"), 404, "", "ghost");
+  ExpectProblem(Call("POST", "/v1/missions/99999/dispatch", operator_, R"({"robot_id":"r1"})"),
+                404);
+  ExpectProblem(Call("POST", dispatch, operator_, R"({})"), 422, "/robot_id");
+  ExpectProblem(Call("POST", dispatch, operator_, R"({"robot_id":7})"), 422, "/robot_id");
+  ExpectProblem(Call("POST", dispatch, operator_, R"({"robot_id":"r1","x":1})"), 422, "/x");
+  ExpectProblem(Call("POST", dispatch, viewer_, R"({"robot_id":"r1"})"), 403);
+  ExpectProblem(Call("GET", "/v1/robots/ghost", viewer_), 404);
+
+  ScriptedRobot robot("r1");
+  robot.Report();
+  ASSERT_TRUE(WaitForRobotStatus("r1", "online"));
+  ASSERT_EQ(Call("POST", dispatch, operator_, R"({"robot_id":"r1"})").status, 202);
+  // Busy robot, and a mission that is already dispatched.
+  const int64_t other = NewMission();
+  ExpectProblem(Call("POST", "/v1/missions/" + std::to_string(other) + "/dispatch", operator_,
+                     R"({"robot_id":"r1"})"),
+                409, "", "busy");
+  ExpectProblem(Call("POST", dispatch, operator_, R"({"robot_id":"r1"})"), 409);
+}
+
+TEST_F(FleetApiTest, RobotsSurviveARestartAsOffline) {
+  {
+    ScriptedRobot robot("r9");
+    robot.Report();
+    ASSERT_TRUE(WaitForRobotStatus("r9", "online"));
+  }
+  ASSERT_TRUE(WaitForRobotStatus("r9", "offline"));
+  ASSERT_TRUE(daemon_->Restart().ok());
+  json robot = Robot("r9");
+  EXPECT_EQ(robot["status"], "offline") << robot.dump();
+  EXPECT_TRUE(robot["last_seen"].is_string()) << robot.dump();
+}
+
+}  // namespace
+}  // namespace furrow::testing

@@ -1,0 +1,191 @@
+// The whole fleet as real processes on loopback: furrowd plus simulated furrow-agent robots on
+// a DDS domain of this test process's own. Missions are planned and dispatched over HTTP,
+// tracked by the agents, and their telemetry reported back and stored.
+#include <chrono>
+#include <thread>
+
+#include "server/api_fixture.h"
+#include "support/child_process.h"
+#include "support/dds_domain.h"
+
+#ifndef FURROW_AGENT
+#error "FURROW_AGENT must name the furrow-agent binary"
+#endif
+
+namespace furrow::testing {
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+// A 6 m x 3 m field: about 60 m of path, 100 s of mission time, a few seconds at 40x.
+constexpr char kSmallField[] = R"({"name":"plot","boundary":[[0,0],[6,0],[6,3],[0,3]]})";
+constexpr double kLeaseS = 1.0;
+
+class FleetIntegrationTest : public ApiTest {
+ protected:
+  FurrowdOptions Options() const override {
+    FurrowdOptions options;
+    options.args = {"--domain", std::to_string(domain_), "--dispatch-resend-s",
+                    "0.5",      "--log-level",           "warn"};
+    return options;
+  }
+
+  std::unique_ptr<ChildProcess> StartAgent(const std::string& robot_id,
+                                           const std::string& time_scale = "40") {
+    StatusOr<std::unique_ptr<ChildProcess>> agent = ChildProcess::Start(
+        FURROW_AGENT, {"--robot-id", robot_id, "--backend", "sim", "--time-scale", time_scale,
+                       "--domain", std::to_string(domain_), "--controller", "tuned-law+ff-pi",
+                       "--liveliness-lease-s", std::to_string(kLeaseS)});
+    EXPECT_TRUE(agent.ok()) << agent.status().ToString();
+    return agent.ok() ? std::move(agent).value() : nullptr;
+  }
+
+  // Polls over HTTP, so every 50 ms.
+  template <typename Probe>
+  bool WaitFor(Probe probe, double timeout_s) {
+    return WaitUntil(probe, timeout_s, 0.05);
+  }
+
+  json Robot(const std::string& id) {
+    ClientResponse response = Call("GET", "/v1/robots/" + id, viewer_);
+    return response.status == 200 ? Json(response) : json();
+  }
+
+  bool RobotIs(const std::string& id, const std::string& status) {
+    const json robot = Robot(id);
+    return robot.is_object() && robot.value("status", "") == status;
+  }
+
+  std::string MissionStatus(int64_t mission) {
+    return Json(Call("GET", "/v1/missions/" + std::to_string(mission), viewer_))
+        .value("status", "");
+  }
+
+  ClientResponse Dispatch(int64_t mission, const std::string& robot) {
+    return Call("POST", "/v1/missions/" + std::to_string(mission) + "/dispatch", operator_,
+                json{{"robot_id", robot}}.dump());
+  }
+
+  json Report(int64_t mission) {
+    return Json(Call("GET", "/v1/missions/" + std::to_string(mission) + "/report", viewer_));
+  }
+
+  // Every seq in [0, max] stored exactly once, and the run tracked the planned path.
+  void ExpectCompleteTelemetry(int64_t mission) {
+    // The robot reports completion and sends its last batch at the same moment; the batch may
+    // be stored a moment later.
+    WaitFor([&] { return Report(mission)["metrics"]["outcome"] == "reached_end"; }, 5);
+    const json report = Report(mission);
+    SCOPED_TRACE(report.dump().substr(0, 400));
+    const int64_t count = report["sample_count"].get<int64_t>();
+    EXPECT_GT(count, 100);
+    EXPECT_EQ(report["seq"]["min"], 0);
+    EXPECT_EQ(report["seq"]["max"], count - 1);
+    EXPECT_EQ(report["seq"]["missing"], 0);
+    EXPECT_EQ(report["seq"]["contiguous"], count - 1);
+    const json& metrics = report["metrics"];
+    EXPECT_EQ(metrics["outcome"], "reached_end") << report.dump(1);
+    EXPECT_NEAR(metrics["tracked_length_m"].get<double>(),
+                metrics["planned_length_m"].get<double>(),
+                0.05 * metrics["planned_length_m"].get<double>());
+  }
+
+  const int domain_ = TestDdsDomain();
+};
+
+TEST_F(FleetIntegrationTest, ThreeRobotsEachCompleteAMission) {
+  const std::vector<std::string> robots = {"r1", "r2", "r3"};
+  std::vector<std::unique_ptr<ChildProcess>> agents;
+  for (const std::string& id : robots) agents.push_back(StartAgent(id));
+  for (const std::string& id : robots) {
+    ASSERT_TRUE(WaitFor([&] { return RobotIs(id, "online"); }, 20))
+        << id << " " << Robot(id).dump() << "\nagent: " << agents[0]->StderrText()
+        << "\nfurrowd: " << daemon_->StderrText();
+  }
+  EXPECT_EQ(Json(Call("GET", "/v1/robots", viewer_))["robots"].size(), 3u);
+  const int64_t field = CreateField(kSmallField);
+  std::vector<int64_t> missions;
+  for (const std::string& id : robots) {
+    missions.push_back(CreateMission(field, {{"swath_width_m", 0.5}}));
+    ClientResponse dispatched = Dispatch(missions.back(), id);
+    ASSERT_EQ(dispatched.status, 202) << dispatched.body;
+  }
+  for (int64_t mission : missions) {
+    ASSERT_TRUE(WaitFor([&] { return MissionStatus(mission) == "completed"; }, 60))
+        << "mission " << mission << " is " << MissionStatus(mission);
+  }
+  for (int64_t mission : missions) ExpectCompleteTelemetry(mission);
+  for (const std::string& id : robots)
+    EXPECT_TRUE(WaitFor([&] { return RobotIs(id, "online"); }, 5));
+}
+
+TEST_F(FleetIntegrationTest, MissionCompletesAcrossAFurrowdCrash) {
+  auto agent = StartAgent("r1", "10");
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
+  const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
+  ASSERT_EQ(Dispatch(mission, "r1").status, 202);
+  ASSERT_TRUE(WaitFor([&] { return Report(mission)["sample_count"].get<int64_t>() > 50; }, 30));
+  daemon_->Kill();  // SIGKILL mid-mission; the robot keeps going and keeps its telemetry
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  ASSERT_TRUE(daemon_->Restart().ok());
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(mission) == "completed"; }, 90))
+      << MissionStatus(mission);
+  // The last acknowledged batches may arrive after the completion state.
+  ASSERT_TRUE(WaitFor([&] { return Report(mission)["seq"]["missing"] == 0; }, 10));
+  ExpectCompleteTelemetry(mission);
+}
+
+TEST_F(FleetIntegrationTest, KilledAgentGoesOfflineAndItsMissionAborts) {
+  auto agent = StartAgent("r1", "2");
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
+  const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
+  ASSERT_EQ(Dispatch(mission, "r1").status, 202);
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(mission) == "running"; }, 20));
+  agent->Kill();
+  const auto killed = Clock::now();
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "offline"); }, 10 * kLeaseS));
+  const double seen_offline_s = std::chrono::duration<double>(Clock::now() - killed).count();
+  EXPECT_LT(seen_offline_s, kLeaseS + 2.0);
+  EXPECT_TRUE(WaitFor([&] { return MissionStatus(mission) == "aborted"; }, 5));
+  const json offline = Robot("r1");
+  EXPECT_FALSE(offline.value("last_seen", "").empty());
+  // The same robot id comes back online and can be dispatched again.
+  agent = StartAgent("r1");
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
+  EXPECT_EQ(Dispatch(mission, "r1").status, 202);
+  EXPECT_TRUE(WaitFor([&] { return MissionStatus(mission) == "completed"; }, 60));
+}
+
+TEST_F(FleetIntegrationTest, CancelAndDispatchRules) {
+  auto agent = StartAgent("r1", "2");
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
+  const int64_t field = CreateField(kSmallField);
+  const int64_t mission = CreateMission(field, {{"swath_width_m", 0.5}});
+  const int64_t other = CreateMission(field, {{"swath_width_m", 0.5}});
+  ExpectProblem(Dispatch(mission, "ghost"), 404, "", "ghost");
+  ExpectProblem(Dispatch(4242, "r1"), 404);
+  ExpectProblem(Call("POST", "/v1/missions/" + std::to_string(mission) + "/dispatch", operator_,
+                     R"({"robot":"r1"})"),
+                422);
+  ASSERT_EQ(Dispatch(mission, "r1").status, 202);
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(mission) == "running"; }, 20));
+  ExpectProblem(Dispatch(mission, "r1"), 409);  // already running
+  ExpectProblem(Dispatch(other, "r1"), 409);    // robot busy
+  EXPECT_TRUE(RobotIs("r1", "busy"));
+  ClientResponse cancelled =
+      Call("POST", "/v1/missions/" + std::to_string(mission) + "/cancel", operator_);
+  EXPECT_EQ(cancelled.status, 202) << cancelled.body;
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(mission) == "cancelled"; }, 10));
+  EXPECT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 10));
+  // Zero velocity commanded: the robot comes to rest.
+  EXPECT_TRUE(WaitFor([&] { return std::abs(Robot("r1").value("speed_mps", 1.0)) < 1e-3; }, 10))
+      << Robot("r1").dump();
+  ExpectProblem(Call("POST", "/v1/missions/" + std::to_string(mission) + "/cancel", operator_),
+                409);
+  // The robot takes the other mission once free.
+  EXPECT_EQ(Dispatch(other, "r1").status, 202);
+}
+
+}  // namespace
+}  // namespace furrow::testing

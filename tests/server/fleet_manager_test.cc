@@ -1,0 +1,359 @@
+// FleetManager with a real Store (temp file), a real FleetLink and scripted robots on real
+// RobotLinks (loopback DDS, this process's own domain): dispatch, echo, re-send, lifecycle,
+// telemetry ingest and acks, cancel, robot loss, restart, live events.
+#include "server/fleet_manager.h"
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <filesystem>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+#include "fleet_support.h"
+
+namespace furrow::server {
+namespace {
+
+using fleet::RobotMode;
+using storage::MissionStatus;
+using testing::ScriptedRobot;
+using testing::WaitUntil;
+
+class FleetManagerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char dir[] = "/tmp/furrow-fleet-XXXXXX";
+    ASSERT_NE(mkdtemp(dir), nullptr);
+    dir_ = dir;
+    storage::StoreOptions options;
+    options.path = dir_ + "/furrow.db";
+    options.telemetry_flush_interval_ms = 10;
+    auto store = storage::Store::Open(options);
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    store_ = std::move(store).value();
+    StartManager();
+  }
+
+  void TearDown() override {
+    StopManager();
+    store_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+
+  void StartManager() {
+    FleetManagerOptions options;
+    options.store = store_.get();
+    options.dispatch_resend_s = 0.2;
+    options.resume_grace_s = resume_grace_s_;
+    auto manager = FleetManager::Create(options);
+    ASSERT_TRUE(manager.ok()) << manager.status().ToString();
+    manager_ = std::move(manager).value();
+    auto link =
+        fleet::FleetLink::Create(testing::TestDds("furrowd-test"), manager_->LinkCallbacks());
+    ASSERT_TRUE(link.ok()) << link.status().ToString();
+    link_ = std::move(link).value();
+    manager_->Start(link_.get());
+  }
+
+  void StopManager() {
+    if (manager_) manager_->Stop();
+    link_.reset();
+    manager_.reset();
+  }
+
+  int64_t NewMission() {
+    if (document_.empty()) document_ = testing::SmallMissionDocument();
+    if (field_id_ == 0) {
+      storage::FieldRecord field;
+      field.name = "small";
+      field.field_json = R"({"boundary":[[0,0],[12,0],[12,6],[0,6]]})";
+      auto inserted = store_->InsertField(field);
+      EXPECT_TRUE(inserted.ok());
+      field_id_ = inserted->id;
+    }
+    storage::MissionRecord mission;
+    mission.field_id = field_id_;
+    mission.request_json = "{}";
+    mission.document = document_;
+    auto inserted = store_->InsertMission(mission);
+    EXPECT_TRUE(inserted.ok()) << inserted.status().ToString();
+    return inserted.ok() ? inserted->id : 0;
+  }
+
+  MissionStatus StoredStatus(int64_t mission_id) {
+    auto record = store_->GetMission(mission_id);
+    return record.ok() ? record->status : MissionStatus::kPlanned;
+  }
+  bool WaitForStatus(int64_t mission_id, MissionStatus status, double timeout_s = 10) {
+    return WaitUntil([&] { return StoredStatus(mission_id) == status; }, timeout_s);
+  }
+  std::string RobotStatus(const std::string& id) {
+    auto robot = manager_->GetRobot(id);
+    return robot.ok() ? robot->status : "unknown";
+  }
+  bool WaitForRobot(const std::string& id, const std::string& status, double timeout_s = 10) {
+    return WaitUntil([&] { return RobotStatus(id) == status; }, timeout_s);
+  }
+  // A robot that reported idle and is online.
+  std::unique_ptr<ScriptedRobot> OnlineRobot(const std::string& id) {
+    auto robot = std::make_unique<ScriptedRobot>(id);
+    robot->Report();
+    EXPECT_TRUE(WaitForRobot(id, "online")) << RobotStatus(id);
+    return robot;
+  }
+  // Dispatches and walks the robot to running; returns the order.
+  fleet::MissionOrder Run(ScriptedRobot& robot, int64_t mission_id) {
+    EXPECT_TRUE(manager_->Dispatch(mission_id, robot.id()).ok());
+    std::optional<fleet::MissionOrder> order = robot.WaitForOrder();
+    EXPECT_TRUE(order.has_value());
+    if (!order) return {};
+    robot.Work(*order, RobotMode::kRunning, 0.1);
+    EXPECT_TRUE(WaitForStatus(mission_id, MissionStatus::kRunning));
+    return *order;
+  }
+
+  std::string dir_;
+  double resume_grace_s_ = 10;
+  std::unique_ptr<storage::Store> store_;
+  std::unique_ptr<FleetManager> manager_;
+  std::unique_ptr<fleet::FleetLink> link_;
+  std::string document_;
+  int64_t field_id_ = 0;
+};
+
+TEST_F(FleetManagerTest, DispatchFollowsTheRobotToCompletionAndAcksTelemetry) {
+  auto robot = OnlineRobot("r1");
+  const int64_t mission = NewMission();
+  ASSERT_TRUE(manager_->Dispatch(mission, "r1").ok());
+  EXPECT_EQ(StoredStatus(mission), MissionStatus::kDispatched);
+  EXPECT_EQ(store_->GetMission(mission)->robot_id, "r1");
+  EXPECT_EQ(RobotStatus("r1"), "busy");
+
+  std::optional<fleet::MissionOrder> order = robot->WaitForOrder();
+  ASSERT_TRUE(order);
+  EXPECT_EQ(order->mission_id, mission);
+  EXPECT_EQ(order->robot_id, "r1");
+  EXPECT_GT(order->dispatch_id, 0u);
+  EXPECT_FALSE(order->segments.empty());
+  EXPECT_DOUBLE_EQ(order->sample_step_m, 0.1);
+
+  robot->Work(*order, RobotMode::kAccepted);
+  ASSERT_TRUE(WaitForStatus(mission, MissionStatus::kAccepted));
+  robot->Work(*order, RobotMode::kRunning, 0.25);
+  ASSERT_TRUE(WaitForStatus(mission, MissionStatus::kRunning));
+
+  std::vector<fleet::TelemetrySample> samples;
+  for (int seq = 0; seq < 50; ++seq) {
+    fleet::TelemetrySample s;
+    s.seq = seq;
+    s.t_s = seq * 0.1;
+    s.x_m = seq * 0.05;
+    samples.push_back(s);
+  }
+  ASSERT_TRUE(robot->link().SendTelemetry(mission, samples).ok());
+  EXPECT_TRUE(
+      WaitUntil([&] { return store_->SummarizeTelemetry(mission)->contiguous_seq == 49; }, 10));
+  EXPECT_TRUE(WaitUntil([&] { return robot->link().unacked_samples() == 0; }, 10))
+      << robot->link().unacked_samples() << " samples still unacknowledged";
+
+  robot->Work(*order, RobotMode::kCompleted, 1.0);
+  ASSERT_TRUE(WaitForStatus(mission, MissionStatus::kCompleted));
+  EXPECT_TRUE(WaitForRobot("r1", "online"));
+  api::RobotView view = *manager_->GetRobot("r1");
+  EXPECT_EQ(view.mission_id, mission);
+  EXPECT_EQ(view.mode, "completed");
+  EXPECT_DOUBLE_EQ(view.progress, 1.0);
+  EXPECT_GT(view.last_seen_unix_ms, 0);
+}
+
+TEST_F(FleetManagerTest, UnacknowledgedOrderIsResentUntilEchoed) {
+  auto robot = OnlineRobot("r1");
+  const int64_t mission = NewMission();
+  ASSERT_TRUE(manager_->Dispatch(mission, "r1").ok());
+  // The robot ignores the first order; furrowd sends it again with the same dispatch id.
+  std::optional<fleet::MissionOrder> first = robot->WaitForOrder(1);
+  std::optional<fleet::MissionOrder> again = robot->WaitForOrder(2, 5);
+  ASSERT_TRUE(first && again);
+  EXPECT_EQ(again->dispatch_id, first->dispatch_id);
+  EXPECT_EQ(StoredStatus(mission), MissionStatus::kDispatched);
+  robot->Work(*again, RobotMode::kAccepted);
+  ASSERT_TRUE(WaitForStatus(mission, MissionStatus::kAccepted));
+  // Echoed: no more re-sends (resend period 0.2 s).
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const std::size_t settled = robot->order_count();
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  EXPECT_EQ(robot->order_count(), settled);
+}
+
+TEST_F(FleetManagerTest, DispatchRefusesUnknownOfflineBusyAndUndispatchable) {
+  auto r1 = OnlineRobot("r1");
+  auto r2 = OnlineRobot("r2");
+  const int64_t first = NewMission(), second = NewMission();
+  EXPECT_EQ(manager_->Dispatch(first, "nobody").code(), StatusCode::kNotFound);
+  EXPECT_EQ(manager_->Dispatch(99999, "r1").code(), StatusCode::kNotFound);
+  ASSERT_TRUE(manager_->Dispatch(first, "r1").ok());
+  // r1 is busy; the first mission is no longer dispatchable (dispatched).
+  EXPECT_EQ(manager_->Dispatch(second, "r1").code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(manager_->Dispatch(first, "r2").code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(StoredStatus(second), MissionStatus::kPlanned);
+  // A robot that works on something furrowd does not track is busy too.
+  r2->Report([](fleet::RobotState& s) {
+    s.mode = RobotMode::kRunning;
+    s.mission_id = 12345;
+  });
+  ASSERT_TRUE(WaitForRobot("r2", "busy"));
+  EXPECT_EQ(manager_->Dispatch(second, "r2").code(), StatusCode::kFailedPrecondition);
+  // An offline robot.
+  r2.reset();
+  ASSERT_TRUE(WaitForRobot("r2", "offline", 5));
+  EXPECT_EQ(manager_->Dispatch(second, "r2").code(), StatusCode::kFailedPrecondition);
+}
+
+TEST_F(FleetManagerTest, CancelPlannedDirectlyAndActiveThroughTheRobot) {
+  auto robot = OnlineRobot("r1");
+  const int64_t planned = NewMission(), active = NewMission();
+  ASSERT_TRUE(manager_->Cancel(planned).ok());
+  EXPECT_EQ(StoredStatus(planned), MissionStatus::kCancelled);
+  EXPECT_EQ(manager_->Cancel(planned).code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(manager_->Cancel(99999).code(), StatusCode::kNotFound);
+
+  fleet::MissionOrder order = Run(*robot, active);
+  ASSERT_TRUE(manager_->Cancel(active).ok());
+  std::optional<fleet::Command> command = robot->WaitForCommand();
+  ASSERT_TRUE(command);
+  EXPECT_EQ(command->kind, fleet::CommandKind::kCancel);
+  EXPECT_EQ(command->mission_id, active);
+  EXPECT_GT(command->command_id, order.dispatch_id);         // ids only grow
+  EXPECT_EQ(StoredStatus(active), MissionStatus::kRunning);  // until the robot confirms
+  robot->Report([&](fleet::RobotState& s) {
+    s.command_id = command->command_id;
+    s.mode = RobotMode::kCancelled;
+  });
+  ASSERT_TRUE(WaitForStatus(active, MissionStatus::kCancelled));
+  EXPECT_TRUE(WaitForRobot("r1", "online"));
+  // A cancelled mission may be dispatched again.
+  EXPECT_TRUE(manager_->Dispatch(active, "r1").ok());
+}
+
+TEST_F(FleetManagerTest, LostRobotGoesOfflineAndItsMissionIsAborted) {
+  auto robot = OnlineRobot("r1");
+  const int64_t mission = NewMission();
+  Run(*robot, mission);
+  const auto lost_at = std::chrono::steady_clock::now();
+  robot.reset();  // the robot's participant disappears
+  ASSERT_TRUE(WaitForRobot("r1", "offline", 5));
+  ASSERT_TRUE(WaitForStatus(mission, MissionStatus::kAborted, 5));
+  // Lease 1 s: seen within the lease plus discovery slack.
+  EXPECT_LT(std::chrono::steady_clock::now() - lost_at, std::chrono::seconds(4));
+  // The same id comes back: online again, the mission stays aborted.
+  auto back = OnlineRobot("r1");
+  EXPECT_EQ(StoredStatus(mission), MissionStatus::kAborted);
+}
+
+TEST_F(FleetManagerTest, RestartResumesActiveMissionsAndRemembersRobots) {
+  auto robot = OnlineRobot("r1");
+  auto gone = OnlineRobot("r2");
+  const int64_t mission = NewMission();
+  fleet::MissionOrder order = Run(*robot, mission);
+  gone.reset();
+  ASSERT_TRUE(WaitForRobot("r2", "offline", 5));
+
+  StopManager();
+  StartManager();
+  // r2 is remembered offline with its last-seen time; r1 reports again (its state is
+  // transient-local) and its mission is followed.
+  api::RobotView r2 = *manager_->GetRobot("r2");
+  EXPECT_EQ(r2.status, "offline");
+  EXPECT_GT(r2.last_seen_unix_ms, 0);
+  ASSERT_TRUE(WaitForRobot("r1", "busy"));
+  EXPECT_EQ(StoredStatus(mission), MissionStatus::kRunning);
+  robot->Work(order, RobotMode::kCompleted, 1.0);
+  ASSERT_TRUE(WaitForStatus(mission, MissionStatus::kCompleted));
+  // Dispatch ids keep growing across the restart.
+  const int64_t next = NewMission();
+  ASSERT_TRUE(WaitForRobot("r1", "online"));
+  ASSERT_TRUE(manager_->Dispatch(next, "r1").ok());
+  std::optional<fleet::MissionOrder> second = robot->WaitForOrder(2);
+  ASSERT_TRUE(second);
+  EXPECT_GT(second->dispatch_id, order.dispatch_id);
+}
+
+TEST_F(FleetManagerTest, ResumedMissionWhoseRobotNeverReturnsIsAborted) {
+  resume_grace_s_ = 0.5;
+  auto robot = OnlineRobot("r1");
+  const int64_t mission = NewMission();
+  Run(*robot, mission);
+  StopManager();
+  robot.reset();
+  StartManager();
+  EXPECT_TRUE(WaitForStatus(mission, MissionStatus::kAborted, 5));
+}
+
+// Collects events of one subscription.
+struct EventLog {
+  std::mutex mu;
+  std::vector<api::FleetEvent> events;
+  std::function<void(const api::FleetEvent&)> Sink() {
+    return [this](const api::FleetEvent& e) {
+      std::lock_guard<std::mutex> lock(mu);
+      events.push_back(e);
+    };
+  }
+  std::vector<api::FleetEvent> Copy() {
+    std::lock_guard<std::mutex> lock(mu);
+    return events;
+  }
+  std::vector<std::string> Statuses() {
+    std::vector<std::string> out;
+    for (const auto& e : Copy()) {
+      if (e.event == "status") out.push_back(nlohmann::json::parse(e.data_json)["status"]);
+    }
+    return out;
+  }
+  int Count(const std::string& kind) {
+    int n = 0;
+    for (const auto& e : Copy()) n += e.event == kind;
+    return n;
+  }
+};
+
+TEST_F(FleetManagerTest, SubscriptionSeesEveryStatusAndDownsampledTelemetry) {
+  auto robot = OnlineRobot("r1");
+  const int64_t mission = NewMission();
+  EventLog log;
+  auto subscription = manager_->Subscribe(mission, 5, log.Sink());
+  ASSERT_EQ(log.Statuses(), std::vector<std::string>{"planned"});
+  fleet::MissionOrder order = Run(*robot, mission);
+  // 2 s of mission time at 100 Hz, at most 5 Hz for the subscriber: 10 samples.
+  std::vector<fleet::TelemetrySample> samples;
+  for (int seq = 0; seq < 200; ++seq) {
+    fleet::TelemetrySample s;
+    s.seq = seq;
+    s.t_s = seq * 0.01;
+    samples.push_back(s);
+  }
+  ASSERT_TRUE(robot->link().SendTelemetry(mission, samples).ok());
+  ASSERT_TRUE(WaitUntil([&] { return log.Count("telemetry") >= 10; }, 5));
+  robot->Work(order, RobotMode::kCompleted, 1.0);
+  ASSERT_TRUE(WaitForStatus(mission, MissionStatus::kCompleted));
+  ASSERT_TRUE(WaitUntil([&] { return !log.Copy().empty() && log.Copy().back().last; }, 5));
+  EXPECT_EQ(log.Count("telemetry"), 10);
+  const std::vector<std::string> expected = {"planned", "dispatched", "accepted", "running",
+                                             "completed"};
+  std::vector<std::string> statuses = log.Statuses();
+  // Progress changes may repeat a status; the sequence of distinct statuses is the lifecycle.
+  statuses.erase(std::unique(statuses.begin(), statuses.end()), statuses.end());
+  EXPECT_EQ(statuses, expected);
+  const nlohmann::json last = nlohmann::json::parse(log.Copy().back().data_json);
+  EXPECT_EQ(last["robot_id"], "r1");
+  EXPECT_DOUBLE_EQ(last["progress"].get<double>(), 1.0);
+  // A subscription to a finished mission gets its final status at once.
+  EventLog late;
+  auto again = manager_->Subscribe(mission, 5, late.Sink());
+  ASSERT_EQ(late.Copy().size(), 1u);
+  EXPECT_TRUE(late.Copy()[0].last);
+}
+
+}  // namespace
+}  // namespace furrow::server

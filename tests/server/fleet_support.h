@@ -1,0 +1,120 @@
+// Test helpers for the fleet tests: a scripted robot on a real RobotLink (loopback DDS, this test
+// process's own domain) that records what furrowd sends it and publishes what the test says, and
+// a small planned mission document.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "api/codec.h"
+#include "dds/robot_link.h"
+#include "engine/planner.h"
+#include "support/dds_domain.h"
+
+namespace furrow::testing {
+
+inline fleet::DdsOptions TestDds(const std::string& name) {
+  fleet::DdsOptions options;
+  options.domain = TestDdsDomain();
+  options.participant_name = name;
+  options.liveliness_lease_s = 1;
+  return options;
+}
+
+// The mission document of a 12 m x 6 m rectangle, as furrowd stores it.
+inline std::string SmallMissionDocument() {
+  Field field;
+  field.name = "small";
+  field.boundary = {{0, 0}, {12, 0}, {12, 6}, {0, 6}};
+  PlanParams params;
+  params.swath_width_m = 1.0;
+  params.order = CellOrderMethod::kPaper;
+  params.measure_coverage = false;
+  StatusOr<Mission> mission = Plan(field, params);
+  EXPECT_TRUE(mission.ok()) << mission.status().ToString();
+  if (!mission.ok()) return "{}";
+  api::MissionJsonOptions options;
+  options.field = &field;
+  return api::MissionToJson(*mission, options).dump();
+}
+
+class ScriptedRobot {
+ public:
+  explicit ScriptedRobot(const std::string& id) : id_(id) {
+    fleet::RobotLinkOptions options;
+    options.robot_id = id;
+    options.dds = TestDds("robot-" + id);
+    fleet::RobotLinkCallbacks callbacks;
+    callbacks.on_mission = [this](const fleet::MissionOrder& order) {
+      std::lock_guard<std::mutex> lock(mu_);
+      orders_.push_back(order);
+    };
+    callbacks.on_command = [this](const fleet::Command& command) {
+      std::lock_guard<std::mutex> lock(mu_);
+      commands_.push_back(command);
+    };
+    auto link = fleet::RobotLink::Create(options, callbacks);
+    EXPECT_TRUE(link.ok()) << link.status().ToString();
+    if (link.ok()) link_ = std::move(link).value();
+    state_.robot_id = id;
+  }
+
+  const std::string& id() const { return id_; }
+  fleet::RobotLink& link() { return *link_; }
+  fleet::RobotState& state() { return state_; }
+
+  // Publishes state() after `change` was applied to it.
+  template <typename Change>
+  void Report(Change change) {
+    change(state_);
+    Status s = link_->PublishState(state_);
+    EXPECT_TRUE(s.ok()) << s.ToString();
+  }
+  void Report() {
+    Report([](fleet::RobotState&) {});
+  }
+
+  // Echoes `order` with `mode`.
+  void Work(const fleet::MissionOrder& order, fleet::RobotMode mode, double progress = 0) {
+    Report([&](fleet::RobotState& s) {
+      s.mission_id = order.mission_id;
+      s.dispatch_id = order.dispatch_id;
+      s.mode = mode;
+      s.progress = progress;
+    });
+  }
+
+  std::size_t order_count() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return orders_.size();
+  }
+  std::optional<fleet::MissionOrder> WaitForOrder(std::size_t count = 1, double timeout_s = 10) {
+    if (!WaitUntil([&] { return order_count() >= count; }, timeout_s)) return std::nullopt;
+    std::lock_guard<std::mutex> lock(mu_);
+    return orders_[count - 1];
+  }
+  std::optional<fleet::Command> WaitForCommand(double timeout_s = 10) {
+    auto count = [&] {
+      std::lock_guard<std::mutex> lock(mu_);
+      return commands_.size();
+    };
+    if (!WaitUntil([&] { return count() >= 1; }, timeout_s)) return std::nullopt;
+    std::lock_guard<std::mutex> lock(mu_);
+    return commands_.back();
+  }
+
+ private:
+  const std::string id_;
+  std::unique_ptr<fleet::RobotLink> link_;
+  fleet::RobotState state_;
+  std::mutex mu_;
+  std::vector<fleet::MissionOrder> orders_;
+  std::vector<fleet::Command> commands_;
+};
+
+}  // namespace furrow::testing
