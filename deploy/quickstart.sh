@@ -1,21 +1,29 @@
 #!/usr/bin/env bash
 # The main job: installs dependencies, builds, starts furrowd on 127.0.0.1 with a fresh SQLite
-# database, posts the paper's field, plans its mission over the REST API and shows the result.
-# Outputs go to out/: the mission as JSON, GeoJSON and CSV, and the daemon's log.
+# database and a simulated robot (furrow-agent --backend sim) on the loopback-only DDS profile,
+# posts the paper's field, plans its mission over the REST API, dispatches it to the robot, waits
+# for the run to complete and shows the report computed from the stored telemetry.
+# Outputs go to out/: the mission as JSON, GeoJSON and CSV, the telemetry CSV, the report, logs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh
 build_dir=${FURROW_BUILD_DIR:-build}
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$build_dir" -j"$(nproc)" --target furrow furrowd
+cmake --build "$build_dir" -j"$(nproc)" --target furrowd furrow-agent
 
 mkdir -p out
 data_dir=out/furrow-data
 rm -rf "$data_dir"
 port=${FURROW_QUICKSTART_PORT:-8080}
-"$build_dir/server/furrowd" --listen "127.0.0.1:$port" --data-dir "$data_dir" 2>out/furrowd.log &
+domain=${FURROW_QUICKSTART_DOMAIN:-0}
+time_scale=${FURROW_QUICKSTART_TIME_SCALE:-50}
+"$build_dir/server/furrowd" --listen "127.0.0.1:$port" --data-dir "$data_dir" --domain "$domain" \
+  2>out/furrowd.log &
 furrowd_pid=$!
-trap 'kill $furrowd_pid 2>/dev/null; wait $furrowd_pid 2>/dev/null || true' EXIT
+"$build_dir/dds/agent/furrow-agent" --robot-id robot-1 --backend sim \
+  --controller tuned-law+ff-pi --time-scale "$time_scale" --domain "$domain" 2>out/agent.log &
+agent_pid=$!
+trap 'kill $agent_pid $furrowd_pid 2>/dev/null; wait $agent_pid $furrowd_pid 2>/dev/null || true' EXIT
 api="http://127.0.0.1:$port"
 for _ in $(seq 100); do
   curl -fsS "$api/healthz" >/dev/null 2>&1 && break
@@ -49,7 +57,38 @@ print("path %.1f m (working %.1f m, turns %.1f m, transits %.1f m), %d turns" %
 print("coverage %.2f %%, overlap %.2f %%, planned duration %.1f min" %
       (100 * s["coverage_ratio"], 100 * s["overlap_ratio"], s["planned_duration_s"] / 60))
 EOF
-# The mission as stored by furrowd, tracked offline by the engine's simulator (the robot agent
-# that runs it over DDS comes with the fleet-link issue).
-"$build_dir/api/furrow" simulate out/paper-mission.json --controller tuned-law+ff-pi
-echo "outputs: out/paper-mission.{json,geojson}, out/paper-path.csv; daemon log out/furrowd.log"
+echo "waiting for robot-1 to come online"
+for _ in $(seq 200); do
+  curl -fsS -H "$auth" "$api/v1/robots/robot-1" 2>/dev/null | grep -q '"status":"online"' && break
+  sleep 0.1
+done
+curl -fsS -H "$auth" -H 'Content-Type: application/json' -d '{"robot_id": "robot-1"}' \
+  "$api/v1/missions/$mission_id/dispatch" >/dev/null
+echo "POST /v1/missions/$mission_id/dispatch -> robot-1 (simulated, ${time_scale}x real time)"
+while :; do
+  status=$(curl -fsS -H "$auth" "$api/v1/robots/robot-1" |
+    python3 -c 'import json,sys; r=json.load(sys.stdin); print(r["mode"], "%.0f" % (100*r["progress"]))')
+  printf '\r  robot-1: %-10s %3s %%' $status
+  case "$status" in completed*|aborted*|cancelled*) break ;; esac
+  sleep 1
+done
+echo
+sleep 1  # the last telemetry batch is stored a moment after the completion state
+curl -fsS -H "$auth" "$api/v1/missions/$mission_id/report" -o out/paper-report.json
+curl -fsS -H "$auth" -H 'Accept: text/csv' \
+  "$api/v1/missions/$mission_id/telemetry?limit=100000" -o out/paper-telemetry.csv
+python3 - <<'EOF'
+import json
+r = json.load(open("out/paper-report.json"))
+m = r["metrics"]
+print("mission %d %s: %d telemetry samples, seq 0..%d, %d missing" %
+      (r["mission_id"], r["status"], r["sample_count"], r["seq"]["max"], r["seq"]["missing"]))
+print("planned %.1f m, tracked %.1f m, run time %.1f min" %
+      (m["planned_length_m"], m["tracked_length_m"], m["run_time_s"] / 60))
+for part in ("straights", "turns"):
+    e = m["lateral_%s_m" % part]
+    print("lateral error on %-9s RMS %.2f cm, P95 %.2f cm, max %.2f cm" %
+          (part + ":", 100 * e["rms"], 100 * e["p95"], 100 * e["max"]))
+EOF
+echo "outputs: out/paper-mission.{json,geojson}, out/paper-path.csv, out/paper-telemetry.csv,"
+echo "         out/paper-report.json; logs out/furrowd.log, out/agent.log"
