@@ -532,7 +532,8 @@ class Manager : public FleetManager {
     json data = {{"mission_id", t.mission_id},
                  {"status", storage::MissionStatusName(t.status)},
                  {"robot_id", t.robot_id.empty() ? json() : json(t.robot_id)},
-                 {"progress", t.progress}};
+                 // A completed mission is done whatever the robot has moved on to since.
+                 {"progress", t.status == MissionStatus::kCompleted ? 1.0 : t.progress}};
     return {"status", data.dump(), IsTerminal(t.status)};
   }
 

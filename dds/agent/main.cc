@@ -51,7 +51,7 @@ int Fail(int code, const std::string& message) {
 struct Flags {
   std::string robot_id;
   std::string backend = "sim";
-  std::string controller = "improved-pid";
+  std::string controller = "tuned-law+ff-pi";
   std::string plant = "unicycle";
   double rate_hz = 50;
   double time_scale = 1;
@@ -83,7 +83,8 @@ int main(int argc, char** argv) {
   app.add_option("--controller", f.controller,
                  "as `furrow simulate`: pid | improved-pid | improved-pid-filtered | ideal | "
                  "ff-pi | pure-pursuit | stanley | tuned-law | PATH+LOOP, e.g. tuned-law+ff-pi "
-                 "(default improved-pid); with ros2 only the path controller applies, the base "
+                 "(default tuned-law+ff-pi, the best in the experiment); with ros2 only the path "
+                 "controller applies, the base "
                  "runs its own velocity loops");
   app.add_option("--rate-hz", f.rate_hz,
                  "control rate in periods per second of robot time "

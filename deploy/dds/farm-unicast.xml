@@ -12,7 +12,7 @@
 
   The participant lease is shortened from Fast DDS's 20 s so that a robot notices a lost
   furrowd (and re-sends its kept telemetry on the next match) sooner; robot liveliness itself
-  comes from the robot-state topic's own lease (--liveliness-lease / DdsOptions).
+  comes from the robot-state topic's own lease (furrow-agent --liveliness-lease-s, at most furrowd's --robot-lease-s).
 
   Alternative for larger fleets or routed networks: a discovery server. Start one next to
   furrowd with `fastdds discovery -i 0 -l 192.168.50.10 -p 11811` (package fastdds-tools) and
