@@ -19,6 +19,7 @@
 #include "commands.h"
 #include "engine/metrics.h"
 #include "engine/simulation.h"
+#include "engine/tracker.h"
 
 namespace furrow::cli {
 
@@ -130,10 +131,7 @@ int RunSimulate(const std::vector<std::string>& args) {
     api::ApiResult<Mission> mission = api::MissionFromJson(*doc);
     if (!mission.ok()) return Fail(2, mission_path + ": " + mission.error().ToString());
     // The mission's robot bounds the law and the Stanley geometry.
-    const RobotParams& robot = mission->params.robot;
-    config.law.max_speed_mps = robot.max_speed_mps;
-    config.law.max_angular_speed_radps = robot.max_angular_speed_radps;
-    config.plant.wheelbase_m = config.stanley.wheelbase_m = robot.wheelbase_m;
+    config = ConfigForRobot(config, mission->params.robot);
 
     StatusOr<SimulationResult> run = Simulate(*mission, config);
     if (!run.ok()) {

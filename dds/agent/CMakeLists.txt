@@ -8,13 +8,9 @@ endif()
 furrow_generate_idl(furrow_ros2_msgs ROS2 IDL_FILES ${PROJECT_SOURCE_DIR}/dds/idl/ros2/ros2_msgs.idl)
 
 # Everything but main(), for the tests: the control loop, the backends.
-add_library(furrow_agent_core STATIC agent.cc ros2_backend.cc sim_backend.cc tracker.cc)
+# The tracking is the engine's MissionTracker (engine/tracker.h), the one Simulate() runs.
+add_library(furrow_agent_core STATIC agent.cc ros2_backend.cc sim_backend.cc)
 target_include_directories(furrow_agent_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# tracker.cc runs Simulate()'s loop body and needs its stop handling (engine/src/control/
-# path_stops.h); ros2_backend.cc builds its participant with the fleet link's factory
-# (dds/src/dds_common.h), so both ends of a deployment use the same transports.
-target_include_directories(furrow_agent_core PRIVATE ${PROJECT_SOURCE_DIR}/engine/src
-                                                     ${PROJECT_SOURCE_DIR}/dds/src)
 target_link_libraries(furrow_agent_core
   PUBLIC furrow_engine furrow_dds
   PRIVATE furrow_ros2_msgs furrow_fleet_types Threads::Threads)

@@ -43,7 +43,7 @@
 #include "dds/robot_link.h"
 #include "dds/types.h"
 #include "engine/simulation.h"
-#include "tracker.h"
+#include "engine/tracker.h"
 
 namespace furrow::agent {
 

@@ -13,7 +13,7 @@
 #include <optional>
 #include <utility>
 
-#include "dds_common.h"  // the fleet link's participant factory: the same transports
+#include "dds/participant.h"  // the fleet link's factory: the same transports
 #include "ros2_msgsPubSubTypes.h"
 #include "ros2_qos.h"
 
@@ -39,11 +39,11 @@ class Ros2Backend : public RobotBackend, public fdds::DataReaderListener {
       // Give the base the zero before the writer goes away (matched readers only).
       cmd_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1.0));
     }
-    fleet::internal::DestroyParticipant(participant_);
+    fleet::DestroyParticipant(participant_);
   }
 
   Status Init(const fleet::DdsOptions& dds) {
-    StatusOr<fdds::DomainParticipant*> participant = fleet::internal::CreateParticipant(dds);
+    StatusOr<fdds::DomainParticipant*> participant = fleet::CreateParticipant(dds);
     if (!participant.ok()) return participant.status();
     participant_ = *participant;
     fdds::TypeSupport twist(new geometry_msgs::msg::TwistPubSubType());

@@ -1,10 +1,8 @@
-// Internals shared by FleetLink and RobotLink: the participant factory (DdsOptions), topic names
-// and QoS, robot id rules and a listener that takes samples and converts them.
+// Internals shared by FleetLink and RobotLink: topic names and QoS, robot id rules and a listener
+// that takes samples and converts them; the participant factory itself is dds/participant.h.
 //
-// Contract: CreateParticipant() returns a participant with every furrow type registered, or a
-// Status naming the problem (bad domain, unreadable XML profile, creation failure);
-// DestroyParticipant() deletes it with all its entities. The QoS functions are the one place
-// where the topic QoS of fleet_link.h is written down; both ends use them so they always match.
+// Contract: the QoS functions are the one place where the topic QoS of fleet_link.h is written
+// down; both ends use them so they always match.
 #pragma once
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -38,8 +36,8 @@ inline constexpr int kTelemetryHistoryBatches = 64;
 // The loopback profile's participant QoS (see participant.h).
 fdds::DomainParticipantQos LoopbackParticipantQos(const std::string& name);
 
-StatusOr<fdds::DomainParticipant*> CreateParticipant(const DdsOptions& options);
-void DestroyParticipant(fdds::DomainParticipant* participant);
+using fleet::CreateParticipant;  // dds/participant.h
+using fleet::DestroyParticipant;
 
 // The participant's topic of that name (its type was registered by CreateParticipant).
 StatusOr<fdds::Topic*> CreateTopic(fdds::DomainParticipant* participant, const char* name);

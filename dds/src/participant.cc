@@ -86,6 +86,14 @@ fdds::DomainParticipantQos LoopbackParticipantQos(const std::string& name) {
   return qos;
 }
 
+}  // namespace furrow::fleet::internal
+
+namespace furrow::fleet {
+
+// The public factory (dds/participant.h) on the internals above.
+using internal::ReturnCode;
+namespace fdds = eprosima::fastdds::dds;
+
 StatusOr<fdds::DomainParticipant*> CreateParticipant(const DdsOptions& options) {
   // 232 is the highest domain whose well-known UDP ports fit below 65536.
   if (options.domain < 0 || options.domain > 232) {
@@ -98,7 +106,7 @@ StatusOr<fdds::DomainParticipant*> CreateParticipant(const DdsOptions& options) 
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;
   if (options.profile == "loopback") {
-    qos = LoopbackParticipantQos(options.participant_name);
+    qos = internal::LoopbackParticipantQos(options.participant_name);
   } else {
     // load_profiles() first, so that the reset below reads the XML default: loading a file
     // alone records its is_default_profile participant without making it the factory default.
@@ -117,7 +125,7 @@ StatusOr<fdds::DomainParticipant*> CreateParticipant(const DdsOptions& options) 
     return Status::Internal("cannot create DDS participant on domain " +
                             std::to_string(options.domain) + " with profile " + options.profile);
   }
-  Status st = RegisterTypes(participant);
+  Status st = internal::RegisterTypes(participant);
   if (!st.ok()) {
     DestroyParticipant(participant);
     return st;
@@ -130,6 +138,10 @@ void DestroyParticipant(fdds::DomainParticipant* participant) {
   participant->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
 }
+
+}  // namespace furrow::fleet
+
+namespace furrow::fleet::internal {
 
 StatusOr<fdds::Topic*> CreateTopic(fdds::DomainParticipant* participant, const char* name) {
   const char* type = TypeNameOf(name);

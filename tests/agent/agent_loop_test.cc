@@ -13,8 +13,8 @@
 #include "engine/field_generators.h"
 #include "engine/planner.h"
 #include "engine/simulation.h"
+#include "engine/tracker.h"
 #include "sim_backend.h"
-#include "tracker.h"
 
 namespace furrow::agent {
 namespace {

@@ -25,7 +25,7 @@
 #include <string>
 #include <thread>
 
-#include "dds_common.h"
+#include "dds/participant.h"
 #include "ros2_backend.h"
 #include "ros2_msgsPubSubTypes.h"
 #include "ros2_qos.h"
@@ -95,8 +95,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
 
-  furrow::StatusOr<fdds::DomainParticipant*> created =
-      furrow::fleet::internal::CreateParticipant(dds);
+  furrow::StatusOr<fdds::DomainParticipant*> created = furrow::fleet::CreateParticipant(dds);
   if (!created.ok()) {
     Log({{"event", "error"}, {"msg", created.status().message()}});
     return 1;
@@ -123,7 +122,7 @@ int main(int argc, char** argv) {
           : publisher->create_datawriter(odom_topic, furrow::agent::Ros2WriterQos());
   if (reader == nullptr || writer == nullptr) {
     Log({{"event", "error"}, {"msg", "cannot create the ROS 2 reader and writer"}});
-    furrow::fleet::internal::DestroyParticipant(participant);
+    furrow::fleet::DestroyParticipant(participant);
     return 1;
   }
 
@@ -177,6 +176,6 @@ int main(int argc, char** argv) {
        {"theta", theta},
        {"odometer_m", odometer_m},
        {"cmd_vel_received", commands}});
-  furrow::fleet::internal::DestroyParticipant(participant);
+  furrow::fleet::DestroyParticipant(participant);
   return 0;
 }

@@ -16,6 +16,8 @@
 //  4. the path controller gives the desired (v, w), the inner loops turn it into actuator
 //     signals (LoopKind::kIdeal: the plant's kinematic inverse with ideal actuators), and the
 //     plant advances one period.
+// Steps 2 and 3, the path controller, the errors and the end rules are MissionTracker's
+// (engine/tracker.h), which furrow-agent runs on robots.
 // Every period records one SimSample whose errors are those of the TRUE pose against the
 // closest point of the planned path within 0.5 m of arc length of the reference and between
 // the stops around it (not the time-indexed point, not the noisy measurement).

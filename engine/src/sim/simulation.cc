@@ -4,16 +4,12 @@
 #include <cmath>
 #include <memory>
 
-#include "control/path_stops.h"
 #include "engine/path.h"
+#include "engine/tracker.h"
 
 namespace furrow {
 
 namespace {
-
-// The true errors are taken against the closest path point within this arc length of the
-// reference.
-constexpr double kTruthWindow_m = 0.5;
 
 constexpr std::pair<const char*, PathControllerKind> kPathNames[] = {
     {"tracking-law", PathControllerKind::kTrackingLaw},
@@ -29,16 +25,8 @@ constexpr std::pair<const char*, LoopKind> kLoopNames[] = {
     {"ff-pi", LoopKind::kFeedforwardPi},
 };
 
-Status ValidateConfig(const Mission& mission, const SimulationConfig& config) {
-  if (mission.path.size() < 2) {
-    return Status::InvalidArgument("mission has no sampled path (need at least two samples)");
-  }
-  if (mission.segments.empty()) return Status::InvalidArgument("mission has no segments");
-  for (const PathSample& s : mission.path) {
-    if (s.segment < 0 || s.segment >= static_cast<int>(mission.segments.size())) {
-      return Status::InvalidArgument("path sample refers to a missing segment");
-    }
-  }
+// The mission is checked by MissionTracker::Create().
+Status ValidateConfig(const SimulationConfig& config) {
   const std::pair<const char*, double> positive[] = {
       {"speed_scale_mps", config.speed_scale_mps},
       {"turn_scale_radps", config.turn_scale_radps},
@@ -181,9 +169,11 @@ const char* RunOutcomeName(RunOutcome outcome) {
 }
 
 StatusOr<SimulationResult> Simulate(const Mission& mission, const SimulationConfig& config) {
-  if (Status s = ValidateConfig(mission, config); !s.ok()) return s;
-  const std::vector<PathSample>& path = mission.path;
-  const PathSample& first = path.front();
+  StatusOr<std::unique_ptr<MissionTracker>> tracked = MissionTracker::Create(mission, config);
+  if (!tracked.ok()) return tracked.status();
+  MissionTracker& tracker = **tracked;
+  if (Status s = ValidateConfig(config); !s.ok()) return s;
+  const PathSample& first = mission.path.front();
   const Vec2 start = first.position + Rotate(config.start_offset.position(), first.heading_rad);
   const Pose2D start_pose{start.x(), start.y(),
                           WrapAngle(first.heading_rad + config.start_offset.theta_rad)};
@@ -195,96 +185,50 @@ StatusOr<SimulationResult> Simulate(const Mission& mission, const SimulationConf
   if (!created.ok()) return created.status();
   Plant& plant = *created;
 
-  const PathCursor cursor(path);
-  std::unique_ptr<PathController> controller = MakePathController(config);
   std::unique_ptr<VelocityLoop> drive_loop = MakeVelocityLoop(config);
   std::unique_ptr<VelocityLoop> steer_loop = MakeVelocityLoop(config);
   NormalRng rng(config.seed);
-  const ProgressParams& progress = config.progress;
-  const double timeout_s =
-      std::max(progress.min_timeout_s, progress.timeout_factor * PathDuration(path));
-
-  // Arc lengths of the stops inside the path (kinks) and of its end, in order.
-  const std::vector<double> stops_s = PathStops(path);
 
   SimulationResult result;
-  result.samples.reserve(static_cast<size_t>(std::min(timeout_s / config.period_s, 4e6)) / 2);
-  int ref_index = 0;
+  const double max_periods = tracker.timeout_s() / config.period_s;
+  result.samples.reserve(static_cast<size_t>(std::min(max_periods, 4e6)) / 2);
   bool engaged = false;
-  // Turning toward the next piece after a stop: on the spot (unicycle), or forward on the
-  // tightest arc at stop_turn_speed_mps (car-like).
-  const double align_speed_mps =
-      config.plant.kind == PlantKind::kUnicycle ? 0.0 : progress.stop_turn_speed_mps;
-  bool aligning = false;
   while (true) {
     const PlantState& state = plant.state();
     const Measurement measured = plant.Measure(config.sensors, rng);
-    // The projection never looks past the next stop: a stop is passed only as described below.
-    const double s_from = path[ref_index].s_m;
-    const double ahead = std::clamp(StopsAround(stops_s, s_from).ahead_s_m - s_from - 1e-9, 0.0,
-                                    progress.search_ahead_m);
-    PathPoint ref = cursor.Project(measured.pose.position(), ref_index, 0, ahead);
-    if (const int stop = ReachedStop(path, ref, measured.pose.position(), progress.stop_capture_m);
-        stop >= 0) {
-      ref = cursor.Project(measured.pose.position(), stop, 0, progress.search_ahead_m);
-      aligning = true;
-    }
-    ref_index = ref.index;
-    // The closest path point to the true position, within 0.5 m of arc length of the
-    // reference and between the stops around it (where the path may double back on itself).
-    const PathError truth =
-        ErrorBetweenStops(cursor, stops_s, ref_index, state.pose, kTruthWindow_m);
-    const double stop_ahead = StopsAround(stops_s, path[ref_index].s_m).ahead_s_m;
+    // The reference, the true errors, the end rules and the desired (v, w).
+    const TrackStep step = tracker.Update(measured, state.pose, state.time_s);
 
     SimSample sample;
     sample.t_s = state.time_s;
     sample.pose = state.pose;
     sample.speed_mps = state.speed_mps;
     sample.angular_speed_radps = state.angular_speed_radps;
-    sample.ref_position = ref.position;
-    sample.ref_s_m = ref.s_m;
-    sample.lateral_error_m = truth.lateral_m;
-    sample.heading_error_rad = truth.heading_rad;
-    sample.segment = truth.closest.segment;
+    sample.ref_position = step.reference.position;
+    sample.ref_s_m = step.reference.s_m;
+    sample.lateral_error_m = step.lateral_error_m;
+    sample.heading_error_rad = step.heading_error_rad;
+    sample.segment = step.segment;
     sample.odometer_m = state.odometer_m;
 
-    const bool at_end = cursor.length_m() - ref.s_m <= progress.end_tolerance_m;
-    const bool lost = std::abs(sample.lateral_error_m) > progress.max_lateral_error_m;
-    const bool late = state.time_s > timeout_s;
-    if (at_end || lost || late) {
-      result.outcome = at_end ? RunOutcome::kReachedEnd
-                              : (lost ? RunOutcome::kLateralErrorAbort : RunOutcome::kTimeout);
+    if (step.finished) {
+      result.outcome = step.outcome;
       result.run_time_s = state.time_s;
       result.tracked_length_m = state.odometer_m;
       result.samples.push_back(sample);
       break;
     }
 
-    ControlReference control_ref;
-    control_ref.point = ref;
-    control_ref.speed_mps = std::max(ref.speed_mps, progress.creep_speed_mps);
-    control_ref.angular_speed_radps = control_ref.speed_mps * ref.curvature_1pm;
-    control_ref.next_stop_s_m = stop_ahead;
-    control_ref.cursor = &cursor;
-    const double align_error = WrapAngle(ref.heading_rad - measured.pose.theta_rad);
-    aligning = aligning && std::abs(align_error) > progress.stop_align_tolerance_rad;
-    const ControlOutput out =
-        aligning
-            ? ControlOutput{{align_speed_mps, std::clamp(progress.stop_align_gain_1ps * align_error,
-                                                         -progress.stop_align_rate_radps,
-                                                         progress.stop_align_rate_radps)},
-                            false}
-            : controller->Compute(measured, control_ref);
-    sample.pivoting = aligning;
-    sample.desired = out.command;
-    sample.law_saturated = out.saturated;
+    sample.pivoting = step.pivoting;
+    sample.desired = step.command;
+    sample.law_saturated = step.law_saturated;
 
     ActuatorCommand u;
     if (ideal) {
-      u = plant.Inverse(out.command);
+      u = plant.Inverse(step.command);
     } else {
-      const double e_drive = (out.command.speed_mps - measured.speed_mps) / config.speed_scale_mps;
-      const double e_steer = (out.command.angular_speed_radps - measured.angular_speed_radps) /
+      const double e_drive = (step.command.speed_mps - measured.speed_mps) / config.speed_scale_mps;
+      const double e_steer = (step.command.angular_speed_radps - measured.angular_speed_radps) /
                              config.turn_scale_radps;
       if (!engaged) {
         // Bumpless start from the actuators' current (resting) signals.
@@ -296,7 +240,7 @@ StatusOr<SimulationResult> Simulate(const Mission& mission, const SimulationConf
       u.steer = steer_loop->Update(e_steer);
       if (config.controller.loop == LoopKind::kFeedforwardPi) {
         // The loops only trim the kinematic inverse.
-        const ActuatorCommand ff = plant.Inverse(out.command);
+        const ActuatorCommand ff = plant.Inverse(step.command);
         u.drive = std::clamp(ff.drive + u.drive, -1.0, 1.0);
         u.steer = std::clamp(ff.steer + u.steer, -1.0, 1.0);
       }

@@ -1,19 +1,18 @@
-#include "tracker.h"
+#include "engine/tracker.h"
 
 #include <algorithm>
 #include <cmath>
 #include <utility>
 
-// Engine-internal: the stop handling and the truth error Simulate() uses (see tracker.h).
 #include "control/path_stops.h"
 #include "engine/path.h"
 
-namespace furrow::agent {
+namespace furrow {
 
 namespace {
 
-// Simulate() takes the true errors against the closest path point within this arc length of
-// the reference.
+// The true errors are taken against the closest path point within this arc length of the
+// reference.
 constexpr double kTruthWindow_m = 0.5;
 
 }  // namespace
@@ -30,6 +29,7 @@ StatusOr<std::unique_ptr<MissionTracker>> MissionTracker::Create(Mission mission
   if (mission.path.size() < 2) {
     return Status::InvalidArgument("mission has no sampled path (need at least two samples)");
   }
+  if (mission.segments.empty()) return Status::InvalidArgument("mission has no segments");
   for (const PathSample& s : mission.path) {
     if (s.segment < 0 || s.segment >= static_cast<int>(mission.segments.size())) {
       return Status::InvalidArgument("path sample refers to a missing segment");
@@ -51,7 +51,7 @@ TrackStep MissionTracker::Update(const Measurement& measured, const Pose2D& true
                                  double time_s) {
   const std::vector<PathSample>& path = mission_.path;
   const ProgressParams& progress = config_.progress;
-  // The projection never looks past the next stop; a stop is passed when reached.
+  // The projection never looks past the next stop: a stop is passed only when reached.
   const double s_from = path[ref_index_].s_m;
   const double ahead = std::clamp(StopsAround(stops_s_, s_from).ahead_s_m - s_from - 1e-9, 0.0,
                                   progress.search_ahead_m);
@@ -62,10 +62,12 @@ TrackStep MissionTracker::Update(const Measurement& measured, const Pose2D& true
     aligning_ = true;
   }
   ref_index_ = ref.index;
+  // Between the stops around the reference, where the path may double back on itself.
   const PathError truth =
       ErrorBetweenStops(cursor_, stops_s_, ref_index_, true_pose, kTruthWindow_m);
 
   TrackStep step;
+  step.reference = ref;
   step.lateral_error_m = truth.lateral_m;
   step.heading_error_rad = truth.heading_rad;
   step.segment = truth.closest.segment;
@@ -98,10 +100,12 @@ TrackStep MissionTracker::Update(const Measurement& measured, const Pose2D& true
                     std::clamp(progress.stop_align_gain_1ps * align_error,
                                -progress.stop_align_rate_radps, progress.stop_align_rate_radps)};
   } else {
-    step.command = controller_->Compute(measured, control_ref).command;
+    const ControlOutput out = controller_->Compute(measured, control_ref);
+    step.command = out.command;
+    step.law_saturated = out.saturated;
   }
   step.pivoting = aligning_;
   return step;
 }
 
-}  // namespace furrow::agent
+}  // namespace furrow
