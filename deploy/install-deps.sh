@@ -11,7 +11,12 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libcli11-dev libssl-dev curl python3
   wrk nginx-light  # HTTP benchmark (tests/bench/http_bench.sh)
+  chromium         # the dashboard's browser test (tests/web)
 )
+# Node.js and npm run the browser test; a Node.js already installed (e.g. a newer one from
+# NodeSource, which bundles npm) is kept.
+command -v node >/dev/null 2>&1 || packages+=(nodejs)
+command -v npm >/dev/null 2>&1 || packages+=(npm)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -5,6 +5,10 @@
 #include <charconv>
 #include <vector>
 
+#ifndef FURROW_WEB_DIR
+#error "the build must define FURROW_WEB_DIR (server/CMakeLists.txt)"
+#endif
+
 namespace furrow::server {
 namespace {
 
@@ -32,6 +36,7 @@ constexpr EnvOption kEnvOptions[] = {
     {"--domain", "FURROW_DOMAIN"},
     {"--robot-lease-s", "FURROW_ROBOT_LEASE_S"},
     {"--dispatch-resend-s", "FURROW_DISPATCH_RESEND_S"},
+    {"--web-dir", "FURROW_WEB_DIR"},
 };
 
 std::string EnvNameOf(const std::string& flag) {
@@ -67,11 +72,17 @@ Subcommands:
   furrowd backup --to PATH [--data-dir DIR]
       write a consistent copy of the database while furrowd runs or not
 
-On first start with no tokens, furrowd writes an admin token to DATA_DIR/admin.token (mode 0600).
+On first start with no tokens, furrowd writes an admin token to DATA_DIR/admin.token (mode 0600)
+and prints the dashboard's sign-in link, http://HOST:PORT/login?token=..., once on stdout (never
+in the log). The dashboard is at http://HOST:PORT/ (sign in with any token at /login).
 Logs are JSON lines on stderr. SIGTERM or SIGINT stops gracefully: requests in flight finish.
 Exit codes: 0 success, 1 runtime failure, 2 bad configuration or usage.)";
 
 }  // namespace
+
+std::string DefaultWebDir() {
+  return FURROW_WEB_DIR;
+}
 
 StatusOr<std::pair<std::string, uint16_t>> ParseListen(const std::string& listen) {
   const size_t colon = listen.rfind(':');
@@ -178,6 +189,11 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
   AddOption(app, "--dispatch-resend-s", "SECONDS", c.dispatch_resend_s,
             "re-send an unacknowledged mission or command this often")
       ->check(CLI::PositiveNumber);
+  AddOption(app, "--web-dir", "DIR", c.web_dir,
+            "the dashboard's files (index.html, login.html, assets) served at /")
+      ->check([](const std::string& value) {
+        return value.empty() ? std::string("the web dir must not be empty") : std::string();
+      });
 
   CLI::App* token = app.add_subcommand("token", "manage API tokens");
   token->footer("");  // subcommands would inherit the long footer

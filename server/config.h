@@ -20,6 +20,10 @@
 
 namespace furrow::server {
 
+// The web dir compiled in (FURROW_WEB_DIR: the source tree's server/web unless the build set
+// an install location).
+std::string DefaultWebDir();
+
 struct ServerConfig {
   std::string listen = "127.0.0.1:8080";   // HOST:PORT, IPv6 as [::1]:8080; port 0 = ephemeral
   std::string data_dir = "./furrow-data";  // holds furrow.db and admin.token
@@ -38,7 +42,9 @@ struct ServerConfig {
   // A robot silent this long is offline; robots must offer a liveliness lease at most this.
   double robot_lease_s = 2;
   double dispatch_resend_s = 1;  // period of re-sending an unacknowledged order or command
-  std::string config_file;       // the file read, "" when none
+  // The dashboard's files; by default those of the source tree furrowd was built from.
+  std::string web_dir = DefaultWebDir();
+  std::string config_file;  // the file read, "" when none
 
   std::string DatabasePath() const { return data_dir + "/furrow.db"; }
   std::string AdminTokenPath() const { return data_dir + "/admin.token"; }

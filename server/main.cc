@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "api/service.h"
@@ -48,6 +49,20 @@ Status MakeDataDir(const std::string& dir) {
 int Fail(Logger& logger, const std::string& what, const Status& status) {
   logger.Log(LogLevel::kError, "fatal", {{"step", what}, {"error", status.ToString()}});
   return 1;
+}
+
+// The sign-in link with the admin token created on this start, once on stdout: the JSON log
+// never carries tokens, and stdout is the operator's terminal (under systemd, the journal, which
+// then holds the token like DATA_DIR/admin.token does; revoke it after making other tokens).
+void PrintDashboardLink(std::string address, const std::string& token_path) {
+  std::ifstream in(token_path);
+  std::string token;
+  if (!std::getline(in, token) || token.empty()) return;
+  // A wildcard address is not one a browser can open; this host's loopback is.
+  if (address.rfind("0.0.0.0:", 0) == 0) address.replace(0, 7, "127.0.0.1");
+  if (address.rfind("[::]:", 0) == 0) address.replace(0, 4, "[::1]");
+  std::printf("dashboard: http://%s/login?token=%s\n", address.c_str(), token.c_str());
+  std::fflush(stdout);
 }
 
 int Serve(const ServerConfig& config) {
@@ -90,6 +105,12 @@ int Serve(const ServerConfig& config) {
   api::ServiceOptions service_options;
   service_options.store = store->get();
   service_options.fleet = fleet_manager->get();
+  service_options.web_dir = config.web_dir;
+  std::error_code web_dir_error;
+  if (!std::filesystem::is_regular_file(config.web_dir + "/index.html", web_dir_error)) {
+    logger.Log(LogLevel::kWarn, "web_dir_missing",
+               {{"web_dir", config.web_dir}, {"detail", "no index.html: / answers 404"}});
+  }
   std::unique_ptr<api::Service> service = api::NewService(service_options);
   RequestLog handler(service.get(), &logger);
   auto server = HttpServer::Start(config.ServerOptions(), &handler);
@@ -102,6 +123,7 @@ int Serve(const ServerConfig& config) {
                                  {"threads", config.threads},
                                  {"dds_profile", config.dds_profile},
                                  {"domain", config.domain}});
+  if (*created) PrintDashboardLink((*server)->address(), config.AdminTokenPath());
 
   int signal_number = 0;
   sigwait(&stop_signals, &signal_number);

@@ -77,7 +77,6 @@ file(GLOB FURROW_AGENT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/agent
 if(FURROW_AGENT_TESTS AND TARGET furrow_agent_core)
   # A ROS 2 base driver's stand-in, speaking ROS 2's types over Fast DDS.
   add_executable(fake-ros2-base ${CMAKE_CURRENT_SOURCE_DIR}/agent/fake_ros2_base.cc)
-  target_include_directories(fake-ros2-base PRIVATE ${PROJECT_SOURCE_DIR}/dds/src)
   target_link_libraries(fake-ros2-base PRIVATE furrow_agent_core furrow_dds furrow_ros2_msgs
     furrow_fleet_types CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 
@@ -91,4 +90,21 @@ if(FURROW_AGENT_TESTS AND TARGET furrow_agent_core)
     FAKE_ROS2_BASE="$<TARGET_FILE:fake-ros2-base>")
   add_dependencies(agent_tests furrow-agent fake-ros2-base)
   gtest_discover_tests(agent_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+# The dashboard in headless Debian Chromium (playwright-core from tests/web/package-lock.json,
+# installed by `npm ci --prefix tests/web` in deploy/run-tests.sh) against a real furrowd and a
+# simulated furrow-agent. Screenshots and the daemons' logs go to web-screenshots/.
+find_program(FURROW_NODE node)
+set(FURROW_CHROMIUM /usr/bin/chromium)
+if(FURROW_NODE AND EXISTS ${FURROW_CHROMIUM}
+   AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/web/node_modules/playwright-core
+   AND TARGET furrowd AND TARGET furrow-agent)
+  add_test(NAME web_dashboard COMMAND ${FURROW_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/dashboard.test.mjs)
+  set_tests_properties(web_dashboard PROPERTIES
+    TIMEOUT 600
+    ENVIRONMENT "FURROWD=$<TARGET_FILE:furrowd>;FURROW_AGENT=$<TARGET_FILE:furrow-agent>;CHROMIUM=${FURROW_CHROMIUM};FURROW_WEB_DIR=${PROJECT_SOURCE_DIR}/server/web;FURROW_WEB_SCREENSHOTS=${CMAKE_CURRENT_BINARY_DIR}/web-screenshots")
+else()
+  message(STATUS "web_dashboard test not registered: it needs node, ${FURROW_CHROMIUM} and "
+    "`npm ci --prefix tests/web`")
 endif()

@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "api/codec.h"
+#include "api/downsample.h"
 #include "api/geojson.h"
 #include "engine/metrics.h"
 #include "engine/planner.h"
@@ -217,6 +218,23 @@ std::string TelemetryCsv(const std::vector<storage::TelemetryRow>& rows) {
   return out.str();
 }
 
+// The rows LTTB keeps of lateral error against time.
+std::vector<storage::TelemetryRow> DownsampleLttb(std::vector<storage::TelemetryRow> rows,
+                                                  std::size_t points) {
+  if (rows.size() <= points) return rows;
+  std::vector<double> t_s, lateral_m;
+  t_s.reserve(rows.size());
+  lateral_m.reserve(rows.size());
+  for (const storage::TelemetryRow& row : rows) {
+    t_s.push_back(row.t_s);
+    lateral_m.push_back(row.lateral_error_m);
+  }
+  std::vector<storage::TelemetryRow> kept;
+  kept.reserve(points);
+  for (std::size_t i : LttbIndices(t_s, lateral_m, points)) kept.push_back(std::move(rows[i]));
+  return kept;
+}
+
 HttpResponse GetTelemetry(const ServiceContext& context, const RoutedRequest& request) {
   HttpResponse problem;
   std::optional<std::string> media = Negotiate(request, {kJson, kCsv});
@@ -227,8 +245,26 @@ HttpResponse GetTelemetry(const ServiceContext& context, const RoutedRequest& re
   storage::TelemetryQuery query;
   std::optional<int64_t> after = QueryInteger(request, "after_seq", -1, INT64_MAX, -1, &problem);
   if (!after) return problem;
+  // Downsampling for charts: LTTB over the rows read, which are then all of them by default
+  // (a chart wants the whole run in `points` samples).
+  std::optional<int64_t> points;
+  if (auto method = request.query.find("downsample"); method != request.query.end()) {
+    if (method->second != "lttb") {
+      return ProblemResponse(400, "downsample must be \"lttb\", not \"" + method->second + "\"",
+                             request.http.target);
+    }
+    if (request.query.count("every")) {
+      return ProblemResponse(400, "downsample and every cannot be combined", request.http.target);
+    }
+    points =
+        QueryInteger(request, "points", 2, context.options.max_telemetry_limit, 1000, &problem);
+    if (!points) return problem;
+  } else if (request.query.count("points")) {
+    return ProblemResponse(400, "points needs downsample=lttb", request.http.target);
+  }
   std::optional<int64_t> limit =
-      QueryInteger(request, "limit", 1, context.options.max_telemetry_limit, 1000, &problem);
+      QueryInteger(request, "limit", 1, points ? INT_MAX : context.options.max_telemetry_limit,
+                   points ? INT_MAX : 1000, &problem);
   if (!limit) return problem;
   std::optional<int64_t> every = QueryInteger(request, "every", 1, 1000000, 1, &problem);
   if (!every) return problem;
@@ -243,13 +279,18 @@ HttpResponse GetTelemetry(const ServiceContext& context, const RoutedRequest& re
   }
   StatusOr<std::vector<storage::TelemetryRow>> rows = context.store().ReadTelemetry(*id, query);
   if (!rows.ok()) return StoreProblem(rows.status(), request);
+  const bool full = static_cast<int64_t>(rows->size()) == *limit;
+  const std::optional<int64_t> next_after_seq =
+      full ? std::optional<int64_t>(rows->back().seq) : std::nullopt;
+  const std::size_t read_count = rows->size();
+  if (points) *rows = DownsampleLttb(std::move(*rows), static_cast<std::size_t>(*points));
   if (*media == kCsv) return JsonResponse(200, TelemetryCsv(*rows), "text/csv; charset=utf-8");
   json samples = json::array();
   for (const storage::TelemetryRow& row : *rows) samples.push_back(TelemetryRowToJson(row));
-  const bool full = static_cast<int64_t>(rows->size()) == *limit;
   json out = {{"mission_id", *id},
               {"samples", samples},
-              {"next_after_seq", full ? json(rows->back().seq) : json()}};
+              {"next_after_seq", next_after_seq ? json(*next_after_seq) : json()}};
+  if (points) out["downsampled_from"] = read_count;
   return JsonResponse(200, out.dump());
 }
 
@@ -324,15 +365,17 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                      "Mission",
                      {},
                      [context](const RoutedRequest& r) { return GetMission(context, r); }});
-  routes->push_back({"GET",
-                     "/v1/missions/{id}/telemetry",
-                     Role::kViewer,
-                     "Stored telemetry samples in seq order (JSON or CSV)",
-                     {200, 400, 401, 403, 404, 406},
-                     "",
-                     "Telemetry",
-                     {"after_seq", "limit", "every"},
-                     [context](const RoutedRequest& r) { return GetTelemetry(context, r); }});
+  routes->push_back(
+      {"GET",
+       "/v1/missions/{id}/telemetry",
+       Role::kViewer,
+       "Stored telemetry samples in seq order (JSON or CSV); downsample=lttb&points=N "
+       "keeps N samples that preserve the lateral error's shape",
+       {200, 400, 401, 403, 404, 406},
+       "",
+       "Telemetry",
+       {"after_seq", "limit", "every", "downsample", "points"},
+       [context](const RoutedRequest& r) { return GetTelemetry(context, r); }});
   routes->push_back({"GET",
                      "/v1/missions/{id}/report",
                      Role::kViewer,

@@ -139,7 +139,7 @@ json Operation(const Route& route) {
                           {"schema", {{"type", text_id ? "string" : "integer"}}}});
   }
   for (const std::string& name : route.query_params) {
-    const bool is_text = name == "status" || name == "page_token";
+    const bool is_text = name == "status" || name == "page_token" || name == "downsample";
     parameters.push_back({{"name", name},
                           {"in", "query"},
                           {"required", false},

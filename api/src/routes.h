@@ -30,7 +30,8 @@ using RouteHandler = std::function<HttpResponse(const RoutedRequest&)>;
 
 struct Route {
   std::string method;
-  std::string path;                       // template, e.g. "/v1/fields/{id}"
+  // Template, e.g. "/v1/fields/{id}"; a last segment "{name...}" takes the rest of the path.
+  std::string path;
   std::optional<storage::Role> role;      // nullopt: open to everyone
   std::string summary;                    // one line, for the OpenAPI document
   std::vector<int> statuses;              // documented response codes
@@ -52,6 +53,23 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
 void AddTokenRoutes(const ServiceContext& context, std::vector<Route>* routes);
 // Robots, dispatch, cancel and the mission event stream (over ServiceOptions::fleet).
 void AddFleetRoutes(const ServiceContext& context, std::vector<Route>* routes);
+
+// The dashboard (api/src/web_routes.cc): GET / (the page, for a request with a valid token),
+// GET and POST /login (the form; a valid token sets the furrow_token cookie), and
+// GET /static/{path...} (the files under options.web_dir, open). Nothing when web_dir is "".
+// `verify` gives a token's role, nullopt when the token is not valid.
+using TokenVerifier =
+    std::function<StatusOr<std::optional<storage::Role>>(const std::string& token)>;
+void AddWebRoutes(const ServiceContext& context, TokenVerifier verify, std::vector<Route>* routes);
+
+// The cookie that carries the bearer token for browsers (EventSource cannot send headers).
+inline constexpr char kTokenCookie[] = "furrow_token";
+// The token a request presents: the Authorization: Bearer header's, else (no Authorization
+// header at all) the furrow_token cookie's; "" when none.
+std::string RequestToken(const HttpRequest& request);
+// Parses an application/x-www-form-urlencoded string (a query string or a form body) into
+// *fields, the last value of a repeated key winning; false on bad percent-encoding.
+bool ParseFormEncoded(std::string_view text, std::map<std::string, std::string>* fields);
 
 // The OpenAPI 3.0 document for `routes`.
 std::string BuildOpenApiDocument(const std::vector<Route>& routes);

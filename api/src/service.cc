@@ -56,14 +56,24 @@ std::optional<std::string> PercentDecode(std::string_view text, bool plus_is_spa
   return out;
 }
 
-// Matches a path against a template; fills the {name} parameters.
+// Matches a path against a template; fills the {name} parameters. A last segment {name...}
+// takes the rest of the path ("a/b/c"), at least one segment.
 bool MatchTemplate(const std::vector<std::string>& pattern, const std::vector<std::string>& path,
                    std::map<std::string, std::string>* params) {
-  if (pattern.size() != path.size()) return false;
+  constexpr std::string_view kRest = "...}";
+  const bool rest =
+      !pattern.empty() && pattern.back().size() > kRest.size() + 1 &&
+      pattern.back().front() == '{' &&
+      pattern.back().compare(pattern.back().size() - kRest.size(), kRest.size(), kRest) == 0;
+  if (rest ? path.size() < pattern.size() : pattern.size() != path.size()) return false;
   std::map<std::string, std::string> found;
   for (std::size_t i = 0; i < pattern.size(); ++i) {
     const std::string& p = pattern[i];
-    if (p.size() > 2 && p.front() == '{' && p.back() == '}') {
+    if (rest && i + 1 == pattern.size()) {
+      std::string joined = path[i];
+      for (std::size_t j = i + 1; j < path.size(); ++j) joined += "/" + path[j];
+      found[p.substr(1, p.size() - 1 - kRest.size())] = std::move(joined);
+    } else if (p.size() > 2 && p.front() == '{' && p.back() == '}') {
       if (path[i].empty()) return false;
       found[p.substr(1, p.size() - 2)] = path[i];
     } else if (p != path[i]) {
@@ -156,7 +166,7 @@ class ServiceImpl : public Service {
   explicit ServiceImpl(const ServiceOptions& options) : context_{options} {
     AddRoutes();
     for (const Route& route : routes_) patterns_.push_back(SplitPath(route.path));
-    openapi_ = BuildOpenApiDocument(routes_);
+    openapi_ = MarkInternal(BuildOpenApiDocument(routes_));
   }
 
   HttpResponse Handle(const HttpRequest& request) override {
@@ -229,6 +239,9 @@ class ServiceImpl : public Service {
     AddMissionRoutes(context_, &routes_);
     AddTokenRoutes(context_, &routes_);
     AddFleetRoutes(context_, &routes_);
+    first_web_route_ = routes_.size();
+    AddWebRoutes(
+        context_, [this](const std::string& token) { return Verify(token); }, &routes_);
     // Token deletions must take effect at once: evict the cache after each one.
     for (Route& route : routes_) {
       if (route.method == "DELETE" && route.path == "/v1/tokens/{id}") {
@@ -250,7 +263,7 @@ class ServiceImpl : public Service {
     }
     std::map<std::string, std::string> query;
     if (query_start != std::string::npos) {
-      if (!ParseQuery(std::string_view(request.target).substr(query_start + 1), &query)) {
+      if (!ParseFormEncoded(std::string_view(request.target).substr(query_start + 1), &query)) {
         return ProblemResponse(400, "the query string is not valid percent-encoding",
                                request.target);
       }
@@ -288,58 +301,38 @@ class ServiceImpl : public Service {
     return ProblemResponse(404, "no route matches " + *path, request.target);
   }
 
-  static bool ParseQuery(std::string_view text, std::map<std::string, std::string>* query) {
-    std::size_t start = 0;
-    while (start <= text.size()) {
-      std::size_t end = text.find('&', start);
-      if (end == std::string_view::npos) end = text.size();
-      std::string_view pair = text.substr(start, end - start);
-      if (!pair.empty()) {
-        const std::size_t eq = pair.find('=');
-        auto key = PercentDecode(pair.substr(0, eq), true);
-        auto value = PercentDecode(
-            eq == std::string_view::npos ? std::string_view() : pair.substr(eq + 1), true);
-        if (!key || !value) return false;
-        (*query)[*key] = *value;
-      }
-      start = end + 1;
-    }
-    return true;
-  }
-
   // Status 0 means "authorised"; otherwise the 401/403 problem.
   HttpResponse Authorize(const Route& route, const HttpRequest& request) {
     HttpResponse ok;
     ok.status = 0;
     if (!route.role) return ok;
-    std::string_view header = request.Header("authorization");
-    constexpr std::string_view kScheme = "Bearer ";
-    std::string token;
-    if (header.size() > kScheme.size() &&
-        strncasecmp(header.data(), kScheme.data(), kScheme.size()) == 0) {
-      token = std::string(header.substr(kScheme.size()));
+    const std::string token = RequestToken(request);
+    if (token.empty()) {
+      return Unauthorized(request, "this route needs a bearer token (or the furrow_token cookie)");
     }
-    if (token.empty()) return Unauthorized(request, "this route needs a bearer token");
-    const std::string hash = Sha256Hex(token);
-    std::optional<Role> role = tokens_.Find(hash);
-    if (!role) {
-      StatusOr<storage::TokenRecord> record = context_.store().FindTokenByHash(hash);
-      if (!record.ok()) {
-        if (record.status().code() != StatusCode::kNotFound) {
-          return ProblemResponse(500, record.status().message(), request.target);
-        }
-        return Unauthorized(request, "the bearer token is not valid");
-      }
-      role = record->role;
-      tokens_.Put(hash, *role);
-    }
-    if (*role < *route.role) {
+    StatusOr<std::optional<Role>> role = Verify(token);
+    if (!role.ok()) return ProblemResponse(500, role.status().message(), request.target);
+    if (!*role) return Unauthorized(request, "the bearer token is not valid");
+    if (**role < *route.role) {
       return ProblemResponse(403,
                              std::string("this route needs the ") + storage::RoleName(*route.role) +
-                                 " role; the token has " + storage::RoleName(*role),
+                                 " role; the token has " + storage::RoleName(**role),
                              request.target);
     }
     return ok;
+  }
+
+  // The token's role, nullopt when no token has that hash.
+  StatusOr<std::optional<Role>> Verify(const std::string& token) {
+    const std::string hash = Sha256Hex(token);
+    if (std::optional<Role> cached = tokens_.Find(hash)) return cached;
+    StatusOr<storage::TokenRecord> record = context_.store().FindTokenByHash(hash);
+    if (!record.ok()) {
+      if (record.status().code() == StatusCode::kNotFound) return std::optional<Role>();
+      return record.status();
+    }
+    tokens_.Put(hash, record->role);
+    return std::optional<Role>(record->role);
   }
 
   static HttpResponse Unauthorized(const HttpRequest& request, std::string_view detail) {
@@ -348,7 +341,20 @@ class ServiceImpl : public Service {
     return response;
   }
 
+  // The dashboard's routes are served but are no part of the v1 API: the document lists them
+  // marked x-furrow-internal.
+  std::string MarkInternal(const std::string& document) const {
+    nlohmann::json parsed = nlohmann::json::parse(document);
+    for (std::size_t i = first_web_route_; i < routes_.size(); ++i) {
+      std::string method = routes_[i].method;
+      for (char& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      parsed["paths"][routes_[i].path][method]["x-furrow-internal"] = true;
+    }
+    return parsed.dump(2);
+  }
+
   ServiceContext context_;
+  std::size_t first_web_route_ = 0;
   std::vector<Route> routes_;
   std::vector<std::vector<std::string>> patterns_;
   std::string openapi_;
@@ -357,6 +363,51 @@ class ServiceImpl : public Service {
 };
 
 }  // namespace
+
+bool ParseFormEncoded(std::string_view text, std::map<std::string, std::string>* fields) {
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    std::size_t end = text.find('&', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view pair = text.substr(start, end - start);
+    if (!pair.empty()) {
+      const std::size_t eq = pair.find('=');
+      auto key = PercentDecode(pair.substr(0, eq), true);
+      auto value = PercentDecode(
+          eq == std::string_view::npos ? std::string_view() : pair.substr(eq + 1), true);
+      if (!key || !value) return false;
+      (*fields)[*key] = *value;
+    }
+    start = end + 1;
+  }
+  return true;
+}
+
+std::string RequestToken(const HttpRequest& request) {
+  auto authorization = request.headers.find("authorization");
+  if (authorization != request.headers.end()) {
+    constexpr std::string_view kScheme = "Bearer ";
+    const std::string& header = authorization->second;
+    if (header.size() > kScheme.size() &&
+        strncasecmp(header.data(), kScheme.data(), kScheme.size()) == 0) {
+      return header.substr(kScheme.size());
+    }
+    return "";  // another scheme (Basic): not a bearer token, whatever the cookies say
+  }
+  // Cookie: a=1; furrow_token=fw_...; b=2
+  std::string_view cookies = request.Header("cookie");
+  while (!cookies.empty()) {
+    const std::size_t end = std::min(cookies.find(';'), cookies.size());
+    std::string_view pair = cookies.substr(0, end);
+    cookies.remove_prefix(end == cookies.size() ? end : end + 1);
+    while (!pair.empty() && pair.front() == ' ') pair.remove_prefix(1);
+    const std::size_t eq = pair.find('=');
+    if (eq != std::string_view::npos && pair.substr(0, eq) == kTokenCookie) {
+      return std::string(pair.substr(eq + 1));
+    }
+  }
+  return "";
+}
 
 std::unique_ptr<Service> NewService(const ServiceOptions& options) {
   return std::make_unique<ServiceImpl>(options);

@@ -24,6 +24,8 @@ std::vector<Operation> DocumentedOperations(const json& document) {
   std::vector<Operation> operations;
   for (const auto& [path, methods] : document["paths"].items()) {
     for (const auto& [method, operation] : methods.items()) {
+      // The dashboard's pages (web_routes_test.cc) are not API operations.
+      if (operation.value("x-furrow-internal", false)) continue;
       std::string upper = method;
       for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
       operations.push_back({upper, path, operation.value("x-furrow-role", "")});

@@ -27,6 +27,9 @@ struct ServiceOptions {
   int default_page_size = 50;
   int max_page_size = 500;
   int max_telemetry_limit = 100000;  // rows per telemetry read
+  // The dashboard's files (index.html, login.html, assets), served at /, /login and /static/;
+  // "" serves no dashboard.
+  std::string web_dir;
 };
 
 class Service : public HttpHandler {
