@@ -78,76 +78,13 @@ async function apiList(path, key, signal) {
   return items;
 }
 
-let telemetryParamsPromise = null;
-
-// The telemetry route's query parameters as documented by /v1/openapi.json (the document lists
-// exactly what is served, so a server-side downsampler shows up here).
-function telemetryParams(signal) {
-  if (!telemetryParamsPromise) {
-    telemetryParamsPromise = api('/v1/openapi.json', {signal})
-                                 .then((doc) => {
-                                   const op = doc.paths?.['/v1/missions/{id}/telemetry']?.get;
-                                   return new Set((op?.parameters || []).map((p) => p.name));
-                                 })
-                                 .catch((error) => {
-                                   telemetryParamsPromise = null;
-                                   if (isQuiet(error)) throw error;
-                                   return new Set();
-                                 });
-  }
-  return telemetryParamsPromise;
-}
-
-// An upper bound of the mission's highest seq + 1 (it need not be tight: it only sets `every`).
-// First guess: the planned duration (with a margin) times the seq rate of the first two samples
-// (`head`); then one indexed read checks it, doubling while samples lie beyond. The reads are
-// sequential so that they do not queue behind each other in furrowd.
-async function seqBound(id, head, plannedDuration_s, signal) {
-  if (head.samples.length < 2) return head.samples.length;
-  const [s0, s1] = head.samples;
-  const dt_s = s1.t_s - s0.t_s;
-  const rate = dt_s > 0 ? (s1.seq - s0.seq) / dt_s : 0;
-  let bound = Math.max(MAX_CHART_POINTS, Math.ceil(1.3 * (plannedDuration_s || 0) * rate) || 0);
-  for (;;) {
-    const page = await api(`/v1/missions/${id}/telemetry?after_seq=${bound - 1}&limit=1`, {signal});
-    if (page.samples.length === 0) return bound;
-    bound = 2 * Math.max(bound, page.samples[0].seq + 1);
-  }
-}
-
-// The planned duration (s) of a mission promise; undefined if it fails (the caller sees that
-// failure through the mission promise itself).
-function plannedDurationOf(missionPromise) {
-  return missionPromise.then((m) => m.stats?.planned_duration_s, () => undefined);
-}
-
-// At most about MAX_CHART_POINTS samples covering the whole mission, in seq order: the server's
-// LTTB when it offers one, else every K-th seq. `plannedDuration` is a promise of the mission's
-// planned duration in s (so that this can start before the mission document has arrived).
-async function loadTelemetry(id, plannedDuration, signal) {
-  const [params, head] = await Promise.all(
-      [telemetryParams(signal), api(`/v1/missions/${id}/telemetry?limit=2`, {signal})]);
-  if (params.has('downsample')) {
-    try {
-      // No limit: with downsample=lttb furrowd then reads the whole mission.
-      const page = await api(
-          `/v1/missions/${id}/telemetry?downsample=lttb&points=${MAX_CHART_POINTS}`, {signal});
-      if (page.next_after_seq === null && page.samples.length <= MAX_CHART_POINTS) {
-        const from = page.downsampled_from ?? page.samples.length;
-        return {
-          samples: page.samples,
-          method: from > page.samples.length ? `LTTB of ${from}` : 'all'
-        };
-      }
-    } catch (error) {
-      if (isQuiet(error)) throw error;
-    }
-  }
-  const bound = await seqBound(id, head, await plannedDuration, signal);
-  const every = Math.max(1, Math.ceil(bound / MAX_CHART_POINTS));
-  const page =
-      await api(`/v1/missions/${id}/telemetry?limit=${TELEMETRY_PAGE}&every=${every}`, {signal});
-  return {samples: page.samples, method: every > 1 ? `every ${every}` : 'all'};
+// At most MAX_CHART_POINTS samples covering the whole mission, in seq order, chosen by furrowd's
+// shape-preserving LTTB downsampling (one request; furrowd reads the whole mission).
+async function loadTelemetry(id, signal) {
+  const page = await api(
+      `/v1/missions/${id}/telemetry?downsample=lttb&points=${MAX_CHART_POINTS}`, {signal});
+  const from = page.downsampled_from ?? page.samples.length;
+  return {samples: page.samples, method: from > page.samples.length ? `LTTB of ${from}` : 'all'};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1129,7 +1066,7 @@ async function missionView(root, ctx, parts) {
   // map and chart data, so it does not hold them up.
   const missionPromise = api(`/v1/missions/${id}`, {signal});
   const [mission, telemetry] = await Promise.all(
-      [missionPromise, loadTelemetry(id, plannedDurationOf(missionPromise), signal)]);
+      [missionPromise, loadTelemetry(id, signal)]);
   if (!ctx.alive) return;
   const reportPromise = api(`/v1/missions/${id}/report`, {signal});
   let samples = telemetry.samples;
@@ -1283,7 +1220,7 @@ async function missionView(root, ctx, parts) {
     if (!ctx.alive) return;
     try {
       const fresh =
-          await loadTelemetry(id, Promise.resolve(mission.stats?.planned_duration_s), signal);
+          await loadTelemetry(id, signal);
       if (!ctx.alive) return;
       telemetry.method = fresh.method;
       samples = fresh.samples;
@@ -1425,8 +1362,8 @@ async function compareView(root, ctx, parts, query) {
   const pa = api(`/v1/missions/${a}`, {signal});
   const pb = api(`/v1/missions/${b}`, {signal});
   const [ma, mb, ta, tb] = await Promise.all([
-    pa, pb, loadTelemetry(a, plannedDurationOf(pa), signal),
-    loadTelemetry(b, plannedDurationOf(pb), signal)
+    pa, pb, loadTelemetry(a, signal),
+    loadTelemetry(b, signal)
   ]);
   if (!ctx.alive) return;
   document.title = `Compare ${a} and ${b} · Furrow`;

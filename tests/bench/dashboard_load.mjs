@@ -1,7 +1,8 @@
 // How long the mission view takes to draw a long mission: a real furrowd holding a mission with
 // 200,000 telemetry samples (written straight into its SQLite file, as a long run would leave
-// them), opened in headless Debian Chromium; the figure is the time from navigation to the
-// page's performance mark 'furrow:mission-drawn' (map and charts drawn), over several runs.
+// them), opened in headless Debian Chromium; the figure is the time, measured in the page, from
+// the route change to the page's performance mark 'furrow:mission-drawn' (map and charts
+// drawn), over several runs.
 //
 //   node tests/bench/dashboard_load.mjs BUILD_DIR [RUNS]
 //
@@ -72,12 +73,17 @@ try {
     const page = await context.newPage();
     await page.goto(`${base}/login?token=${encodeURIComponent(token)}`);
     await page.goto(`${base}/#/fleet`);
-    const started = Date.now();
-    await page.goto(`${base}/#/missions/${mission.id}`);
-    await page.waitForFunction(
-        () => performance.getEntriesByName('furrow:mission-drawn').length > 0, null,
+    await page.waitForSelector('[data-testid=robot-row], main');
+    // Timed inside the page: from the route change to the mark, without the driver's overhead.
+    const t0 = await page.evaluate((id) => {
+      const now = performance.now();
+      location.hash = `#/missions/${id}`;
+      return now;
+    }, mission.id);
+    const handle = await page.waitForFunction(
+        () => performance.getEntriesByName('furrow:mission-drawn')[0]?.startTime, null,
         { timeout: 30000 });
-    times.push(Date.now() - started);
+    times.push(Math.round((await handle.jsonValue()) - t0));
     const plotted = await page.getAttribute('[data-testid=lateral-chart]', 'data-samples');
     if (run === 0) console.log(`mission ${mission.id}: ${SAMPLES} samples stored, ${plotted} plotted`);
     await context.close();
