@@ -48,9 +48,9 @@ struct RobotState {
   uint32_t command_id = 0;   // echo of the last Command applied
   RobotMode mode = RobotMode::kIdle;
   double x_m = 0, y_m = 0, heading_rad = 0, speed_mps = 0;
-  double progress = 0;     // share of the path length done, 0..1
-  int64_t last_seq = -1;   // last telemetry seq produced for mission_id
-  std::string detail;      // why a mission aborted, "" otherwise
+  double progress = 0;    // share of the path length done, 0..1
+  int64_t last_seq = -1;  // last telemetry seq produced for mission_id
+  std::string detail;     // why a mission aborted, "" otherwise
   double mission_time_s = 0;
 };
 
