@@ -7,10 +7,13 @@ build_dir=${FURROW_BUILD_DIR:-build}
 # The browser test's one package (playwright-core, pinned in tests/web/package-lock.json); it
 # drives Debian's /usr/bin/chromium, never a downloaded browser. Before cmake: the test is
 # registered only when it is installed.
-if command -v npm >/dev/null 2>&1 && [ -x /usr/bin/chromium ]; then
+node_major=$(node -p 'process.versions.node.split(".")[0]' 2>/dev/null || echo 0)
+if command -v npm >/dev/null 2>&1 && [ -x /usr/bin/chromium ] && [ "$node_major" -ge 20 ]; then
   npm ci --prefix tests/web --no-audit --no-fund
 else
-  echo "run-tests: no npm or /usr/bin/chromium; the web_dashboard test is skipped" >&2
+  # playwright-core 1.64 needs Node.js 20 or newer (Debian 12 ships 18).
+  echo "run-tests: no npm, no /usr/bin/chromium or Node.js < 20; the web_dashboard test is" \
+    "skipped" >&2
 fi
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build_dir" -j"$(nproc)"
