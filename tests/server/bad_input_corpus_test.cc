@@ -1,0 +1,150 @@
+// A corpus of malformed requests against a real furrowd (issue 7's bad-input list): broken
+// JSON, wrong types, huge numbers, deep nesting, huge strings, bad geometry, wrong GeoJSON
+// geometry types, bad queries and headers. Each gets its documented 4xx problem+json, the
+// daemon serves the next request, and nothing is stored.
+#include "server/api_fixture.h"
+
+namespace furrow::testing {
+namespace {
+
+using nlohmann::json;
+
+struct Case {
+  std::string name;
+  std::string method;
+  std::string target;
+  std::string body;
+  int status;
+  std::string content_type = "application/json";
+};
+
+std::string Ring(const std::string& points) {
+  return R"({"boundary":)" + points + "}";
+}
+
+std::string Feature(const std::string& geometry) {
+  return R"({"type":"Feature","properties":{},"geometry":)" + geometry + "}";
+}
+
+std::vector<Case> Corpus() {
+  const std::string square = "[[0,0],[10,0],[10,10],[0,10]]";
+  std::vector<Case> cases = {
+      // Broken JSON: 400.
+      {"empty body", "POST", "/v1/fields", "", 400},
+      {"truncated", "POST", "/v1/fields", R"({"boundary":[[0,0],)", 400},
+      {"trailing comma", "POST", "/v1/fields", R"({"boundary":[[0,0],[1,0],[1,1]],})", 400},
+      {"single quotes", "POST", "/v1/fields", "{'boundary': []}", 400},
+      {"NaN literal", "POST", "/v1/fields", R"({"boundary":[[0,0],[NaN,0],[1,1]]})", 400},
+      {"Infinity literal", "POST", "/v1/fields", R"({"boundary":[[0,0],[Infinity,0],[1,1]]})", 400},
+      {"comment", "POST", "/v1/fields", "/* x */ {}", 400},
+      {"two documents", "POST", "/v1/fields", "{} {}", 400},
+      {"bad utf-8", "POST", "/v1/fields", "{\"name\":\"\xff\xfe\",\"boundary\":" + square + "}",
+       400},
+      {"bare string", "POST", "/v1/fields", "\"field\"", 422},
+      {"null", "POST", "/v1/fields", "null", 422},
+      // Wrong types and members: 422.
+      {"boundary number", "POST", "/v1/fields", Ring("5"), 422},
+      {"boundary object", "POST", "/v1/fields", Ring(R"({"a":1})"), 422},
+      {"point string", "POST", "/v1/fields", Ring(R"([[0,0],["1",0],[1,1]])"), 422},
+      {"point short", "POST", "/v1/fields", Ring("[[0,0],[1],[1,1]]"), 422},
+      {"point bool", "POST", "/v1/fields", Ring("[[0,0],[true,false],[1,1]]"), 422},
+      {"obstacles object", "POST", "/v1/fields",
+       R"({"boundary":)" + square + R"(,"obstacles":{"a":1}})", 422},
+      {"name array", "POST", "/v1/fields", R"({"name":[],"boundary":)" + square + "}", 422},
+      {"unknown member", "POST", "/v1/fields", R"({"boundry":)" + square + "}", 422},
+      // Huge numbers, deep nesting, huge strings.
+      {"overflowing number", "POST", "/v1/fields", Ring("[[0,0],[1e400,0],[1,1]]"), 422},
+      {"huge coordinate", "POST", "/v1/fields", Ring("[[0,0],[1e300,0],[1e300,1e300]]"), 422},
+      {"deep arrays", "POST", "/v1/fields", std::string(100000, '[') + std::string(100000, ']'),
+       422},
+      {"deep objects", "POST", "/v1/missions",
+       [] {
+         std::string text;
+         for (int i = 0; i < 50000; ++i) text += R"({"a":)";
+         return text + "1" + std::string(50000, '}');
+       }(),
+       422},
+      {"3 MB name", "POST", "/v1/fields",
+       json{{"name", std::string(3 << 20, 'x')}, {"boundary", json::parse(square)}}.dump(), 422},
+      // Geometry.
+      {"two points", "POST", "/v1/fields", Ring("[[0,0],[1,0]]"), 422},
+      {"duplicate vertices", "POST", "/v1/fields", Ring("[[0,0],[0,0],[0,0],[0,0]]"), 422},
+      {"self-intersection", "POST", "/v1/fields", Ring("[[0,0],[10,10],[10,0],[0,10]]"), 422},
+      {"collinear", "POST", "/v1/fields", Ring("[[0,0],[5,5],[10,10]]"), 422},
+      {"obstacle outside", "POST", "/v1/fields",
+       R"({"boundary":)" + square + R"(,"obstacles":[[[20,20],[21,20],[21,21]]]})", 422},
+      {"obstacle crossing the boundary", "POST", "/v1/fields",
+       R"({"boundary":)" + square + R"(,"obstacles":[[[8,8],[12,8],[12,12],[8,12]]]})", 422},
+      {"obstacle on the boundary", "POST", "/v1/fields",
+       R"({"boundary":)" + square + R"(,"obstacles":[[[0,2],[0,4],[-1,3]]]})", 422},
+      {"obstacle covering everything", "POST", "/v1/fields",
+       R"({"boundary":)" + square + R"(,"obstacles":[[[-1,-1],[11,-1],[11,11],[-1,11]]]})", 422},
+      // GeoJSON.
+      {"geojson point", "POST", "/v1/fields", Feature(R"({"type":"Point","coordinates":[11,48]})"),
+       422},
+      {"geojson linestring", "POST", "/v1/fields",
+       Feature(R"({"type":"LineString","coordinates":[[11,48],[11.1,48]]})"), 422},
+      {"geojson multipolygon", "POST", "/v1/fields",
+       Feature(R"({"type":"MultiPolygon","coordinates":[]})"), 422},
+      {"geojson bare polygon", "POST", "/v1/fields",
+       R"({"type":"Polygon","coordinates":[[[11,48],[11.001,48],[11.001,48.001],[11,48]]]})", 422},
+      {"geojson ring not closed", "POST", "/v1/fields",
+       Feature(
+           R"({"type":"Polygon","coordinates":[[[11,48],[11.001,48],[11.001,48.001],[11,48.001]]]})"),
+       422},
+      {"geojson latitude out of range", "POST", "/v1/fields",
+       Feature(
+           R"({"type":"Polygon","coordinates":[[[11,95],[11.001,95],[11.001,95.001],[11,95]]]})"),
+       422},
+      {"geojson polar", "POST", "/v1/fields",
+       Feature(
+           R"({"type":"Polygon","coordinates":[[[11,86],[11.001,86],[11.001,86.001],[11,86]]]})"),
+       422},
+      {"geojson no geometry", "POST", "/v1/fields", R"({"type":"Feature","properties":{}})", 422},
+      {"geojson feature collection", "POST", "/v1/fields",
+       R"({"type":"FeatureCollection","features":[]})", 422, "application/geo+json"},
+      // Missions.
+      {"mission for no field", "POST", "/v1/missions", R"({"field_id":0})", 422},
+      {"negative seed", "POST", "/v1/missions", R"({"field_id":1,"seed":-1})", 422},
+      {"fractional seed", "POST", "/v1/missions", R"({"field_id":1,"seed":1.5})", 422},
+      {"angle string", "POST", "/v1/missions", R"({"field_id":1,"sweep_angle_deg":"north"})", 422},
+      {"huge population", "POST", "/v1/missions", R"({"field_id":1,"ga_population":1e12})", 422},
+      {"sample step too small", "POST", "/v1/missions", R"({"field_id":1,"sample_step_m":0.00001})",
+       422},
+      {"robot not an object", "POST", "/v1/missions", R"({"field_id":1,"robot":7})", 422},
+      {"contradicting shorthands", "POST", "/v1/missions",
+       R"({"field_id":1,"robot":{"width_m":0.3},"robot_width_m":0.5})", 422},
+      // Media types, ids, queries.
+      {"text/plain", "POST", "/v1/fields", Ring(square), 415, "text/plain"},
+      {"form", "POST", "/v1/missions", "field_id=1", 415, "application/x-www-form-urlencoded"},
+      {"octet-stream", "POST", "/v1/fields", Ring(square), 415, "application/octet-stream"},
+      {"negative id", "GET", "/v1/fields/-3", "", 404},
+      {"huge id", "GET", "/v1/missions/99999999999999999999999", "", 404},
+      {"unicode id", "GET", "/v1/fields/%C3%A9", "", 404},
+      {"bad percent", "GET", "/v1/fields?page_size=%zz", "", 400},
+      {"page size too big", "GET", "/v1/fields?page_size=100000", "", 400},
+      {"forged page token", "GET", "/v1/missions?page_token=after:-5", "", 400},
+      {"telemetry limit text", "GET", "/v1/missions/1/telemetry?limit=many", "", 400},
+  };
+  return cases;
+}
+
+using BadInputCorpusTest = ApiTest;
+
+TEST_F(BadInputCorpusTest, EveryCaseGetsItsProblemAndTheDaemonKeepsServing) {
+  ASSERT_EQ(CreateField(PaperFieldJson()), 1);
+  const std::vector<Case> corpus = Corpus();
+  ASSERT_GE(corpus.size(), 50u);
+  for (const Case& c : corpus) {
+    SCOPED_TRACE(c.name);
+    HeaderList headers;
+    if (!c.content_type.empty()) headers.emplace_back("Content-Type", c.content_type);
+    ClientResponse response = Call(c.method, c.target, operator_, c.body, headers);
+    ExpectProblem(response, c.status);
+  }
+  EXPECT_EQ(Count("fields"), 1u);
+  EXPECT_EQ(Count("missions"), 0u);
+}
+
+}  // namespace
+}  // namespace furrow::testing
