@@ -274,9 +274,7 @@ HttpResponse GetTelemetry(const ServiceContext& context, const RoutedRequest& re
 
   std::optional<int64_t> id = PathId(request, &problem);
   if (!id) return problem;
-  if (StatusOr<storage::MissionRecord> record = context.store().GetMission(*id); !record.ok()) {
-    return StoreProblem(record.status(), request);
-  }
+  // An unknown mission is kNotFound from the read itself (checked in its transaction).
   StatusOr<std::vector<storage::TelemetryRow>> rows = context.store().ReadTelemetry(*id, query);
   if (!rows.ok()) return StoreProblem(rows.status(), request);
   const bool full = static_cast<int64_t>(rows->size()) == *limit;
