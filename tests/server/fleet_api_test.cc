@@ -135,7 +135,10 @@ TEST_F(FleetApiTest, DispatchRunsAMissionAndTheEventStreamFollowsItToTheEnd) {
   ASSERT_FALSE(parsed.empty()) << stream;
   EXPECT_NE(stream.find("Content-Type: text/event-stream"), std::string::npos) << stream;
   EXPECT_EQ(parsed.front().first, "status");
-  EXPECT_EQ(parsed.front().second["status"], "planned");
+  // The first event is the status when the subscription started, which may be just before or
+  // just after the dispatch (the stream is read on another thread).
+  const std::string first = parsed.front().second.value("status", "");
+  EXPECT_TRUE(first == "planned" || first == "dispatched") << first;
   EXPECT_EQ(parsed.back().first, "status");
   EXPECT_EQ(parsed.back().second["status"], "completed");
   EXPECT_EQ(parsed.back().second["mission_id"], mission);
