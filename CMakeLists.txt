@@ -22,6 +22,23 @@ if(FURROW_WERROR)
   add_compile_options(-Werror)
 endif()
 
+# Sanitizer builds (deploy/run-sanitizers.sh): FURROW_SANITIZE is a -fsanitize= list applied to
+# every target, e.g. "address,undefined" or "thread". FURROW_FUZZ (clang only) adds the libFuzzer
+# targets in tests/fuzz and instruments all code for coverage feedback.
+set(FURROW_SANITIZE "" CACHE STRING "-fsanitize= list for every target (address,undefined | thread)")
+if(FURROW_SANITIZE)
+  add_compile_options(-fsanitize=${FURROW_SANITIZE} -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${FURROW_SANITIZE})
+endif()
+option(FURROW_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(FURROW_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FURROW_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_package(Boost 1.74 REQUIRED)
 # Boost 1.74 headers that Boost.Geometry pulls in announce their own deprecation; keep logs clean.
 add_compile_definitions(BOOST_ALLOW_DEPRECATED_HEADERS)

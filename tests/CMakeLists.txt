@@ -108,3 +108,8 @@ else()
   message(STATUS "web_dashboard test not registered: it needs node, ${FURROW_CHROMIUM} and "
     "`npm ci --prefix tests/web`")
 endif()
+
+# libFuzzer targets, their seed corpora and the bounded CI run (tests/fuzz/run-fuzzers.sh).
+if(FURROW_FUZZ)
+  add_subdirectory(fuzz)
+endif()
