@@ -66,6 +66,21 @@ std::vector<Case> Corpus() {
        422},
       {"3 MB name", "POST", "/v1/fields",
        json{{"name", std::string(3 << 20, 'x')}, {"boundary", json::parse(square)}}.dump(), 422},
+      // Over --max-body-bytes (4 MiB by default): refused before it is read whole.
+      {"10 MB name", "POST", "/v1/fields",
+       json{{"name", std::string(10 << 20, 'x')}, {"boundary", json::parse(square)}}.dump(), 413},
+      // Unicode in names: JSON escapes that are no character, raw control characters.
+      {"lone surrogate in name", "POST", "/v1/fields",
+       R"({"name":"\ud800","boundary":)" + square + "}", 400},
+      {"reversed surrogates in name", "POST", "/v1/fields",
+       R"({"name":"\udc00\ud800","boundary":)" + square + "}", 400},
+      {"control character in name", "POST", "/v1/fields",
+       "{\"name\":\"a\x01"
+       "b\",\"boundary\":" +
+           square + "}",
+       400},
+      {"overlong utf-8 in name", "POST", "/v1/fields",
+       "{\"name\":\"\xc0\xaf\",\"boundary\":" + square + "}", 400},
       // Geometry.
       {"two points", "POST", "/v1/fields", Ring("[[0,0],[1,0]]"), 422},
       {"duplicate vertices", "POST", "/v1/fields", Ring("[[0,0],[0,0],[0,0],[0,0]]"), 422},
@@ -144,6 +159,20 @@ TEST_F(BadInputCorpusTest, EveryCaseGetsItsProblemAndTheDaemonKeepsServing) {
   }
   EXPECT_EQ(Count("fields"), 1u);
   EXPECT_EQ(Count("missions"), 0u);
+}
+
+// The other side of the unicode cases: a well-formed name in any script is kept byte for byte.
+TEST_F(BadInputCorpusTest, UnicodeNamesAreKeptExactly) {
+  const std::string name = "Feld S\u00fcd \u7530 \U0001F33E";
+  json field = json::parse(PaperFieldJson());
+  field["name"] = name;
+  ClientResponse created =
+      Call("POST", "/v1/fields", operator_, field.dump(), {{"Content-Type", "application/json"}});
+  ASSERT_EQ(created.status, 201) << created.body;
+  const std::string id = std::to_string(json::parse(created.body).at("id").get<int64_t>());
+  ClientResponse fetched = Call("GET", "/v1/fields/" + id, viewer_);
+  ASSERT_EQ(fetched.status, 200);
+  EXPECT_EQ(json::parse(fetched.body).at("name").get<std::string>(), name);
 }
 
 }  // namespace
