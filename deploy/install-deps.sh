@@ -10,8 +10,11 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libcli11-dev libssl-dev curl python3
+  openssl          # deploy/dds-security/make-certs.sh and its tests
   wrk nginx-light  # HTTP benchmark (tests/bench/http_bench.sh)
   chromium         # the dashboard's browser test (tests/web)
+  # deploy/run-sanitizers.sh: clang, its sanitizer runtimes, libFuzzer (tests/fuzz)
+  clang-14 libclang-rt-14-dev libfuzzer-14-dev
 )
 # Node.js and npm run the browser test; a Node.js already installed (e.g. a newer one from
 # NodeSource, which bundles npm) is kept.

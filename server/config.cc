@@ -30,9 +30,11 @@ constexpr EnvOption kEnvOptions[] = {
     {"--idle-timeout-s", "FURROW_IDLE_TIMEOUT_S"},
     {"--body-timeout-s", "FURROW_BODY_TIMEOUT_S"},
     {"--drain-timeout-s", "FURROW_DRAIN_TIMEOUT_S"},
+    {"--max-connections", "FURROW_MAX_CONNECTIONS"},
     {"--sync", "FURROW_SYNC"},
     {"--log-level", "FURROW_LOG_LEVEL"},
     {"--dds-profile", "FURROW_DDS_PROFILE"},
+    {"--dds-security", "FURROW_DDS_SECURITY"},
     {"--domain", "FURROW_DOMAIN"},
     {"--robot-lease-s", "FURROW_ROBOT_LEASE_S"},
     {"--dispatch-resend-s", "FURROW_DISPATCH_RESEND_S"},
@@ -121,6 +123,7 @@ HttpServerOptions ServerConfig::ServerOptions() const {
   options.idle_timeout_s = idle_timeout_s;
   options.body_timeout_s = body_timeout_s;
   options.drain_timeout_s = drain_timeout_s;
+  options.max_connections = max_connections;
   return options;
 }
 
@@ -168,6 +171,9 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
   AddOption(app, "--drain-timeout-s", "SECONDS", c.drain_timeout_s,
             "seconds requests in flight get to finish on shutdown")
       ->check(CLI::PositiveNumber);
+  AddOption(app, "--max-connections", "N", c.max_connections,
+            "connections served at once (idle ones count); beyond, 503 and close")
+      ->check(CLI::Range(1, 1000000));
   AddOption(app, "--sync", "MODE", c.sync,
             "SQLite synchronous mode: normal (a power cut may lose the last commits) or full")
       ->check(CLI::IsMember({"normal", "full"}));
@@ -180,6 +186,10 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
         std::string path = value;
         return value == "loopback" ? std::string() : CLI::ExistingFile(path);
       });
+  AddOption(app, "--dds-security", "DIR", c.dds_security,
+            "DDS Security for the fleet link: the folder of deploy/dds-security/make-certs.sh "
+            "(authenticate as furrowd, encrypt, enforce the signed permissions); default off")
+      ->check(CLI::ExistingDirectory);
   AddOption(app, "--domain", "N", c.domain, "DDS domain id of the fleet link")
       ->check(CLI::Range(0, 232));
   AddOption(app, "--robot-lease-s", "SECONDS", c.robot_lease_s,

@@ -34,11 +34,15 @@ struct ServerConfig {
   double idle_timeout_s = 60;
   double body_timeout_s = 30;
   double drain_timeout_s = 10;
+  int max_connections = 1024;   // served at once; beyond, 503 and close
   std::string sync = "normal";  // SQLite synchronous: "normal" or "full"
   std::string log_level = "info";
   // Fleet link (dds/participant.h): "loopback" or a Fast DDS XML profiles file; DDS domain.
   std::string dds_profile = "loopback";
   int domain = 0;
+  // DDS Security: the folder of deploy/dds-security/make-certs.sh ("" = off); furrowd
+  // authenticates as "furrowd" from it (dds/participant.h).
+  std::string dds_security;
   // A robot silent this long is offline; robots must offer a liveliness lease at most this.
   double robot_lease_s = 2;
   double dispatch_resend_s = 1;  // period of re-sending an unacknowledged order or command

@@ -223,6 +223,7 @@ class Manager : public FleetManager {
           }
           Robot& robot = robots_[record.robot_id];
           robot.id = record.robot_id;
+          SetOwner(record.id, record.robot_id);
           tracked_[record.id] = std::move(tracked);
           Log(LogLevel::kInfo, "mission_resumed",
               {{"mission_id", record.id},
@@ -319,6 +320,7 @@ class Manager : public FleetManager {
     StatusOr<storage::MissionRecord> updated =
         store_.UpdateMissionStatus(mission_id, MissionStatus::kDispatched, robot_id);
     if (!updated.ok()) return updated.status();
+    SetOwner(mission_id, robot_id);
 
     Tracked& tracked = tracked_[mission_id];
     tracked = Tracked{};
@@ -765,8 +767,36 @@ class Manager : public FleetManager {
     }
   }
 
+  void SetOwner(int64_t mission_id, const std::string& robot_id) {
+    std::lock_guard<std::mutex> lock(owners_mu_);
+    owners_[mission_id] = robot_id;
+  }
+
+  // A robot may write telemetry only into a mission dispatched to it: DDS permissions keep it
+  // to its own partition, not to its own missions. Unacknowledged, a rejected batch is the
+  // sender's to drop; it is logged once per robot and mission.
+  bool SentByItsRobot(const fleet::TelemetryBatch& batch) {
+    std::lock_guard<std::mutex> lock(owners_mu_);
+    auto owner = owners_.find(batch.mission_id);
+    if (owner == owners_.end()) {
+      // Not dispatched by this process: an ended mission's tail, re-sent after a restart.
+      StatusOr<storage::MissionRecord> record = store_.GetMission(batch.mission_id);
+      if (record.ok()) owner = owners_.emplace(batch.mission_id, record->robot_id).first;
+    }
+    if (owner != owners_.end() && !owner->second.empty() && owner->second == batch.robot_id) {
+      return true;
+    }
+    if (rejected_.emplace(batch.robot_id, batch.mission_id).second) {
+      Log(LogLevel::kWarn, "telemetry_rejected",
+          {{"robot_id", batch.robot_id},
+           {"mission_id", batch.mission_id},
+           {"owner", owner == owners_.end() ? json() : json(owner->second)}});
+    }
+    return false;
+  }
+
   void OnTelemetry(const fleet::TelemetryBatch& batch) {
-    if (batch.samples.empty()) return;
+    if (batch.samples.empty() || !SentByItsRobot(batch)) return;
     {
       std::lock_guard<std::mutex> lock(inbox_->mu);
       if (inbox_->stopped) return;
@@ -822,6 +852,10 @@ class Manager : public FleetManager {
   std::map<uint64_t, Subscriber> subscribers_;
 
   std::map<int64_t, SteadyClock::time_point> next_ack_;  // worker thread only
+
+  std::mutex owners_mu_;                                // taken alone or after mu_
+  std::map<int64_t, std::string> owners_;               // mission -> robot dispatched to
+  std::set<std::pair<std::string, int64_t>> rejected_;  // (robot, mission) logged as rejected
 };
 
 SubscriptionImpl::~SubscriptionImpl() {

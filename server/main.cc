@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 
 #include "api/service.h"
 #include "dds/fleet_link.h"
@@ -98,7 +99,17 @@ int Serve(const ServerConfig& config) {
   dds_options.domain = config.domain;
   dds_options.participant_name = "furrowd";
   dds_options.liveliness_lease_s = config.robot_lease_s;
-  auto link = fleet::FleetLink::Create(dds_options, (*fleet_manager)->LinkCallbacks());
+  dds_options.security_dir = config.dds_security;
+  fleet::FleetLinkCallbacks link_callbacks = (*fleet_manager)->LinkCallbacks();
+  link_callbacks.on_rejected = [&logger](const fleet::RejectedSample& rejected) {
+    logger.Log(LogLevel::kWarn, "fleet_sample_rejected",
+               {{"topic", rejected.topic},
+                {"robot_id", rejected.claimed_robot_id},
+                {"writer_partitions", rejected.writer_partitions},
+                {"rejected_count", rejected.rejected_count},
+                {"detail", "a robot may speak only for itself: partition robot.<its id>"}});
+  };
+  auto link = fleet::FleetLink::Create(dds_options, std::move(link_callbacks));
   if (!link.ok()) return Fail(logger, "fleet_link", link.status());
   (*fleet_manager)->Start(link->get());
 
@@ -122,6 +133,7 @@ int Serve(const ServerConfig& config) {
                                  {"data_dir", config.data_dir},
                                  {"threads", config.threads},
                                  {"dds_profile", config.dds_profile},
+                                 {"dds_security", !config.dds_security.empty()},
                                  {"domain", config.domain}});
   if (*created) PrintDashboardLink((*server)->address(), config.AdminTokenPath());
 

@@ -56,6 +56,7 @@ struct Flags {
   double rate_hz = 50;
   double time_scale = 1;
   std::string dds_profile = "loopback";
+  std::string dds_security;
   int domain = 0;
   double telemetry_hz = 10;
   double pose_timeout_s = 1;
@@ -96,6 +97,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.01, 1e6));
   app.add_option("--dds-profile", f.dds_profile,
                  "loopback (127.0.0.1 only, the default) or a Fast DDS XML profiles file");
+  app.add_option("--dds-security", f.dds_security,
+                 "DDS Security folder of deploy/dds-security/make-certs.sh: authenticate as "
+                 "robot.<robot id>, encrypt, and obey the signed permissions (default off)")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--domain", f.domain, "DDS domain id, 0..232 (default 0)")
       ->check(CLI::Range(0, 232));
   app.add_option("--telemetry-hz", f.telemetry_hz,
@@ -150,6 +155,7 @@ int main(int argc, char** argv) {
   dds.domain = f.domain;
   dds.participant_name = "agent-" + f.robot_id;
   dds.liveliness_lease_s = f.lease_s;
+  dds.security_dir = f.dds_security;
 
   std::unique_ptr<RobotBackend> backend;
   if (f.backend == "sim") {
@@ -160,6 +166,8 @@ int main(int argc, char** argv) {
     if (f.time_scale != 1) return Fail(2, "--time-scale: the ros2 backend runs in wall time");
     furrow::fleet::DdsOptions ros2 = dds;
     ros2.participant_name = "agent-" + f.robot_id + "-ros2";
+    // The base's driver is no member of the fleet's PKI: its topics stay unsecured.
+    ros2.security_dir.clear();
     StatusOr<std::unique_ptr<RobotBackend>> created = CreateRos2Backend(ros2);
     if (!created.ok()) {
       const bool bad = created.status().code() == furrow::StatusCode::kInvalidArgument;
@@ -190,9 +198,10 @@ int main(int argc, char** argv) {
   sigaction(SIGINT, &action, nullptr);
 
   char ready[200];
-  std::snprintf(ready, sizeof ready, "backend %s, controller %s, %.0f Hz, time scale %g, domain %d",
+  std::snprintf(ready, sizeof ready,
+                "backend %s, controller %s, %.0f Hz, time scale %g, domain %d, DDS security %s",
                 f.backend.c_str(), furrow::ControllerName(*spec).c_str(), f.rate_hz, f.time_scale,
-                f.domain);
+                f.domain, f.dds_security.empty() ? "off" : "on");
   LogLine(f.robot_id, "ready", ready);
 
   // One control period per tick; the wall clock paces it at period / time scale.

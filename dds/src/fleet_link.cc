@@ -1,20 +1,86 @@
-// FleetLink: furrowd's participant, one publisher per robot, readers on "robot.*".
+// FleetLink: furrowd's participant, one publisher per robot, readers on "robot.*" that pass on
+// only what a robot says for itself.
 #include "dds/fleet_link.h"
 
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <map>
 #include <mutex>
 #include <set>
+#include <utility>
+#include <vector>
 
 #include "dds_common.h"
 
 namespace furrow::fleet {
 namespace {
 
+using eprosima::fastrtps::rtps::GUID_t;
+using eprosima::fastrtps::rtps::WriterDiscoveryInfo;
 using internal::fdds::InstanceHandle_t;
 namespace fdds = internal::fdds;
+
+constexpr int64_t kRejectReportEvery = 100;
+
+// The partitions of every writer the participant discovered. Fast DDS announces a remote
+// writer here before it pairs the writer with the local readers, so a sample's writer is
+// always known by the time the sample is taken.
+class WriterPartitions : public fdds::DomainParticipantListener {
+ public:
+  explicit WriterPartitions(std::function<void(const RejectedSample&)> on_rejected)
+      : on_rejected_(std::move(on_rejected)) {}
+
+  void on_publisher_discovery(fdds::DomainParticipant*, WriterDiscoveryInfo&& info) override {
+    const GUID_t guid = info.info.guid();
+    std::lock_guard lock(mu_);
+    if (info.status == WriterDiscoveryInfo::REMOVED_WRITER) {
+      partitions_.erase(guid);
+      rejected_.erase({guid, kStateSlot});
+      rejected_.erase({guid, kTelemetrySlot});
+    } else {
+      partitions_[guid] = info.info.m_qos.m_partition.getNames();
+    }
+  }
+
+  // True when the sample's writer publishes in "robot.<robot_id>" and no other partition;
+  // reports the sample to on_rejected otherwise.
+  bool Accept(const char* topic, const std::string& robot_id, const fdds::SampleInfo& info) {
+    const GUID_t writer = info.sample_identity.writer_guid();
+    const bool telemetry = std::string(topic) == internal::kTelemetryTopic;
+    RejectedSample rejected;
+    {
+      std::lock_guard lock(mu_);
+      auto it = partitions_.find(writer);
+      const std::string own = internal::RobotPartition(robot_id);
+      if (it != partitions_.end() && it->second.size() == 1 && it->second[0] == own) return true;
+      int64_t& count = rejected_[{writer, telemetry ? kTelemetrySlot : kStateSlot}];
+      ++count;
+      if (!on_rejected_ || (count - 1) % kRejectReportEvery != 0) return false;
+      rejected.topic = topic;
+      rejected.claimed_robot_id = robot_id;
+      rejected.rejected_count = count;
+      if (it != partitions_.end()) {
+        for (const std::string& name : it->second) {
+          if (!rejected.writer_partitions.empty()) rejected.writer_partitions += ",";
+          rejected.writer_partitions += name;
+        }
+      }
+    }
+    on_rejected_(rejected);
+    return false;
+  }
+
+ private:
+  static constexpr int kStateSlot = 0;
+  static constexpr int kTelemetrySlot = 1;
+
+  const std::function<void(const RejectedSample&)> on_rejected_;
+  std::mutex mu_;
+  std::map<GUID_t, std::vector<std::string>> partitions_;
+  std::map<std::pair<GUID_t, int>, int64_t> rejected_;
+};
 
 // Which robots are alive, from the state writers' liveliness. A robot is alive while at least
 // one of its state writers is (a restarted agent may match before the old one's lease ends).
@@ -64,12 +130,15 @@ class AliveTracker {
 
 class StateListener : public internal::TakeListener<msg::RobotState, RobotState> {
  public:
-  StateListener(AliveTracker* tracker, std::function<void(const RobotState&)> on_state)
+  StateListener(AliveTracker* tracker, WriterPartitions* writers,
+                std::function<void(const RobotState&)> on_state)
       : TakeListener([this](const RobotState& state, const fdds::SampleInfo& info) {
+          if (!writers_->Accept(internal::kStateTopic, state.robot_id, info)) return;
           tracker_->Seen(info.publication_handle, state.robot_id);
           if (on_state_) on_state_(state);
         }),
         tracker_(tracker),
+        writers_(writers),
         on_state_(std::move(on_state)) {}
 
   void on_liveliness_changed(fdds::DataReader*,
@@ -87,24 +156,28 @@ class StateListener : public internal::TakeListener<msg::RobotState, RobotState>
 
  private:
   AliveTracker* tracker_;
+  WriterPartitions* writers_;
   std::function<void(const RobotState&)> on_state_;
 };
 
 class FleetLinkImpl final : public FleetLink {
  public:
   FleetLinkImpl(const DdsOptions& options, FleetLinkCallbacks callbacks)
-      : options_(WithDefaultName(options)),
+      : options_(WithDefaults(options)),
+        writers_(std::move(callbacks.on_rejected)),
         tracker_(std::move(callbacks.on_robot_alive)),
-        state_listener_(&tracker_, std::move(callbacks.on_state)),
-        telemetry_listener_([on_telemetry = std::move(callbacks.on_telemetry)](
-                                const TelemetryBatch& batch, const fdds::SampleInfo&) {
+        state_listener_(&tracker_, &writers_, std::move(callbacks.on_state)),
+        telemetry_listener_([this, on_telemetry = std::move(callbacks.on_telemetry)](
+                                const TelemetryBatch& batch, const fdds::SampleInfo& info) {
+          if (!writers_.Accept(internal::kTelemetryTopic, batch.robot_id, info)) return;
           if (on_telemetry) on_telemetry(batch);
         }) {}
 
   ~FleetLinkImpl() override { internal::DestroyParticipant(participant_); }
 
   Status Init() {
-    StatusOr<fdds::DomainParticipant*> participant = internal::CreateParticipant(options_);
+    StatusOr<fdds::DomainParticipant*> participant =
+        internal::CreateParticipant(options_, &writers_);
     if (!participant.ok()) return participant.status();
     participant_ = *participant;
     for (auto [name, topic] : {std::pair{internal::kMissionTopic, &mission_topic_},
@@ -152,8 +225,9 @@ class FleetLinkImpl final : public FleetLink {
   }
 
  private:
-  static DdsOptions WithDefaultName(DdsOptions options) {
+  static DdsOptions WithDefaults(DdsOptions options) {
     if (options.participant_name.empty()) options.participant_name = "furrowd";
+    if (options.security_identity.empty()) options.security_identity = "furrowd";
     return options;
   }
 
@@ -198,6 +272,7 @@ class FleetLinkImpl final : public FleetLink {
 
   const DdsOptions options_;
   // Listeners outlive the participant (destroyed in the destructor body, before members).
+  WriterPartitions writers_;
   AliveTracker tracker_;
   StateListener state_listener_;
   internal::TakeListener<msg::TelemetryBatch, TelemetryBatch> telemetry_listener_;

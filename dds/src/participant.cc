@@ -2,9 +2,13 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <algorithm>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <filesystem>
+#include <fstream>
 #include <memory>
+#include <vector>
 
 #include "dds_common.h"
 #include "furrow_fleetPubSubTypes.h"
@@ -52,6 +56,59 @@ Status RegisterTypes(fdds::DomainParticipant* participant) {
   return Status::Ok();
 }
 
+// The properties that name the files of deploy/dds-security/make-certs.sh, and each file's name.
+struct SecurityFile {
+  const char* property;
+  std::string name;
+};
+
+std::vector<SecurityFile> SecurityFilesOf(const std::string& identity) {
+  return {{"dds.sec.auth.builtin.PKI-DH.identity_ca", "identity_ca.cert.pem"},
+          {"dds.sec.auth.builtin.PKI-DH.identity_certificate", identity + ".cert.pem"},
+          {"dds.sec.auth.builtin.PKI-DH.private_key", identity + ".key.pem"},
+          {"dds.sec.access.builtin.Access-Permissions.permissions_ca", "permissions_ca.cert.pem"},
+          {"dds.sec.access.builtin.Access-Permissions.governance", "governance.p7s"},
+          {"dds.sec.access.builtin.Access-Permissions.permissions", "permissions.p7s"}};
+}
+
+// Turns on the three builtin security plugins with the files of options.security_dir; any
+// dds.sec.* property already in `qos` (from an XML profile) is dropped first.
+Status ApplySecurity(const DdsOptions& options, fdds::DomainParticipantQos* qos) {
+  if (Status st = ValidateRobotId(options.security_identity); !st.ok()) {
+    return Status::InvalidArgument("DDS security identity '" + options.security_identity +
+                                   "': " + st.message());
+  }
+  std::error_code ec;
+  const std::filesystem::path dir = std::filesystem::absolute(options.security_dir, ec);
+  if (ec || !std::filesystem::is_directory(dir, ec)) {
+    return Status::InvalidArgument("DDS security folder '" + options.security_dir +
+                                   "' is not a directory (make it with "
+                                   "deploy/dds-security/make-certs.sh)");
+  }
+  auto& properties = qos->properties().properties();
+  properties.erase(std::remove_if(properties.begin(), properties.end(),
+                                  [](const eprosima::fastrtps::rtps::Property& p) {
+                                    return p.name().rfind("dds.sec.", 0) == 0;
+                                  }),
+                   properties.end());
+  properties.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  properties.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  properties.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  for (const SecurityFile& file : SecurityFilesOf(options.security_identity)) {
+    const std::filesystem::path path = dir / file.name;
+    // The plugins would only fail participant creation without saying which file is missing.
+    std::ifstream readable(path);
+    if (!std::filesystem::is_regular_file(path, ec) || !readable) {
+      return Status::InvalidArgument("DDS security: cannot read " + path.string() + " (" +
+                                     file.property +
+                                     "; make the folder with "
+                                     "deploy/dds-security/make-certs.sh)");
+    }
+    properties.emplace_back(file.property, "file://" + path.string());
+  }
+  return Status::Ok();
+}
+
 const char* TypeNameOf(const std::string& topic) {
   if (topic == kMissionTopic) return "furrow::msg::MissionOrder";
   if (topic == kCommandTopic) return "furrow::msg::Command";
@@ -94,7 +151,8 @@ namespace furrow::fleet {
 using internal::ReturnCode;
 namespace fdds = eprosima::fastdds::dds;
 
-StatusOr<fdds::DomainParticipant*> CreateParticipant(const DdsOptions& options) {
+StatusOr<fdds::DomainParticipant*> CreateParticipant(const DdsOptions& options,
+                                                     fdds::DomainParticipantListener* listener) {
   // 232 is the highest domain whose well-known UDP ports fit below 65536.
   if (options.domain < 0 || options.domain > 232) {
     return Status::InvalidArgument("DDS domain must be in 0..232, got " +
@@ -120,10 +178,25 @@ StatusOr<fdds::DomainParticipant*> CreateParticipant(const DdsOptions& options) 
     qos = factory->get_default_participant_qos();
     if (!options.participant_name.empty()) qos.name(options.participant_name);
   }
-  fdds::DomainParticipant* participant = factory->create_participant(options.domain, qos);
+  const bool secured = !options.security_dir.empty();
+  if (secured) {
+    if (Status st = internal::ApplySecurity(options, &qos); !st.ok()) return st;
+  }
+  // Discovery callbacks reach a participant listener whatever the mask; the none() mask keeps
+  // entity statuses (matches, liveliness) with the entities' own listeners.
+  fdds::DomainParticipant* participant =
+      factory->create_participant(options.domain, qos, listener, fdds::StatusMask::none());
   if (participant == nullptr) {
-    return Status::Internal("cannot create DDS participant on domain " +
-                            std::to_string(options.domain) + " with profile " + options.profile);
+    std::string message = "cannot create DDS participant on domain " +
+                          std::to_string(options.domain) + " with profile " + options.profile;
+    if (secured) {
+      message += " and DDS security as " + options.security_identity + " from " +
+                 options.security_dir +
+                 ": a certificate, key, governance or permissions document was rejected "
+                 "(expired, not signed by the folder's CAs, or no grant for CN=" +
+                 options.security_identity + "; Fast DDS's log line says which)";
+    }
+    return Status::Internal(message);
   }
   Status st = internal::RegisterTypes(participant);
   if (!st.ok()) {

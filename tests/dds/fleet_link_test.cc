@@ -60,7 +60,8 @@ struct FleetRecorder {
             [this](const TelemetryBatch& b) {
               std::lock_guard lock(mu);
               batches.push_back(b);
-            }};
+            },
+            nullptr};
   }
   std::size_t StateCount() {
     std::lock_guard lock(mu);

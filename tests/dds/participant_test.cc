@@ -11,6 +11,7 @@
 
 #include "dds/fleet_link.h"
 #include "dds/robot_link.h"
+#include "dds/security_certs.h"
 #include "dds_common.h"
 #include "support/dds_domain.h"
 
@@ -158,6 +159,42 @@ TEST(DdsParticipant, FleetOnXmlProfileReachesRobotOnLoopback) {
         return !missions.empty();
       },
       10));
+}
+
+// DDS Security on top of an XML profile: the secured fleet on XML reaches a secured robot on
+// the loopback profile, so the security properties survive the profile's QoS.
+TEST(DdsParticipant, SecuredFleetOnXmlProfileReachesSecuredRobotOnLoopback) {
+  furrow::testing::TestCerts certs({"x2"});
+  ASSERT_TRUE(certs.ok()) << certs.log();
+  std::mutex mu;
+  std::vector<MissionOrder> missions;
+  DdsOptions fleet_options;
+  fleet_options.domain = TestDdsDomain();
+  fleet_options.profile = WriteLoopbackXml("xml_secured_fleet");
+  fleet_options.security_dir = certs.dir();
+  StatusOr<std::unique_ptr<FleetLink>> fleet = FleetLink::Create(fleet_options, {});
+  ASSERT_TRUE(fleet.ok()) << fleet.status().ToString();
+  RobotLinkOptions robot_options;
+  robot_options.robot_id = "x2";
+  robot_options.dds.domain = TestDdsDomain();
+  robot_options.dds.security_dir = certs.dir();
+  StatusOr<std::unique_ptr<RobotLink>> robot =
+      RobotLink::Create(robot_options, {[&](const MissionOrder& m) {
+                                          std::lock_guard lock(mu);
+                                          missions.push_back(m);
+                                        },
+                                        nullptr});
+  ASSERT_TRUE(robot.ok()) << robot.status().ToString();
+  MissionOrder order;
+  order.robot_id = "x2";
+  order.mission_id = 8;
+  ASSERT_TRUE((*fleet)->SendMission(order).ok());
+  EXPECT_TRUE(WaitUntil(
+      [&] {
+        std::lock_guard lock(mu);
+        return !missions.empty();
+      },
+      20));
 }
 
 TEST(DdsParticipant, BadProfileIsAnError) {

@@ -140,6 +140,42 @@ TEST_F(ConfigTest, BadConfigFileIsAnError) {
   EXPECT_FALSE(bad_value.ok());
 }
 
+TEST_F(ConfigTest, DdsSecurityFolderByFlagEnvironmentOrFile) {
+  auto defaults = Parse({});
+  ASSERT_TRUE(defaults.ok());
+  EXPECT_EQ(defaults->config.dds_security, "");  // off
+  const std::string flag_dir = ::testing::TempDir();
+  const std::string env_dir = std::filesystem::temp_directory_path().string();
+  auto by_flag = Parse({"--dds-security", flag_dir});
+  ASSERT_TRUE(by_flag.ok()) << by_flag.status().ToString();
+  EXPECT_EQ(by_flag->config.dds_security, flag_dir);
+  env_["FURROW_DDS_SECURITY"] = env_dir;
+  auto by_env = Parse({});
+  ASSERT_TRUE(by_env.ok()) << by_env.status().ToString();
+  EXPECT_EQ(by_env->config.dds_security, env_dir);
+  auto flag_wins = Parse({"--dds-security", flag_dir});
+  ASSERT_TRUE(flag_wins.ok());
+  EXPECT_EQ(flag_wins->config.dds_security, flag_dir);
+  env_.clear();
+  auto by_file = Parse({"--config", WriteConfig("dds-security = \"" + flag_dir + "\"\n")});
+  ASSERT_TRUE(by_file.ok()) << by_file.status().ToString();
+  EXPECT_EQ(by_file->config.dds_security, flag_dir);
+}
+
+TEST_F(ConfigTest, DdsSecurityFolderMustExist) {
+  auto missing = Parse({"--dds-security", "/nonexistent/furrow-certs"});
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("/nonexistent/furrow-certs"), std::string::npos)
+      << missing.status().message();
+  const std::string file = WriteConfig("");  // a file is no folder
+  EXPECT_FALSE(Parse({"--dds-security", file}).ok());
+  env_["FURROW_DDS_SECURITY"] = "/nonexistent/furrow-certs";
+  auto from_env = Parse({});
+  ASSERT_FALSE(from_env.ok());
+  EXPECT_NE(from_env.status().message().find("FURROW_DDS_SECURITY"), std::string::npos)
+      << from_env.status().message();
+}
+
 TEST_F(ConfigTest, HelpDocumentsEveryOptionAndItsEnvironmentVariable) {
   auto inv = Parse({"--help"});
   ASSERT_TRUE(inv.ok()) << inv.status().ToString();
@@ -147,8 +183,9 @@ TEST_F(ConfigTest, HelpDocumentsEveryOptionAndItsEnvironmentVariable) {
   for (const char* text :
        {"--listen", "FURROW_LISTEN", "--data-dir", "--threads", "--max-body-bytes",
         "--max-header-bytes", "--header-timeout-s", "--idle-timeout-s", "--body-timeout-s",
-        "--drain-timeout-s", "--sync", "--log-level", "--config", "FURROW_CONFIG", "token create",
-        "backup", "flag > environment > config file > default"}) {
+        "--drain-timeout-s", "--sync", "--log-level", "--config", "FURROW_CONFIG", "--dds-security",
+        "FURROW_DDS_SECURITY", "token create", "backup",
+        "flag > environment > config file > default"}) {
     EXPECT_NE(inv->help_text.find(text), std::string::npos) << text;
   }
 }

@@ -167,6 +167,30 @@ TEST_F(FleetManagerTest, DispatchFollowsTheRobotToCompletionAndAcksTelemetry) {
   EXPECT_GT(view.last_seen_unix_ms, 0);
 }
 
+// DDS permissions keep a robot to its own partition; the manager keeps it to its own missions.
+TEST_F(FleetManagerTest, TelemetryForAnotherRobotsMissionIsNeitherStoredNorAcknowledged) {
+  auto r1 = OnlineRobot("r1");
+  auto r2 = OnlineRobot("r2");
+  const int64_t mission = NewMission();
+  const int64_t undispatched = NewMission();
+  const int64_t r2_mission = NewMission();
+  Run(*r1, mission);
+  Run(*r2, r2_mission);
+
+  std::vector<fleet::TelemetrySample> samples(20);
+  for (int seq = 0; seq < 20; ++seq) samples[seq].seq = seq;
+  ASSERT_TRUE(r2->link().SendTelemetry(mission, samples).ok());
+  ASSERT_TRUE(r2->link().SendTelemetry(undispatched, samples).ok());
+  ASSERT_TRUE(r2->link().SendTelemetry(r2_mission, samples).ok());
+  // One writer's samples arrive in order: once r2's own batch is stored, the two before it
+  // were handled.
+  ASSERT_TRUE(WaitUntil([&] { return store_->SummarizeTelemetry(r2_mission)->count == 20; }, 10));
+  EXPECT_EQ(store_->SummarizeTelemetry(mission)->count, 0);
+  EXPECT_EQ(store_->SummarizeTelemetry(undispatched)->count, 0);
+  EXPECT_TRUE(WaitUntil([&] { return r2->link().unacked_samples() == 40; }, 10))
+      << r2->link().unacked_samples();
+}
+
 TEST_F(FleetManagerTest, UnacknowledgedOrderIsResentUntilEchoed) {
   auto robot = OnlineRobot("r1");
   const int64_t mission = NewMission();

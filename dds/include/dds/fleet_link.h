@@ -10,6 +10,13 @@
 //        robot id, automatic liveliness with DdsOptions::liveliness_lease_s;
 //      furrow/telemetry (robot -> furrowd): reliable, volatile, keep-last 64 batches.
 //    furrowd's readers use partition "robot.*".
+//  - A robot speaks only for itself: a state or telemetry sample is passed on only when its
+//    writer publishes in exactly one partition, "robot.<the sample's robot id>" (the writer's
+//    partitions as discovery announced them). Other samples are dropped and reported to
+//    on_rejected (the first from each writer and topic, then every 100th). With DDS Security
+//    (DdsOptions::security_dir) the permissions hold each robot to its own partition, so no
+//    authenticated robot can publish for another.
+//  - DDS Security identity: DdsOptions::security_identity, "furrowd" when empty.
 //  - Callbacks run on Fast DDS listener threads, one at a time per topic; they must be quick
 //    and must not call back into the link's destructor.
 //  - Send*() return at once (kInternal when the write fails); delivery is not guaranteed to
@@ -19,6 +26,7 @@
 //    loses the link; (robot_id, true) when it (re)appears.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -29,10 +37,20 @@
 
 namespace furrow::fleet {
 
+// A robot state or telemetry sample dropped because its robot id is not that of its writer's
+// partition.
+struct RejectedSample {
+  std::string topic;              // "furrow/robot_state" or "furrow/telemetry"
+  std::string claimed_robot_id;   // the robot id in the sample
+  std::string writer_partitions;  // the writer's partitions, comma-separated
+  int64_t rejected_count = 0;     // samples dropped from this writer on this topic so far
+};
+
 struct FleetLinkCallbacks {
   std::function<void(const RobotState&)> on_state;
   std::function<void(const std::string& robot_id, bool alive)> on_robot_alive;
   std::function<void(const TelemetryBatch&)> on_telemetry;
+  std::function<void(const RejectedSample&)> on_rejected;
 };
 
 class FleetLink {

@@ -11,6 +11,15 @@
 // failure); DestroyParticipant() deletes one with all its entities (nullptr: nothing). Callers
 // that add their own topics (the ROS 2 backend) use it so that every participant of a
 // deployment has the same transports.
+// DDS Security: a non-empty `security_dir` (the folder deploy/dds-security/make-certs.sh wrote)
+// turns on builtin.PKI-DH (authentication), builtin.Access-Permissions and builtin.AES-GCM-GMAC
+// (encryption) with either profile, the participant authenticating as `security_identity`
+// (DIR/<identity>.cert.pem and .key.pem; FleetLink uses "furrowd", RobotLink "robot.<id>" when
+// it is empty). Any security property the XML profile set is replaced. Every file must be a
+// readable regular file before the participant is made (kInvalidArgument naming it otherwise); a
+// certificate, key or document that the plugins reject is kInternal. A secured participant talks
+// only to participants of the same CAs whose grants allow it, an unsecured one to none of them.
+// `listener` (not owned, outliving the participant) gets the participant's discovery callbacks.
 #pragma once
 
 #include <string>
@@ -20,6 +29,7 @@
 // Declared only: the Fast DDS headers stay out of this one.
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
+class DomainParticipantListener;
 }  // namespace eprosima::fastdds::dds
 
 namespace furrow::fleet {
@@ -32,9 +42,13 @@ struct DdsOptions {
   // asserting, and accepts only robots offering at most this lease. RobotLink: the lease the
   // robot offers (so it must not exceed furrowd's).
   double liveliness_lease_s = 2.0;
+  std::string security_dir;       // "" = DDS Security off
+  std::string security_identity;  // the certificate's name in security_dir, e.g. "robot.r1"
 };
 
-StatusOr<eprosima::fastdds::dds::DomainParticipant*> CreateParticipant(const DdsOptions& options);
+StatusOr<eprosima::fastdds::dds::DomainParticipant*> CreateParticipant(
+    const DdsOptions& options,
+    eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr);
 void DestroyParticipant(eprosima::fastdds::dds::DomainParticipant* participant);
 
 }  // namespace furrow::fleet

@@ -3,6 +3,8 @@
 // Contract:
 //  - Create() makes one participant with the topics of fleet_link.h, in partition
 //    "robot.<robot_id>"; it hears only the missions, commands and acks keyed by its own id.
+//    DDS Security identity: DdsOptions::security_identity, "robot.<robot_id>" when empty (the
+//    permissions let that identity read and write in its own partition only).
 //  - on_mission / on_command run on Fast DDS listener threads (quick; no re-entry into the
 //    link's destructor). The same order may arrive more than once (furrowd re-sends until the
 //    state echoes it): the agent de-duplicates by dispatch_id / command_id.

@@ -1,0 +1,196 @@
+// DDS Security end to end with real processes on loopback: certificates from the real
+// deploy/dds-security/make-certs.sh, a secured furrowd and a secured furrow-agent (sim backend)
+// on a DDS domain of this test process's own. The secured pair runs a mission to completion
+// while participants without certificates on the same domain (one claiming to be the same
+// robot) see no mission and get nothing into the database; robot r1's certificate cannot act
+// as robot r2; a bad security folder stops furrowd and the agent at startup with a message.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "dds/security_certs.h"
+#include "server/api_fixture.h"
+#include "server/fleet_support.h"
+#include "support/child_process.h"
+#include "support/dds_domain.h"
+
+#ifndef FURROW_AGENT
+#error "FURROW_AGENT must name the furrow-agent binary"
+#endif
+
+namespace furrow::testing {
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+// A 6 m x 3 m field: about 60 m of path, 100 s of mission time, a few seconds at 40x.
+constexpr char kSmallField[] = R"({"name":"plot","boundary":[[0,0],[6,0],[6,3],[0,3]]})";
+constexpr int64_t kInjectedSeq = 1000000;  // far above any real sample's seq
+constexpr double kInjectedX_m = 999.0;
+
+class FleetSecurityTest : public ApiTest {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(certs_.ok()) << certs_.log();
+    ApiTest::SetUp();
+  }
+
+  FurrowdOptions Options() const override {
+    FurrowdOptions options;
+    options.args = {
+        "--domain", std::to_string(domain_), "--dispatch-resend-s", "0.5", "--log-level",
+        "warn",     "--dds-security",        certs_.dir()};
+    return options;
+  }
+
+  std::unique_ptr<ChildProcess> StartAgent(const std::string& robot_id) {
+    StatusOr<std::unique_ptr<ChildProcess>> agent = ChildProcess::Start(
+        FURROW_AGENT,
+        {"--robot-id", robot_id, "--backend", "sim", "--time-scale", "40", "--domain",
+         std::to_string(domain_), "--liveliness-lease-s", "1", "--dds-security", certs_.dir()});
+    EXPECT_TRUE(agent.ok()) << agent.status().ToString();
+    return agent.ok() ? std::move(agent).value() : nullptr;
+  }
+
+  template <typename Probe>
+  bool WaitFor(Probe probe, double timeout_s) {
+    return WaitUntil(probe, timeout_s, 0.05);
+  }
+
+  json Robots() { return Json(Call("GET", "/v1/robots", viewer_))["robots"]; }
+
+  bool RobotIs(const std::string& id, const std::string& status) {
+    ClientResponse response = Call("GET", "/v1/robots/" + id, viewer_);
+    return response.status == 200 && Json(response).value("status", "") == status;
+  }
+
+  std::string MissionStatus(int64_t mission) {
+    return Json(Call("GET", "/v1/missions/" + std::to_string(mission), viewer_))
+        .value("status", "");
+  }
+
+  json Telemetry(int64_t mission, int64_t after_seq) {
+    return Json(Call("GET",
+                     "/v1/missions/" + std::to_string(mission) +
+                         "/telemetry?limit=100000&after_seq=" + std::to_string(after_seq),
+                     viewer_))["samples"];
+  }
+
+  const int domain_ = TestDdsDomain();
+  const TestCerts certs_{{"r1", "r2"}};
+};
+
+TEST_F(FleetSecurityTest, SecuredAgentCompletesAMissionAndOutsidersGetNothing) {
+  // Outsiders without certificates, on the same domain and loopback profile: one claims to be
+  // r1, the robot the mission goes to, the other a robot furrowd has never seen.
+  ScriptedRobot intruder("r1");
+  ScriptedRobot stranger("r3");
+  intruder.Report();
+  stranger.Report();
+
+  const Clock::time_point started = Clock::now();
+  auto agent = StartAgent("r1");
+  ASSERT_NE(agent, nullptr);
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 30))
+      << "agent: " << agent->StderrText() << "\nfurrowd: " << daemon_->StderrText();
+  // A figure for the notes, not a limit (the unsecured fleet tests need no such line).
+  std::printf("[ measure  ] secured agent started -> robot online over HTTP in %.0f ms\n",
+              std::chrono::duration<double, std::milli>(Clock::now() - started).count());
+
+  const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
+  ClientResponse dispatched = Call("POST", "/v1/missions/" + std::to_string(mission) + "/dispatch",
+                                   operator_, json{{"robot_id", "r1"}}.dump());
+  ASSERT_EQ(dispatched.status, 202) << dispatched.body;
+  // While the secured robot works, the intruder streams telemetry for the same mission.
+  int64_t seq = kInjectedSeq;
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        fleet::TelemetrySample sample;
+        sample.seq = seq++;
+        sample.x_m = kInjectedX_m;
+        EXPECT_TRUE(intruder.link().SendTelemetry(mission, {sample}).ok());
+        return MissionStatus(mission) == "completed";
+      },
+      90))
+      << MissionStatus(mission) << "\nagent: " << agent->StderrText();
+
+  // The robot's last batch may be stored a moment after its completion state.
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        const json report =
+            Json(Call("GET", "/v1/missions/" + std::to_string(mission) + "/report", viewer_));
+        return report["seq"]["missing"] == 0 && report["metrics"]["outcome"] == "reached_end";
+      },
+      10));
+  const json samples = Telemetry(mission, -1);
+  ASSERT_GT(samples.size(), 100u);
+  EXPECT_EQ(samples.back()["seq"].get<int64_t>(), static_cast<int64_t>(samples.size()) - 1);
+  for (const json& sample : samples) ASSERT_NE(sample["x_m"].get<double>(), kInjectedX_m);
+  EXPECT_TRUE(Telemetry(mission, kInjectedSeq - 1).empty());
+  EXPECT_GT(seq, kInjectedSeq + 10) << "the intruder sent while the mission ran";
+
+  // Outsiders heard no mission, and furrowd never heard of r3.
+  EXPECT_EQ(intruder.order_count(), 0u);
+  EXPECT_EQ(stranger.order_count(), 0u);
+  EXPECT_FALSE(intruder.link().link_up());
+  const json robots = Robots();
+  ASSERT_EQ(robots.size(), 1u) << robots.dump();
+  EXPECT_EQ(robots[0]["id"], "r1") << robots.dump();
+}
+
+TEST_F(FleetSecurityTest, RobotCertificateCannotActAsAnotherRobot) {
+  // r1's identity in robot r2's partition: Access Permissions refuses r2's readers and writers.
+  fleet::RobotLinkOptions options;
+  options.robot_id = "r2";
+  options.dds = TestDds("impostor");
+  options.dds.security_dir = certs_.dir();
+  options.dds.security_identity = "robot.r1";
+  auto impostor = fleet::RobotLink::Create(options, {});
+  ASSERT_FALSE(impostor.ok());
+  EXPECT_EQ(impostor.status().code(), StatusCode::kInternal) << impostor.status().ToString();
+  // With its own identity r2 joins (the refusal above is the permissions' doing).
+  options.dds.security_identity = "";
+  auto r2 = fleet::RobotLink::Create(options, {});
+  ASSERT_TRUE(r2.ok()) << r2.status().ToString();
+  fleet::RobotState state;
+  state.robot_id = "r2";
+  ASSERT_TRUE((*r2)->PublishState(state).ok());
+  EXPECT_TRUE(WaitFor([&] { return RobotIs("r2", "online"); }, 30)) << daemon_->StderrText();
+}
+
+// A folder without the files: furrowd (exit 1, a fatal log line naming the file) and the agent
+// (exit 2, a message naming it) stop at startup; a path that is no folder is a usage error.
+TEST(FleetSecurityStartup, BadSecurityFolderStopsFurrowdAndAgent) {
+  const std::string base = ::testing::TempDir() + "furrow-badsec-" + std::to_string(getpid());
+  const std::string empty_dir = base + "/empty";
+  std::filesystem::create_directories(empty_dir);
+  const std::string domain = std::to_string(TestDdsDomain());
+
+  CommandResult furrowd = RunFurrowd({"--listen", "127.0.0.1:0", "--data-dir", base + "/data",
+                                      "--domain", domain, "--dds-security", empty_dir});
+  EXPECT_EQ(furrowd.exit_code, 1) << furrowd.stderr_text;
+  bool named = false;
+  for (const json& line : JsonLogLines(furrowd.stderr_text, "fatal")) {
+    named = named ||
+            line.value("error", "").find(empty_dir + "/identity_ca.cert.pem") != std::string::npos;
+  }
+  EXPECT_TRUE(named) << furrowd.stderr_text;
+  CommandResult usage = RunFurrowd({"--dds-security", base + "/nonexistent"});
+  EXPECT_EQ(usage.exit_code, 2) << usage.stderr_text;
+
+  CommandResult agent = RunCommand(
+      FURROW_AGENT, {"--robot-id", "r1", "--domain", domain, "--dds-security", empty_dir});
+  EXPECT_EQ(agent.exit_code, 2) << agent.stderr_text;
+  EXPECT_NE(agent.stderr_text.find("identity_ca.cert.pem"), std::string::npos) << agent.stderr_text;
+  CommandResult agent_usage =
+      RunCommand(FURROW_AGENT, {"--robot-id", "r1", "--dds-security", base + "/nonexistent"});
+  EXPECT_EQ(agent_usage.exit_code, 2) << agent_usage.stderr_text;
+  std::error_code ec;
+  std::filesystem::remove_all(base, ec);
+}
+
+}  // namespace
+}  // namespace furrow::testing
