@@ -6,6 +6,7 @@
 
 #include "api/codec.h"
 #include "routes.h"
+#include "storage/errors.h"
 
 namespace furrow::api {
 namespace {
@@ -30,6 +31,9 @@ std::string MediaType(std::string_view value) {
 
 constexpr std::string_view kPageTokenPrefix = "after:";
 
+// A locked or failing database usually recovers within a busy_timeout (5 s) or two.
+constexpr int kStoreRetryAfterS = 2;
+
 }  // namespace
 
 HttpResponse JsonResponse(int status, std::string body, std::string_view content_type) {
@@ -47,10 +51,21 @@ HttpResponse StoreProblem(const Status& status, const RoutedRequest& request) {
     case StatusCode::kFailedPrecondition:
       return ProblemResponse(409, status.message(), request.http.target);
     case StatusCode::kResourceExhausted:
-      return ProblemResponse(507, status.message(), request.http.target);
+      // The store's message quotes SQL; the client needs what happened and what to do.
+      return ProblemResponse(507,
+                             "the disk holding furrowd's database is full: nothing was stored; "
+                             "retry once space is freed on the data dir",
+                             request.http.target);
     default:
-      return ProblemResponse(500, status.message(), request.http.target);
+      break;
   }
+  if (storage::IsUnavailable(status)) {
+    HttpResponse response =
+        ProblemResponse(503, status.message() + "; retry later", request.http.target);
+    response.SetHeader("Retry-After", std::to_string(kStoreRetryAfterS));
+    return response;
+  }
+  return ProblemResponse(500, status.message(), request.http.target);
 }
 
 HttpResponse InvalidProblem(const ApiError& error, const RoutedRequest& request) {

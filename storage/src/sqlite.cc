@@ -1,13 +1,56 @@
 #include "sqlite.h"
 
+#include <sys/statvfs.h>
+
+#include <cerrno>
 #include <utility>
 
+#include "storage/errors.h"
+
 namespace furrow::storage {
+namespace {
+
+constexpr std::string_view kUnavailablePrefix = "database temporarily unavailable: ";
+
+// Less room than one database page plus its WAL frame header: no write can succeed. An I/O
+// error then is a full disk even when errno does not say so (posix_fallocate, used to grow
+// files, returns ENOSPC instead of setting errno).
+constexpr unsigned long long kNoRoomBytes = 4096 + 24;
+
+bool FileSystemHasNoRoom(sqlite3* db) {
+  const char* file = db != nullptr ? sqlite3_db_filename(db, "main") : nullptr;
+  if (file == nullptr || *file == '\0') return false;
+  struct statvfs fs {};
+  if (statvfs(file, &fs) != 0) return false;
+  return static_cast<unsigned long long>(fs.f_bavail) * fs.f_frsize < kNoRoomBytes;
+}
+
+}  // namespace
+
+Status UnavailableError(std::string message) {
+  return Status::Internal(std::string(kUnavailablePrefix) + std::move(message));
+}
+
+bool IsUnavailable(const Status& status) {
+  return status.code() == StatusCode::kInternal &&
+         std::string_view(status.message()).substr(0, kUnavailablePrefix.size()) ==
+             kUnavailablePrefix;
+}
 
 Status SqliteError(sqlite3* db, int rc, std::string_view context) {
+  // Read first: later calls may overwrite it.
+  const int system_errno = db != nullptr ? sqlite3_system_errno(db) : 0;
   std::string message = "sqlite: " + std::string(context) + ": ";
   message += db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
-  if ((rc & 0xff) == SQLITE_FULL) return Status::ResourceExhausted(std::move(message));
+  const int primary = rc & 0xff;
+  const bool io_failure = primary == SQLITE_IOERR || primary == SQLITE_CANTOPEN;
+  if (primary == SQLITE_FULL || (io_failure && (system_errno == ENOSPC || system_errno == EDQUOT ||
+                                                FileSystemHasNoRoom(db)))) {
+    return Status::ResourceExhausted("disk full: " + message);
+  }
+  if (primary == SQLITE_IOERR || primary == SQLITE_BUSY || primary == SQLITE_LOCKED) {
+    return UnavailableError(std::move(message));
+  }
   return Status::Internal(std::move(message));
 }
 

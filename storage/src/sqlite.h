@@ -19,8 +19,9 @@
 
 namespace furrow::storage {
 
-// kResourceExhausted for SQLITE_FULL (disk or max_page_count full), kInternal otherwise; the
-// message names `context` and carries sqlite3_errmsg(db).
+// Classifies as storage/errors.h says: kResourceExhausted for a full disk (SQLITE_FULL, also
+// from max_page_count), UnavailableError for busy, locked and other I/O failures, kInternal
+// otherwise; the message names `context` and carries sqlite3_errmsg(db).
 Status SqliteError(sqlite3* db, int rc, std::string_view context);
 
 struct ConnectionOptions {

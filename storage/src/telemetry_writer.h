@@ -5,7 +5,9 @@
 // waited `flush_interval_ms`, on Flush() and on destruction (which writes everything queued and
 // joins the thread). Rows of unknown missions and rows with a negative seq are dropped and
 // counted; a duplicate (mission_id, seq) keeps the first row stored. A batch that fails (disk
-// full, ...) is rolled back and its rows are lost; the next Flush() reports the error.
+// full, ...) is rolled back and its rows are lost; the next Flush() reports the error, and the
+// commit callback does not hear of it (furrowd acknowledges none of it, so the robot re-sends).
+// The thread goes on with the next batch.
 #pragma once
 
 #include <chrono>

@@ -2,6 +2,7 @@
 // the statement cache.
 #include "../../storage/src/sqlite.h"
 
+#include "storage/errors.h"
 #include "storage_fixture.h"
 
 namespace furrow::storage {
@@ -25,7 +26,24 @@ TEST(Sqlite, FullDatabaseIsResourceExhausted) {
   insert->Bind(1, 1 << 20);
   const Status status = insert->Run();
   EXPECT_EQ(status.code(), StatusCode::kResourceExhausted);
-  EXPECT_NE(status.message().find("full"), std::string::npos) << status.message();
+  EXPECT_EQ(status.message().rfind("disk full: ", 0), 0u) << status.message();
+  EXPECT_FALSE(IsUnavailable(status));
+}
+
+TEST(Sqlite, LockedPastBusyTimeoutIsUnavailable) {
+  TempDir dir;
+  std::unique_ptr<Connection> holder = OpenConnection(dir.File("x.db"));
+  ASSERT_TRUE(holder->Exec("PRAGMA journal_mode = WAL; CREATE TABLE t (x INTEGER)").ok());
+  ASSERT_TRUE(holder->Exec("BEGIN IMMEDIATE").ok());
+  StatusOr<std::unique_ptr<Connection>> waiter =
+      Connection::Open({dir.File("x.db"), false, false, false, 20});
+  ASSERT_TRUE(waiter.ok()) << waiter.status().ToString();
+  const Status status = (*waiter)->Exec("BEGIN IMMEDIATE");
+  EXPECT_TRUE(IsUnavailable(status)) << status.ToString();
+  EXPECT_EQ(status.code(), StatusCode::kInternal);
+  EXPECT_NE(status.message().find("database is locked"), std::string::npos) << status.message();
+  ASSERT_TRUE(holder->Exec("COMMIT").ok());
+  EXPECT_TRUE((*waiter)->Exec("BEGIN IMMEDIATE; COMMIT").ok());
 }
 
 TEST(Sqlite, OtherFailuresAreInternalWithSqlitesMessage) {
@@ -35,6 +53,7 @@ TEST(Sqlite, OtherFailuresAreInternalWithSqlitesMessage) {
   EXPECT_EQ(status.code(), StatusCode::kInternal);
   EXPECT_NE(status.message().find("no such table: no_such_table"), std::string::npos)
       << status.message();
+  EXPECT_FALSE(IsUnavailable(status));
 }
 
 TEST(Sqlite, TransactionRollsBackUnlessCommitted) {
