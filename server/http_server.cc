@@ -1,14 +1,18 @@
 // The only Boost.Beast translation unit of furrowd (see http_server.h for the contract).
 #include "server/http_server.h"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <atomic>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <condition_variable>
+#include <cstring>
 #include <exception>
 #include <mutex>
 #include <optional>
@@ -17,6 +21,8 @@
 #include <unordered_map>
 #include <utility>
 #include <vector>
+
+#include "server/http_request_parse.h"
 
 namespace furrow::server {
 namespace {
@@ -54,6 +60,41 @@ bool IsHttpParseError(const ErrorCode& ec) {
   return ec.category() == http::make_error_code(http::error::bad_method).category();
 }
 
+// Raises the soft RLIMIT_NOFILE to what the options need (never lowers it): at the default soft
+// limit of 1024 a full house of connections would make accept() fail with EMFILE.
+Status EnsureFileLimit(const HttpServerOptions& options) {
+  const rlim_t needed = static_cast<rlim_t>(FileDescriptorsNeeded(options));
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_NOFILE, &limit) != 0) {
+    return Status::Internal(std::string("getrlimit(RLIMIT_NOFILE): ") + std::strerror(errno));
+  }
+  if (limit.rlim_cur >= needed) return Status::Ok();
+  if (limit.rlim_max < needed) {
+    return Status::InvalidArgument(
+        std::to_string(options.max_connections) + " connections need " + std::to_string(needed) +
+        " file descriptors, but the hard limit (RLIMIT_NOFILE) is " +
+        std::to_string(limit.rlim_max) +
+        ": raise it (systemd LimitNOFILE=, ulimit -Hn) or lower --max-connections");
+  }
+  limit.rlim_cur = needed;
+  if (::setrlimit(RLIMIT_NOFILE, &limit) != 0) {
+    return Status::Internal(std::string("setrlimit(RLIMIT_NOFILE): ") + std::strerror(errno));
+  }
+  return Status::Ok();
+}
+
+// The handler's view of a parsed request (shared with ParseHttpRequest): headers lower-cased,
+// repeated ones joined with ", "; the body is moved out of `message`.
+void FillRequest(http::request<http::string_body>& message, api::HttpRequest* request) {
+  request->method = std::string(message.method_string());
+  request->target = std::string(message.target());
+  for (const auto& field : message) {
+    auto [it, inserted] = request->headers.emplace(Lower(field.name_string()), field.value());
+    if (!inserted) it->second.append(", ").append(field.value());
+  }
+  request->body = std::move(message.body());
+}
+
 class Session;
 
 // The producer's side of a streamed response. Write() and Close() post to the session's
@@ -86,12 +127,22 @@ class StreamHandle : public api::ResponseStream {
     open_ = false;
     std::lock_guard<std::mutex> lock(mu_);
     ended_ = true;
+    // The producer may keep this handle after the server is gone, and a strand executor must
+    // not outlive its io_context (its destructor locks the io_context's strand service).
+    executor_ = {};
     return std::move(held_);
   }
 
  private:
+  // Posts `f` to the session's strand unless the stream has ended.
+  template <typename F>
+  void Post(F f) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!ended_) asio::post(executor_, std::move(f));
+  }
+
   const std::weak_ptr<Session> session_;
-  const asio::any_io_executor executor_;
+  asio::any_io_executor executor_;  // guarded by mu_, empty once ended_
   const std::size_t max_queued_bytes_;
   std::atomic<bool> open_{true};
   std::atomic<std::size_t> queued_bytes_{0};
@@ -106,13 +157,30 @@ class Core {
   Core(const HttpServerOptions& options, api::HttpHandler* handler)
       : options(options), handler(handler) {}
 
+  // What becomes of a new connection: served, answered 503 (over max_connections), or closed
+  // at once (the refusals are at their limit too). Counted until Unregister().
+  enum class Admission { kServe, kRefuse, kDrop };
+  Admission Admit() {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (served_ < options.max_connections) {
+      ++served_;
+      return Admission::kServe;
+    }
+    if (refusing_ < kRefusingConnections) {
+      ++refusing_;
+      return Admission::kRefuse;
+    }
+    return Admission::kDrop;
+  }
+
   void Register(uint64_t id, std::weak_ptr<Session> session) {
     std::lock_guard<std::mutex> lock(mu_);
     sessions_.emplace(id, std::move(session));
   }
-  void Unregister(uint64_t id) {
+  void Unregister(uint64_t id, bool refused) {
     std::lock_guard<std::mutex> lock(mu_);
     sessions_.erase(id);
+    --(refused ? refusing_ : served_);
     if (sessions_.empty()) sessions_empty_.notify_all();
   }
   std::vector<std::shared_ptr<Session>> LiveSessions() {
@@ -138,14 +206,16 @@ class Core {
   std::mutex mu_;
   std::condition_variable sessions_empty_;
   std::unordered_map<uint64_t, std::weak_ptr<Session>> sessions_;
+  int served_ = 0;    // connections admitted to be served, guarded by mu_
+  int refusing_ = 0;  // connections answering their 503, guarded by mu_
 };
 
 // One connection: a loop of wait-for-bytes, read header, read body, handle, write, all on the
 // connection's strand.
 class Session : public std::enable_shared_from_this<Session> {
  public:
-  Session(Core& core, tcp::socket socket, uint64_t id)
-      : core_(core), id_(id), stream_(std::move(socket)) {
+  Session(Core& core, tcp::socket socket, uint64_t id, bool refused)
+      : core_(core), id_(id), refused_(refused), stream_(std::move(socket)) {
     ErrorCode ec;
     const tcp::endpoint remote = stream_.socket().remote_endpoint(ec);
     peer_ = ec ? "unknown" : FormatEndpoint(remote);
@@ -154,11 +224,12 @@ class Session : public std::enable_shared_from_this<Session> {
   }
   ~Session() {
     ReleaseStream();
-    core_.Unregister(id_);
+    core_.Unregister(id_, refused_);
   }
 
   void Start() {
     asio::dispatch(stream_.get_executor(), [self = shared_from_this()] {
+      if (self->refused_) return self->Refuse();
       self->WaitForRequest(Clock::now() + Seconds(self->core_.options.header_timeout_s));
     });
   }
@@ -300,6 +371,19 @@ class Session : public std::enable_shared_from_this<Session> {
     Write(std::move(request), std::move(response), 11);
   }
 
+  // Over the connection limit: answered before any request is read, then closed.
+  void Refuse() {
+    request_start_ = Clock::now();
+    api::HttpResponse response = api::ProblemResponse(
+        503,
+        "furrowd serves at most " + std::to_string(core_.options.max_connections) +
+            " connections at once; retry later",
+        "");
+    response.SetHeader("Retry-After", "1");
+    response.close_connection = true;
+    Write(BaseRequest(), std::move(response), 11);
+  }
+
   api::HttpRequest BaseRequest() const {
     api::HttpRequest request;
     request.peer = peer_;
@@ -310,13 +394,7 @@ class Session : public std::enable_shared_from_this<Session> {
     state_ = State::kHandling;
     auto message = parser_->release();
     api::HttpRequest request = BaseRequest();
-    request.method = std::string(message.method_string());
-    request.target = std::string(message.target());
-    for (const auto& field : message) {
-      auto [it, inserted] = request.headers.emplace(Lower(field.name_string()), field.value());
-      if (!inserted) it->second.append(", ").append(field.value());
-    }
-    request.body = std::move(message.body());
+    FillRequest(message, &request);
     api::HttpResponse response;
     try {
       response = core_.handler->Handle(request);
@@ -509,6 +587,7 @@ class Session : public std::enable_shared_from_this<Session> {
 
   Core& core_;
   const uint64_t id_;
+  const bool refused_;  // over max_connections: answer 503 and close
   beast::tcp_stream stream_;
   std::string peer_;
   beast::flat_buffer buffer_;
@@ -535,12 +614,12 @@ bool StreamHandle::Write(std::string bytes) {
   const std::size_t size = bytes.size();
   if (queued_bytes_.fetch_add(size) + size > max_queued_bytes_) {
     open_ = false;
-    asio::post(executor_, [weak = session_] {
+    Post([weak = session_] {
       if (auto session = weak.lock()) session->AbortStream();
     });
     return false;
   }
-  asio::post(executor_, [weak = session_, bytes = std::move(bytes)]() mutable {
+  Post([weak = session_, bytes = std::move(bytes)]() mutable {
     if (auto session = weak.lock()) session->QueueStreamBytes(std::move(bytes));
   });
   return true;
@@ -548,7 +627,7 @@ bool StreamHandle::Write(std::string bytes) {
 
 void StreamHandle::Close() {
   if (!open_.exchange(false)) return;
-  asio::post(executor_, [weak = session_] {
+  Post([weak = session_] {
     if (auto session = weak.lock()) session->EndStream();
   });
 }
@@ -566,6 +645,8 @@ class BeastHttpServer : public HttpServer {
   Status Listen() {
     const HttpServerOptions& o = core_.options;
     if (o.threads < 1) return Status::InvalidArgument("threads must be at least 1");
+    if (o.max_connections < 1) return Status::InvalidArgument("max_connections must be at least 1");
+    if (Status status = EnsureFileLimit(o); !status.ok()) return status;
     ErrorCode ec;
     tcp::resolver resolver(io_);
     auto results = resolver.resolve(o.host, std::to_string(o.port),
@@ -633,8 +714,15 @@ class BeastHttpServer : public HttpServer {
         });
         return;
       }
+      const Core::Admission admission = core_.Admit();
+      if (admission == Core::Admission::kDrop) {
+        ErrorCode close_ec;
+        socket.close(close_ec);
+        return Accept();
+      }
       const uint64_t id = core_.next_session_id++;
-      auto session = std::make_shared<Session>(core_, std::move(socket), id);
+      auto session = std::make_shared<Session>(core_, std::move(socket), id,
+                                               admission == Core::Admission::kRefuse);
       core_.Register(id, session);
       session->Start();
       Accept();
@@ -655,6 +743,47 @@ class BeastHttpServer : public HttpServer {
 };
 
 }  // namespace
+
+long FileDescriptorsNeeded(const HttpServerOptions& options) {
+  constexpr long kReserve = 256;  // DDS sockets and shared memory, logs, web files, slack
+  return static_cast<long>(options.max_connections) + kRefusingConnections +
+         3L * (options.threads + 2) + kReserve;
+}
+
+StatusOr<ParsedHttpRequest> ParseHttpRequest(std::string_view bytes,
+                                             const HttpServerOptions& options) {
+  http::request_parser<http::string_body> parser;
+  parser.header_limit(static_cast<std::uint32_t>(options.max_header_bytes));
+  parser.body_limit(options.max_body_bytes);
+  parser.eager(true);
+  // Beast's put_eof() completes a parser that has seen nothing: an empty message, not a request.
+  if (bytes.empty()) return Status::InvalidArgument("the request is not valid HTTP/1.1: empty");
+  ErrorCode ec;
+  std::size_t used = 0;
+  while (!parser.is_done()) {
+    const std::size_t n = parser.put(asio::buffer(bytes.data() + used, bytes.size() - used), ec);
+    used += n;
+    if (ec == http::error::need_more) ec = {};
+    if (ec) break;
+    if (n == 0 || used == bytes.size()) {  // the bytes end here, as if the peer closed
+      if (!parser.is_done()) parser.put_eof(ec);
+      break;
+    }
+  }
+  if (ec == http::error::header_limit || ec == http::error::body_limit) {
+    return Status::OutOfRange("the request exceeds a limit: " + ec.message());
+  }
+  if (ec || !parser.is_done()) {
+    return Status::InvalidArgument("the request is not valid HTTP/1.1: " +
+                                   (ec ? ec.message() : std::string("incomplete")));
+  }
+  auto message = parser.release();
+  ParsedHttpRequest parsed;
+  FillRequest(message, &parsed.request);
+  parsed.keep_alive = message.keep_alive();
+  parsed.version = message.version();
+  return parsed;
+}
 
 StatusOr<std::unique_ptr<HttpServer>> HttpServer::Start(const HttpServerOptions& options,
                                                         api::HttpHandler* handler) {

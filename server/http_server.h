@@ -20,7 +20,16 @@
 //    within header_timeout_s of its first byte (of the accept for a connection's first request),
 //    a kept-alive connection may stay silent for idle_timeout_s, the body must arrive within
 //    body_timeout_s of the header's end and the response must be written within body_timeout_s;
-//    a connection that misses a deadline is closed without a response.
+//    a connection that misses a deadline is closed without a response. The write deadline is
+//    what ends a client that never reads: once the socket buffers are full, the response's
+//    write misses body_timeout_s and the connection is closed.
+//  - Connections: at most max_connections are served at once (each one counts, idle, reading,
+//    handling or streaming, until it is closed). A connection accepted beyond that gets a 503
+//    problem+json with `Retry-After: 1` and `Connection: close` without its request being read,
+//    and is closed; at most kRefusingConnections such answers are in flight at once, further
+//    connections are closed at accept without one. Start() raises the process's soft
+//    RLIMIT_NOFILE to cover the connections plus the store's and the link's descriptors
+//    (FileDescriptorsNeeded) and fails with kInvalidArgument when the hard limit is too low.
 //  - Streamed responses (api::HttpResponse::start_stream): the header goes out without
 //    Content-Length and with `Connection: close`, then start_stream is called on the
 //    connection's strand; the stream's bytes are queued and written in order, asynchronously.
@@ -60,7 +69,16 @@ struct HttpServerOptions {
   double drain_timeout_s = 10;
   double stream_heartbeat_s = 15;
   std::size_t max_stream_queue_bytes = 4 * 1024 * 1024;
+  int max_connections = 1024;
 };
+
+// Connections beyond max_connections that may be answering their 503 at once.
+constexpr int kRefusingConnections = 64;
+
+// The file descriptors a furrowd with these options may hold: every connection (served or
+// being refused), three per SQLite connection (one per thread, the writer and the telemetry
+// writer; the database, its WAL and shm), and a reserve for the DDS link, logs and web files.
+long FileDescriptorsNeeded(const HttpServerOptions& options);
 
 class HttpServer {
  public:

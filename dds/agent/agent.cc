@@ -226,10 +226,12 @@ void Agent::TakeSample(const TrackStep& step, const PoseReading& reading) {
 }
 
 void Agent::Finish(RobotMode mode, std::string detail) {
+  // The sample count lets a soak test check that furrowd stored every one.
   Log("ended", "mission " + std::to_string(state_.mission_id) + ": " +
                    (mode == RobotMode::kCompleted   ? std::string("completed")
                     : mode == RobotMode::kCancelled ? std::string("cancelled")
-                                                    : "aborted (" + detail + ")"));
+                                                    : "aborted (" + detail + ")") +
+                   ", " + std::to_string(state_.last_seq + 1) + " telemetry samples");
   state_.mode = mode;
   state_.detail = std::move(detail);
   tracker_.reset();

@@ -12,12 +12,11 @@
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+source "$root/tests/bench/bench_lib.sh"
 build="${1:-$root/build}"
 duration_s="${2:-10}"
 furrowd="$build/server/furrowd"
-for tool in wrk nginx curl; do
-  command -v "$tool" >/dev/null || { echo "http_bench: $tool is not installed" >&2; exit 2; }
-done
+bench_require wrk nginx curl python3
 [ -x "$furrowd" ] || { echo "http_bench: $furrowd not built" >&2; exit 2; }
 
 work="$(mktemp -d)"
@@ -30,35 +29,20 @@ cleanup() {
 }
 trap cleanup EXIT
 
-free_port() {
-  python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'
-}
-
-api_port="$(free_port)"
-"$furrowd" --listen "127.0.0.1:$api_port" --data-dir "$work/data" --threads "$(nproc)" \
-  --log-level "${FURROW_BENCH_LOG_LEVEL:-info}" 2>"$work/furrowd.log" &
-furrowd_pid=$!
-for _ in $(seq 100); do
-  curl -fsS "http://127.0.0.1:$api_port/healthz" >/dev/null 2>&1 && break
-  sleep 0.1
-done
-token="$(cat "$work/data/admin.token")"
-auth=(-H "Authorization: Bearer $token")
-api="http://127.0.0.1:$api_port"
+bench_start_furrowd "$furrowd" "$work/data" "$work/furrowd.log" --threads "$(nproc)" \
+  --log-level "${FURROW_BENCH_LOG_LEVEL:-info}"
 
 field_id="$(curl -fsS "${auth[@]}" -H 'Content-Type: application/json' \
-  --data-binary @"$root/deploy/examples/paper-field.json" "$api/v1/fields" |
-  python3 -c 'import json,sys; print(json.load(sys.stdin)["id"])')"
+  --data-binary @"$root/deploy/examples/paper-field.json" "$api/v1/fields" | bench_json id)"
 mission_id="$(curl -fsS "${auth[@]}" -H 'Content-Type: application/json' \
-  -d "{\"field_id\": $field_id, \"order\": \"paper\"}" "$api/v1/missions" |
-  python3 -c 'import json,sys; print(json.load(sys.stdin)["id"])')"
+  -d "{\"field_id\": $field_id, \"order\": \"paper\"}" "$api/v1/missions" | bench_json id)"
 mkdir -p "$work/www"
 chmod 755 "$work"  # nginx's workers run as an unprivileged user
 curl -fsS "${auth[@]}" "$api/v1/missions/$mission_id" -o "$work/www/mission.json"
 chmod 644 "$work/www/mission.json"
 mission_bytes="$(stat -c %s "$work/www/mission.json")"
 
-static_port="$(free_port)"
+static_port="$(bench_free_port)"
 mkdir -p "$work/nginx/logs"
 cat >"$work/nginx/nginx.conf" <<EOF
 worker_processes $(nproc);
@@ -93,15 +77,11 @@ wrk.body = file:read("*a")
 file:close()
 EOF
 
-# wrk's --latency report: "Requests/sec: N" and the "99%" percentile line.
+# Requests/s, p99 and non-2xx count of one wrk run.
 run_wrk() {
-  local out
-  out="$(wrk -t2 -c64 -d"${duration_s}s" --latency "$@")"
   local rps p99 non2xx
-  rps="$(awk '/Requests\/sec/ {print $2}' <<<"$out")"
-  p99="$(awk '$1 == "99%" {print $2}' <<<"$out")"
-  non2xx="$(awk '/Non-2xx/ {print $5}' <<<"$out")"
-  echo "$rps $p99 ${non2xx:-0}"
+  read -r rps _ p99 non2xx < <(wrk -t2 -c64 -d"${duration_s}s" --latency "$@" | bench_wrk_figures)
+  echo "$rps $p99 $non2xx"
 }
 
 echo "mission $mission_id: $mission_bytes bytes of JSON; wrk -t2 -c64 -d${duration_s}s; $(nproc) cores"

@@ -12,6 +12,8 @@
 #include <chrono>
 #include <cstring>
 
+#include "support/timeout_scale.h"
+
 namespace furrow::testing {
 namespace {
 
@@ -53,7 +55,8 @@ std::pair<std::string, std::string> Bearer(const std::string& token) {
   return {"Authorization", "Bearer " + token};
 }
 
-HttpClient::HttpClient(uint16_t port, double timeout_s) : port_(port), timeout_s_(timeout_s) {}
+HttpClient::HttpClient(uint16_t port, double timeout_s)
+    : port_(port), timeout_s_(ScaledTimeout(timeout_s)) {}
 
 HttpClient::~HttpClient() {
   Close();
@@ -126,6 +129,14 @@ Status HttpClient::SendRaw(std::string_view bytes) {
       return Status::Internal(std::string("send: ") + std::strerror(errno));
     }
     bytes.remove_prefix(static_cast<size_t>(n));
+  }
+  return Status::Ok();
+}
+
+Status HttpClient::ShutdownSend() {
+  if (fd_ < 0) return Status(StatusCode::kFailedPrecondition, "not connected");
+  if (::shutdown(fd_, SHUT_WR) != 0) {
+    return Status::Internal(std::string("shutdown: ") + std::strerror(errno));
   }
   return Status::Ok();
 }
@@ -244,6 +255,7 @@ StatusOr<ClientResponse> HttpClient::Delete(const std::string& target, const Hea
 }
 
 std::string HttpClient::ReadUntilClose(double timeout_s) {
+  // Not scaled: tests read "what comes within a moment" while the server's own timers run.
   const Clock::time_point deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                         std::chrono::duration<double>(timeout_s));
   while (ReadMore(SecondsLeft(deadline)) > 0) {
@@ -254,8 +266,9 @@ std::string HttpClient::ReadUntilClose(double timeout_s) {
 }
 
 bool HttpClient::WaitForClose(double timeout_s) {
-  const Clock::time_point deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                        std::chrono::duration<double>(timeout_s));
+  const Clock::time_point deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                         std::chrono::duration<double>(ScaledTimeout(timeout_s)));
   int n;
   while ((n = ReadMore(SecondsLeft(deadline))) > 0) buffer_.clear();
   if (n == 0) Close();

@@ -1,12 +1,14 @@
 // HttpClient: a small blocking HTTP/1.1 client over POSIX sockets for tests (no Beast, so test
 // files compile fast). Talks to 127.0.0.1 only.
 //
-// Contract: every read waits at most `timeout_s` (per response, or per raw read), so a test
-// never hangs on a silent server. Request() reuses the kept-alive connection when the server
-// kept it open and opens a new one otherwise (connections_opened() counts them). Responses
-// are framed by Content-Length (or read to the close when there is none); 1xx interim
-// responses are skipped. The raw calls send arbitrary bytes and read whatever comes back, for
-// malformed-request and slow-client tests. Failures are Status errors, never exceptions.
+// Contract: every read waits at most `timeout_s` (per response, or per raw read; times
+// FURROW_TEST_TIMEOUT_SCALE, support/timeout_scale.h, except ReadUntilClose), so a test never
+// hangs on a silent server.
+// Request() reuses the kept-alive connection when the server kept it open and opens a new one
+// otherwise (connections_opened() counts them). Responses are framed by Content-Length (or read to
+// the close when there is none); 1xx interim responses are skipped. The raw calls send arbitrary
+// bytes and read whatever comes back, for malformed-request and slow-client tests. Failures are
+// Status errors, never exceptions.
 #pragma once
 
 #include <cstdint>
@@ -53,6 +55,9 @@ class HttpClient {
   // Raw mode. Connect() opens a connection if none is open.
   Status Connect();
   Status SendRaw(std::string_view bytes);
+  // Half-closes the connection (shutdown(SHUT_WR)): the server reads the end of the requests,
+  // and the responses can still be read.
+  Status ShutdownSend();
   // Reads one response from the connection (after SendRaw).
   StatusOr<ClientResponse> ReadResponse();
   // Reads until the server closes the connection or `timeout_s` passes; returns the bytes.

@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# Latency of a well-behaved client while hostile clients attack furrowd, on loopback.
+#
+#   tests/bench/hostile_bench.sh [BUILD_DIR] [DURATION_S=10] [CONNECTIONS="1 4 16 64"]
+#
+# Starts furrowd (temporary data dir, --threads $(nproc), default limits and timeouts) and plans
+# the paper field's mission (order paper, 260 KB of JSON). For each connection count, runs
+# `wrk -t2 -cN -dDURATION_S --latency` (-t1 for one connection) on GET /v1/missions/{id}, first alone, then while
+# tests/bench/hostile_load.py (started anew for each run) keeps 500 idle connections, 50
+# slowloris clients, oversized headers, pipelined garbage and never-reading clients going.
+# Prints requests/s, p50 and p99 of both, the hostile clients' counts per run (each got its
+# documented answer unless "unexpected" > 0), and the load average. Everything stops by itself;
+# nothing leaves 127.0.0.1.
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+source "$root/tests/bench/bench_lib.sh"
+build="${1:-$root/build}"
+duration_s="${2:-10}"
+read -r -a connections <<<"${3:-1 4 16 64}"
+furrowd="$build/server/furrowd"
+bench_require wrk curl python3
+[ -x "$furrowd" ] || { echo "hostile_bench: $furrowd not built" >&2; exit 2; }
+
+work="$(mktemp -d)"
+furrowd_pid=""
+hostile_pid=""
+cleanup() {
+  [ -n "$hostile_pid" ] && kill "$hostile_pid" 2>/dev/null && wait "$hostile_pid" 2>/dev/null || true
+  [ -n "$furrowd_pid" ] && kill "$furrowd_pid" 2>/dev/null && wait "$furrowd_pid" 2>/dev/null || true
+  rm -rf "$work"
+}
+trap cleanup EXIT
+
+bench_start_furrowd "$furrowd" "$work/data" "$work/furrowd.log" --threads "$(nproc)" \
+  --log-level "${FURROW_BENCH_LOG_LEVEL:-warn}"
+field_id="$(curl -fsS "${auth[@]}" -H 'Content-Type: application/json' \
+  --data-binary @"$root/deploy/examples/paper-field.json" "$api/v1/fields" | bench_json id)"
+mission_id="$(curl -fsS "${auth[@]}" -H 'Content-Type: application/json' \
+  -d "{\"field_id\": $field_id, \"order\": \"paper\"}" "$api/v1/missions" | bench_json id)"
+port="${api##*:}"
+
+run_wrk() {  # CONNECTIONS; wrk needs a connection per thread
+  wrk -t"$(($1 < 2 ? $1 : 2))" -c"$1" -d"${duration_s}s" --latency "${auth[@]}" \
+    "$api/v1/missions/$mission_id" | bench_wrk_figures
+}
+
+echo "furrowd GET /v1/missions/$mission_id; wrk -t2 -d${duration_s}s; $(nproc) cores; load $(bench_load)"
+# Quiet and hostile runs alternate, so that a change in the machine's load hits both alike.
+declare -A quiet hostile
+for c in "${connections[@]}"; do
+  quiet[$c]="$(run_wrk "$c")"
+  # Runs 3 s before wrk (the idle and slowloris connections open) and 3 s after it.
+  python3 "$root/tests/bench/hostile_load.py" --port "$port" --token "$token" \
+    --mission "$mission_id" --duration-s "$((duration_s + 6))" >>"$work/hostile.json" &
+  hostile_pid=$!
+  sleep 3
+  hostile[$c]="$(run_wrk "$c")"
+  wait "$hostile_pid" || true
+  hostile_pid=""
+done
+load_after="$(bench_load)"
+
+printf '%-12s %12s %10s %10s %12s %10s %10s\n' connections "quiet req/s" "p50" "p99" \
+  "hostile req/s" "p50" "p99"
+for c in "${connections[@]}"; do
+  read -r q_rps q_p50 q_p99 q_bad <<<"${quiet[$c]}"
+  read -r h_rps h_p50 h_p99 h_bad <<<"${hostile[$c]}"
+  printf '%-12s %12s %10s %10s %12s %10s %10s\n' "$c" "$q_rps" "$q_p50" "$q_p99" "$h_rps" \
+    "$h_p50" "$h_p99"
+  [ "$q_bad" = 0 ] && [ "$h_bad" = 0 ] || echo "  non-2xx answers: quiet $q_bad, hostile $h_bad"
+done
+echo "hostile clients, per run:"
+sed 's/^/  /' "$work/hostile.json"
+echo "load average at the end: $load_after; furrowd 5xx logged: $(grep -c '"status":5' "$work/furrowd.log" || true)"
