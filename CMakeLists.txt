@@ -27,8 +27,10 @@ endif()
 # targets in tests/fuzz and instruments all code for coverage feedback.
 set(FURROW_SANITIZE "" CACHE STRING "-fsanitize= list for every target (address,undefined | thread)")
 if(FURROW_SANITIZE)
+  # -O1 with line tables only (after the build type's -O3, so it wins): reports keep file:line
+  # stacks and the cold compile stays short; full -g over the Boost and Fast DDS headers is slow.
   add_compile_options(-fsanitize=${FURROW_SANITIZE} -fno-omit-frame-pointer
-    -fno-sanitize-recover=all)
+    -fno-sanitize-recover=all -O1 $<IF:$<CXX_COMPILER_ID:Clang>,-gline-tables-only,-g1>)
   add_link_options(-fsanitize=${FURROW_SANITIZE})
 endif()
 option(FURROW_FUZZ "Build the libFuzzer targets (clang only)" OFF)

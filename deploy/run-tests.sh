@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Builds Furrow (Release, ccache when present) and runs every test with ctest.
+# Builds Furrow (Release, ccache when present) and runs every test with ctest, then the CI part
+# of the sanitizer stages (deploy/run-sanitizers.sh ci: ASan+UBSan, the fuzzers, TSan).
+# FURROW_SANITIZERS=0 skips those for a quick local run.
 # The README's test command and CI both run exactly this script.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,3 +20,6 @@ fi
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build_dir" -j"$(nproc)"
 ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)"
+if [ "${FURROW_SANITIZERS:-1}" != 0 ]; then
+  bash deploy/run-sanitizers.sh ci
+fi

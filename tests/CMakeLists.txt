@@ -1,13 +1,15 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One test binary per library, sources mirroring the library's modules.
+# One test binary per library, sources mirroring the library's modules. Each binary's tests carry
+# its library's name as ctest label (web_dashboard: "browser"), so that the sanitizer stages
+# (deploy/run-sanitizers.sh) select binaries with `ctest -L`.
 file(GLOB_RECURSE FURROW_ENGINE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cc)
 add_executable(engine_tests ${FURROW_ENGINE_TESTS})
 # Tests may reach private headers (engine/src/...) to check internals.
 target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(engine_tests PRIVATE furrow_engine GTest::gtest_main)
-gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS engine)
 
 file(GLOB_RECURSE FURROW_API_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/api/*_test.cc)
 if(FURROW_API_TESTS)
@@ -18,7 +20,7 @@ if(FURROW_API_TESTS)
     FURROW_CLI="$<TARGET_FILE:furrow>"
     FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(api_tests furrow)
-  gtest_discover_tests(api_tests DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(api_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)
 endif()
 
 file(GLOB_RECURSE FURROW_STORAGE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/storage/*_test.cc)
@@ -26,7 +28,7 @@ if(FURROW_STORAGE_TESTS)
   add_executable(storage_tests ${FURROW_STORAGE_TESTS})
   target_include_directories(storage_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(storage_tests PRIVATE furrow_storage SQLite::SQLite3 GTest::gtest_main)
-  gtest_discover_tests(storage_tests DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(storage_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS storage)
 endif()
 
 # furrowd as a real process on an ephemeral loopback port, driven by a real HTTP client.
@@ -44,7 +46,7 @@ if(FURROW_SERVER_TESTS)
     FURROW_AGENT="$<TARGET_FILE:furrow-agent>"
     FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(server_tests furrowd furrow-agent)
-  gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server)
 endif()
 
 find_package(benchmark QUIET)
@@ -68,7 +70,7 @@ if(FURROW_DDS_TESTS AND TARGET furrow_dds)
   target_link_libraries(dds_tests PRIVATE furrow_dds furrow_fleet_types GTest::gtest_main
     Threads::Threads)
   target_compile_definitions(dds_tests PRIVATE FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(dds_tests DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(dds_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds)
 endif()
 
 # furrow-agent: the control loop and backends in-process, the ros2 backend against the real
@@ -89,7 +91,7 @@ if(FURROW_AGENT_TESTS AND TARGET furrow_agent_core)
     FURROW_AGENT="$<TARGET_FILE:furrow-agent>"
     FAKE_ROS2_BASE="$<TARGET_FILE:fake-ros2-base>")
   add_dependencies(agent_tests furrow-agent fake-ros2-base)
-  gtest_discover_tests(agent_tests DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(agent_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS agent)
 endif()
 
 # The dashboard in headless Debian Chromium (playwright-core from tests/web/package-lock.json,
@@ -102,6 +104,7 @@ if(FURROW_NODE AND EXISTS ${FURROW_CHROMIUM}
    AND TARGET furrowd AND TARGET furrow-agent)
   add_test(NAME web_dashboard COMMAND ${FURROW_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/dashboard.test.mjs)
   set_tests_properties(web_dashboard PROPERTIES
+    LABELS browser
     TIMEOUT 600
     ENVIRONMENT "FURROWD=$<TARGET_FILE:furrowd>;FURROW_AGENT=$<TARGET_FILE:furrow-agent>;CHROMIUM=${FURROW_CHROMIUM};FURROW_WEB_DIR=${PROJECT_SOURCE_DIR}/server/web;FURROW_WEB_SCREENSHOTS=${CMAKE_CURRENT_BINARY_DIR}/web-screenshots")
 else()

@@ -53,6 +53,9 @@ class RobotLinkImpl final : public RobotLink, private fdds::DataWriterListener {
     if (options_.dds.participant_name.empty()) {
       options_.dds.participant_name = "agent-" + options_.robot_id;
     }
+    if (options_.dds.security_identity.empty()) {
+      options_.dds.security_identity = internal::RobotPartition(options_.robot_id);
+    }
   }
 
   ~RobotLinkImpl() override {
@@ -158,6 +161,9 @@ class RobotLinkImpl final : public RobotLink, private fdds::DataWriterListener {
  private:
   Status Write(const TelemetryBatch& batch) {
     msg::TelemetryBatch msg = ToMsg(batch);
+    // SendTelemetry and the resender write from two threads; Fast DDS 2.9 computes the key
+    // (into the type support's one shared key buffer) before it takes the writer's lock.
+    std::lock_guard write_lock(write_mu_);
     if (!telemetry_writer_->write(&msg)) return Status::Internal("DDS write of telemetry failed");
     return Status::Ok();
   }
@@ -246,6 +252,7 @@ class RobotLinkImpl final : public RobotLink, private fdds::DataWriterListener {
   fdds::DataWriter* state_writer_ = nullptr;
   fdds::DataWriter* telemetry_writer_ = nullptr;
 
+  std::mutex write_mu_;  // serialises telemetry_writer_->write (see Write)
   mutable std::mutex mu_;
   std::condition_variable cv_;
   std::deque<KeptSample> kept_;  // oldest first

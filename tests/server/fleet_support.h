@@ -110,11 +110,12 @@ class ScriptedRobot {
 
  private:
   const std::string id_;
-  std::unique_ptr<fleet::RobotLink> link_;
   fleet::RobotState state_;
   std::mutex mu_;
   std::vector<fleet::MissionOrder> orders_;
   std::vector<fleet::Command> commands_;
+  // Last, so it is destroyed first: its DDS threads call the callbacks that fill the above.
+  std::unique_ptr<fleet::RobotLink> link_;
 };
 
 }  // namespace furrow::testing

@@ -13,6 +13,8 @@
 #include <cstring>
 #include <sstream>
 
+#include "support/timeout_scale.h"
+
 extern char** environ;
 
 namespace furrow::testing {
@@ -20,9 +22,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Every wait here (Stop, WaitForLogEvent, RunCommand) is scaled for sanitizer builds.
 Clock::time_point DeadlineIn(double seconds) {
-  return Clock::now() +
-         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  return Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                            std::chrono::duration<double>(ScaledTimeout(seconds)));
 }
 
 int ExitCode(int wait_status) {

@@ -5,7 +5,8 @@
 // variable, plus `env`. The child's stderr is drained on a thread into a buffer that tests can
 // read (StderrText(), LogEvents() for JSON-line logs). The child gets SIGKILL when the test
 // thread that started it dies, and the destructor kills it if it still runs, so a failing test
-// leaves no process behind. Only async-signal-safe calls run between fork() and exec().
+// leaves no process behind. Only async-signal-safe calls run between fork() and exec(). Every
+// timeout_s is scaled by FURROW_TEST_TIMEOUT_SCALE for sanitizer builds (support/timeout_scale.h).
 #pragma once
 
 #include <sys/types.h>

@@ -18,6 +18,8 @@
 #include <string>
 #include <thread>
 
+#include "support/timeout_scale.h"
+
 namespace furrow::testing {
 
 inline int TestDdsDomain() {
@@ -38,13 +40,13 @@ inline int TestDdsDomain() {
   return domain;
 }
 
-// Polls `done` every `poll_s` until it returns true (then true) or `timeout_s` passes (then
-// false).
+// Polls `done` every `poll_s` until it returns true (then true) or `timeout_s` (scaled for
+// sanitizer builds, support/timeout_scale.h) passes (then false).
 template <typename Pred>
 bool WaitUntil(Pred done, double timeout_s, double poll_s = 0.002) {
   const auto deadline = std::chrono::steady_clock::now() +
                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                            std::chrono::duration<double>(timeout_s));
+                            std::chrono::duration<double>(ScaledTimeout(timeout_s)));
   while (!done()) {
     if (std::chrono::steady_clock::now() >= deadline) return false;
     std::this_thread::sleep_for(std::chrono::duration<double>(poll_s));
