@@ -3,6 +3,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <exception>
 #include <limits>
 #include <map>
@@ -10,6 +11,7 @@
 #include <set>
 
 #include "engine/path.h"
+#include "engine/planner.h"
 
 namespace furrow::api {
 
@@ -23,6 +25,7 @@ constexpr double kPathScalePerM = 1e4;     // path rounded to 0.1 mm
 constexpr double kSpeedScalePerMps = 1e4;  // speeds rounded to 0.1 mm/s
 constexpr double kMinSampleStepM = 1e-3;
 constexpr double kMaxSampleStepM = 0.1;
+constexpr int kMinGaPopulation = 2;  // ValidatePlanParams' bounds: the GA needs two parents
 constexpr int kMaxGaPopulation = 10000;
 constexpr int kMaxGaGenerations = 100000;
 
@@ -701,13 +704,14 @@ static ApiResult<PlanParams> PlanParamsFromJsonImpl(const json& j, const PlanPar
     params.sample_step_m = step;
   }
   if (auto it = j.find("ga_population"); it != j.end()) {
-    if (MaybeError e = ReadInt(*it, "/ga_population", 1, kMaxGaPopulation, &params.ga_population)) {
+    if (MaybeError e = ReadInt(*it, "/ga_population", kMinGaPopulation, kMaxGaPopulation,
+                               &params.ga_population)) {
       return *e;
     }
   }
   if (auto it = j.find("ga_generations"); it != j.end()) {
     if (MaybeError e =
-            ReadInt(*it, "/ga_generations", 1, kMaxGaGenerations, &params.ga_generations)) {
+            ReadInt(*it, "/ga_generations", 0, kMaxGaGenerations, &params.ga_generations)) {
       return *e;
     }
   }
@@ -894,6 +898,14 @@ static ApiResult<Mission> MissionFromJsonImpl(const json& j) {
       }
       mission.order.push_back(n);
     }
+  }
+  // The path is rebuilt in memory: a document must not ask for more than a plan may make.
+  const double samples = PathSampleCount(mission.segments, mission.params.sample_step_m);
+  if (const double limit = PlanLimits().max_path_samples; samples > limit) {
+    char figures[64];
+    std::snprintf(figures, sizeof figures, "%.3g samples; the limit is %.0f", samples, limit);
+    return Error("/segments", std::string("the path they make has ") + figures,
+                 StatusCode::kOutOfRange);
   }
   try {
     mission.path = SamplePath(mission.segments, mission.params.robot, mission.params.sample_step_m);

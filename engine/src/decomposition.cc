@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <string>
 
 namespace furrow {
 
@@ -27,6 +29,13 @@ struct Trapezoid {
   double xl_low, xr_low, xl_high, xr_high;
   int cell = -1;
 };
+
+// A limit for a message, defined for any finite value (a cast to an integer is not).
+std::string WholeNumber(double n) {
+  char text[400];
+  std::snprintf(text, sizeof text, "%.0f", n);
+  return text;
+}
 
 Ring RotateRing(const Ring& ring, double angle_rad) {
   Ring out;
@@ -78,7 +87,8 @@ Ring SweepCell::Outline() const {
   return ring;
 }
 
-Decomposition Decompose(const ValidField& field, double sweep_angle_rad) {
+StatusOr<Decomposition> DecomposeBounded(const ValidField& field, double sweep_angle_rad,
+                                         double max_trapezoids) {
   Decomposition out;
   out.sweep_angle_rad = sweep_angle_rad;
   for (const Polygon& poly : field.free_space) {
@@ -127,6 +137,7 @@ Decomposition Decompose(const ValidField& field, double sweep_angle_rad) {
   std::vector<std::vector<Trapezoid>> slabs(lines.empty() ? 0 : lines.size() - 1);
   std::vector<const Edge*> active;
   size_t next_edge = 0;
+  double trapezoids = 0;
   for (size_t i = 0; i + 1 < lines.size(); ++i) {
     const double y0 = lines[i], y1 = lines[i + 1];
     while (next_edge < edges.size() && edges[next_edge].low.y() <= y0 + kEpsY) {
@@ -141,6 +152,13 @@ Decomposition Decompose(const ValidField& field, double sweep_angle_rad) {
     for (const Edge* e : active) crossings.emplace_back(e->XAt(ym), e);
     std::sort(crossings.begin(), crossings.end(),
               [](const auto& a, const auto& b) { return a.first < b.first; });
+    // The sweep's time and memory grow with the trapezoids: stop before they exceed the limit.
+    trapezoids += static_cast<double>(crossings.size() / 2);
+    if (trapezoids > max_trapezoids) {
+      return Status::ResourceExhausted(
+          "the decomposition needs more than " + WholeNumber(max_trapezoids) +
+          " trapezoids (limit); simplify the boundary or the obstacles");
+    }
     for (size_t k = 0; k + 1 < crossings.size(); k += 2) {
       const Edge* l = crossings[k].second;
       const Edge* r = crossings[k + 1].second;
@@ -235,6 +253,10 @@ Decomposition Decompose(const ValidField& field, double sweep_angle_rad) {
   return out;
 }
 
+Decomposition Decompose(const ValidField& field, double sweep_angle_rad) {
+  return *DecomposeBounded(field, sweep_angle_rad, std::numeric_limits<double>::infinity());
+}
+
 std::vector<Cell> CellsInFieldFrame(const Decomposition& decomposition) {
   std::vector<Cell> cells;
   cells.reserve(decomposition.cells.size());
@@ -249,7 +271,7 @@ std::vector<Cell> CellsInFieldFrame(const Decomposition& decomposition) {
   return cells;
 }
 
-double BestSweepAngle(const ValidField& field) {
+StatusOr<double> BestSweepAngleBounded(const ValidField& field, double max_trapezoids) {
   std::vector<double> candidates;
   for (int deg = 0; deg < 180; ++deg) candidates.push_back(deg * M_PI / 180);
   auto add_ring = [&candidates](const Ring& ring) {
@@ -269,8 +291,17 @@ double BestSweepAngle(const ValidField& field) {
                                [](double a, double b) { return b - a < 1e-9; }),
                    candidates.end());
   double best_angle = 0, best_sum = std::numeric_limits<double>::max();
+  double budget = max_trapezoids;
   for (double angle : candidates) {
-    const Decomposition d = Decompose(field, angle);
+    StatusOr<Decomposition> bounded = DecomposeBounded(field, angle, budget);
+    if (!bounded.ok()) {
+      return Status::ResourceExhausted(
+          "the automatic sweep angle search (" + std::to_string(candidates.size()) +
+          " candidate angles) needs more than " + WholeNumber(max_trapezoids) +
+          " trapezoids (limit); give sweep_angle_deg");
+    }
+    const Decomposition& d = *bounded;
+    for (const SweepCell& c : d.cells) budget -= static_cast<double>(c.left_right.size() - 1);
     double sum = 0;
     for (const SweepCell& c : d.cells) sum += c.y_top - c.y_bottom;
     if (sum < best_sum - 1e-9) {
@@ -279,6 +310,10 @@ double BestSweepAngle(const ValidField& field) {
     }
   }
   return best_angle;
+}
+
+double BestSweepAngle(const ValidField& field) {
+  return *BestSweepAngleBounded(field, std::numeric_limits<double>::infinity());
 }
 
 }  // namespace furrow

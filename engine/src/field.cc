@@ -87,6 +87,15 @@ StatusOr<ValidField> ValidateField(const Field& field, const FieldLimits& limits
                               std::to_string(limits.max_vertices));
   }
 
+  const double checks =
+      static_cast<double>(field.obstacles.size()) * static_cast<double>(field.boundary.size());
+  if (checks > limits.max_obstacle_boundary_vertex_checks) {
+    return Status::OutOfRange(
+        "field has " + std::to_string(field.obstacles.size()) + " obstacles and " +
+        std::to_string(field.boundary.size()) + " boundary vertices; their product is limited to " +
+        std::to_string(static_cast<long long>(limits.max_obstacle_boundary_vertex_checks)));
+  }
+
   ValidField out;
   out.field.name = field.name;
   StatusOr<Ring> boundary = CleanRing(field.boundary, -1, limits);
@@ -106,6 +115,7 @@ StatusOr<ValidField> ValidateField(const Field& field, const FieldLimits& limits
   }
 
   bgx::MultiPolygon blocked;
+  std::vector<bgx::MultiPolygon> pieces;  // each obstacle, then partial unions
   for (size_t i = 0; i < field.obstacles.size(); ++i) {
     const int index = static_cast<int>(i);
     StatusOr<Ring> ring = CleanRing(field.obstacles[i], index, limits);
@@ -128,11 +138,20 @@ StatusOr<ValidField> ValidateField(const Field& field, const FieldLimits& limits
     }
     std::reverse(ring->begin(), ring->end());  // obstacles clockwise, as holes
     out.field.obstacles.push_back(*ring);
-    // Overlapping and touching obstacles are merged: their union blocks the same ground.
-    bgx::MultiPolygon merged;
-    bg::union_(blocked, obstacle, merged);
-    blocked = std::move(merged);
+    pieces.push_back(bgx::MultiPolygon{obstacle});
   }
+  // Overlapping and touching obstacles are merged: their union blocks the same ground. Merged
+  // pairwise, level by level: adding them one by one to a growing union took time quadratic in
+  // their number (seconds for 1,000 obstacles).
+  while (pieces.size() > 1) {
+    std::vector<bgx::MultiPolygon> next((pieces.size() + 1) / 2);
+    for (size_t i = 0; i + 1 < pieces.size(); i += 2) {
+      bg::union_(pieces[i], pieces[i + 1], next[i / 2]);
+    }
+    if (pieces.size() % 2 == 1) next.back() = std::move(pieces.back());
+    pieces = std::move(next);
+  }
+  if (!pieces.empty()) blocked = std::move(pieces.front());
 
   bgx::MultiPolygon free_space;
   bgx::MultiPolygon boundary_mp{boundary_bg};

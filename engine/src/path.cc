@@ -102,6 +102,16 @@ void AdviseHugePages(void* data, size_t bytes) {
 
 }  // namespace
 
+double PathSampleCount(const std::vector<Segment>& segments, double step_m) {
+  double count = 1;
+  for (const Segment& seg : segments) {
+    if (seg.length_m > kZeroLength_m && std::isfinite(seg.length_m)) {
+      count += std::ceil(seg.length_m / step_m) + 1;
+    }
+  }
+  return count;
+}
+
 std::vector<PathSample> SamplePath(const std::vector<Segment>& segments, const RobotParams& robot,
                                    double step_m) {
   std::vector<PathSample> path;
@@ -110,12 +120,9 @@ std::vector<PathSample> SamplePath(const std::vector<Segment>& segments, const R
   const double vmax = std::max(0.0, std::min(robot.cruise_speed_mps, robot.max_speed_mps));
   const double wmax = std::max(0.0, robot.max_angular_speed_radps);
 
-  size_t count = 1;
-  for (const Segment& seg : segments) {
-    if (seg.length_m > kZeroLength_m && std::isfinite(seg.length_m)) {
-      count += static_cast<size_t>(std::ceil(seg.length_m / step_m)) + 1;
-    }
-  }
+  // Clamped so that the conversion is defined; reserve() then throws for an absurd count.
+  const size_t count = static_cast<size_t>(
+      std::min(PathSampleCount(segments, step_m), static_cast<double>(path.max_size())));
   path.reserve(count);
   AdviseHugePages(path.data(), count * sizeof(PathSample));
 

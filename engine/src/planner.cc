@@ -1,6 +1,7 @@
 #include "engine/planner.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -16,7 +17,20 @@ namespace furrow {
 
 namespace {
 
-constexpr double kMaxRows = 200000;  // work limit: swaths over all cells
+// A count for a message; counts from absurd inputs (1e300 swaths) stay defined and short.
+std::string Figure(double n) {
+  if (n < 1e15) return std::to_string(static_cast<long long>(n));
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", n);
+  return text;
+}
+
+// "<what> needs <needed> <unit> (limit <limit>); <remedy>": the message of every work limit.
+Status Exhausted(const std::string& what, double needed, const std::string& unit, double limit,
+                 const std::string& remedy) {
+  return Status::ResourceExhausted(what + " needs " + Figure(needed) + " " + unit + " (limit " +
+                                   Figure(limit) + "); " + remedy);
+}
 
 Status RequirePositive(const char* name, double value) {
   if (!std::isfinite(value) || value <= 0) {
@@ -62,14 +76,31 @@ Status ValidatePlanParams(const PlanParams& params) {
 }
 
 StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const Clock& clock) {
+  return Plan(field, params, PlanLimits{}, clock);
+}
+
+StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const PlanLimits& limits,
+                       const Clock& clock) {
   const double t0 = clock.NowSeconds();
   if (Status s = ValidatePlanParams(params); !s.ok()) return s;
   StatusOr<ValidField> valid = ValidateField(field);
   if (!valid.ok()) return valid.status();
 
-  const double angle =
-      params.sweep_angle_deg ? *params.sweep_angle_deg * M_PI / 180 : BestSweepAngle(*valid);
-  const Decomposition dec = Decompose(*valid, angle);
+  double angle = 0;
+  if (params.sweep_angle_deg) {
+    angle = *params.sweep_angle_deg * M_PI / 180;
+  } else {
+    StatusOr<double> best = BestSweepAngleBounded(*valid, limits.max_angle_search_trapezoids);
+    if (!best.ok()) return best.status();
+    angle = *best;
+  }
+  StatusOr<Decomposition> decomposed = DecomposeBounded(*valid, angle, limits.max_trapezoids);
+  if (!decomposed.ok()) return decomposed.status();
+  const Decomposition& dec = *decomposed;
+  if (static_cast<double>(dec.cells.size()) > limits.max_cells) {
+    return Exhausted("the decomposition", static_cast<double>(dec.cells.size()), "cells",
+                     limits.max_cells, "simplify the obstacles or try another sweep_angle_deg");
+  }
 
   double y_min = std::numeric_limits<double>::max(), y_max = -y_min, rows = 0;
   for (const SweepCell& c : dec.cells) {
@@ -88,12 +119,21 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const Clock
                                    " m) is wider than the field across the sweep (" +
                                    std::to_string(across_m) + " m)");
   }
-  if (rows > kMaxRows) {
-    return Status::ResourceExhausted(
-        "the plan would need about " + std::to_string(static_cast<long>(rows)) + " swaths (limit " +
-        std::to_string(static_cast<long>(kMaxRows)) + "); use a wider swath or a smaller field");
+  if (rows > limits.max_swaths) {
+    return Exhausted("the plan", rows, "swaths", limits.max_swaths,
+                     "use a wider swath or a smaller field");
   }
 
+  std::size_t vertices = 0;
+  for (const Polygon& part : valid->free_space) {
+    vertices += part.outer.size();
+    for (const Ring& hole : part.holes) vertices += hole.size();
+  }
+  if (static_cast<double>(vertices) > limits.max_free_space_vertices) {
+    return Exhausted("the transit planner", static_cast<double>(vertices),
+                     "free-space vertices (boundary and merged obstacles)",
+                     limits.max_free_space_vertices, "simplify the boundary or the obstacles");
+  }
   // The footprint is the wider of the robot's body and its implement.
   const double half_width = std::max(params.robot.width_m, params.swath_width_m) / 2;
   const Clearance clearance(dec.free_space_sweep);
@@ -103,6 +143,11 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const Clock
   StatusOr<TransitPlanner> transit =
       TransitPlanner::Create(dec.free_space_sweep, half_width - kTangencySlackM, 0.25e-3);
   if (!transit.ok()) return transit.status();
+  if (static_cast<double>(transit->graph_nodes()) > limits.max_transit_nodes) {
+    return Exhausted("the transit graph", static_cast<double>(transit->graph_nodes()),
+                     "nodes (corners of the space the robot's centre may use)",
+                     limits.max_transit_nodes, "use fewer or simpler obstacles");
+  }
   const CellPlanner cell_planner(clearance, *transit, params);
 
   // Patterns of every cell that has room for the robot; the route works on those.
@@ -122,6 +167,16 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const Clock
   }
   if (patterns.empty()) {
     return Status::InvalidArgument("no part of the field is wide enough for the robot");
+  }
+  if (params.order == CellOrderMethod::kGa) {
+    const double evaluations = static_cast<double>(params.ga_population) * params.ga_generations *
+                               static_cast<double>(patterns.size());
+    if (evaluations > limits.max_ga_cell_evaluations) {
+      return Exhausted("the cell-order GA (ga_population x ga_generations x " +
+                           std::to_string(patterns.size()) + " cells)",
+                       evaluations, "cell evaluations", limits.max_ga_cell_evaluations,
+                       "lower ga_population or ga_generations, or use order \"paper\"");
+    }
   }
 
   RoutingProblem problem;
@@ -188,6 +243,16 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const Clock
     mission.order.push_back(dec.cells[cell_of[chosen.route.cells[i]]].number);
     for (const Segment& s : chosen.transits[i]) mission.segments.push_back(ToFieldFrame(s, angle));
     for (const Segment& s : p.segments) mission.segments.push_back(ToFieldFrame(s, angle));
+  }
+  const double samples = PathSampleCount(mission.segments, params.sample_step_m);
+  if (samples > limits.max_path_samples) {
+    return Exhausted("the sampled path", samples, "samples", limits.max_path_samples,
+                     "use a larger sample_step_m, a wider swath or a smaller field");
+  }
+  if (params.measure_coverage &&
+      static_cast<double>(mission.segments.size()) > limits.max_coverage_segments) {
+    return Exhausted("measuring coverage", static_cast<double>(mission.segments.size()), "segments",
+                     limits.max_coverage_segments, "set measure_coverage to false");
   }
   mission.path = SamplePath(mission.segments, params.robot, params.sample_step_m);
 

@@ -493,6 +493,10 @@ bool TransitPlanner::Visible(const Vec2& a, const Vec2& b) const {
   return impl_ && impl_->Near(a) && impl_->Near(b) && impl_->SegmentInside(a, b);
 }
 
+std::size_t TransitPlanner::graph_nodes() const {
+  return impl_ ? impl_->nodes.size() : 0;
+}
+
 const MultiPolygon& TransitPlanner::config_space() const {
   static const MultiPolygon kEmpty;
   return impl_ ? impl_->config_space : kEmpty;

@@ -7,6 +7,7 @@
 
 #include "api/svg.h"
 #include "engine/path.h"
+#include "engine/planner.h"
 
 namespace furrow::api {
 namespace {
@@ -386,6 +387,26 @@ TEST(PlanParamsCodec, SampleStepOutOfRange) {
 TEST(PlanParamsCodec, GaPopulationOutOfRange) {
   ExpectParamsError(J(R"({"ga_population": 0})"), "/ga_population", StatusCode::kOutOfRange);
   ExpectParamsError(J(R"({"ga_generations": 1e9})"), "/ga_generations", StatusCode::kOutOfRange);
+}
+
+// Found by fuzz_mission_codec: ga_population 1 was accepted, then refused by the planner's
+// ValidatePlanParams (a 422 without a pointer). Every decoded parameter set must plan.
+TEST(PlanParamsCodec, GaPopulationOfOneIsRefusedLikeThePlannerDoes) {
+  ExpectParamsError(J(R"({"ga_population": 1})"), "/ga_population", StatusCode::kOutOfRange);
+  ApiResult<PlanParams> two = PlanParamsFromJson(J(R"({"ga_population": 2})"));
+  ASSERT_TRUE(two.ok());
+  EXPECT_TRUE(ValidatePlanParams(*two).ok());
+}
+
+// Found by fuzz_plan: the planner accepts ga_generations 0 (the seed route only), but the
+// mission document it made did not decode ("/params/ga_generations: must be at least 1").
+TEST(PlanParamsCodec, ZeroGenerationsDecodeLikeThePlannerAcceptsThem) {
+  PlanParams params;
+  params.ga_generations = 0;
+  ASSERT_TRUE(ValidatePlanParams(params).ok());
+  ApiResult<PlanParams> decoded = PlanParamsFromJson(PlanParamsToJson(params));
+  ASSERT_TRUE(decoded.ok()) << decoded.error().ToString();
+  EXPECT_EQ(decoded->ga_generations, 0);
 }
 
 TEST(PlanParamsCodec, DefaultsAreOverlaid) {

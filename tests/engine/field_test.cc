@@ -121,5 +121,17 @@ TEST(FieldTest, EnforcesLimits) {
   ExpectError(far, "lies beyond");
 }
 
+// Found by fuzz_plan: a 16,000-vertex comb boundary with 1,000 obstacles (both within their own
+// limits) took minutes to validate, every obstacle being checked against the whole boundary.
+TEST(FieldTest, LimitsObstaclesTimesBoundaryVertices) {
+  FieldLimits limits;
+  limits.max_obstacle_boundary_vertex_checks = 7;
+  Field f = Square();
+  f.obstacles = {Rect(1, 1, 2, 2), Rect(3, 3, 4, 4)};  // 2 x 4 boundary vertices
+  ExpectError(f, "2 obstacles and 4 boundary vertices; their product is limited to 7", limits);
+  limits.max_obstacle_boundary_vertex_checks = 8;
+  EXPECT_TRUE(ValidateField(f, limits).ok());
+}
+
 }  // namespace
 }  // namespace furrow

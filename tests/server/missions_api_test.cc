@@ -94,6 +94,18 @@ TEST_F(MissionsApiTest, UnplannableFieldIs422WithTheReasonAndStoresNothing) {
   EXPECT_EQ(Count("missions"), 0u);
 }
 
+TEST_F(MissionsApiTest, PlanningWorkLimitIs422NotInsufficientStorage) {
+  // 10000 x 100000 GA generations on the paper's 5 cells exceed PlanLimits'
+  // max_ga_cell_evaluations: the engine's kResourceExhausted is the request's fault (422, the
+  // limit named), not the store's disk (507).
+  const int64_t field = CreateField(PaperFieldJson());
+  ExpectProblem(
+      Call("POST", "/v1/missions", operator_,
+           json{{"field_id", field}, {"ga_population", 10000}, {"ga_generations", 100000}}.dump()),
+      422, "", "cell-order GA");
+  EXPECT_EQ(Count("missions"), 0u);
+}
+
 TEST_F(MissionsApiTest, ListFiltersByFieldAndStatus) {
   const int64_t a = CreateField(PaperFieldJson());
   const int64_t b = CreateField(PaperFieldJson());

@@ -74,7 +74,8 @@ nlohmann::json FieldToJson(const Field& field);
 // length_m, wheelbase_m, max_speed_mps, max_angular_speed_radps, min_turn_radius_m,
 // cruise_speed_mps, max_accel_mps2}, the top-level shorthands robot_width_m, min_turn_radius_m
 // and cruise_speed_mps (mapping into robot; an error if they contradict the robot object),
-// headlands (bool), sample_step_m, ga_population, ga_generations (integers >= 1),
+// headlands (bool), sample_step_m, ga_population (integer 2..10000), ga_generations (integer
+// 0..100000: the planner's own bounds, so that every decoded set plans and every plan decodes),
 // measure_coverage (bool). Numbers must be finite; lengths, speeds and the sample step positive.
 ApiResult<PlanParams> PlanParamsFromJson(const nlohmann::json& json,
                                          const PlanParams& defaults = {});
@@ -105,7 +106,8 @@ nlohmann::json RunMetricsToJson(const RunMetrics& metrics);
 // within 1 mm, each consistent with its own geometry within 1 mm); field_name, stats, cells and
 // order restored when present. Missing stats are recomputed from the segments and the path.
 // Unknown top-level members are ignored (newer writers may add some); `path` and
-// `speeds_mps` are ignored and rebuilt.
+// `speeds_mps` are ignored and rebuilt; segments whose path would have more samples than a plan
+// may make (PlanLimits::max_path_samples, engine/planner.h) are kOutOfRange at /segments.
 ApiResult<Mission> MissionFromJson(const nlohmann::json& json);
 
 }  // namespace furrow::api

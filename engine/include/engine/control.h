@@ -265,7 +265,7 @@ class SwitchingPid : public VelocityLoop {
   IncrementCoefficients fallback_;
   double filter_alpha_;  // weight of the new sample in the low-pass filter; 1 = no filter
   double u_ = 0, e1_ = 0, e2_ = 0;
-  double f_ = 0, f1_ = 0, f2_ = 0;  // filtered error history
+  double f1_ = 0, f2_ = 0;  // filtered error history
   int case_ = 0, candidate_ = 0, candidate_count_ = 0;
 };
 

@@ -43,6 +43,11 @@ struct Decomposition {
 };
 
 Decomposition Decompose(const ValidField& field, double sweep_angle_rad);
+// Decompose() with its work bounded: kResourceExhausted, before the sweep goes further, once the
+// free space between consecutive slab lines makes more than `max_trapezoids` trapezoids (time
+// and memory grow with them: a comb-shaped field makes about vertices^2 / 4).
+StatusOr<Decomposition> DecomposeBounded(const ValidField& field, double sweep_angle_rad,
+                                         double max_trapezoids);
 
 // Cells in the field frame, for the mission.
 std::vector<Cell> CellsInFieldFrame(const Decomposition& decomposition);
@@ -51,5 +56,8 @@ std::vector<Cell> CellsInFieldFrame(const Decomposition& decomposition);
 // number of turns is about that sum over the swath width), searched over the directions of the
 // free space's edges and a 1-degree grid. Radians in [0, pi).
 double BestSweepAngle(const ValidField& field);
+// BestSweepAngle() with its work bounded: kResourceExhausted once the candidates' decompositions
+// together need more than `max_trapezoids` trapezoids.
+StatusOr<double> BestSweepAngleBounded(const ValidField& field, double max_trapezoids);
 
 }  // namespace furrow

@@ -20,6 +20,10 @@ namespace furrow {
 struct FieldLimits {
   int max_vertices = 20000;  // over the boundary and all obstacles
   int max_obstacles = 1000;
+  // Obstacles x boundary vertices: each obstacle is checked against the whole boundary (a
+  // 16,000-vertex comb with 1,000 obstacles took minutes under the sanitizers), so the two
+  // maxima above may not be reached together.
+  double max_obstacle_boundary_vertex_checks = 2e6;
   double max_extent_m = 20000;  // bounding-box side
   double max_abs_coordinate_m = 1e7;
 };

@@ -22,6 +22,11 @@
 
 namespace furrow {
 
+// How many samples SamplePath(segments, robot, step_m) reserves (an upper bound of its output,
+// exact up to the joints), as a double so that absurd lengths do not overflow: callers check it
+// against a work limit before sampling.
+double PathSampleCount(const std::vector<Segment>& segments, double step_m);
+
 std::vector<PathSample> SamplePath(const std::vector<Segment>& segments, const RobotParams& robot,
                                    double step_m);
 

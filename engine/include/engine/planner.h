@@ -6,7 +6,7 @@
 // GA, never worse than the walk), joins them with obstacle-free transits, samples the path with a
 // speed profile and measures coverage. Every part of the path keeps the robot's footprint (half
 // its width each side) inside the boundary and out of the obstacles, within 1 mm. Pure and
-// deterministic for a given seed.
+// deterministic for a given seed. The work is bounded by PlanLimits (below).
 #pragma once
 
 #include "engine/clock.h"
@@ -16,8 +16,40 @@
 
 namespace furrow {
 
+// Work limits: how much one plan may compute, so that any valid field and parameters either plan
+// or fail fast with a Status naming the limit (kResourceExhausted, the message quoting the
+// figure and the limit) instead of running for minutes or exhausting memory. Each is checked
+// before the work it bounds. The defaults keep the benchmarks' 100 ha field with 80 obstacles at
+// 3 m (3.3 million path samples) and the paper's field far inside.
+struct PlanLimits {
+  // Automatic sweep angle (sweep_angle_deg = nullopt): trapezoids summed over the candidate
+  // angles' decompositions (about 180 + free-space edges candidates).
+  double max_angle_search_trapezoids = 5e6;
+  // Decomposition at the chosen angle: trapezoids, i.e. pieces of free space between two
+  // consecutive slab lines (see decomposition.h).
+  double max_trapezoids = 1e6;
+  // Cells of the decomposition (the route's problem size).
+  int max_cells = 5000;
+  // Swath rows over all cells: the free space's height across the sweep over swath_width_m.
+  double max_swaths = 200000;
+  // Vertices of the free space (boundary and merged obstacles): building the configuration
+  // space buffers every one of them (round joins of up to 720 points; 4,000 vertices took
+  // seconds under the sanitizers); checked before that.
+  int max_free_space_vertices = 2000;
+  // Nodes of the transit visibility graph: reflex vertices of the configuration space.
+  int max_transit_nodes = 20000;
+  // Cell-order GA: ga_population x ga_generations x routed cells (cell evaluations).
+  double max_ga_cell_evaluations = 2e8;
+  // Path samples: the mission's length over sample_step_m.
+  double max_path_samples = 1e7;
+  // Coverage measurement (measure_coverage): mission segments measured.
+  double max_coverage_segments = 1e6;
+};
+
 // `clock` only times the planning (stats.planning_ms).
 StatusOr<Mission> Plan(const Field& field, const PlanParams& params,
+                       const Clock& clock = SteadyClock());
+StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const PlanLimits& limits,
                        const Clock& clock = SteadyClock());
 
 Status ValidatePlanParams(const PlanParams& params);

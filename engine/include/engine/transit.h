@@ -14,6 +14,7 @@
 // queries are safe. A default-constructed planner has an empty C.
 #pragma once
 
+#include <cstddef>
 #include <memory>
 #include <vector>
 
@@ -36,6 +37,10 @@ class TransitPlanner {
 
   // The configuration space C.
   const MultiPolygon& config_space() const;
+
+  // Nodes of the visibility graph (reflex vertices of C): a shortest-path query costs up to
+  // about their square.
+  std::size_t graph_nodes() const;
 
  private:
   struct Impl;

@@ -1,0 +1,122 @@
+// PlanLimits (engine/planner.h): each work limit stops a plan that would exceed it with
+// kResourceExhausted and a message naming the stage and the limit, and only then: the paper's
+// field plans under the defaults.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "engine/field_generators.h"
+#include "engine/planner.h"
+
+namespace furrow {
+namespace {
+
+using testing::PaperField;
+
+// Plans the paper's field with `limits`, expecting the work limit whose message contains `what`.
+void ExpectExhausted(const PlanLimits& limits, const std::string& what,
+                     const PlanParams& params = {}) {
+  const StatusOr<Mission> m = Plan(PaperField(), params, limits);
+  ASSERT_FALSE(m.ok()) << what;
+  EXPECT_EQ(m.status().code(), StatusCode::kResourceExhausted) << m.status().ToString();
+  EXPECT_NE(m.status().message().find(what), std::string::npos) << m.status().ToString();
+  EXPECT_NE(m.status().message().find("limit"), std::string::npos) << m.status().ToString();
+}
+
+TEST(PlannerLimitsTest, DefaultsPlanThePaperField) {
+  PlanParams p;
+  p.sweep_angle_deg.reset();
+  const StatusOr<Mission> m = Plan(PaperField(), p, PlanLimits{});
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+}
+
+TEST(PlannerLimitsTest, AngleSearchTrapezoids) {
+  PlanLimits limits;
+  limits.max_angle_search_trapezoids = 50;
+  PlanParams p;
+  p.sweep_angle_deg.reset();
+  ExpectExhausted(limits, "automatic sweep angle search", p);
+  // A given angle does not search.
+  EXPECT_TRUE(Plan(PaperField(), PlanParams{}, limits).ok());
+}
+
+TEST(PlannerLimitsTest, DecompositionTrapezoids) {
+  PlanLimits limits;
+  limits.max_trapezoids = 2;
+  ExpectExhausted(limits, "decomposition needs more than 2 trapezoids");
+}
+
+TEST(PlannerLimitsTest, Cells) {
+  PlanLimits limits;
+  limits.max_cells = 4;  // the paper's field has 5 at 0 degrees
+  ExpectExhausted(limits, "the decomposition needs 5 cells (limit 4)");
+}
+
+TEST(PlannerLimitsTest, Swaths) {
+  PlanLimits limits;
+  limits.max_swaths = 10;
+  ExpectExhausted(limits, "swaths");
+}
+
+TEST(PlannerLimitsTest, AbsurdSwathCountIsReportedNotOverflowed) {
+  // 1e-300 m swaths: about 1e301 rows; the message prints the figure instead of converting it
+  // to an integer (undefined behaviour).
+  PlanParams p;
+  p.swath_width_m = 1e-300;
+  p.robot.width_m = 0.3;
+  const StatusOr<Mission> m = Plan(PaperField(), p);
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(m.status().message().find("e+301"), std::string::npos) << m.status().ToString();
+}
+
+TEST(PlannerLimitsTest, FreeSpaceVertices) {
+  PlanLimits limits;
+  limits.max_free_space_vertices = 11;
+  const Field two = {"",
+                     testing::Rect(0, 0, 30, 20),
+                     {testing::Rect(5, 5, 8, 8), testing::Rect(15, 5, 18, 8)}};  // 12 vertices
+  const StatusOr<Mission> m = Plan(two, PlanParams{}, limits);
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(m.status().message().find("the transit planner needs 12 free-space vertices"),
+            std::string::npos)
+      << m.status().ToString();
+  limits.max_free_space_vertices = 12;
+  EXPECT_TRUE(Plan(two, PlanParams{}, limits).ok());
+}
+
+TEST(PlannerLimitsTest, TransitGraphNodes) {
+  PlanLimits limits;
+  limits.max_transit_nodes = 0;  // the paper's obstacles make reflex corners in C
+  ExpectExhausted(limits, "the transit graph needs");
+}
+
+TEST(PlannerLimitsTest, GaCellEvaluationsOnlyForTheGa) {
+  PlanLimits limits;
+  limits.max_ga_cell_evaluations = 1000;  // 48 x 200 x 5 by default
+  ExpectExhausted(
+      limits,
+      "cell-order GA (ga_population x ga_generations x 5 cells) needs 48000 cell evaluations");
+  PlanParams paper;
+  paper.order = CellOrderMethod::kPaper;
+  EXPECT_TRUE(Plan(PaperField(), paper, limits).ok());
+}
+
+TEST(PlannerLimitsTest, PathSamples) {
+  PlanLimits limits;
+  limits.max_path_samples = 1000;  // the paper's path has about 11,000
+  ExpectExhausted(limits, "the sampled path needs");
+}
+
+TEST(PlannerLimitsTest, CoverageSegmentsOnlyWhenMeasuring) {
+  PlanLimits limits;
+  limits.max_coverage_segments = 10;
+  ExpectExhausted(limits, "measuring coverage needs");
+  PlanParams p;
+  p.measure_coverage = false;
+  EXPECT_TRUE(Plan(PaperField(), p, limits).ok());
+}
+
+}  // namespace
+}  // namespace furrow

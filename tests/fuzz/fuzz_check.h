@@ -1,0 +1,34 @@
+// Shared by the libFuzzer targets: a failed property is a finding, reported on stderr and turned
+// into a crash (abort) so that libFuzzer saves the input.
+#pragma once
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "api/codec.h"
+
+namespace furrow::fuzz {
+
+[[noreturn]] inline void Fail(const std::string& what) {
+  std::fprintf(stderr, "FUZZ FINDING: %s\n", what.c_str());
+  std::abort();
+}
+
+inline void Check(bool ok, const std::string& what) {
+  if (!ok) Fail(what);
+}
+
+// codec.h's error contract: a documented code (never kInternal, which means an exception escaped
+// a decoder), an RFC 6901 pointer, and a non-empty one-line detail.
+inline void CheckApiError(const api::ApiError& error, const char* decoder) {
+  const std::string where = std::string(decoder) + ": " + error.ToString();
+  Check(error.code != StatusCode::kInternal, "internal error from " + where);
+  Check(error.code == StatusCode::kInvalidArgument || error.code == StatusCode::kOutOfRange,
+        "undocumented status code from " + where);
+  Check(error.pointer.empty() || error.pointer[0] == '/', "pointer is not RFC 6901 in " + where);
+  Check(!error.detail.empty(), "empty detail from " + std::string(decoder));
+  Check(error.detail.find('\n') == std::string::npos, "detail is not one line in " + where);
+}
+
+}  // namespace furrow::fuzz

@@ -1,0 +1,109 @@
+// libFuzzer target: raw bytes as an HTTP/1.1 request -> furrowd's own request parsing
+// (server::ParseHttpRequest: the Beast parser and translation of server/http_server.cc) ->
+// api::Service::Handle over a real SQLite store in a temporary directory (one per process).
+// The first byte picks how credentials go in, after the request line: none, the admin token as
+// `Authorization: Bearer` (also lower-case, doubled, or a wrong token), a viewer token, the
+// dashboard's cookie, or a Basic header. Properties: Handle() never throws or crashes, answers
+// a status between 100 and 599 that is never 500, and every error (>= 400) is
+// application/problem+json.
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "api/service.h"
+#include "fuzz/fuzz_check.h"
+#include "server/http_request_parse.h"
+#include "storage/store.h"
+
+namespace furrow::fuzz {
+namespace {
+
+struct Daemon {
+  std::filesystem::path dir;
+  std::unique_ptr<storage::Store> store;
+  std::unique_ptr<api::Service> service;
+  std::string admin_token, viewer_token;
+};
+
+Daemon& TheDaemon() {
+  static Daemon* daemon = [] {
+    auto* d = new Daemon;
+    std::string pattern = (std::filesystem::temp_directory_path() / "fuzz-http-XXXXXX").string();
+    Check(mkdtemp(pattern.data()) != nullptr, "cannot create a temporary directory");
+    d->dir = pattern;
+    storage::StoreOptions options;
+    options.path = (d->dir / "furrow.db").string();
+    auto store = storage::Store::Open(options);
+    Check(store.ok(), "cannot open the store: " + store.status().ToString());
+    d->store = std::move(*store);
+    auto admin = api::CreateToken(*d->store, storage::Role::kAdmin, "fuzz-admin");
+    auto viewer = api::CreateToken(*d->store, storage::Role::kViewer, "fuzz-viewer");
+    Check(admin.ok() && viewer.ok(), "cannot create the tokens");
+    d->admin_token = *admin;
+    d->viewer_token = *viewer;
+    api::ServiceOptions service;
+    service.store = d->store.get();
+    d->service = api::NewService(service);
+    std::atexit([] {
+      std::error_code ignored;
+      std::filesystem::remove_all(TheDaemon().dir, ignored);
+    });
+    return d;
+  }();
+  return *daemon;
+}
+
+std::string Credentials(std::uint8_t variant, const Daemon& d) {
+  switch (variant % 8) {
+    case 0:
+      return "";
+    case 1:
+      return "Authorization: Bearer " + d.admin_token + "\r\n";
+    case 2:
+      return "authorization: bearer " + d.admin_token + "\r\n";
+    case 3:  // joined into "Bearer a, Bearer a": not one token
+      return "Authorization: Bearer " + d.admin_token + "\r\nAuthorization: Bearer " +
+             d.admin_token + "\r\n";
+    case 4:
+      return "Authorization: Bearer fw_" + std::string(43, 'A') + "\r\n";
+    case 5:
+      return "Authorization: Bearer " + d.viewer_token + "\r\n";
+    case 6:
+      return "Cookie: a=1; furrow_token=" + d.admin_token + "\r\n";
+    default:
+      return "Authorization: Basic YWRtaW46YWRtaW4=\r\n";
+  }
+}
+
+}  // namespace
+}  // namespace furrow::fuzz
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace furrow;
+  using namespace furrow::fuzz;
+  if (size == 0) return 0;
+  Daemon& daemon = TheDaemon();
+  std::string bytes(reinterpret_cast<const char*>(data) + 1, size - 1);
+  if (const std::size_t line_end = bytes.find("\r\n"); line_end != std::string::npos) {
+    bytes.insert(line_end + 2, Credentials(data[0], daemon));
+  }
+  StatusOr<server::ParsedHttpRequest> parsed = server::ParseHttpRequest(bytes);
+  if (!parsed.ok()) return 0;  // furrowd answers 400/413/431 itself, or waits for more bytes
+  parsed->request.peer = "127.0.0.1:1";
+  const api::HttpResponse response = daemon.service->Handle(parsed->request);
+  const std::string what = parsed->request.method + " " + parsed->request.target + " -> " +
+                           std::to_string(response.status);
+  Check(response.status >= 100 && response.status <= 599, "status out of range: " + what);
+  Check(response.status != 500, "internal server error: " + what + " " + response.body);
+  if (response.status >= 400) {
+    const std::string_view type = response.Header("content-type");
+    Check(type.rfind("application/problem+json", 0) == 0,
+          "an error that is not problem+json: " + what + " (" + std::string(type) + ")");
+  }
+  daemon.service->Observe(parsed->request, response, 0.001);
+  return 0;
+}
