@@ -204,7 +204,7 @@ TEST_F(ConfigTest, ExampleConfigFileUncommentedGivesTheDefaults) {
       ++keys;
     }
   }
-  EXPECT_EQ(keys, 11);
+  EXPECT_EQ(keys, 12);
   auto from_file = Parse({"--config", WriteConfig(text)});
   ASSERT_TRUE(from_file.ok()) << from_file.status().ToString();
   auto defaults = Parse({});
@@ -220,6 +220,7 @@ TEST_F(ConfigTest, ExampleConfigFileUncommentedGivesTheDefaults) {
   EXPECT_EQ(a.idle_timeout_s, b.idle_timeout_s);
   EXPECT_EQ(a.body_timeout_s, b.body_timeout_s);
   EXPECT_EQ(a.drain_timeout_s, b.drain_timeout_s);
+  EXPECT_EQ(a.max_connections, b.max_connections);
   EXPECT_EQ(a.sync, b.sync);
   EXPECT_EQ(a.log_level, b.log_level);
 }
