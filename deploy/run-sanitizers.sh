@@ -16,6 +16,8 @@
 # 10 under TSan, unless set).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# ccache: paths inside the checkout hash as relative ones, so a fresh clone (CI) reuses the cache.
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
 root=$PWD
 stage=${1:-all}
 case "$stage" in asan | tsan | all | ci) ;; *)

@@ -5,6 +5,8 @@
 # The README's test command and CI both run exactly this script.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# ccache: paths inside the checkout hash as relative ones, so a fresh clone (CI) reuses the cache.
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
 build_dir=${FURROW_BUILD_DIR:-build}
 # The browser test's one package (playwright-core, pinned in tests/web/package-lock.json); it
 # drives Debian's /usr/bin/chromium, never a downloaded browser. Before cmake: the test is
