@@ -8,7 +8,7 @@ foreach(target ${FURROW_FUZZ_TARGETS})
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   add_test(NAME ${target}_corpus
-    COMMAND ${target} -runs=0 -timeout=10 -rss_limit_mb=2048
+    COMMAND ${target} -runs=0 -timeout=25 -rss_limit_mb=2048
       ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
   set_tests_properties(${target}_corpus PROPERTIES LABELS fuzz TIMEOUT 600)
 endforeach()

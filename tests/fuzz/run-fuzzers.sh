@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs each libFuzzer target for a bounded time on a scratch copy of its committed seed corpus
-# (tests/fuzz/corpus/<target>, never modified), with its dictionary, -timeout=10 and
+# (tests/fuzz/corpus/<target>, never modified), with its dictionary, -timeout (25 s) and
 # -rss_limit_mb=2048. Exits non-zero if any target finds a crash, leak, timeout or out-of-memory,
 # and prints the saved input (path and a hex dump of its start) and the target's log tail.
 #
@@ -9,7 +9,8 @@
 # BUILD_DIR is configured with -DFURROW_FUZZ=ON (clang) and the targets built. Scratch corpora,
 # logs and findings go to $FURROW_FUZZ_WORK (default: a new directory under /tmp), which is
 # kept and printed. Each target prints its last coverage line (cov:, ft:, exec/s).
-# FURROW_FUZZ_TIMEOUT_S overrides the per-input timeout (default 10 s, wall clock).
+# FURROW_FUZZ_TIMEOUT_S overrides the per-input timeout (default 25 s, wall clock: the slowest
+# seed takes about 3 s of CPU under ASan, several times that on a shared 2-core runner).
 set -uo pipefail
 
 if [ $# -lt 2 ]; then
@@ -25,7 +26,7 @@ targets=("$@")
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 work=${FURROW_FUZZ_WORK:-$(mktemp -d /tmp/furrow-fuzz.XXXXXX)}
 # Wall-clock seconds per input; raise it only on a machine so loaded that CPU time lags far behind.
-timeout_s=${FURROW_FUZZ_TIMEOUT_S:-10}
+timeout_s=${FURROW_FUZZ_TIMEOUT_S:-25}
 mkdir -p "$work"
 
 dict_for() {
@@ -59,7 +60,11 @@ for target in "${targets[@]}"; do
   "$binary" "${args[@]}" "$corpus" >"$log" 2>&1
   rc=$?
   grep -E '^#[0-9]+' "$log" | tail -1 | sed "s/^/  $target: /"
-  artifacts=$(find "$findings" -type f | sort)
+  # slow-unit-* are inputs over libFuzzer's -report_slow_units (10 s): noted, not failures.
+  for slow in $(find "$findings" -type f -name 'slow-unit-*' | sort); do
+    echo "  slow input (kept): $slow"
+  done
+  artifacts=$(find "$findings" -type f ! -name 'slow-unit-*' | sort)
   if [ $rc -ne 0 ] || [ -n "$artifacts" ]; then
     failed=1
     echo "run-fuzzers: $target FAILED (exit $rc)" >&2

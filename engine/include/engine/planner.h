@@ -24,10 +24,10 @@ namespace furrow {
 struct PlanLimits {
   // Automatic sweep angle (sweep_angle_deg = nullopt): trapezoids summed over the candidate
   // angles' decompositions (about 180 + free-space edges candidates).
-  double max_angle_search_trapezoids = 5e6;
+  double max_angle_search_trapezoids = 2e6;
   // Decomposition at the chosen angle: trapezoids, i.e. pieces of free space between two
   // consecutive slab lines (see decomposition.h).
-  double max_trapezoids = 1e6;
+  double max_trapezoids = 2e5;
   // Cells of the decomposition (the route's problem size).
   int max_cells = 5000;
   // Swath rows over all cells: the free space's height across the sweep over swath_width_m.
