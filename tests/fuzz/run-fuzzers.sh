@@ -27,6 +27,8 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 work=${FURROW_FUZZ_WORK:-$(mktemp -d /tmp/furrow-fuzz.XXXXXX)}
 # Wall-clock seconds per input; raise it only on a machine so loaded that CPU time lags far behind.
 timeout_s=${FURROW_FUZZ_TIMEOUT_S:-25}
+# Deterministic by default: the same mutations on every run (FURROW_FUZZ_SEED=0: libFuzzer picks).
+seed=${FURROW_FUZZ_SEED:-1}
 mkdir -p "$work"
 
 dict_for() {
@@ -51,7 +53,7 @@ for target in "${targets[@]}"; do
   rm -rf "$corpus" "$findings"
   mkdir -p "$corpus" "$findings"
   cp "$here/corpus/$target/"* "$corpus/"
-  args=(-max_total_time="$seconds" -timeout="$timeout_s" -rss_limit_mb=2048 -print_final_stats=1
+  args=(-seed="$seed" -max_total_time="$seconds" -timeout="$timeout_s" -rss_limit_mb=2048 -print_final_stats=1
     -artifact_prefix="$findings/")
   if dict=$(dict_for "$target"); then args+=(-dict="$dict"); fi
   log="$work/$target/fuzz.log"
