@@ -2,9 +2,12 @@
 // into a crash (abort) so that libFuzzer saves the input.
 #pragma once
 
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include "api/codec.h"
 
@@ -29,6 +32,15 @@ inline void CheckApiError(const api::ApiError& error, const char* decoder) {
   Check(error.pointer.empty() || error.pointer[0] == '/', "pointer is not RFC 6901 in " + where);
   Check(!error.detail.empty(), "empty detail from " + std::string(decoder));
   Check(error.detail.find('\n') == std::string::npos, "detail is not one line in " + where);
+}
+
+// The JSON document of a fuzz input; nullopt once ParseJson's refusal was checked.
+inline std::optional<nlohmann::json> ParseInput(const std::uint8_t* data, std::size_t size) {
+  api::ApiResult<nlohmann::json> json =
+      api::ParseJson(std::string_view(reinterpret_cast<const char*>(data), size));
+  if (json.ok()) return *json;
+  CheckApiError(json.error(), "ParseJson");
+  return std::nullopt;
 }
 
 }  // namespace furrow::fuzz

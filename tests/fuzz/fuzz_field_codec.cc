@@ -68,12 +68,8 @@ void CheckProjection(const api::GeoField& geo) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace furrow;
   using namespace furrow::fuzz;
-  const std::string_view text(reinterpret_cast<const char*>(data), size);
-  api::ApiResult<nlohmann::json> json = api::ParseJson(text);
-  if (!json.ok()) {
-    CheckApiError(json.error(), "ParseJson");
-    return 0;
-  }
+  const std::optional<nlohmann::json> json = ParseInput(data, size);
+  if (!json) return 0;
   api::ApiResult<Field> field = api::FieldFromJson(*json);
   if (field.ok()) {
     CheckAcceptedField(*field, "FieldFromJson");

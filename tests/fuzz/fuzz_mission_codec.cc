@@ -73,12 +73,8 @@ void CheckMissionDocument(const nlohmann::json& document) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace furrow;
   using namespace furrow::fuzz;
-  const std::string_view text(reinterpret_cast<const char*>(data), size);
-  api::ApiResult<nlohmann::json> json = api::ParseJson(text);
-  if (!json.ok()) {
-    CheckApiError(json.error(), "ParseJson");
-    return 0;
-  }
+  const std::optional<nlohmann::json> json = ParseInput(data, size);
+  if (!json) return 0;
   CheckPlanParams(*json);
   CheckMissionDocument(*json);
   return 0;
