@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "server/api_fixture.h"
+#include "server/fleet_support.h"
 #include "support/child_process.h"
 #include "support/dds_domain.h"
 
@@ -18,8 +19,6 @@ namespace {
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-// A 6 m x 3 m field: about 60 m of path, 100 s of mission time, a few seconds at 40x.
-constexpr char kSmallField[] = R"({"name":"plot","boundary":[[0,0],[6,0],[6,3],[0,3]]})";
 constexpr double kLeaseS = 1.0;
 
 class FleetIntegrationTest : public ApiTest {

@@ -26,8 +26,6 @@ namespace {
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-// A 6 m x 3 m field: about 60 m of path, 100 s of mission time, a few seconds at 40x.
-constexpr char kSmallField[] = R"({"name":"plot","boundary":[[0,0],[6,0],[6,3],[0,3]]})";
 constexpr int64_t kInjectedSeq = 1000000;  // far above any real sample's seq
 constexpr double kInjectedX_m = 999.0;
 

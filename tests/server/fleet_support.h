@@ -26,6 +26,10 @@ inline fleet::DdsOptions TestDds(const std::string& name) {
   return options;
 }
 
+// The field JSON of the agent runs: 6 m x 3 m, about 60 m of path, 100 s of mission time, a
+// few seconds at 40x.
+inline constexpr char kSmallField[] = R"({"name":"plot","boundary":[[0,0],[6,0],[6,3],[0,3]]})";
+
 // The mission document of a 12 m x 6 m rectangle, as furrowd stores it.
 inline std::string SmallMissionDocument() {
   Field field;
