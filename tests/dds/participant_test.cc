@@ -131,17 +131,23 @@ TEST(DdsParticipant, XmlProfileIsApplied) {
   internal::DestroyParticipant(*participant);
 }
 
-TEST(DdsParticipant, FleetOnXmlProfileReachesRobotOnLoopback) {
+// A fleet on an XML profile sends one mission to a robot on the loopback profile, both secured
+// with the certificates in `security_dir` when it is set.
+void ExpectXmlFleetReachesLoopbackRobot(const std::string& profile_name,
+                                        const std::string& robot_id,
+                                        const std::string& security_dir) {
   std::mutex mu;
   std::vector<MissionOrder> missions;
   DdsOptions fleet_options;
   fleet_options.domain = TestDdsDomain();
-  fleet_options.profile = WriteLoopbackXml("xml_fleet");
+  fleet_options.profile = WriteLoopbackXml(profile_name);
+  fleet_options.security_dir = security_dir;
   StatusOr<std::unique_ptr<FleetLink>> fleet = FleetLink::Create(fleet_options, {});
   ASSERT_TRUE(fleet.ok()) << fleet.status().ToString();
   RobotLinkOptions robot_options;
-  robot_options.robot_id = "x1";
+  robot_options.robot_id = robot_id;
   robot_options.dds.domain = TestDdsDomain();
+  robot_options.dds.security_dir = security_dir;
   StatusOr<std::unique_ptr<RobotLink>> robot =
       RobotLink::Create(robot_options, {[&](const MissionOrder& m) {
                                           std::lock_guard lock(mu);
@@ -150,7 +156,7 @@ TEST(DdsParticipant, FleetOnXmlProfileReachesRobotOnLoopback) {
                                         nullptr});
   ASSERT_TRUE(robot.ok()) << robot.status().ToString();
   MissionOrder order;
-  order.robot_id = "x1";
+  order.robot_id = robot_id;
   order.mission_id = 7;
   ASSERT_TRUE((*fleet)->SendMission(order).ok());
   EXPECT_TRUE(WaitUntil(
@@ -158,7 +164,11 @@ TEST(DdsParticipant, FleetOnXmlProfileReachesRobotOnLoopback) {
         std::lock_guard lock(mu);
         return !missions.empty();
       },
-      10));
+      20));
+}
+
+TEST(DdsParticipant, FleetOnXmlProfileReachesRobotOnLoopback) {
+  ExpectXmlFleetReachesLoopbackRobot("xml_fleet", "x1", "");
 }
 
 // DDS Security on top of an XML profile: the secured fleet on XML reaches a secured robot on
@@ -166,35 +176,7 @@ TEST(DdsParticipant, FleetOnXmlProfileReachesRobotOnLoopback) {
 TEST(DdsParticipant, SecuredFleetOnXmlProfileReachesSecuredRobotOnLoopback) {
   furrow::testing::TestCerts certs({"x2"});
   ASSERT_TRUE(certs.ok()) << certs.log();
-  std::mutex mu;
-  std::vector<MissionOrder> missions;
-  DdsOptions fleet_options;
-  fleet_options.domain = TestDdsDomain();
-  fleet_options.profile = WriteLoopbackXml("xml_secured_fleet");
-  fleet_options.security_dir = certs.dir();
-  StatusOr<std::unique_ptr<FleetLink>> fleet = FleetLink::Create(fleet_options, {});
-  ASSERT_TRUE(fleet.ok()) << fleet.status().ToString();
-  RobotLinkOptions robot_options;
-  robot_options.robot_id = "x2";
-  robot_options.dds.domain = TestDdsDomain();
-  robot_options.dds.security_dir = certs.dir();
-  StatusOr<std::unique_ptr<RobotLink>> robot =
-      RobotLink::Create(robot_options, {[&](const MissionOrder& m) {
-                                          std::lock_guard lock(mu);
-                                          missions.push_back(m);
-                                        },
-                                        nullptr});
-  ASSERT_TRUE(robot.ok()) << robot.status().ToString();
-  MissionOrder order;
-  order.robot_id = "x2";
-  order.mission_id = 8;
-  ASSERT_TRUE((*fleet)->SendMission(order).ok());
-  EXPECT_TRUE(WaitUntil(
-      [&] {
-        std::lock_guard lock(mu);
-        return !missions.empty();
-      },
-      20));
+  ExpectXmlFleetReachesLoopbackRobot("xml_secured_fleet", "x2", certs.dir());
 }
 
 TEST(DdsParticipant, BadProfileIsAnError) {
