@@ -32,6 +32,9 @@ Status Exhausted(const std::string& what, double needed, const std::string& unit
                                    Figure(limit) + "); " + remedy);
 }
 
+constexpr const char* kPathSamplesRemedy =
+    "use a larger sample_step_m, a wider swath or a smaller field";
+
 Status RequirePositive(const char* name, double value) {
   if (!std::isfinite(value) || value <= 0) {
     return Status::InvalidArgument(std::string(name) + " must be positive and finite");
@@ -154,8 +157,17 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const PlanL
   std::vector<std::vector<CellPattern>> patterns;
   std::vector<int> cell_of;                             // routing index -> index in dec.cells
   std::vector<int> index_of(dec.cells.size() + 1, -1);  // cell number -> routing index
+  // Every swath is driven once, so the rows' length bounds the sampled path from below: a plan
+  // over the path-sample limit stops here, before the (eightfold) patterns are built.
+  double swaths_m = 0;
   for (size_t i = 0; i < dec.cells.size(); ++i) {
-    StatusOr<std::vector<CellPattern>> p = cell_planner.Patterns(dec.cells[i]);
+    const CellPlanner::Rows rows = cell_planner.RowsOf(dec.cells[i]);
+    swaths_m += rows.length_m();
+    if (swaths_m / params.sample_step_m > limits.max_path_samples) {
+      return Exhausted("the sampled path", swaths_m / params.sample_step_m, "samples or more",
+                       limits.max_path_samples, kPathSamplesRemedy);
+    }
+    StatusOr<std::vector<CellPattern>> p = cell_planner.Patterns(dec.cells[i], rows);
     if (!p.ok()) {
       return Status(p.status().code(),
                     "cell " + std::to_string(dec.cells[i].number) + ": " + p.status().message());
@@ -247,7 +259,7 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const PlanL
   const double samples = PathSampleCount(mission.segments, params.sample_step_m);
   if (samples > limits.max_path_samples) {
     return Exhausted("the sampled path", samples, "samples", limits.max_path_samples,
-                     "use a larger sample_step_m, a wider swath or a smaller field");
+                     kPathSamplesRemedy);
   }
   if (params.measure_coverage &&
       static_cast<double>(mission.segments.size()) > limits.max_coverage_segments) {

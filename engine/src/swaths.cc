@@ -106,23 +106,36 @@ bool CellPlanner::FitTurn(const Span& from, const Span& to, int side, double* x_
       checks.push_back({Vec2(p1.x(), d - p1.y()), clearance_m_});
     }
   }
-  double x = side > 0 ? std::min(from.hi, to.hi) : std::max(from.lo, to.lo);
+  const double start = side > 0 ? std::min(from.hi, to.hi) : std::max(from.lo, to.lo);
   const double limit = side > 0 ? std::max(from.lo, to.lo) : std::min(from.hi, to.hi);
-  for (int iter = 0; iter < 200; ++iter) {
-    double worst = 0;
-    for (const auto& [local, need] : checks) {
-      const Vec2 p(x + sx * local.x(), from.y + sy * local.y());
-      worst = std::max(worst, need - clearance_.Distance(p));
+  if (side > 0 ? start <= limit : start >= limit) return false;
+  // The turn positions x (between limit and start) where some check comes too close to a wall:
+  // each check moves along its own row, so these are ForbiddenOnRow's intervals, shifted. One
+  // query per check, however far inward the turn has to move.
+  std::vector<std::pair<double, double>> blocked;
+  const double x_lo = std::min(start, limit), x_hi = std::max(start, limit);
+  for (const auto& [local, need] : checks) {
+    const double shift = sx * local.x();
+    const double y = from.y + sy * local.y();
+    // ForbiddenOnRow sees the walls within its x-range: widen it by the radius.
+    for (const auto& [a, b] :
+         clearance_.ForbiddenOnRow(y, x_lo + shift - need, x_hi + shift + need, need)) {
+      blocked.emplace_back(a - shift, b - shift);
     }
-    if (worst <= 0) {
-      *x_turn = x;
-      return side > 0 ? x > limit + kMinRowLength : x < limit - kMinRowLength;
-    }
-    // Moving the turn by delta changes every distance by at most delta: this step is safe.
-    x -= sx * (worst + 1e-7);
-    if (side > 0 ? x <= limit : x >= limit) return false;
   }
-  return false;
+  // Walk inward from the row ends: the first position outside every interval, a hair beyond the
+  // interval's end so that rounding leaves the footprint tangent, not inside.
+  constexpr double kBeyondM = 1e-7;
+  double x = start;
+  std::sort(blocked.begin(), blocked.end(), [side](const auto& p, const auto& q) {
+    return side > 0 ? p.second > q.second : p.first < q.first;
+  });
+  for (const auto& [a, b] : blocked) {
+    if (side > 0 ? b <= x - kBeyondM : a >= x + kBeyondM) break;  // sorted: none later reaches x
+    if (a < x + kBeyondM && b > x - kBeyondM) x = side > 0 ? a - kBeyondM : b + kBeyondM;
+  }
+  *x_turn = x;
+  return side > 0 ? x > limit + kMinRowLength : x < limit - kMinRowLength;
 }
 
 std::vector<Segment> CellPlanner::TurnSegments(const Span& from, const Span& to, int side,
@@ -238,7 +251,15 @@ double CellPlanner::TurnReach() const {
   return Bulb(d, radius_m_).c + radius_m_ + clearance_m_ + kTangencySlackM;
 }
 
-StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell) const {
+double CellPlanner::Rows::length_m() const {
+  double sum = 0;
+  for (const auto* spans : {&fold_back, &extra_pieces}) {
+    for (const Span& s : *spans) sum += s.hi - s.lo;
+  }
+  return sum;
+}
+
+CellPlanner::Rows CellPlanner::RowsOf(const SweepCell& cell) const {
   // Row heights, bottom to top: the outermost `margin` inside the cell, or, where the cell ends
   // in a point the robot cannot reach, as far out as a row still fits.
   const double margin = std::max(width_m_ / 2, clearance_m_ + kTangencySlackM);
@@ -251,7 +272,7 @@ StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell) 
   for (int k = 1; !fits(anchor) && k <= 64; ++k) {
     anchor = y_lo + (y_hi - y_lo) * ((k * 0.618034) - std::floor(k * 0.618034));
   }
-  if (!fits(anchor)) return std::vector<CellPattern>{};
+  if (!fits(anchor)) return {};
   if (thin) y_lo = y_hi = anchor;
   auto edge = [&](double inside, double outside) {
     if (fits(outside)) return outside;
@@ -271,20 +292,24 @@ StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell) 
     const double spacing = (y_hi - y_lo) / (n - 1);
     for (int k = 0; k < n; ++k) ys.push_back(y_lo + k * spacing);
   }
-  // The fold-back takes each row's longest piece; pieces cut off by a wall poking in from
-  // outside the cell are worked on their own after the headlands.
-  std::vector<Span> rows, extra_pieces;
+  Rows out;
   for (double y : ys) {
     std::vector<Span> spans = FreeSpans(cell, y, clearance_m_);
     if (spans.empty()) continue;
     auto longest = std::max_element(spans.begin(), spans.end(), [](const Span& a, const Span& b) {
       return a.hi - a.lo < b.hi - b.lo;
     });
-    rows.push_back(*longest);
+    out.fold_back.push_back(*longest);
     for (auto it = spans.begin(); it != spans.end(); ++it) {
-      if (it != longest) extra_pieces.push_back(*it);
+      if (it != longest) out.extra_pieces.push_back(*it);
     }
   }
+  return out;
+}
+
+StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell,
+                                                         const Rows& cell_rows) const {
+  const std::vector<Span>& rows = cell_rows.fold_back;
   if (rows.empty()) return std::vector<CellPattern>{};
 
   // Headland passes per wall ([0] left, [1] right), enough to cover what the turns reach.
@@ -402,7 +427,7 @@ StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell) 
       }
     }
     // Left-over row pieces, nearest first.
-    std::vector<Span> pending = extra_pieces;
+    std::vector<Span> pending = cell_rows.extra_pieces;
     while (!pending.empty()) {
       const Vec2 here = segs.back().end;
       size_t best = 0;

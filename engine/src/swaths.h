@@ -34,18 +34,28 @@ class CellPlanner {
  public:
   CellPlanner(const Clearance& clearance, const TransitPlanner& transit, const PlanParams& params);
 
-  // The cell's patterns; empty when no row of the cell has room for the robot.
-  StatusOr<std::vector<CellPattern>> Patterns(const SweepCell& cell) const;
+  // A stretch of a row (sweep frame, at height y) where the robot's centre may run.
+  struct Span {
+    double y = 0, lo = 0, hi = 0;
+    bool ok = false;
+  };
+  // A cell's rows, bottom to top: the fold-back takes each row's longest piece; the pieces cut
+  // off by a wall poking in from outside the cell are worked on their own after the headlands.
+  struct Rows {
+    std::vector<Span> fold_back, extra_pieces;
+    double length_m() const;  // what the patterns drive as swaths
+  };
+  // The first stage: cheap next to the patterns, and the rows' length bounds the mission's
+  // length from below, so the planner checks its limits between the two.
+  Rows RowsOf(const SweepCell& cell) const;
+  // The cell's patterns over `rows`; empty when no row has room for the robot.
+  StatusOr<std::vector<CellPattern>> Patterns(const SweepCell& cell, const Rows& rows) const;
 
   // Appends the transit from a to b (line segments of type kTransit) and returns its length.
   StatusOr<double> AppendTransit(const Vec2& a, const Vec2& b, int cell,
                                  std::vector<Segment>* out) const;
 
  private:
-  struct Span {
-    double y = 0, lo = 0, hi = 0;
-    bool ok = false;
-  };
   // The stretches of the row at height y inside the cell where the centre keeps `clearance_m`
   // from every wall, left to right; FreeSpan() is the longest of them.
   std::vector<Span> FreeSpans(const SweepCell& cell, double y, double clearance_m) const;

@@ -103,10 +103,31 @@ TEST(PlannerLimitsTest, GaCellEvaluationsOnlyForTheGa) {
   EXPECT_TRUE(Plan(PaperField(), paper, limits).ok());
 }
 
-TEST(PlannerLimitsTest, PathSamples) {
+TEST(PlannerLimitsTest, PathSamplesOfTheSwathsAloneStopThePlanBeforeThePatterns) {
+  // The paper's swaths alone need about 9,000 samples: a lower bound, checked cell by cell
+  // before the cell's patterns are built ("or more").
   PlanLimits limits;
-  limits.max_path_samples = 1000;  // the paper's path has about 11,000
+  limits.max_path_samples = 1000;
   ExpectExhausted(limits, "the sampled path needs");
+  ExpectExhausted(limits, "samples or more (limit 1000)");
+}
+
+TEST(PlannerLimitsTest, PathSamplesOfTheWholePath) {
+  const StatusOr<Mission> m = Plan(PaperField(), PlanParams{});
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  double swaths_m = 0;
+  for (const Segment& s : m->segments) {
+    if (s.type == SegmentType::kSwath) swaths_m += s.length_m;
+  }
+  const double swath_samples = swaths_m / PlanParams{}.sample_step_m;
+  const double path_samples = static_cast<double>(m->path.size());
+  ASSERT_LT(swath_samples + 100, path_samples);
+  // Between the two: the swaths pass, the whole path does not, and the message gives its count
+  // (not a lower bound: no "or more").
+  PlanLimits limits;
+  limits.max_path_samples = 0.5 * (swath_samples + path_samples);
+  ExpectExhausted(limits, "the sampled path needs 1");
+  ExpectExhausted(limits, " samples (limit ");
 }
 
 TEST(PlannerLimitsTest, CoverageSegmentsOnlyWhenMeasuring) {

@@ -68,6 +68,21 @@ TEST(SwathsTest, BulbTurnsWhenTheRobotCannotTurnThatTight) {
   EXPECT_EQ(turn_arcs, 3 * m.stats.turns);
 }
 
+TEST(SwathsTest, TurnsMoveInwardAlongAWallNearlyParallelToTheRows) {
+  // A triangle 4 m high whose hypotenuse meets the rows at 5.7, 2.9 and 1.4 degrees: each turn
+  // must move metres inward before it clears that wall. Every triangle gets the same turns (an
+  // iterative fit used to give up on the flatter two and drive transits instead), and they keep
+  // the footprint inside.
+  for (double length_m : {40.0, 80.0, 160.0}) {
+    SCOPED_TRACE(length_m);
+    const Field field{"wedge", {{0, 0}, {length_m, 0}, {0, 4}}, {}};
+    const Mission m = MustPlan(field, PlanParams{});
+    EXPECT_EQ(m.stats.turns, 11);
+    EXPECT_GE(MinClearance(ValidateField(field)->free_space, m.segments), 0.15 - 1e-3);
+    EXPECT_GE(m.stats.coverage_ratio, 0.99);
+  }
+}
+
 TEST(SwathsTest, HeadlandsFollowTheSideWalls) {
   const Mission m = MustPlan(PaperField(), PlanParams{});
   // Cell 2 (x 0..6, y 3..9): one headland pass on each wall, 0.15 m from it, cut line to cut line.
