@@ -25,6 +25,9 @@ namespace {
 using nlohmann::json;
 
 constexpr int kKills = 20;
+// The poster's requests are cut short so that it notices a kill at once. The test's own requests
+// get kProgressTimeoutS: the checks after a restart read every field and a report over every
+// sample so far, which took longer than the short timeout under TSan.
 constexpr double kHttpTimeoutS = 2;
 // Discovery, the re-send of kept samples and the first ack after a restart take well under a
 // second here; the margin covers a loaded CI machine.
@@ -266,7 +269,7 @@ TEST(CrashSafetyTest, AcknowledgedWritesSurviveSigkillAtRandomMoments) {
   robot.Report();
   int64_t mission_id = 0;
   {
-    HttpClient client = daemon.Client(kHttpTimeoutS);
+    HttpClient client = daemon.Client(kProgressTimeoutS);
     const HeaderList headers = {{"Content-Type", "application/json"}, Bearer(token)};
     StatusOr<ClientResponse> field = client.Post(
         "/v1/fields", R"({"name":"small","boundary":[[0,0],[12,0],[12,6],[0,6]]})", headers);
@@ -326,7 +329,7 @@ TEST(CrashSafetyTest, AcknowledgedWritesSurviveSigkillAtRandomMoments) {
     ASSERT_TRUE(daemon.Restart().ok()) << Tail(daemon.StderrText());
     poster.SetPort(daemon.port());
     const std::vector<CreatedField> created = poster.Created();
-    HttpClient client = daemon.Client(kHttpTimeoutS);
+    HttpClient client = daemon.Client(kProgressTimeoutS);
     ASSERT_EQ(CheckFields(client, token, created, fields_checked), "") << "after the restart";
     fields_checked = created.size();
     StatusOr<json> summary = GetJson(client, report, token);
@@ -343,7 +346,7 @@ TEST(CrashSafetyTest, AcknowledgedWritesSurviveSigkillAtRandomMoments) {
   EXPECT_TRUE(WaitUntil([&] { return robot.link().unacked_samples() == 0; }, kProgressTimeoutS))
       << robot.link().unacked_samples() << " of " << sent << " samples still unacknowledged";
   EXPECT_EQ(robot.link().dropped_samples(), 0);
-  HttpClient client = daemon.Client(kHttpTimeoutS);
+  HttpClient client = daemon.Client(kProgressTimeoutS);
   StatusOr<json> summary = GetJson(client, report, token);
   ASSERT_TRUE(summary.ok()) << summary.status().ToString();
   EXPECT_EQ((*summary)["sample_count"], sent) << summary->dump();
