@@ -134,8 +134,34 @@ StatusOr<Decomposition> DecomposeBounded(const ValidField& field, double sweep_a
 
   std::sort(edges.begin(), edges.end(),
             [](const Edge& a, const Edge& b) { return a.low.y() < b.low.y(); });
-  std::vector<std::vector<Trapezoid>> slabs(lines.empty() ? 0 : lines.size() - 1);
+  auto overlap = [](double a0, double a1, double b0, double b1) {
+    return std::min(a1, b1) - std::max(a0, b0);
+  };
+  // Sorted by height: a lookup visits only the sources at that height.
+  std::sort(cut_sources.begin(), cut_sources.end(),
+            [](const Vec2& a, const Vec2& b) { return a.y() < b.y(); });
+  auto source_on = [&](double y, double x0, double x1) {
+    auto it = std::lower_bound(cut_sources.begin(), cut_sources.end(), y - 10 * kEpsY,
+                               [](const Vec2& s, double low) { return s.y() <= low; });
+    for (; it != cut_sources.end() && it->y() < y + 10 * kEpsY; ++it) {
+      if (it->x() >= x0 - kEpsLen && it->x() <= x1 + kEpsLen) return true;
+    }
+    return false;
+  };
+  std::vector<SweepCell>& cells = out.cells;
+  auto add_neighbours = [&cells](int a, int b) {
+    if (a == b) return;
+    auto& na = cells[a].neighbours;
+    if (std::find(na.begin(), na.end(), b) == na.end()) na.push_back(b);
+    auto& nb = cells[b].neighbours;
+    if (std::find(nb.begin(), nb.end(), a) == nb.end()) nb.push_back(a);
+  };
+
+  // One pass up the slabs: a slab's trapezoids, then each one either extends the cell of the
+  // single trapezoid below it or starts a cell. Only the slab below is kept.
+  std::vector<Trapezoid> below, slab;
   std::vector<const Edge*> active;
+  std::vector<std::pair<double, const Edge*>> crossings;
   size_t next_edge = 0;
   double trapezoids = 0;
   for (size_t i = 0; i + 1 < lines.size(); ++i) {
@@ -147,8 +173,7 @@ StatusOr<Decomposition> DecomposeBounded(const ValidField& field, double sweep_a
                                 [y0](const Edge* e) { return e->high.y() <= y0 + kEpsY; }),
                  active.end());
     const double ym = 0.5 * (y0 + y1);
-    std::vector<std::pair<double, const Edge*>> crossings;
-    crossings.reserve(active.size());
+    crossings.clear();
     for (const Edge* e : active) crossings.emplace_back(e->XAt(ym), e);
     std::sort(crossings.begin(), crossings.end(),
               [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -159,54 +184,33 @@ StatusOr<Decomposition> DecomposeBounded(const ValidField& field, double sweep_a
           "the decomposition needs more than " + WholeNumber(max_trapezoids) +
           " trapezoids (limit); simplify the boundary or the obstacles");
     }
+    slab.clear();
     for (size_t k = 0; k + 1 < crossings.size(); k += 2) {
       const Edge* l = crossings[k].second;
       const Edge* r = crossings[k + 1].second;
-      slabs[i].push_back({y0, y1, l->XAt(y0), r->XAt(y0), l->XAt(y1), r->XAt(y1), -1});
+      slab.push_back({y0, y1, l->XAt(y0), r->XAt(y0), l->XAt(y1), r->XAt(y1), -1});
     }
-  }
 
-  auto overlap = [](double a0, double a1, double b0, double b1) {
-    return std::min(a1, b1) - std::max(a0, b0);
-  };
-  auto source_on = [&](double y, double x0, double x1) {
-    for (const Vec2& s : cut_sources) {
-      if (std::abs(s.y() - y) < 10 * kEpsY && s.x() >= x0 - kEpsLen && s.x() <= x1 + kEpsLen) {
-        return true;
-      }
-    }
-    return false;
-  };
-
-  std::vector<SweepCell>& cells = out.cells;
-  auto add_neighbours = [&cells](int a, int b) {
-    if (a == b) return;
-    auto& na = cells[a].neighbours;
-    if (std::find(na.begin(), na.end(), b) == na.end()) na.push_back(b);
-    auto& nb = cells[b].neighbours;
-    if (std::find(nb.begin(), nb.end(), a) == nb.end()) nb.push_back(a);
-  };
-  for (size_t i = 0; i < slabs.size(); ++i) {
-    std::vector<Trapezoid>* below = i > 0 ? &slabs[i - 1] : nullptr;
-    std::vector<int> uppers_of_below(below ? below->size() : 0, 0);
-    std::vector<std::vector<int>> lowers(slabs[i].size());
-    if (below) {
-      for (size_t b = 0; b < slabs[i].size(); ++b) {
-        for (size_t a = 0; a < below->size(); ++a) {
-          const Trapezoid& ta = (*below)[a];
-          const Trapezoid& tb = slabs[i][b];
-          if (overlap(ta.xl_high, ta.xr_high, tb.xl_low, tb.xr_low) > kEpsLen) {
-            lowers[b].push_back(static_cast<int>(a));
-            ++uppers_of_below[a];
-          }
+    std::vector<int> uppers_of_below(below.size(), 0);
+    std::vector<std::vector<int>> lowers(slab.size());
+    // Both slabs' trapezoids are disjoint and ordered left to right along the line between
+    // them, so the overlapping pairs are found in one merge-like pass.
+    size_t first = 0;
+    for (size_t b = 0; b < slab.size(); ++b) {
+      const Trapezoid& tb = slab[b];
+      while (first < below.size() && below[first].xr_high - tb.xl_low <= kEpsLen) ++first;
+      for (size_t a = first; a < below.size() && below[a].xl_high < tb.xr_low - kEpsLen; ++a) {
+        if (overlap(below[a].xl_high, below[a].xr_high, tb.xl_low, tb.xr_low) > kEpsLen) {
+          lowers[b].push_back(static_cast<int>(a));
+          ++uppers_of_below[a];
         }
       }
     }
-    for (size_t b = 0; b < slabs[i].size(); ++b) {
-      Trapezoid& tb = slabs[i][b];
+    for (size_t b = 0; b < slab.size(); ++b) {
+      Trapezoid& tb = slab[b];
       bool merged = false;
       if (lowers[b].size() == 1) {
-        const Trapezoid& ta = (*below)[lowers[b][0]];
+        const Trapezoid& ta = below[lowers[b][0]];
         merged = uppers_of_below[lowers[b][0]] == 1 && std::abs(ta.xl_high - tb.xl_low) < kEpsLen &&
                  std::abs(ta.xr_high - tb.xr_low) < kEpsLen &&
                  !source_on(tb.y_low, tb.xl_low, tb.xr_low);
@@ -223,9 +227,10 @@ StatusOr<Decomposition> DecomposeBounded(const ValidField& field, double sweep_a
         cell.y_top = tb.y_high;
         cell.left_right = {{tb.y_low, tb.xl_low, tb.xr_low}, {tb.y_high, tb.xl_high, tb.xr_high}};
         cells.push_back(std::move(cell));
-        for (int a : lowers[b]) add_neighbours((*below)[a].cell, tb.cell);
+        for (int a : lowers[b]) add_neighbours(below[a].cell, tb.cell);
       }
     }
+    std::swap(below, slab);
   }
 
   // Number in sweep order: lowest bottom first, then leftmost.
