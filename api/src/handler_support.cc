@@ -56,16 +56,15 @@ HttpResponse StoreProblem(const Status& status, const RoutedRequest& request) {
                              "the disk holding furrowd's database is full: nothing was stored; "
                              "retry once space is freed on the data dir",
                              request.http.target);
+    case StatusCode::kUnavailable: {
+      HttpResponse response =
+          ProblemResponse(503, status.message() + "; retry later", request.http.target);
+      response.SetHeader("Retry-After", std::to_string(kStoreRetryAfterS));
+      return response;
+    }
     default:
-      break;
+      return ProblemResponse(500, status.message(), request.http.target);
   }
-  if (storage::IsUnavailable(status)) {
-    HttpResponse response =
-        ProblemResponse(503, status.message() + "; retry later", request.http.target);
-    response.SetHeader("Retry-After", std::to_string(kStoreRetryAfterS));
-    return response;
-  }
-  return ProblemResponse(500, status.message(), request.http.target);
 }
 
 HttpResponse InvalidProblem(const ApiError& error, const RoutedRequest& request) {

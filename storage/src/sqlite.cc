@@ -10,8 +10,6 @@
 namespace furrow::storage {
 namespace {
 
-constexpr std::string_view kUnavailablePrefix = "database temporarily unavailable: ";
-
 // Less room than one database page plus its WAL frame header: no write can succeed. An I/O
 // error then is a full disk even when errno does not say so (posix_fallocate, used to grow
 // files, returns ENOSPC instead of setting errno).
@@ -27,16 +25,6 @@ bool FileSystemHasNoRoom(sqlite3* db) {
 
 }  // namespace
 
-Status UnavailableError(std::string message) {
-  return Status::Internal(std::string(kUnavailablePrefix) + std::move(message));
-}
-
-bool IsUnavailable(const Status& status) {
-  return status.code() == StatusCode::kInternal &&
-         std::string_view(status.message()).substr(0, kUnavailablePrefix.size()) ==
-             kUnavailablePrefix;
-}
-
 Status SqliteError(sqlite3* db, int rc, std::string_view context) {
   // Read first: later calls may overwrite it.
   const int system_errno = db != nullptr ? sqlite3_system_errno(db) : 0;
@@ -49,7 +37,7 @@ Status SqliteError(sqlite3* db, int rc, std::string_view context) {
     return Status::ResourceExhausted("disk full: " + message);
   }
   if (primary == SQLITE_IOERR || primary == SQLITE_BUSY || primary == SQLITE_LOCKED) {
-    return UnavailableError(std::move(message));
+    return Status::Unavailable("database temporarily unavailable: " + message);
   }
   return Status::Internal(std::move(message));
 }

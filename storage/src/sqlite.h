@@ -20,7 +20,7 @@
 namespace furrow::storage {
 
 // Classifies as storage/errors.h says: kResourceExhausted for a full disk (SQLITE_FULL, also
-// from max_page_count), UnavailableError for busy, locked and other I/O failures, kInternal
+// from max_page_count), kUnavailable for busy, locked and other I/O failures, kInternal
 // otherwise; the message names `context` and carries sqlite3_errmsg(db).
 Status SqliteError(sqlite3* db, int rc, std::string_view context);
 

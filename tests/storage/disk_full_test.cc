@@ -17,7 +17,6 @@ constexpr int64_t kTmpfsBytes = 4 << 20;
 void ExpectDiskFull(const Status& status) {
   EXPECT_EQ(status.code(), StatusCode::kResourceExhausted) << status.ToString();
   EXPECT_EQ(status.message().rfind("disk full: ", 0), 0u) << status.message();
-  EXPECT_FALSE(IsUnavailable(status));
 }
 
 class FullDiskStoreTest : public StoreTest {

@@ -27,7 +27,6 @@ TEST(Sqlite, FullDatabaseIsResourceExhausted) {
   const Status status = insert->Run();
   EXPECT_EQ(status.code(), StatusCode::kResourceExhausted);
   EXPECT_EQ(status.message().rfind("disk full: ", 0), 0u) << status.message();
-  EXPECT_FALSE(IsUnavailable(status));
 }
 
 TEST(Sqlite, LockedPastBusyTimeoutIsUnavailable) {
@@ -39,8 +38,7 @@ TEST(Sqlite, LockedPastBusyTimeoutIsUnavailable) {
       Connection::Open({dir.File("x.db"), false, false, false, 20});
   ASSERT_TRUE(waiter.ok()) << waiter.status().ToString();
   const Status status = (*waiter)->Exec("BEGIN IMMEDIATE");
-  EXPECT_TRUE(IsUnavailable(status)) << status.ToString();
-  EXPECT_EQ(status.code(), StatusCode::kInternal);
+  EXPECT_EQ(status.code(), StatusCode::kUnavailable) << status.ToString();
   EXPECT_NE(status.message().find("database is locked"), std::string::npos) << status.message();
   ASSERT_TRUE(holder->Exec("COMMIT").ok());
   EXPECT_TRUE((*waiter)->Exec("BEGIN IMMEDIATE; COMMIT").ok());
@@ -53,7 +51,6 @@ TEST(Sqlite, OtherFailuresAreInternalWithSqlitesMessage) {
   EXPECT_EQ(status.code(), StatusCode::kInternal);
   EXPECT_NE(status.message().find("no such table: no_such_table"), std::string::npos)
       << status.message();
-  EXPECT_FALSE(IsUnavailable(status));
 }
 
 TEST(Sqlite, TransactionRollsBackUnlessCommitted) {

@@ -354,7 +354,7 @@ TEST_F(StoreTest, ReadersAreNotBlockedByAnOpenWriteTransaction) {
   EXPECT_TRUE(status.ok()) << status.ToString();
   // The store's writer, by contrast, needs the write lock.
   const StatusOr<InsertOutcome> blocked = store_->InsertField(FieldRecord{});
-  EXPECT_EQ(blocked.status().code(), StatusCode::kInternal);
+  EXPECT_EQ(blocked.status().code(), StatusCode::kUnavailable);
   EXPECT_NE(blocked.status().message().find("locked"), std::string::npos)
       << blocked.status().message();
   other.Exec("COMMIT");

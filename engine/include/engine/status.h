@@ -18,6 +18,7 @@ enum class StatusCode {
   kResourceExhausted,  // a work limit was hit while computing
   kFailedPrecondition,
   kNotFound,
+  kUnavailable,  // a condition that may pass by itself (a busy resource): retry later
   kInternal,
 };
 
@@ -38,6 +39,7 @@ class Status {
   }
   static Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
   static Status NotFound(std::string m) { return {StatusCode::kNotFound, std::move(m)}; }
+  static Status Unavailable(std::string m) { return {StatusCode::kUnavailable, std::move(m)}; }
 
   bool ok() const { return code_ == StatusCode::kOk; }
   StatusCode code() const { return code_; }

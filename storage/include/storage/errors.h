@@ -7,20 +7,11 @@
 //    cannot be opened) while that file system has no room left. Its message starts with
 //    "disk full: ". Nothing of the failed call was stored; the same call can succeed once space
 //    is freed.
-//  - IsUnavailable(status) is true for a failure that may pass by itself and where the store
-//    cannot tell more: the database stayed locked past busy_timeout (SQLITE_BUSY, SQLITE_LOCKED)
-//    or an I/O error on a file system that still has room. The code stays kInternal (the
-//    message carries SQLite's); nothing of the failed call was stored; a retry later may work.
+//  - kUnavailable means a failure that may pass by itself and where the store cannot tell more:
+//    the database stayed locked past busy_timeout (SQLITE_BUSY, SQLITE_LOCKED) or an I/O error
+//    on a file system that still has room. The message carries SQLite's; nothing of the failed
+//    call was stored; a retry later may work.
+//  - kInternal is anything else SQLite reports.
 #pragma once
 
-#include <string>
-
 #include "engine/status.h"
-
-namespace furrow::storage {
-
-// A kInternal status that IsUnavailable() recognises; `message` names the cause.
-Status UnavailableError(std::string message);
-bool IsUnavailable(const Status& status);
-
-}  // namespace furrow::storage

@@ -13,7 +13,8 @@
 //    method is one transaction: it happens entirely or not at all.
 //  - No method throws. Missing rows give kNotFound; rule violations (deleting a field with an
 //    active mission, an illegal status change) give kFailedPrecondition; SQLite failures give
-//    kInternal with SQLite's message (kResourceExhausted when the disk is full).
+//    kInternal with SQLite's message, kResourceExhausted when the disk is full and kUnavailable
+//    when the database stays locked (storage/errors.h).
 //  - Telemetry is written only through the TelemetryWriter: one thread, batches in one
 //    transaction each, (mission_id, seq) unique so that a re-delivered sample is stored once.
 #pragma once
