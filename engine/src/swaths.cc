@@ -5,6 +5,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <optional>
 
 namespace furrow {
 
@@ -220,20 +221,45 @@ std::vector<std::vector<Vec2>> CellPlanner::Headland(const SweepCell& cell, int 
   std::vector<std::vector<Vec2>> out;
   for (const auto& piece : pieces) {
     if (piece.size() < 2) continue;
+    // Greedy simplification: from piece[i], the farthest piece[j] such that every sample in
+    // between lies within kCollinearM of the line i-j and the chord is clear. A sample k at
+    // distance r from piece[i] allows the directions within asin(kCollinearM / r) of its own;
+    // the chord to j must lie in all of them, so one pass keeps their intersection. The chord
+    // gets longer as j grows, so the farthest clear one is found by bisection.
+    constexpr double kCollinearM = 0.01;
     std::vector<Vec2> simple{piece.front()};
     size_t i = 0;
     while (i + 1 < piece.size()) {
-      size_t best = i + 1;
-      for (size_t j = i + 2; j < piece.size(); ++j) {
-        const Vec2 a = piece[i], b = piece[j];
-        const Vec2 u = (b - a).normalized();
-        bool close = true;
-        for (size_t k = i + 1; k < j && close; ++k) {
-          const Vec2 v = piece[k] - a;
-          close = std::abs(u.x() * v.y() - u.y() * v.x()) <= 0.01;
+      const Vec2 a = piece[i];
+      // Directions are angles from the first sample farther than kCollinearM (samples nearer
+      // than that, duplicates included, lie close to any line through piece[i]).
+      std::optional<Vec2> base;
+      double lo = -M_PI, hi = M_PI;  // directions allowed by the samples so far
+      size_t last = i + 1;           // the farthest collinear sample
+      for (size_t j = i + 1; j < piece.size(); ++j) {
+        const Vec2 v = piece[j] - a;
+        const double r = v.norm();
+        if (r <= kCollinearM) {
+          if (base) break;  // back near piece[i]: no direction to check
+          last = j;
+          continue;
         }
-        if (!close || !clear(a, b)) break;
-        best = j;
+        if (!base) base = v;
+        const double angle = std::atan2(base->x() * v.y() - base->y() * v.x(), base->dot(v));
+        if (angle < lo || angle > hi) break;
+        last = j;
+        const double half = std::asin(kCollinearM / r);
+        lo = std::max(lo, angle - half);
+        hi = std::min(hi, angle + half);
+      }
+      size_t best = last;
+      if (last > i + 1 && !clear(a, piece[last])) {
+        size_t ok = i + 1, bad = last;  // consecutive samples' chords were checked clear
+        while (bad - ok > 1) {
+          const size_t mid = ok + (bad - ok) / 2;
+          (clear(a, piece[mid]) ? ok : bad) = mid;
+        }
+        best = ok;
       }
       simple.push_back(piece[best]);
       i = best;
