@@ -106,13 +106,7 @@ asan() {
   timed "asan tests" run_ctest "$dir" "$labels" ASAN_OPTIONS UBSAN_OPTIONS
   if [ -x tests/fuzz/run-fuzzers.sh ] && [ "$fuzz" = ON ]; then
     # A crash, a leak or a UBSan report ends the target with a reproducer (its own artefacts).
-    # CI leaves fuzz_plan out of the timed runs (its corpus replay above still runs): with the
-    # default seed it finds, within 20 s, a field whose turn fitting takes over 25 s — an open
-    # finding (README, "Fuzzing"); `all` runs it.
-    local targets=()
-    [ "$scope" = ci ] && targets=(fuzz_field_codec fuzz_mission_codec fuzz_http_handler)
-    timed "fuzzers" bash tests/fuzz/run-fuzzers.sh "$dir" "${FURROW_FUZZ_SECONDS:-20}" \
-      "${targets[@]}"
+    timed "fuzzers" bash tests/fuzz/run-fuzzers.sh "$dir" "${FURROW_FUZZ_SECONDS:-20}"
   fi
 }
 

@@ -269,6 +269,11 @@ class Manager : public FleetManager {
       }
       inbox->cv.notify_one();
     });
+    // A failed batch is neither stored nor acknowledged, so the robots re-send it; the log says
+    // why (a full disk, a locked database).
+    store_.telemetry_writer().SetFailureCallback([this](const Status& status, int64_t rows) {
+      Log(LogLevel::kWarn, "telemetry_not_stored", {{"rows", rows}, {"error", status.ToString()}});
+    });
     worker_ = std::thread([this] { Run(); });
   }
 
@@ -282,6 +287,7 @@ class Manager : public FleetManager {
     if (worker_.joinable()) {
       worker_.join();
       store_.telemetry_writer().SetCommitCallback(nullptr);
+      store_.telemetry_writer().SetFailureCallback(nullptr);
     }
     std::lock_guard<std::mutex> lock(mu_);
     stopped_ = true;

@@ -64,6 +64,11 @@ void SqliteTelemetryWriter::SetCommitCallback(CommitCallback callback) {
   callback_ = std::move(callback);
 }
 
+void SqliteTelemetryWriter::SetFailureCallback(FailureCallback callback) {
+  std::lock_guard<std::mutex> lock(mu_);
+  failure_callback_ = std::move(callback);
+}
+
 StatusOr<std::string> SqliteTelemetryWriter::QueryText(const std::string& sql) {
   std::lock_guard<std::mutex> lock(connection_mu_);
   return connection_->QueryText(sql);
@@ -97,8 +102,14 @@ Status SqliteTelemetryWriter::WriteAll(const std::vector<std::vector<TelemetryRo
   auto write = [&] {
     Status s = WriteBatch(batch);
     if (!s.ok()) {
-      std::lock_guard<std::mutex> lock(mu_);
-      rows_dropped_ += static_cast<int64_t>(batch.size());
+      const auto rows = static_cast<int64_t>(batch.size());
+      FailureCallback callback;
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        rows_dropped_ += rows;
+        callback = failure_callback_;
+      }
+      if (callback) callback(s, rows);
       if (first_error.ok()) first_error = std::move(s);
     }
     batch.clear();

@@ -35,6 +35,7 @@ class SqliteTelemetryWriter final : public TelemetryWriter {
   int64_t RowsWritten() const override;
   int64_t RowsDropped() const override;
   void SetCommitCallback(CommitCallback callback) override;
+  void SetFailureCallback(FailureCallback callback) override;
 
   // Runs a query on the writer's connection between batches (the store's diagnostics).
   StatusOr<std::string> QueryText(const std::string& sql);
@@ -64,6 +65,7 @@ class SqliteTelemetryWriter final : public TelemetryWriter {
   int64_t rows_written_ = 0;
   int64_t rows_dropped_ = 0;
   CommitCallback callback_;
+  FailureCallback failure_callback_;
 
   std::thread thread_;  // last: starts after every member above is initialised
 };

@@ -211,6 +211,14 @@ TEST_F(DiskFullTest, WritesAre507ReadsWorkTelemetryWaitsAndAllRecoversWhenSpaceR
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   EXPECT_EQ(robot_->link().unacked_samples(), static_cast<size_t>(kSentWhileFull));
   EXPECT_EQ(Report(mission)["sample_count"], kStoredBefore);
+  // furrowd logs each refused batch, with its rows and the reason.
+  int64_t logged_rows = 0;
+  for (const nlohmann::json& line : daemon_->LogEvents("telemetry_not_stored")) {
+    EXPECT_EQ(line.value("level", ""), "warn") << line.dump();
+    EXPECT_NE(line.value("error", "").find("disk full"), std::string::npos) << line.dump();
+    logged_rows += line.value("rows", int64_t{0});
+  }
+  EXPECT_EQ(logged_rows, kSentWhileFull) << daemon_->StderrText();
 
   // Reads keep working, furrowd keeps running, the file is sound.
   EXPECT_EQ(Call("GET", "/v1/fields/" + std::to_string(field), viewer_).status, 200);

@@ -4,6 +4,9 @@
 // store on a full disk (SQLITE_IOERR_SHMSIZE, an I/O error rather than SQLITE_FULL) says so too.
 // Needs mount(2) (root or CAP_SYS_ADMIN), skipped otherwise.
 #include <atomic>
+#include <mutex>
+#include <utility>
+#include <vector>
 
 #include "storage/errors.h"
 #include "storage_fixture.h"
@@ -49,6 +52,12 @@ TEST_F(FullDiskStoreTest, WritesFailReadsWorkAndTheStoreRecoversWhenSpaceReturns
   TelemetryWriter& writer = store_->telemetry_writer();
   std::atomic<int> commits{0};
   writer.SetCommitCallback([&](int64_t) { ++commits; });
+  std::mutex failures_mu;
+  std::vector<std::pair<StatusCode, int64_t>> failures;  // code, rows
+  writer.SetFailureCallback([&](const Status& status, int64_t rows) {
+    std::lock_guard<std::mutex> lock(failures_mu);
+    failures.emplace_back(status.code(), rows);
+  });
   writer.Enqueue(Rows(mission, 0, 100));
   ASSERT_TRUE(writer.Flush().ok());
   ASSERT_EQ(commits, 1);
@@ -71,6 +80,17 @@ TEST_F(FullDiskStoreTest, WritesFailReadsWorkAndTheStoreRecoversWhenSpaceReturns
   EXPECT_EQ(commits, 1);
   EXPECT_EQ(writer.RowsWritten(), 100);
   EXPECT_EQ(writer.RowsDropped(), kFullBatchRows);
+  {
+    // Each failed batch is reported with its rows, all of them together the refused ones.
+    std::lock_guard<std::mutex> lock(failures_mu);
+    int64_t reported = 0;
+    for (const auto& [code, rows] : failures) {
+      EXPECT_EQ(code, StatusCode::kResourceExhausted);
+      reported += rows;
+    }
+    EXPECT_FALSE(failures.empty());
+    EXPECT_EQ(reported, kFullBatchRows);
+  }
 
   EXPECT_TRUE(store_->GetField(field).ok());
   EXPECT_EQ(store_->ListFields({})->size(), 1u);

@@ -171,6 +171,11 @@ class TelemetryWriter {
   // call Flush() (the writer would wait for itself).
   using CommitCallback = std::function<void(int64_t mission_id)>;
   virtual void SetCommitCallback(CommitCallback callback) = 0;
+  // Called on the writer thread when a batch fails (rolled back whole: none of its rows is
+  // stored or passed to the commit callback), with the error and the batch's row count. The
+  // same rule about Flush() holds.
+  using FailureCallback = std::function<void(const Status& status, int64_t rows)>;
+  virtual void SetFailureCallback(FailureCallback callback) = 0;
 };
 
 class Store {
