@@ -20,7 +20,6 @@ namespace {
 using json = nlohmann::json;
 using MaybeError = std::optional<ApiError>;
 
-constexpr double kJoinToleranceM = 1e-3;   // contiguity and geometric consistency of segments
 constexpr double kPathScalePerM = 1e4;     // path rounded to 0.1 mm
 constexpr double kSpeedScalePerMps = 1e4;  // speeds rounded to 0.1 mm/s
 constexpr double kMinSampleStepM = 1e-3;
@@ -321,11 +320,6 @@ MaybeError ReadSegment(const json& j, const std::string& pointer, Segment* out) 
     for (const char* key : {"center", "radius_m", "sweep_rad"}) {
       if (j.contains(key)) return Error(Child(pointer, key), "only arcs have this member");
     }
-    const double chord = (s.end - s.start).norm();
-    if (std::abs(chord - s.length_m) > kJoinToleranceM) {
-      return Error(Child(pointer, "length_m"), "does not match the distance from start to end (" +
-                                                   std::to_string(chord) + " m)");
-    }
   } else {
     for (const char* key : {"center", "radius_m", "sweep_rad"}) {
       if (!j.contains(key)) return Error(Child(pointer, key), "missing required member of an arc");
@@ -337,20 +331,8 @@ MaybeError ReadSegment(const json& j, const std::string& pointer, Segment* out) 
     if (MaybeError e = ReadNumber(j["sweep_rad"], Child(pointer, "sweep_rad"), &s.sweep_rad)) {
       return e;
     }
-    if (s.sweep_rad == 0 || std::abs(s.sweep_rad) > 2 * M_PI + 1e-9) {
-      return Error(Child(pointer, "sweep_rad"), "must be non-zero and at most 2 pi in magnitude");
-    }
-    if (std::abs((s.start - s.center).norm() - s.radius_m) > kJoinToleranceM) {
-      return Error(Child(pointer, "start"), "is not on the arc's circle");
-    }
-    const Vec2 expected_end = s.center + Rotate(s.start - s.center, s.sweep_rad);
-    if ((expected_end - s.end).norm() > kJoinToleranceM) {
-      return Error(Child(pointer, "end"), "does not match start, center and sweep_rad");
-    }
-    if (std::abs(s.radius_m * std::abs(s.sweep_rad) - s.length_m) > kJoinToleranceM) {
-      return Error(Child(pointer, "length_m"), "does not match radius_m x |sweep_rad|");
-    }
   }
+  // The geometry (lengths, arcs, joints) is checked by ValidateSegments once all are read.
   *out = s;
   return std::nullopt;
 }
@@ -582,6 +564,23 @@ ApiError FieldErrorFromStatus(const Status& status) {
   if (!pointer.empty() && rest.rfind(": ", 0) == 0 && rest.size() > 2) detail = rest.substr(2);
   const StatusCode code = status.code() == StatusCode::kOk ? StatusCode::kInternal : status.code();
   return ApiError{code, pointer, OneLine(detail)};
+}
+
+// ValidateSegments' "segment K: member what" -> /segments/K/member; the path's size -> /segments.
+ApiError SegmentsError(const Status& status) {
+  const std::string& message = status.message();
+  std::string pointer = "/segments", detail = message;
+  if (message.rfind("segment ", 0) == 0) {
+    if (auto k = IntegerAt(message, 8)) {
+      const std::string rest = message.substr(8 + std::to_string(*k).size());
+      const std::size_t member_end = rest.find(' ', 2);
+      if (rest.rfind(": ", 0) == 0 && member_end != std::string::npos) {
+        pointer = Child(Child(pointer, *k), rest.substr(2, member_end - 2));
+        detail = rest.substr(member_end + 1);
+      }
+    }
+  }
+  return ApiError{status.code(), pointer, OneLine(detail)};
 }
 
 static ApiResult<Field> FieldFromJsonUncheckedImpl(const json& j) {
@@ -866,9 +865,6 @@ static ApiResult<Mission> MissionFromJsonImpl(const json& j) {
     const std::string pointer = Child("/segments", i);
     Segment s;
     if (MaybeError e = ReadSegment((*segments_it)[i], pointer, &s)) return *e;
-    if (i > 0 && (s.start - mission.segments.back().end).norm() > kJoinToleranceM) {
-      return Error(Child(pointer, "start"), "does not join the previous segment's end");
-    }
     mission.segments.push_back(s);
   }
   if (auto it = j.find("cells"); it != j.end()) {
@@ -900,12 +896,10 @@ static ApiResult<Mission> MissionFromJsonImpl(const json& j) {
     }
   }
   // The path is rebuilt in memory: a document must not ask for more than a plan may make.
-  const double samples = PathSampleCount(mission.segments, mission.params.sample_step_m);
-  if (const double limit = PlanLimits().max_path_samples; samples > limit) {
-    char figures[64];
-    std::snprintf(figures, sizeof figures, "%.3g samples; the limit is %.0f", samples, limit);
-    return Error("/segments", std::string("the path they make has ") + figures,
-                 StatusCode::kOutOfRange);
+  if (Status st = ValidateSegments(mission.segments, mission.params.sample_step_m,
+                                   PlanLimits().max_path_samples);
+      !st.ok()) {
+    return SegmentsError(st);
   }
   try {
     mission.path = SamplePath(mission.segments, mission.params.robot, mission.params.sample_step_m);

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "engine/path.h"
+#include "engine/planner.h"
 
 namespace furrow::agent {
 
@@ -119,9 +120,14 @@ void Agent::HandleOrder(const fleet::MissionOrder& order, double wall_now_s) {
   state_.detail.clear();
   changed_ = true;
 
+  // Any participant on an unsecured domain may publish an order: check it as furrowd checks a
+  // mission document, before its path is built.
   Status status = order.robot.Validate();
   if (status.ok() && !(std::isfinite(order.sample_step_m) && order.sample_step_m > 0)) {
     status = Status::InvalidArgument("sample_step_m must be positive and finite");
+  }
+  if (status.ok()) {
+    status = ValidateSegments(order.segments, order.sample_step_m, PlanLimits().max_path_samples);
   }
   if (status.ok()) {
     PlanParams params;

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
+#include <string>
+#include <utility>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -101,6 +104,61 @@ void AdviseHugePages(void* data, size_t bytes) {
 }
 
 }  // namespace
+
+Status ValidateSegments(const std::vector<Segment>& segments, double step_m, double max_samples) {
+  if (segments.empty()) return Status::InvalidArgument("the path has no segments");
+  for (size_t i = 0; i < segments.size(); ++i) {
+    const Segment& s = segments[i];
+    auto bad = [i](const char* member, const std::string& what) {
+      return Status::InvalidArgument("segment " + std::to_string(i) + ": " + member + " " + what);
+    };
+    const bool arc = s.kind == SegmentKind::kArc;
+    for (const auto& [member, point] : {std::pair<const char*, const Vec2*>{"start", &s.start},
+                                        {"end", &s.end},
+                                        {"center", &s.center}}) {
+      if ((arc || point != &s.center) && !point->allFinite()) return bad(member, "is not finite");
+    }
+    if (!std::isfinite(s.length_m) || s.length_m < 0) {
+      return bad("length_m", "must be finite and non-negative");
+    }
+    if (!arc) {
+      const double chord = (s.end - s.start).norm();
+      if (std::abs(chord - s.length_m) > kSegmentToleranceM) {
+        return bad("length_m", "does not match the distance from start to end (" +
+                                   std::to_string(chord) + " m)");
+      }
+    } else {
+      if (!std::isfinite(s.radius_m) || s.radius_m <= 0) {
+        return bad("radius_m", "must be positive and finite");
+      }
+      if (!std::isfinite(s.sweep_rad) || s.sweep_rad == 0 ||
+          std::abs(s.sweep_rad) > 2 * M_PI + 1e-9) {
+        return bad("sweep_rad", "must be non-zero and at most 2 pi in magnitude");
+      }
+      if (std::abs((s.start - s.center).norm() - s.radius_m) > kSegmentToleranceM) {
+        return bad("start", "is not on the arc's circle");
+      }
+      if ((s.center + Rotate(s.start - s.center, s.sweep_rad) - s.end).norm() >
+          kSegmentToleranceM) {
+        return bad("end", "does not match start, center and sweep_rad");
+      }
+      if (std::abs(s.radius_m * std::abs(s.sweep_rad) - s.length_m) > kSegmentToleranceM) {
+        return bad("length_m", "does not match radius_m x |sweep_rad|");
+      }
+    }
+    if (i > 0 && (s.start - segments[i - 1].end).norm() > kSegmentToleranceM) {
+      return bad("start", "does not join the previous segment's end");
+    }
+  }
+  const double samples = PathSampleCount(segments, step_m);
+  if (!(samples <= max_samples)) {
+    char figures[96];
+    std::snprintf(figures, sizeof figures, "%.3g samples at %g m; the limit is %.0f", samples,
+                  step_m, max_samples);
+    return Status::OutOfRange(std::string("the path they make has ") + figures);
+  }
+  return Status::Ok();
+}
 
 double PathSampleCount(const std::vector<Segment>& segments, double step_m) {
   double count = 1;

@@ -7,6 +7,8 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "agent.h"
@@ -382,6 +384,41 @@ TEST(AgentLoopTest, AnOrderWithoutAPathIsAcknowledgedAsAborted) {
   EXPECT_EQ(h.agent.state().mode, RobotMode::kAborted);
   EXPECT_EQ(h.agent.state().dispatch_id, 4u);
   EXPECT_NE(h.agent.state().detail.find("invalid mission"), std::string::npos);
+}
+
+TEST(AgentLoopTest, AnOrderWhosePathCannotBeBuiltIsAbortedAndTheAgentRunsOn) {
+  // An order is what any participant on an unsecured domain may publish: a segment of absurd
+  // length (about 1e151 samples), a non-finite one, a gap between segments.
+  const Mission small = SmallMission();
+  std::vector<std::pair<std::string, fleet::MissionOrder>> orders;
+  fleet::MissionOrder huge = OrderFor(small, 9, 1);
+  huge.segments.back().end = huge.segments.back().start + Vec2(1e150, 0);
+  huge.segments.back().length_m = 1e150;
+  huge.segments.back().kind = SegmentKind::kLine;
+  orders.emplace_back("the path they make has 1e+151 samples", huge);
+  fleet::MissionOrder not_finite = OrderFor(small, 10, 2);
+  not_finite.segments.front().end.x() = std::nan("");
+  orders.emplace_back("segment 0: end is not finite", not_finite);
+  fleet::MissionOrder gap = OrderFor(small, 11, 3);
+  gap.segments.back().start += Vec2(5, 0);
+  gap.segments.back().end += Vec2(5, 0);
+  gap.segments.back().center += Vec2(5, 0);
+  orders.emplace_back("start does not join the previous segment's end", gap);
+  Harness h;
+  for (const auto& [what, order] : orders) {
+    SCOPED_TRACE(what);
+    h.agent.OnMission(order);
+    h.Tick();
+    EXPECT_EQ(h.agent.state().mode, RobotMode::kAborted);
+    EXPECT_EQ(h.agent.state().dispatch_id, order.dispatch_id);
+    EXPECT_NE(h.agent.state().detail.find("invalid mission"), std::string::npos);
+    EXPECT_NE(h.agent.state().detail.find(what), std::string::npos) << h.agent.state().detail;
+  }
+  // And the next good order runs.
+  h.agent.OnMission(OrderFor(small, 12, 4));
+  h.Tick();
+  EXPECT_EQ(h.agent.state().mission_id, 12);
+  EXPECT_TRUE(h.agent.active());
 }
 
 TEST(AgentLoopTest, ShutdownStopsAndReportsAnActiveMissionAborted) {

@@ -179,5 +179,43 @@ TEST(PathTest, RestToRestPieceHasFiniteDuration) {
   EXPECT_NEAR(t, 2 * (2 * std::sqrt(2 / 0.5)) + 2 * std::sqrt(0.05 / 0.5), 1e-6);
 }
 
+// Each rule of ValidateSegments on one broken copy of LineArcLine(): the status and the
+// message's "segment K: member ..." form that the mission codec turns into a JSON pointer.
+TEST(ValidateSegmentsTest, EveryRuleNamesTheSegmentAndMember) {
+  ASSERT_TRUE(ValidateSegments(LineArcLine(), 0.1, 1e7).ok());
+  EXPECT_EQ(ValidateSegments({}, 0.1, 1e7).code(), StatusCode::kInvalidArgument);
+  struct Case {
+    const char* message;
+    void (*spoil)(std::vector<Segment>&);
+  };
+  const Case cases[] = {
+      {"segment 0: end is not finite", [](auto& s) { s[0].end.y() = NAN; }},
+      {"segment 1: center is not finite", [](auto& s) { s[1].center.x() = INFINITY; }},
+      {"segment 0: length_m must be finite", [](auto& s) { s[0].length_m = -1; }},
+      {"segment 0: length_m does not match the distance", [](auto& s) { s[0].length_m = 4; }},
+      {"segment 1: radius_m must be positive", [](auto& s) { s[1].radius_m = 0; }},
+      {"segment 1: sweep_rad must be non-zero", [](auto& s) { s[1].sweep_rad = 7; }},
+      {"segment 1: start is not on the arc's circle", [](auto& s) { s[1].radius_m = 0.4; }},
+      {"segment 1: end does not match", [](auto& s) { s[1].sweep_rad = M_PI; }},
+      {"segment 1: length_m does not match radius_m", [](auto& s) { s[1].length_m = 1; }},
+      {"segment 2: start does not join",
+       [](auto& s) {
+         s[2] = Segment::Line(SegmentType::kSwath, 1, {6, 0}, {6, 5});
+       }},
+  };
+  for (const Case& c : cases) {
+    std::vector<Segment> segments = LineArcLine();
+    c.spoil(segments);
+    const Status status = ValidateSegments(segments, 0.1, 1e7);
+    EXPECT_EQ(status.code(), StatusCode::kInvalidArgument) << c.message;
+    EXPECT_EQ(status.message().rfind(c.message, 0), 0u) << status.message();
+  }
+  // The sample count: about 5 + 0.47 + 5 m at 1 cm is 1,050 samples or so.
+  const Status big = ValidateSegments(LineArcLine(), 0.01, 1000);
+  EXPECT_EQ(big.code(), StatusCode::kOutOfRange);
+  EXPECT_EQ(big.message().rfind("the path they make has 1.0", 0), 0u) << big.message();
+  EXPECT_TRUE(ValidateSegments(LineArcLine(), 0.01, 1100).ok());
+}
+
 }  // namespace
 }  // namespace furrow

@@ -19,8 +19,22 @@
 #include <vector>
 
 #include "engine/mission.h"
+#include "engine/status.h"
 
 namespace furrow {
+
+// Segments and their joints may be this far from consistent (ValidateSegments).
+constexpr double kSegmentToleranceM = 1e-3;
+
+// Checks segments that come from outside (a mission document, a DDS mission order) before they
+// are sampled: at least one; every coordinate finite; lengths non-negative and finite; a line's
+// length is its chord; an arc has a positive radius, a sweep with 0 < |sweep| <= 2 pi, its start
+// on its circle, its end where start, centre and sweep put it, and length radius x |sweep|; each
+// segment starts where the previous one ends (all within kSegmentToleranceM); and the path at
+// `step_m` takes at most `max_samples` samples. kInvalidArgument, or kOutOfRange for the sample
+// count, with a message "segment K: <member> <what is wrong>" (K from 0; member one of start,
+// end, length_m, center, radius_m, sweep_rad) or, for the count, one that starts "the path".
+Status ValidateSegments(const std::vector<Segment>& segments, double step_m, double max_samples);
 
 // How many samples SamplePath(segments, robot, step_m) reserves (an upper bound of its output,
 // exact up to the joints), as a double so that absurd lengths do not overflow: callers check it
