@@ -7,6 +7,7 @@
 
 #include "api_fixture.h"
 #include "fleet_support.h"
+#include "support/timeout_scale.h"
 
 namespace furrow::testing {
 namespace {
@@ -94,7 +95,8 @@ TEST_F(FleetApiTest, DispatchRunsAMissionAndTheEventStreamFollowsItToTheEnd) {
 
   HttpClient events = OpenEvents(mission, "?hz=50");
   std::string stream;
-  std::thread reader([&] { stream = events.ReadUntilClose(20); });
+  // The stream ends by itself: a wait for something that must happen, so it scales.
+  std::thread reader([&] { stream = events.ReadUntilClose(ScaledTimeout(20)); });
 
   ClientResponse dispatched = Call("POST", "/v1/missions/" + std::to_string(mission) + "/dispatch",
                                    operator_, R"({"robot_id":"r1"})");
@@ -157,7 +159,7 @@ TEST_F(FleetApiTest, EventStreamOfACancelledPlannedMissionEndsAfterTheCancel) {
   const int64_t mission = NewMission();
   HttpClient events = OpenEvents(mission);
   std::string stream;
-  std::thread reader([&] { stream = events.ReadUntilClose(10); });
+  std::thread reader([&] { stream = events.ReadUntilClose(ScaledTimeout(10)); });
   // Let the subscription start before the change.
   ASSERT_TRUE(daemon_->WaitForLogEvent("request", 5, 5));  // tokens, field, mission, events
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
