@@ -157,12 +157,12 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const PlanL
   std::vector<std::vector<CellPattern>> patterns;
   std::vector<int> cell_of;                             // routing index -> index in dec.cells
   std::vector<int> index_of(dec.cells.size() + 1, -1);  // cell number -> routing index
-  // Every swath is driven once, so the rows' length bounds the sampled path from below: a plan
+  // The swaths are part of the path, so their length bounds the sampled path from below: a plan
   // over the path-sample limit stops here, before the (eightfold) patterns are built.
   double swaths_m = 0;
   for (size_t i = 0; i < dec.cells.size(); ++i) {
     const CellPlanner::Rows rows = cell_planner.RowsOf(dec.cells[i]);
-    swaths_m += rows.length_m();
+    swaths_m += rows.min_swath_length_m();
     if (swaths_m / params.sample_step_m > limits.max_path_samples) {
       return Exhausted("the sampled path", swaths_m / params.sample_step_m, "samples or more",
                        limits.max_path_samples, kPathSamplesRemedy);

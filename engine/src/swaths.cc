@@ -277,10 +277,17 @@ double CellPlanner::TurnReach() const {
   return Bulb(d, radius_m_).c + radius_m_ + clearance_m_ + kTangencySlackM;
 }
 
-double CellPlanner::Rows::length_m() const {
+double CellPlanner::Rows::min_swath_length_m() const {
   double sum = 0;
-  for (const auto* spans : {&fold_back, &extra_pieces}) {
-    for (const Span& s : *spans) sum += s.hi - s.lo;
+  for (const Span& s : extra_pieces) sum += s.hi - s.lo;
+  for (size_t k = 0; k < fold_back.size(); ++k) {
+    double lo = fold_back[k].lo, hi = fold_back[k].hi;
+    for (size_t pair : {k - 1, k}) {          // the turns with the row below and the row above
+      if (pair >= turns[0].size()) continue;  // (k - 1 wraps for the first row)
+      if (turns[0][pair].ok) lo = std::max(lo, turns[0][pair].x);
+      if (turns[1][pair].ok) hi = std::min(hi, turns[1][pair].x);
+    }
+    sum += std::max(0.0, hi - lo);
   }
   return sum;
 }
@@ -330,6 +337,13 @@ CellPlanner::Rows CellPlanner::RowsOf(const SweepCell& cell) const {
       if (it != longest) out.extra_pieces.push_back(*it);
     }
   }
+  for (size_t k = 0; k + 1 < out.fold_back.size(); ++k) {
+    for (int side : {-1, 1}) {
+      Turn turn;
+      turn.ok = FitTurn(out.fold_back[k], out.fold_back[k + 1], side, &turn.x);
+      out.turns[side > 0 ? 1 : 0].push_back(turn);
+    }
+  }
   return out;
 }
 
@@ -360,19 +374,6 @@ StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell,
     }
   }
 
-  // Turn positions between rows k and k+1 on each side, shared by all start corners.
-  std::map<std::pair<size_t, int>, std::pair<bool, double>> turn_cache;
-  auto turn_at = [&](size_t lower, int side) {
-    auto key = std::make_pair(lower, side);
-    auto it = turn_cache.find(key);
-    if (it == turn_cache.end()) {
-      double x = 0;
-      const bool ok = FitTurn(rows[lower], rows[lower + 1], side, &x);
-      it = turn_cache.emplace(key, std::make_pair(ok, x)).first;
-    }
-    return it->second;
-  };
-
   std::vector<CellPattern> patterns;
   for (int corner = 0; corner < 4; ++corner) {
     const bool upwards = corner < 2;
@@ -394,13 +395,14 @@ StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell,
       }
       for (size_t j = 0; j + 1 < m; ++j) {
         if (!turn[j]) continue;
-        const auto [ok, x] = turn_at(std::min(order[j], order[j + 1]), dir_of(j));
-        if (!ok) {
+        const Turn& fitted =
+            cell_rows.turns[dir_of(j) > 0 ? 1 : 0][std::min(order[j], order[j + 1])];
+        if (!fitted.ok) {
           turn[j] = 0;
           continue;
         }
-        end_x[j] = x;
-        start_x[j + 1] = x;
+        end_x[j] = fitted.x;
+        start_x[j + 1] = fitted.x;
       }
       for (size_t j = 0; j < m; ++j) {
         if (dir_of(j) * (end_x[j] - start_x[j]) > kMinRowLength) continue;

@@ -39,14 +39,23 @@ class CellPlanner {
     double y = 0, lo = 0, hi = 0;
     bool ok = false;
   };
+  // Where the turn between fold-back rows k and k+1 on one side starts, if one fits.
+  struct Turn {
+    bool ok = false;
+    double x = 0;
+  };
   // A cell's rows, bottom to top: the fold-back takes each row's longest piece; the pieces cut
   // off by a wall poking in from outside the cell are worked on their own after the headlands.
+  // turns[0] (left wall) and turns[1] (right wall) hold the turn between rows k and k+1.
   struct Rows {
     std::vector<Span> fold_back, extra_pieces;
-    double length_m() const;  // what the patterns drive as swaths
+    std::vector<Turn> turns[2];
+    // A lower bound of the swath length of every pattern: each row is driven once, from its
+    // end or from where one of the turns beside it starts.
+    double min_swath_length_m() const;
   };
-  // The first stage: cheap next to the patterns, and the rows' length bounds the mission's
-  // length from below, so the planner checks its limits between the two.
+  // The first stage, cheap next to the patterns: the planner checks its limits on the bound
+  // between the two.
   Rows RowsOf(const SweepCell& cell) const;
   // The cell's patterns over `rows`; empty when no row has room for the robot.
   StatusOr<std::vector<CellPattern>> Patterns(const SweepCell& cell, const Rows& rows) const;

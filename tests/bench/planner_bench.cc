@@ -20,10 +20,11 @@ PlanParams ThreeMetre() {
   return p;
 }
 
-void Run(benchmark::State& state, const Field& field, const PlanParams& params) {
+void Run(benchmark::State& state, const Field& field, const PlanParams& params,
+         const PlanLimits& limits = {}) {
   double swaths = 0, coverage = 0;
   for (auto _ : state) {
-    StatusOr<Mission> m = Plan(field, params);
+    StatusOr<Mission> m = Plan(field, params, limits);
     if (!m.ok()) {
       state.SkipWithError(m.status().ToString().c_str());
       return;
@@ -61,7 +62,11 @@ BENCHMARK(BM_Plan100haObstacles)
     ->Unit(benchmark::kMillisecond);
 
 void BM_PlanFieldSize(benchmark::State& state) {
-  Run(state, testing::NotchedField(static_cast<double>(state.range(0)), 10, 7), ThreeMetre());
+  // The 2,000 m square's path is 1,296 km: 13 million samples at 0.1 m, over the default limit.
+  PlanLimits limits;
+  limits.max_path_samples = 2e7;
+  Run(state, testing::NotchedField(static_cast<double>(state.range(0)), 10, 7), ThreeMetre(),
+      limits);
 }
 BENCHMARK(BM_PlanFieldSize)
     ->Arg(250)

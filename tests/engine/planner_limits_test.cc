@@ -6,6 +6,7 @@
 #include <string>
 
 #include "engine/field_generators.h"
+#include "engine/path.h"
 #include "engine/planner.h"
 
 namespace furrow {
@@ -110,6 +111,27 @@ TEST(PlannerLimitsTest, PathSamplesOfTheSwathsAloneStopThePlanBeforeThePatterns)
   limits.max_path_samples = 1000;
   ExpectExhausted(limits, "the sampled path needs");
   ExpectExhausted(limits, "samples or more (limit 1000)");
+}
+
+TEST(PlannerLimitsTest, TheEarlyPathSampleBoundNeverRefusesAPlanThatFits) {
+  // With a limit of exactly the path's sample count each plan must still succeed. The rows'
+  // spans are no lower bound: in a wedge whose hypotenuse meets the rows at 2.9 degrees each
+  // turn starts metres inside the rows it joins, and without headlands the path is shorter
+  // than the spans.
+  PlanParams no_headlands;
+  no_headlands.headlands = false;
+  const std::pair<Field, PlanParams> cases[] = {
+      {PaperField(), PlanParams{}},
+      {Field{"wedge", {{0, 0}, {80, 0}, {0, 4}}, {}}, no_headlands},
+  };
+  for (const auto& [field, params] : cases) {
+    const StatusOr<Mission> m = Plan(field, params);
+    ASSERT_TRUE(m.ok()) << m.status().ToString();
+    PlanLimits limits;
+    limits.max_path_samples = PathSampleCount(m->segments, params.sample_step_m);
+    const StatusOr<Mission> again = Plan(field, params, limits);
+    EXPECT_TRUE(again.ok()) << field.name << ": " << again.status().ToString();
+  }
 }
 
 TEST(PlannerLimitsTest, PathSamplesOfTheWholePath) {
