@@ -40,7 +40,8 @@ struct PlanLimits {
   int max_transit_nodes = 20000;
   // Cell-order GA: ga_population x ga_generations x routed cells (cell evaluations).
   double max_ga_cell_evaluations = 2e8;
-  // Path samples: the mission's length over sample_step_m.
+  // Path samples: the mission's length over sample_step_m; checked first, cell by cell, on a
+  // lower bound of the swaths, before a cell's patterns are built.
   double max_path_samples = 1e7;
   // Coverage measurement (measure_coverage): mission segments measured.
   double max_coverage_segments = 1e6;
