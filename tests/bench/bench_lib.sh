@@ -51,6 +51,16 @@ bench_start_furrowd() {
   auth=(-H "Authorization: Bearer $token")
 }
 
+# Posts the paper's field to the furrowd started above and plans its mission (paper order);
+# sets field_id and mission_id.
+bench_plan_paper_mission() {
+  field_id="$(curl -fsS "${auth[@]}" -H 'Content-Type: application/json' \
+    --data-binary @"$root/deploy/examples/paper-field.json" "$api/v1/fields" | bench_json id)"
+  # shellcheck disable=SC2034  # used by the scripts that source this file
+  mission_id="$(curl -fsS "${auth[@]}" -H 'Content-Type: application/json' \
+    -d "{\"field_id\": $field_id, \"order\": \"paper\"}" "$api/v1/missions" | bench_json id)"
+}
+
 bench_json() {
   python3 -c 'import json,sys; print(json.load(sys.stdin)[sys.argv[1]])' "$1"
 }

@@ -34,10 +34,7 @@ trap cleanup EXIT
 
 bench_start_furrowd "$furrowd" "$work/data" "$work/furrowd.log" --threads "$(nproc)" \
   --log-level "${FURROW_BENCH_LOG_LEVEL:-warn}"
-field_id="$(curl -fsS "${auth[@]}" -H 'Content-Type: application/json' \
-  --data-binary @"$root/deploy/examples/paper-field.json" "$api/v1/fields" | bench_json id)"
-mission_id="$(curl -fsS "${auth[@]}" -H 'Content-Type: application/json' \
-  -d "{\"field_id\": $field_id, \"order\": \"paper\"}" "$api/v1/missions" | bench_json id)"
+bench_plan_paper_mission
 port="${api##*:}"
 
 run_wrk() {  # CONNECTIONS; wrk needs a connection per thread

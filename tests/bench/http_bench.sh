@@ -32,10 +32,7 @@ trap cleanup EXIT
 bench_start_furrowd "$furrowd" "$work/data" "$work/furrowd.log" --threads "$(nproc)" \
   --log-level "${FURROW_BENCH_LOG_LEVEL:-info}"
 
-field_id="$(curl -fsS "${auth[@]}" -H 'Content-Type: application/json' \
-  --data-binary @"$root/deploy/examples/paper-field.json" "$api/v1/fields" | bench_json id)"
-mission_id="$(curl -fsS "${auth[@]}" -H 'Content-Type: application/json' \
-  -d "{\"field_id\": $field_id, \"order\": \"paper\"}" "$api/v1/missions" | bench_json id)"
+bench_plan_paper_mission
 mkdir -p "$work/www"
 chmod 755 "$work"  # nginx's workers run as an unprivileged user
 curl -fsS "${auth[@]}" "$api/v1/missions/$mission_id" -o "$work/www/mission.json"
