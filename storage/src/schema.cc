@@ -78,6 +78,18 @@ CREATE TABLE telemetry (
   PRIMARY KEY (mission_id, seq)
 ) WITHOUT ROWID;
 )sql",
+    // 3: browser sessions. The cookie carries a random id; only its hash is kept. A session
+    // belongs to a token and is deleted with it (revoking a token signs its browsers out).
+    R"sql(
+CREATE TABLE sessions (
+  hash TEXT PRIMARY KEY,
+  token_id INTEGER NOT NULL REFERENCES api_tokens(id) ON DELETE CASCADE,
+  created_unix_ms INTEGER NOT NULL,
+  expires_unix_ms INTEGER NOT NULL
+) WITHOUT ROWID;
+CREATE INDEX sessions_by_token ON sessions(token_id);
+CREATE INDEX sessions_by_expiry ON sessions(expires_unix_ms);
+)sql",
 };
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion);
 

@@ -55,6 +55,10 @@ class SqliteStore final : public Store {
   Status DeleteToken(int64_t id) override;
   StatusOr<int64_t> CountTokens() override;
 
+  Status InsertSession(const SessionRecord& session) override;
+  StatusOr<SessionRecord> FindSessionByHash(std::string_view hash) override;
+  Status DeleteSession(std::string_view hash) override;
+
   TelemetryWriter& telemetry_writer() override { return *telemetry_; }
   StatusOr<std::vector<TelemetryRow>> ReadTelemetry(int64_t mission_id,
                                                     const TelemetryQuery& query) override;

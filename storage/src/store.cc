@@ -108,6 +108,22 @@ StatusOr<TokenRecord> TokenFromRow(const Statement& row) {
   return t;
 }
 
+const char kSessionColumns[] =
+    "s.hash, s.token_id, t.role, s.created_unix_ms, s.expires_unix_ms "
+    "FROM sessions s JOIN api_tokens t ON t.id = s.token_id";
+StatusOr<SessionRecord> SessionFromRow(const Statement& row) {
+  SessionRecord s;
+  s.hash = row.Text(0);
+  s.token_id = row.Int(1);
+  const std::optional<Role> role = ParseRole(row.Text(2));
+  if (!role)
+    return Status::Internal("token " + std::to_string(s.token_id) + ": stored role is unknown");
+  s.role = *role;
+  s.created_unix_ms = row.Int(3);
+  s.expires_unix_ms = row.Int(4);
+  return s;
+}
+
 // Collects every row of a prepared, bound statement through `convert`.
 template <typename T, typename Convert>
 StatusOr<std::vector<T>> CollectRows(Statement& stmt, Convert convert) {
@@ -612,6 +628,55 @@ StatusOr<int64_t> SqliteStore::CountTokens() {
     StatusOr<bool> row = stmt->Step();
     if (!row.ok()) return row.status();
     return stmt->Int(0);
+  });
+}
+
+Status SqliteStore::InsertSession(const SessionRecord& session) {
+  return Write([&](Connection& c) -> Status {
+    StatusOr<bool> token = Exists(c, "SELECT 1 FROM api_tokens WHERE id = ?1", session.token_id);
+    if (!token.ok()) return token.status();
+    if (!*token)
+      return Status::NotFound("token " + std::to_string(session.token_id) + " not found");
+    StatusOr<Statement> expired = c.Prepare("DELETE FROM sessions WHERE expires_unix_ms <= ?1");
+    if (!expired.ok()) return expired.status();
+    expired->Bind(1, session.created_unix_ms);
+    if (Status s = expired->Run(); !s.ok()) return s;
+    StatusOr<Statement> taken = c.Prepare("SELECT 1 FROM sessions WHERE hash = ?1");
+    if (!taken.ok()) return taken.status();
+    taken->Bind(1, session.hash);
+    StatusOr<bool> row = taken->Step();
+    if (!row.ok()) return row.status();
+    if (*row) return FailedPrecondition("a session with this hash exists");
+    StatusOr<Statement> stmt = c.Prepare(
+        "INSERT INTO sessions (hash, token_id, created_unix_ms, expires_unix_ms) "
+        "VALUES (?1, ?2, ?3, ?4)");
+    if (!stmt.ok()) return stmt.status();
+    stmt->Bind(1, session.hash)
+        .Bind(2, session.token_id)
+        .Bind(3, session.created_unix_ms)
+        .Bind(4, session.expires_unix_ms);
+    return stmt->Run();
+  });
+}
+
+StatusOr<SessionRecord> SqliteStore::FindSessionByHash(std::string_view hash) {
+  return Read([&](Connection& c) -> StatusOr<SessionRecord> {
+    StatusOr<Statement> stmt =
+        c.Prepare(std::string("SELECT ") + kSessionColumns + " WHERE s.hash = ?1");
+    if (!stmt.ok()) return stmt.status();
+    stmt->Bind(1, hash);
+    return OneRow<SessionRecord>(*stmt, SessionFromRow, "session with this hash");
+  });
+}
+
+Status SqliteStore::DeleteSession(std::string_view hash) {
+  return Write([&](Connection& c) -> Status {
+    StatusOr<Statement> stmt = c.Prepare("DELETE FROM sessions WHERE hash = ?1");
+    if (!stmt.ok()) return stmt.status();
+    stmt->Bind(1, hash);
+    if (Status s = stmt->Run(); !s.ok()) return s;
+    if (sqlite3_changes(c.db()) == 0) return Status::NotFound("session not found");
+    return Status::Ok();
   });
 }
 

@@ -1,5 +1,5 @@
 // Open and migrate: the pragmas each connection runs with, migration from an empty file and from
-// a version-1 file, idempotent reopen, a newer file refused.
+// version-1 and version-2 files, idempotent reopen, a newer file refused.
 #include "../../storage/src/schema.h"
 #include "../../storage/src/sqlite_store.h"
 #include "storage_fixture.h"
@@ -74,12 +74,40 @@ TEST(Migrations, VersionOneFileIsUpgradedKeepingItsRows) {
   options.path = path;
   StatusOr<std::unique_ptr<Store>> store = Store::Open(options);
   ASSERT_TRUE(store.ok()) << store.status().ToString();
-  EXPECT_EQ((*store)->SchemaVersion(), 2);
+  EXPECT_EQ((*store)->SchemaVersion(), kSchemaVersion);
   EXPECT_EQ((*store)->GetField(1)->name, "old");
   EXPECT_EQ((*store)->GetMission(1)->etag, "e1");
   (*store)->telemetry_writer().Enqueue({TelemetryRow{1, 0}});
   ASSERT_TRUE((*store)->telemetry_writer().Flush().ok());
   EXPECT_EQ((*store)->SummarizeTelemetry(1)->count, 1);
+}
+
+TEST(Migrations, VersionTwoFileGainsTheSessionsTableKeepingItsTokens) {
+  TempDir dir;
+  const std::string path = dir.File("v2.db");
+  {
+    StatusOr<std::unique_ptr<Connection>> connection =
+        Connection::Open({path, true, false, false, 1000});
+    ASSERT_TRUE(connection.ok());
+    StatusOr<int> version = Migrate(**connection, 2);
+    ASSERT_TRUE(version.ok()) << version.status().ToString();
+  }
+  {
+    RawDb raw(path);
+    EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_schema WHERE name = 'sessions'"), 0);
+    raw.Exec(
+        "INSERT INTO api_tokens (name, role, hash, created_unix_ms) "
+        "VALUES ('old', 'operator', 'cafe', 1)");
+  }
+  StoreOptions options;
+  options.path = path;
+  StatusOr<std::unique_ptr<Store>> store = Store::Open(options);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  EXPECT_EQ((*store)->SchemaVersion(), 3);
+  StatusOr<TokenRecord> token = (*store)->FindTokenByHash("cafe");
+  ASSERT_TRUE(token.ok());
+  ASSERT_TRUE((*store)->InsertSession({"beef", token->id, Role::kViewer, 1, 2}).ok());
+  EXPECT_EQ((*store)->FindSessionByHash("beef")->role, Role::kOperator);
 }
 
 TEST(Migrations, NewerFileIsRefusedAndLeftAlone) {

@@ -306,6 +306,51 @@ TEST_F(StoreTest, TokensInsertFindListDeleteCount) {
   EXPECT_EQ(*store_->CountTokens(), 1);
 }
 
+TEST_F(StoreTest, SessionsCarryTheirTokensRoleAndGoWithTheToken) {
+  StatusOr<TokenRecord> admin = store_->InsertToken("admin", Role::kAdmin, "aa11");
+  StatusOr<TokenRecord> viewer = store_->InsertToken("viewer", Role::kViewer, "bb22");
+  ASSERT_TRUE(admin.ok() && viewer.ok());
+  const int64_t t0 = kPinnedUnixMs;
+  // The role written is ignored: the token's is read back.
+  ASSERT_TRUE(store_->InsertSession({"s1", viewer->id, Role::kAdmin, t0, t0 + 1000}).ok());
+  ASSERT_TRUE(store_->InsertSession({"s2", admin->id, Role::kViewer, t0, t0 + 1000}).ok());
+  StatusOr<SessionRecord> found = store_->FindSessionByHash("s1");
+  ASSERT_TRUE(found.ok()) << found.status().ToString();
+  EXPECT_EQ(found->token_id, viewer->id);
+  EXPECT_EQ(found->role, Role::kViewer);
+  EXPECT_EQ(found->created_unix_ms, t0);
+  EXPECT_EQ(found->expires_unix_ms, t0 + 1000);
+  EXPECT_EQ(store_->InsertSession({"s1", admin->id, Role::kAdmin, t0, t0 + 1000}).code(),
+            StatusCode::kFailedPrecondition);
+  EXPECT_EQ(store_->InsertSession({"s3", 999, Role::kAdmin, t0, t0 + 1000}).code(),
+            StatusCode::kNotFound);
+
+  // Revoking the token deletes its sessions, and only those.
+  ASSERT_TRUE(store_->DeleteToken(viewer->id).ok());
+  EXPECT_EQ(store_->FindSessionByHash("s1").status().code(), StatusCode::kNotFound);
+  EXPECT_TRUE(store_->FindSessionByHash("s2").ok());
+
+  ASSERT_TRUE(store_->DeleteSession("s2").ok());
+  EXPECT_EQ(store_->FindSessionByHash("s2").status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(store_->DeleteSession("s2").code(), StatusCode::kNotFound);
+}
+
+TEST_F(StoreTest, ASignInDeletesTheSessionsExpiredByThen) {
+  StatusOr<TokenRecord> token = store_->InsertToken("t", Role::kOperator, "aa11");
+  ASSERT_TRUE(token.ok());
+  const int64_t t0 = kPinnedUnixMs;
+  ASSERT_TRUE(store_->InsertSession({"old", token->id, Role::kOperator, t0, t0 + 10}).ok());
+  ASSERT_TRUE(store_->InsertSession({"live", token->id, Role::kOperator, t0, t0 + 100}).ok());
+  // Found while expired: expiry is the caller's to check.
+  ASSERT_TRUE(store_->InsertSession({"new", token->id, Role::kOperator, t0 + 5, t0 + 50}).ok());
+  EXPECT_TRUE(store_->FindSessionByHash("old").ok());
+  ASSERT_TRUE(store_->InsertSession({"newer", token->id, Role::kOperator, t0 + 10, t0 + 60}).ok());
+  EXPECT_EQ(store_->FindSessionByHash("old").status().code(), StatusCode::kNotFound);
+  EXPECT_TRUE(store_->FindSessionByHash("live").ok());
+  EXPECT_TRUE(store_->FindSessionByHash("new").ok());
+  EXPECT_EQ(RawDb(options_.path).Int("SELECT count(*) FROM sessions"), 3);
+}
+
 TEST_F(StoreTest, EightThreadsInsertingFieldsLoseNothing) {
   constexpr int kThreads = 8, kPerThread = 40;
   std::vector<std::thread> threads;

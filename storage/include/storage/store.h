@@ -1,5 +1,5 @@
-// Store: Furrow's persistence — fields, missions, robots, API tokens, idempotency keys and
-// telemetry in one SQLite database file.
+// Store: Furrow's persistence — fields, missions, robots, API tokens, browser sessions,
+// idempotency keys and telemetry in one SQLite database file.
 //
 // Contract:
 //  - Open() creates the file if needed, sets WAL mode, foreign keys, busy_timeout and
@@ -121,6 +121,16 @@ struct TokenRecord {
   int64_t created_unix_ms = 0;
 };
 
+// A browser session: the cookie carries a random id, the store only its hash. It lives no longer
+// than its token (deleting the token deletes its sessions).
+struct SessionRecord {
+  std::string hash;  // hex SHA-256 of the session id
+  int64_t token_id = 0;
+  Role role = Role::kViewer;  // the token's role, as stored now (read, not written)
+  int64_t created_unix_ms = 0;
+  int64_t expires_unix_ms = 0;  // refused from this instant on
+};
+
 struct TelemetryRow {
   int64_t mission_id = 0;
   int64_t seq = 0;  // per mission, from 0
@@ -225,6 +235,15 @@ class Store {
   virtual StatusOr<std::vector<TokenRecord>> ListTokens() = 0;
   virtual Status DeleteToken(int64_t id) = 0;
   virtual StatusOr<int64_t> CountTokens() = 0;
+
+  // Browser sessions. InsertSession stores `session` (its role is ignored: the token's is read
+  // back), kNotFound when its token is gone and kFailedPrecondition when the hash is taken; it
+  // also deletes every session expired at session.created_unix_ms, so the table holds only
+  // live sessions and those that expired since the last sign-in. Expiry is the caller's to
+  // check: FindSessionByHash returns expired sessions too.
+  virtual Status InsertSession(const SessionRecord& session) = 0;
+  virtual StatusOr<SessionRecord> FindSessionByHash(std::string_view hash) = 0;
+  virtual Status DeleteSession(std::string_view hash) = 0;  // kNotFound when there is none
 
   // Telemetry.
   virtual TelemetryWriter& telemetry_writer() = 0;
