@@ -39,6 +39,7 @@ constexpr EnvOption kEnvOptions[] = {
     {"--robot-lease-s", "FURROW_ROBOT_LEASE_S"},
     {"--dispatch-resend-s", "FURROW_DISPATCH_RESEND_S"},
     {"--web-dir", "FURROW_WEB_DIR"},
+    {"--session-lifetime-s", "FURROW_SESSION_LIFETIME_S"},
 };
 
 std::string EnvNameOf(const std::string& flag) {
@@ -204,6 +205,9 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
       ->check([](const std::string& value) {
         return value.empty() ? std::string("the web dir must not be empty") : std::string();
       });
+  AddOption(app, "--session-lifetime-s", "SECONDS", c.session_lifetime_s,
+            "a dashboard sign-in lasts this long from /login, then the browser signs in again")
+      ->check(CLI::Range(int64_t{60}, int64_t{366} * 24 * 3600));
 
   CLI::App* token = app.add_subcommand("token", "manage API tokens");
   token->footer("");  // subcommands would inherit the long footer

@@ -48,6 +48,8 @@ struct ServerConfig {
   double dispatch_resend_s = 1;  // period of re-sending an unacknowledged order or command
   // The dashboard's files; by default those of the source tree furrowd was built from.
   std::string web_dir = DefaultWebDir();
+  // A browser's sign-in lasts this long (a working day), whatever it does meanwhile.
+  int64_t session_lifetime_s = 12 * 3600;
   std::string config_file;  // the file read, "" when none
 
   std::string DatabasePath() const { return data_dir + "/furrow.db"; }

@@ -117,6 +117,7 @@ int Serve(const ServerConfig& config) {
   service_options.store = store->get();
   service_options.fleet = fleet_manager->get();
   service_options.web_dir = config.web_dir;
+  service_options.session_lifetime_s = config.session_lifetime_s;
   std::error_code web_dir_error;
   if (!std::filesystem::is_regular_file(config.web_dir + "/index.html", web_dir_error)) {
     logger.Log(LogLevel::kWarn, "web_dir_missing",

@@ -54,19 +54,51 @@ void AddTokenRoutes(const ServiceContext& context, std::vector<Route>* routes);
 // Robots, dispatch, cancel and the mission event stream (over ServiceOptions::fleet).
 void AddFleetRoutes(const ServiceContext& context, std::vector<Route>* routes);
 
-// The dashboard (api/src/web_routes.cc): GET / (the page, for a request with a valid token),
-// GET and POST /login (the form; a valid token sets the furrow_token cookie), and
-// GET /static/{path...} (the files under options.web_dir, open). Nothing when web_dir is "".
-// `verify` gives a token's role, nullopt when the token is not valid.
-using TokenVerifier =
-    std::function<StatusOr<std::optional<storage::Role>>(const std::string& token)>;
-void AddWebRoutes(const ServiceContext& context, TokenVerifier verify, std::vector<Route>* routes);
+// What a request authenticates with: the Authorization: Bearer header's token, else (no
+// Authorization header at all) the furrow_session cookie's session id.
+struct Credential {
+  enum class Kind { kNone, kBearer, kSession };
+  Kind kind = Kind::kNone;
+  std::string secret;  // the token or the session id
+};
+Credential RequestCredential(const HttpRequest& request);
 
-// The cookie that carries the bearer token for browsers (EventSource cannot send headers).
-inline constexpr char kTokenCookie[] = "furrow_token";
-// The token a request presents: the Authorization: Bearer header's, else (no Authorization
-// header at all) the furrow_token cookie's; "" when none.
-std::string RequestToken(const HttpRequest& request);
+// The role a request's credential has, nullopt when it has none or it is not valid.
+using CallerRole =
+    std::function<StatusOr<std::optional<storage::Role>>(const HttpRequest& request)>;
+
+// The dashboard (api/src/web_routes.cc): GET / (the page, for a request with a valid
+// credential), GET and POST /login (the form; a valid token starts a session), POST /logout
+// (ends it), and GET /static/{path...} (the files under options.web_dir, open). Nothing when
+// web_dir is "".
+void AddWebRoutes(const ServiceContext& context, CallerRole caller_role,
+                  std::vector<Route>* routes);
+
+// Browser sessions (api/src/sessions.cc). The cookie of a signed-in browser carries a random
+// session id, never a token; the store keeps the id's hash, the token it belongs to and its
+// expiry.
+inline constexpr char kSessionCookie[] = "furrow_session";
+// Starts a session of the token with `token_id`, lasting options.session_lifetime_s; returns
+// its id (the cookie's value).
+StatusOr<std::string> CreateSession(const ServiceContext& context, int64_t token_id);
+// The role of the session with this id; nullopt when there is none (signed out, its token
+// revoked) or it has expired.
+StatusOr<std::optional<storage::Role>> SessionRole(const ServiceContext& context,
+                                                   const std::string& session_id);
+// Deletes the session; one that is already gone is no error.
+Status EndSession(const ServiceContext& context, const std::string& session_id);
+// The Set-Cookie value that gives the browser `session_id`, or with "" removes the cookie.
+std::string SessionCookie(const ServiceOptions& options, const std::string& session_id);
+// POST, PUT, PATCH and DELETE: the methods a cross-site page must not send with the cookie.
+bool ChangesState(std::string_view method);
+// "" when the request comes from furrowd's own pages, else why not: Sec-Fetch-Site, when
+// present, must be same-origin; without it, Origin must be furrowd's own (scheme and Host
+// header). A request with neither is refused too.
+std::string CrossOriginReason(const HttpRequest& request, const ServiceOptions& options);
+
+// `bytes` random bytes from the system's CSPRNG as unpadded base64url.
+StatusOr<std::string> RandomBase64Url(std::size_t bytes);
+
 // Parses an application/x-www-form-urlencoded string (a query string or a form body) into
 // *fields, the last value of a repeated key winning; false on bad percent-encoding.
 bool ParseFormEncoded(std::string_view text, std::map<std::string, std::string>* fields);

@@ -241,7 +241,9 @@ class ServiceImpl : public Service {
     AddFleetRoutes(context_, &routes_);
     first_web_route_ = routes_.size();
     AddWebRoutes(
-        context_, [this](const std::string& token) { return Verify(token); }, &routes_);
+        context_,
+        [this](const HttpRequest& request) { return CredentialRole(RequestCredential(request)); },
+        &routes_);
     // Token deletions must take effect at once: evict the cache after each one.
     for (Route& route : routes_) {
       if (route.method == "DELETE" && route.path == "/v1/tokens/{id}") {
@@ -301,18 +303,30 @@ class ServiceImpl : public Service {
     return ProblemResponse(404, "no route matches " + *path, request.target);
   }
 
-  // Status 0 means "authorised"; otherwise the 401/403 problem.
+  // Status 0 means "authorised"; otherwise the 401/403 problem. A write authenticated by the
+  // session cookie must come from furrowd's own pages (no cross-site request forgery).
   HttpResponse Authorize(const Route& route, const HttpRequest& request) {
     HttpResponse ok;
     ok.status = 0;
     if (!route.role) return ok;
-    const std::string token = RequestToken(request);
-    if (token.empty()) {
-      return Unauthorized(request, "this route needs a bearer token (or the furrow_token cookie)");
+    const Credential credential = RequestCredential(request);
+    if (credential.kind == Credential::Kind::kNone) {
+      return Unauthorized(request,
+                          "this route needs a bearer token (or the furrow_session cookie of a "
+                          "browser signed in at /login)");
     }
-    StatusOr<std::optional<Role>> role = Verify(token);
+    const bool by_session = credential.kind == Credential::Kind::kSession;
+    if (by_session && ChangesState(request.method)) {
+      const std::string reason = CrossOriginReason(request, context_.options);
+      if (!reason.empty()) return ProblemResponse(403, reason, request.target);
+    }
+    StatusOr<std::optional<Role>> role = CredentialRole(credential);
     if (!role.ok()) return ProblemResponse(500, role.status().message(), request.target);
-    if (!*role) return Unauthorized(request, "the bearer token is not valid");
+    if (!*role) {
+      return Unauthorized(request, by_session ? "the session has ended (signed out, expired or its "
+                                                "token revoked); sign in again at /login"
+                                              : "the bearer token is not valid");
+    }
     if (**role < *route.role) {
       return ProblemResponse(403,
                              std::string("this route needs the ") + storage::RoleName(*route.role) +
@@ -320,6 +334,18 @@ class ServiceImpl : public Service {
                              request.target);
     }
     return ok;
+  }
+
+  StatusOr<std::optional<Role>> CredentialRole(const Credential& credential) {
+    switch (credential.kind) {
+      case Credential::Kind::kBearer:
+        return Verify(credential.secret);
+      case Credential::Kind::kSession:
+        return SessionRole(context_, credential.secret);
+      case Credential::Kind::kNone:
+        break;
+    }
+    return std::optional<Role>();
   }
 
   // The token's role, nullopt when no token has that hash.
@@ -383,18 +409,18 @@ bool ParseFormEncoded(std::string_view text, std::map<std::string, std::string>*
   return true;
 }
 
-std::string RequestToken(const HttpRequest& request) {
+Credential RequestCredential(const HttpRequest& request) {
   auto authorization = request.headers.find("authorization");
   if (authorization != request.headers.end()) {
     constexpr std::string_view kScheme = "Bearer ";
     const std::string& header = authorization->second;
     if (header.size() > kScheme.size() &&
         strncasecmp(header.data(), kScheme.data(), kScheme.size()) == 0) {
-      return header.substr(kScheme.size());
+      return {Credential::Kind::kBearer, header.substr(kScheme.size())};
     }
-    return "";  // another scheme (Basic): not a bearer token, whatever the cookies say
+    return {};  // another scheme (Basic): not a bearer token, whatever the cookies say
   }
-  // Cookie: a=1; furrow_token=fw_...; b=2
+  // Cookie: a=1; furrow_session=...; b=2
   std::string_view cookies = request.Header("cookie");
   while (!cookies.empty()) {
     const std::size_t end = std::min(cookies.find(';'), cookies.size());
@@ -402,11 +428,12 @@ std::string RequestToken(const HttpRequest& request) {
     cookies.remove_prefix(end == cookies.size() ? end : end + 1);
     while (!pair.empty() && pair.front() == ' ') pair.remove_prefix(1);
     const std::size_t eq = pair.find('=');
-    if (eq != std::string_view::npos && pair.substr(0, eq) == kTokenCookie) {
-      return std::string(pair.substr(eq + 1));
+    if (eq != std::string_view::npos && pair.substr(0, eq) == kSessionCookie &&
+        eq + 1 < pair.size()) {
+      return {Credential::Kind::kSession, std::string(pair.substr(eq + 1))};
     }
   }
-  return "";
+  return {};
 }
 
 std::unique_ptr<Service> NewService(const ServiceOptions& options) {

@@ -99,13 +99,19 @@ std::string Sha256Hex(std::string_view text) {
   return hex;
 }
 
-StatusOr<std::string> CreateToken(storage::Store& store, storage::Role role,
-                                  const std::string& name) {
-  unsigned char secret[32];
-  if (RAND_bytes(secret, sizeof secret) != 1) {
+StatusOr<std::string> RandomBase64Url(std::size_t bytes) {
+  std::vector<unsigned char> secret(bytes);
+  if (RAND_bytes(secret.data(), static_cast<int>(secret.size())) != 1) {
     return Status::Internal("the system's random generator failed");
   }
-  std::string token = "fw_" + Base64Url(secret, sizeof secret);
+  return Base64Url(secret.data(), secret.size());
+}
+
+StatusOr<std::string> CreateToken(storage::Store& store, storage::Role role,
+                                  const std::string& name) {
+  StatusOr<std::string> secret = RandomBase64Url(32);
+  if (!secret.ok()) return secret.status();
+  std::string token = "fw_" + *secret;
   StatusOr<storage::TokenRecord> record = store.InsertToken(name, role, Sha256Hex(token));
   if (!record.ok()) return record.status();
   return token;

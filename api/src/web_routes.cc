@@ -1,7 +1,7 @@
-// The dashboard's routes: the page at / (for a request with a valid token, else a redirect to
-// the login), the login form and its POST (which set the token cookie), and the static assets
-// under ServiceOptions::web_dir. The assets are open: they hold no data; the API calls the page
-// makes are authorised like any other.
+// The dashboard's routes: the page at / (for a request with a valid credential, else a redirect
+// to the login), the login form and its POST (which start a session and set its cookie), the
+// sign-out, and the static assets under ServiceOptions::web_dir. The assets are open: they hold
+// no data; the API calls the page makes are authorised like any other.
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -74,27 +74,28 @@ bool IsPlainRelativePath(std::string_view relative) {
   return true;
 }
 
-// A verified token is a generated one ("fw_" + base64url); only such values go into a cookie.
-bool IsCookieSafe(std::string_view token) {
-  if (token.empty() || token.size() > 200) return false;
-  for (char c : token) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                    c == '_' || c == '-';
-    if (!ok) return false;
-  }
-  return true;
+// Why a sign-in must not set the cookie, "" when it may. A link opened from a terminal, typed
+// or pasted is a navigation with Sec-Fetch-Site: none; one followed from another site's page is
+// cross-site or same-site (login CSRF: it would sign the browser in as someone else).
+std::string SignInRefusal(const RoutedRequest& request, const ServiceOptions& options) {
+  if (request.http.method == "POST") return CrossOriginReason(request.http, options);
+  const std::string_view fetch_site = request.http.Header("sec-fetch-site");
+  if (fetch_site == "none" || fetch_site == "same-origin") return "";
+  return "a sign-in link is accepted only when opened directly (typed, pasted or opened from a "
+         "terminal: Sec-Fetch-Site: none), not followed from a page (Sec-Fetch-Site: " +
+         std::string(fetch_site.empty() ? "absent" : fetch_site) +
+         "); paste it into the address bar or use the form at /login";
 }
 
 class WebRoutes {
  public:
-  WebRoutes(std::string web_dir, TokenVerifier verify)
-      : web_dir_(std::move(web_dir)), verify_(std::move(verify)) {}
+  WebRoutes(ServiceContext context, CallerRole caller_role)
+      : context_(std::move(context)), caller_role_(std::move(caller_role)) {}
 
   HttpResponse Page(const RoutedRequest& request) const {
-    std::optional<HttpResponse> failed;
-    if (!Valid(RequestToken(request.http), request, &failed)) {
-      return failed ? *failed : Redirect("/login");
-    }
+    StatusOr<std::optional<storage::Role>> role = caller_role_(request.http);
+    if (!role.ok()) return ProblemResponse(500, role.status().message(), request.http.target);
+    if (!*role) return Redirect("/login");
     HttpResponse response = File("index.html", request);
     // The page is shown only to a signed-in browser: no shared cache may keep it.
     if (response.status == 200) response.SetHeader("Cache-Control", "private, no-cache");
@@ -126,6 +127,21 @@ class WebRoutes {
     return SignIn(form["token"], request);
   }
 
+  // POST /logout: ends the browser's session (from furrowd's own page only) and drops the
+  // cookie.
+  HttpResponse Logout(const RoutedRequest& request) const {
+    const Credential credential = RequestCredential(request.http);
+    if (credential.kind == Credential::Kind::kSession) {
+      const std::string reason = CrossOriginReason(request.http, context_.options);
+      if (!reason.empty()) return ProblemResponse(403, reason, request.http.target);
+      Status ended = EndSession(context_, credential.secret);
+      if (!ended.ok()) return StoreProblem(ended, request);
+    }
+    HttpResponse response = Redirect("/login");
+    response.SetHeader("Set-Cookie", SessionCookie(context_.options, ""));
+    return response;
+  }
+
   HttpResponse Asset(const RoutedRequest& request) const {
     const std::string& relative = request.path_params.at("path");
     HttpResponse response = File(relative, request);
@@ -137,31 +153,30 @@ class WebRoutes {
   }
 
  private:
-  // True for a token with a role; a store failure leaves a 500 problem in *failed.
-  bool Valid(const std::string& token, const RoutedRequest& request,
-             std::optional<HttpResponse>* failed) const {
-    if (token.empty()) return false;
-    StatusOr<std::optional<storage::Role>> role = verify_(token);
-    if (!role.ok()) {
-      *failed = ProblemResponse(500, role.status().message(), request.http.target);
-      return false;
-    }
-    return role->has_value();
-  }
-
+  // A valid token starts a session: the cookie gets its id, never the token. The browser's
+  // previous session, if any, ends.
   HttpResponse SignIn(const std::string& token, const RoutedRequest& request) const {
-    std::optional<HttpResponse> failed;
-    if (!IsCookieSafe(token) || !Valid(token, request, &failed)) {
-      if (failed) return *failed;
+    const std::string refusal = SignInRefusal(request, context_.options);
+    if (!refusal.empty()) return ProblemResponse(403, refusal, request.http.target);
+    StatusOr<storage::TokenRecord> record = context_.store().FindTokenByHash(Sha256Hex(token));
+    if (!record.ok()) {
+      if (record.status().code() != StatusCode::kNotFound) {
+        return StoreProblem(record.status(), request);
+      }
       HttpResponse response = LoginFormWithError(request);
       response.SetHeader("Cache-Control", "no-store");
       return response;
     }
+    StatusOr<std::string> session = CreateSession(context_, record->id);
+    if (!session.ok()) return StoreProblem(session.status(), request);
+    const Credential previous = RequestCredential(request.http);
+    if (previous.kind == Credential::Kind::kSession) {
+      if (Status ended = EndSession(context_, previous.secret); !ended.ok()) {
+        return StoreProblem(ended, request);
+      }
+    }
     HttpResponse response = Redirect("/");
-    // HttpOnly: page scripts cannot read it; SameSite=Strict: other sites' pages cannot make
-    // the browser send it (no cross-site request forgery with it). A session cookie.
-    response.SetHeader("Set-Cookie", std::string(kTokenCookie) + "=" + token +
-                                         "; Path=/; HttpOnly; SameSite=Strict");
+    response.SetHeader("Set-Cookie", SessionCookie(context_.options, *session));
     return response;
   }
 
@@ -200,7 +215,7 @@ class WebRoutes {
     };
     if (!IsPlainRelativePath(relative)) return missing();
     std::error_code ec;
-    const fs::path root = fs::canonical(web_dir_, ec);
+    const fs::path root = fs::canonical(context_.options.web_dir, ec);
     if (ec) return missing();
     const fs::path file = fs::canonical(root / relative, ec);
     // A symbolic link inside the web dir must not lead out of it either.
@@ -222,19 +237,20 @@ class WebRoutes {
     return response;
   }
 
-  const std::string web_dir_;
-  const TokenVerifier verify_;
+  const ServiceContext context_;
+  const CallerRole caller_role_;
 };
 
 }  // namespace
 
-void AddWebRoutes(const ServiceContext& context, TokenVerifier verify, std::vector<Route>* routes) {
+void AddWebRoutes(const ServiceContext& context, CallerRole caller_role,
+                  std::vector<Route>* routes) {
   if (context.options.web_dir.empty()) return;
-  auto web = std::make_shared<const WebRoutes>(context.options.web_dir, std::move(verify));
+  auto web = std::make_shared<const WebRoutes>(context, std::move(caller_role));
   routes->push_back({"GET",
                      "/",
                      std::nullopt,
-                     "The dashboard page (needs the furrow_token cookie or a bearer token; "
+                     "The dashboard page (needs the furrow_session cookie or a bearer token; "
                      "otherwise 303 to /login)",
                      {200, 303, 404},
                      "",
@@ -244,8 +260,9 @@ void AddWebRoutes(const ServiceContext& context, TokenVerifier verify, std::vect
   routes->push_back({"GET",
                      "/login",
                      std::nullopt,
-                     "The dashboard's login form; with ?token= it signs in like the POST",
-                     {200, 303, 401, 404},
+                     "The dashboard's login form; with ?token= (opened directly: "
+                     "Sec-Fetch-Site: none) it signs in like the POST",
+                     {200, 303, 401, 403, 404},
                      "",
                      "",
                      {},
@@ -253,13 +270,24 @@ void AddWebRoutes(const ServiceContext& context, TokenVerifier verify, std::vect
   routes->push_back({"POST",
                      "/login",
                      std::nullopt,
-                     "Sign in with a form field token=: sets the HttpOnly, SameSite=Strict "
-                     "furrow_token cookie and redirects to / (303), or shows the form again (401)",
-                     {303, 400, 401, 415},
+                     "Sign in with a form field token= from furrowd's own page: starts a session, "
+                     "sets its HttpOnly, SameSite=Strict furrow_session cookie and redirects to / "
+                     "(303), or shows the form again (401)",
+                     {303, 400, 401, 403, 415},
                      "",
                      "",
                      {},
                      [web](const RoutedRequest& r) { return web->LoginPost(r); }});
+  routes->push_back({"POST",
+                     "/logout",
+                     std::nullopt,
+                     "Sign out from furrowd's own page: ends the session, removes the cookie and "
+                     "redirects to /login (303)",
+                     {303, 403},
+                     "",
+                     "",
+                     {},
+                     [web](const RoutedRequest& r) { return web->Logout(r); }});
   routes->push_back({"GET",
                      "/static/{path...}",
                      std::nullopt,

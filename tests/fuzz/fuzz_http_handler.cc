@@ -2,9 +2,9 @@
 // (server::ParseHttpRequest: the Beast parser and translation of server/http_server.cc) ->
 // api::Service::Handle over a real SQLite store in a temporary directory (one per process).
 // The first byte picks how credentials go in, after the request line: none, the admin token as
-// `Authorization: Bearer` (also lower-case, doubled, or a wrong token), a viewer token, the
-// dashboard's cookie, or a Basic header. Properties: Handle() never throws or crashes, answers
-// a status between 100 and 599 that is never 500, and every error (>= 400) is
+// `Authorization: Bearer` (also lower-case, doubled, or a wrong token), a viewer token, an
+// admin's dashboard session cookie, or a Basic header. Properties: Handle() never throws or
+// crashes, answers a status between 100 and 599 that is never 500, and every error (>= 400) is
 // application/problem+json.
 #include <cstddef>
 #include <cstdint>
@@ -26,7 +26,7 @@ struct Daemon {
   std::filesystem::path dir;
   std::unique_ptr<storage::Store> store;
   std::unique_ptr<api::Service> service;
-  std::string admin_token, viewer_token;
+  std::string admin_token, viewer_token, admin_session;
 };
 
 Daemon& TheDaemon() {
@@ -45,8 +45,18 @@ Daemon& TheDaemon() {
     Check(admin.ok() && viewer.ok(), "cannot create the tokens");
     d->admin_token = *admin;
     d->viewer_token = *viewer;
+    // A session as a sign-in stores it: the cookie's id, its hash in the store.
+    d->admin_session = "fuzz-session";
+    auto admin_record = d->store->FindTokenByHash(api::Sha256Hex(d->admin_token));
+    Check(admin_record.ok(), "cannot read the admin token");
+    storage::SessionRecord session;
+    session.hash = api::Sha256Hex(d->admin_session);
+    session.token_id = admin_record->id;
+    session.expires_unix_ms = INT64_MAX;
+    Check(d->store->InsertSession(session).ok(), "cannot store the session");
     api::ServiceOptions service;
     service.store = d->store.get();
+    service.session_lifetime_s = 3600;
     d->service = api::NewService(service);
     std::atexit([] {
       std::error_code ignored;
@@ -73,7 +83,7 @@ std::string Credentials(std::uint8_t variant, const Daemon& d) {
     case 5:
       return "Authorization: Bearer " + d.viewer_token + "\r\n";
     case 6:
-      return "Cookie: a=1; furrow_token=" + d.admin_token + "\r\n";
+      return "Cookie: a=1; furrow_session=" + d.admin_session + "\r\n";
     default:
       return "Authorization: Basic YWRtaW46YWRtaW4=\r\n";
   }

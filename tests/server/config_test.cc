@@ -64,6 +64,26 @@ TEST_F(ConfigTest, DefaultsServe) {
   EXPECT_EQ(options.threads, 4);
 }
 
+TEST_F(ConfigTest, SessionLifetimeHasADefaultAFlagAnEnvironmentVariableAndBounds) {
+  EXPECT_EQ(Parse({})->config.session_lifetime_s, 12 * 3600);
+  EXPECT_EQ(Parse({"--session-lifetime-s", "600"})->config.session_lifetime_s, 600);
+  env_["FURROW_SESSION_LIFETIME_S"] = "900";
+  EXPECT_EQ(Parse({})->config.session_lifetime_s, 900);
+  EXPECT_EQ(
+      Parse({"--config", WriteConfig("session-lifetime-s = 120\n")})->config.session_lifetime_s,
+      900);  // the environment over the file
+  env_.clear();
+  for (const char* bad : {"0", "59", "-1", "31708801", "12h"}) {
+    auto inv = Parse({"--session-lifetime-s", bad});
+    EXPECT_FALSE(inv.ok()) << bad;
+    if (!inv.ok()) {
+      EXPECT_NE(inv.status().message().find("session-lifetime-s"), std::string::npos)
+          << inv.status().message();
+    }
+  }
+  EXPECT_NE(Parse({"--help"})->help_text.find("FURROW_SESSION_LIFETIME_S"), std::string::npos);
+}
+
 TEST_F(ConfigTest, PrecedenceIsFlagThenEnvironmentThenFileThenDefault) {
   const std::string file = WriteConfig(
       "listen = \"127.0.0.1:1111\"\nthreads = 3\nidle-timeout-s = 7\nsync = \"full\"\n");

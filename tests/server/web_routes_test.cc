@@ -1,7 +1,7 @@
 // The dashboard's routes against a real furrowd serving a web dir of the test's own: content
 // types and caching of the static files, no way out of the web dir, the login form and its
-// cookie, the page behind it, cookie authentication of the API, and the charts' LTTB
-// downsampling of telemetry.
+// session cookie, the page behind it, cookie authentication of the API (same-origin writes
+// only), sign-out, and the charts' LTTB downsampling of telemetry.
 #include <stdlib.h>
 
 #include <filesystem>
@@ -62,9 +62,18 @@ class WebRoutesTest : public ApiTest {
     return Call("GET", target, "", "", std::move(headers));
   }
 
-  ClientResponse PostForm(const std::string& body) {
-    return Call("POST", "/login", "", body,
-                {{"Content-Type", "application/x-www-form-urlencoded"}});
+  // The form POST of furrowd's own login page, as a browser sends it.
+  ClientResponse PostForm(const std::string& body,
+                          HeaderList headers = {{"Sec-Fetch-Site", "same-origin"}}) {
+    headers.emplace_back("Content-Type", "application/x-www-form-urlencoded");
+    return Call("POST", "/login", "", body, std::move(headers));
+  }
+
+  // The Cookie header of a browser signed in with `token`.
+  HeaderList SignedIn(const std::string& token) {
+    ClientResponse signed_in = PostForm("token=" + token);
+    EXPECT_EQ(signed_in.status, 303) << signed_in.body;
+    return {{"Cookie", CookieOf(signed_in)}};
   }
 
   static std::string CookieOf(const ClientResponse& response) {
@@ -120,13 +129,15 @@ TEST_F(WebRoutesTest, ThePageNeedsATokenAndRedirectsToTheLogin) {
   ClientResponse anonymous = Get("/");
   EXPECT_EQ(anonymous.status, 303);
   EXPECT_EQ(anonymous.Header("Location"), "/login");
-  EXPECT_EQ(Get("/", {{"Cookie", "furrow_token=fw_wrong"}}).status, 303);
+  EXPECT_EQ(Get("/", {{"Cookie", "furrow_session=wrong"}}).status, 303);
+  EXPECT_EQ(Get("/", {{"Cookie", "furrow_session=" + viewer_}}).status, 303);  // not a session
   ClientResponse with_bearer = Call("GET", "/", viewer_);
   EXPECT_EQ(with_bearer.status, 200);
   EXPECT_EQ(with_bearer.body, "<!doctype html><title>Furrow</title>");
   EXPECT_EQ(with_bearer.Header("Content-Type"), "text/html; charset=utf-8");
   EXPECT_NE(with_bearer.Header("Cache-Control").find("no-cache"), std::string::npos);
-  ClientResponse with_cookie = Get("/", {{"Cookie", "theme=dark; furrow_token=" + viewer_}});
+  const std::string session = SignedIn(viewer_).front().second;
+  ClientResponse with_cookie = Get("/", {{"Cookie", "theme=dark; " + session}});
   EXPECT_EQ(with_cookie.status, 200);
   ClientResponse login = Get("/login");
   EXPECT_EQ(login.status, 200);
@@ -134,37 +145,71 @@ TEST_F(WebRoutesTest, ThePageNeedsATokenAndRedirectsToTheLogin) {
   EXPECT_EQ(login.Header("Content-Type"), "text/html; charset=utf-8");
 }
 
-TEST_F(WebRoutesTest, LoginSetsAnHttpOnlyStrictCookieThatAuthenticatesTheApi) {
+TEST_F(WebRoutesTest, LoginSetsAnHttpOnlyStrictSessionCookieThatAuthenticatesTheApi) {
   ClientResponse signed_in = PostForm("token=" + viewer_);
   ASSERT_EQ(signed_in.status, 303) << signed_in.body;
   EXPECT_EQ(signed_in.Header("Location"), "/");
   const std::string set_cookie = signed_in.Header("Set-Cookie");
-  EXPECT_EQ(CookieOf(signed_in), "furrow_token=" + viewer_);
+  EXPECT_EQ(CookieOf(signed_in).rfind("furrow_session=", 0), 0u) << set_cookie;
+  EXPECT_EQ(set_cookie.find(viewer_), std::string::npos) << "the cookie carries the token";
   EXPECT_NE(set_cookie.find("; HttpOnly"), std::string::npos) << set_cookie;
   EXPECT_NE(set_cookie.find("; SameSite=Strict"), std::string::npos) << set_cookie;
   EXPECT_NE(set_cookie.find("; Path=/"), std::string::npos) << set_cookie;
+  EXPECT_NE(set_cookie.find("; Max-Age=43200"), std::string::npos) << set_cookie;
   const HeaderList cookie = {{"Cookie", CookieOf(signed_in)}};
   EXPECT_EQ(Get("/", cookie).status, 200);
   EXPECT_EQ(Get("/v1/fields", cookie).status, 200);
   // The cookie carries the token's role, no more.
   ExpectProblem(Call("POST", "/v1/tokens", "", R"({"role":"admin"})",
-                     {{"Cookie", CookieOf(signed_in)}, {"Content-Type", "application/json"}}),
-                403);
-  // The link furrowd prints: GET /login?token=.
-  ClientResponse link = Get("/login?token=" + admin_);
+                     {{"Cookie", CookieOf(signed_in)},
+                      {"Sec-Fetch-Site", "same-origin"},
+                      {"Content-Type", "application/json"}}),
+                403, "", "role");
+  // The link furrowd prints, GET /login?token=, opened from a terminal.
+  ClientResponse link = Get("/login?token=" + admin_, {{"Sec-Fetch-Site", "none"}});
   EXPECT_EQ(link.status, 303);
-  EXPECT_EQ(CookieOf(link), "furrow_token=" + admin_);
+  EXPECT_EQ(Get("/v1/tokens", {{"Cookie", CookieOf(link)}}).status, 200);
+  // Followed from another site's page, it signs nobody in.
+  ClientResponse followed = Get("/login?token=" + admin_, {{"Sec-Fetch-Site", "cross-site"}});
+  ExpectProblem(followed, 403, "", "Sec-Fetch-Site");
+  EXPECT_FALSE(followed.HasHeader("Set-Cookie"));
   // API routes stay problem+json 401 for a bad cookie, as for a bad bearer token.
-  ExpectProblem(Get("/v1/fields", {{"Cookie", "furrow_token=fw_wrong"}}), 401);
+  ExpectProblem(Get("/v1/fields", {{"Cookie", "furrow_session=wrong"}}), 401);
   ExpectProblem(Get("/v1/fields"), 401, "", "cookie");
   // An Authorization header wins over the cookie, even a wrong one.
   ExpectProblem(Call("GET", "/v1/fields", "fw_wrong", "", cookie), 401);
 }
 
+TEST_F(WebRoutesTest, CookieWritesMustComeFromFurrowdsOwnPages) {
+  const int64_t mission = CreateMission(CreateField(PaperFieldJson()));
+  const std::string cancel = "/v1/missions/" + std::to_string(mission) + "/cancel";
+  HeaderList foreign = SignedIn(operator_);
+  foreign.emplace_back("Origin", "http://127.0.0.1:1");  // a page on another port
+  ExpectProblem(Call("POST", cancel, "", "", foreign), 403, "", "Origin");
+  EXPECT_EQ(Json(Call("GET", "/v1/missions/" + std::to_string(mission), viewer_))["status"],
+            "planned");
+  HeaderList own = SignedIn(operator_);
+  own.emplace_back("Sec-Fetch-Site", "same-origin");
+  ClientResponse cancelled = Call("POST", cancel, "", "", own);
+  EXPECT_EQ(cancelled.status, 202) << cancelled.body;
+  EXPECT_EQ(Json(cancelled)["status"], "cancelled");
+}
+
+TEST_F(WebRoutesTest, SignOutEndsTheSession) {
+  HeaderList cookie = SignedIn(viewer_);
+  ASSERT_EQ(Get("/v1/fields", cookie).status, 200);
+  cookie.emplace_back("Sec-Fetch-Site", "same-origin");
+  ClientResponse out = Call("POST", "/logout", "", "", cookie);
+  EXPECT_EQ(out.status, 303) << out.body;
+  EXPECT_EQ(out.Header("Location"), "/login");
+  EXPECT_NE(out.Header("Set-Cookie").find("Max-Age=0"), std::string::npos);
+  ExpectProblem(Get("/v1/fields", cookie), 401, "", "sign in again");
+}
+
 TEST_F(WebRoutesTest, ABadTokenShowsTheFormAgainWithTheError) {
   for (const ClientResponse& response :
        {PostForm("token=fw_wrong"), PostForm("token="), PostForm("other=1"),
-        PostForm("token=a%3Bb%3D"), Get("/login?token=fw_wrong")}) {
+        PostForm("token=a%3Bb%3D"), Get("/login?token=fw_wrong", {{"Sec-Fetch-Site", "none"}})}) {
     EXPECT_EQ(response.status, 401) << response.body;
     EXPECT_FALSE(response.HasHeader("Set-Cookie"));
     EXPECT_EQ(response.Header("Content-Type"), "text/html; charset=utf-8");
@@ -173,13 +218,18 @@ TEST_F(WebRoutesTest, ABadTokenShowsTheFormAgainWithTheError) {
         << response.body;
   }
   ExpectProblem(Call("POST", "/login", "", "{\"token\":\"x\"}"), 415);
+  ExpectProblem(PostForm("token=" + viewer_, {{"Origin", "http://elsewhere"}}), 403, "", "Origin");
   ExpectProblem(PostForm("token=%zz"), 400);
 }
 
 TEST_F(WebRoutesTest, DashboardRoutesAreDocumentedAsInternal) {
   const json document = Json(Call("GET", "/v1/openapi.json", viewer_));
-  for (const auto& [path, method] : std::vector<std::pair<std::string, std::string>>{
-           {"/", "get"}, {"/login", "get"}, {"/login", "post"}, {"/static/{path...}", "get"}}) {
+  for (const auto& [path, method] :
+       std::vector<std::pair<std::string, std::string>>{{"/", "get"},
+                                                        {"/login", "get"},
+                                                        {"/login", "post"},
+                                                        {"/logout", "post"},
+                                                        {"/static/{path...}", "get"}}) {
     EXPECT_EQ(document["paths"][path][method].value("x-furrow-internal", false), true)
         << path << " " << method;
   }

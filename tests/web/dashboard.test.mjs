@@ -251,10 +251,18 @@ test('a request without a token lands on the login page, which signs in', async 
   await page.locator('#login-form [type=submit]').click();
   await page.waitForURL((url) => url.pathname === '/');
   const cookies = await anonymous.cookies();
-  const cookie = cookies.find((c) => c.name === 'furrow_token');
-  assert.ok(cookie, 'the login sets the furrow_token cookie');
+  const cookie = cookies.find((c) => c.name === 'furrow_session');
+  assert.ok(cookie, 'the login sets the furrow_session cookie');
+  assert.notEqual(cookie.value, state.viewerToken, 'the cookie carries the token');
   assert.equal(cookie.httpOnly, true);
   assert.equal(cookie.sameSite, 'Strict');
+  assertNoErrors(page);
+  // Sign out: the session ends, the cookie goes, the page needs a sign-in again.
+  await page.locator('#sign-out').click();
+  await page.waitForURL((url) => url.pathname === '/login');
+  assert.ok(!(await anonymous.cookies()).some((c) => c.name === 'furrow_session'));
+  await page.goto(`${state.base}/`);
+  assert.equal(new URL(page.url()).pathname, '/login');
   assertNoErrors(page);
   await anonymous.close();
 });

@@ -30,6 +30,14 @@ struct ServiceOptions {
   // The dashboard's files (index.html, login.html, assets), served at /, /login and /static/;
   // "" serves no dashboard.
   std::string web_dir;
+  // A browser session (signing in at /login) lasts this long; furrowd sets it from
+  // --session-lifetime-s (server/config.cc holds the default). At 0 a session ends at once.
+  int64_t session_lifetime_s = 0;
+  // The wall clock that ages sessions (they outlive restarts, so not a steady clock).
+  storage::UnixMsClock now_unix_ms = storage::SystemUnixMsClock();
+  // The server serves HTTPS: the session cookie is Secure and furrowd's own origin, which
+  // cookie-authenticated writes must come from, is https://HOST instead of http://HOST.
+  bool https = false;
 };
 
 class Service : public HttpHandler {
