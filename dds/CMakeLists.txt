@@ -9,7 +9,8 @@ furrow_generate_idl(furrow_fleet_types IDL_FILES ${CMAKE_CURRENT_SOURCE_DIR}/idl
 file(GLOB FURROW_DDS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(furrow_dds ${FURROW_DDS_SOURCES})
 target_include_directories(furrow_dds PUBLIC include PRIVATE src)
-target_link_libraries(furrow_dds PUBLIC furrow_engine PRIVATE furrow_fleet_types Threads::Threads)
+target_link_libraries(furrow_dds PUBLIC furrow_engine PRIVATE furrow_fleet_types Threads::Threads
+  OpenSSL::Crypto)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/agent/CMakeLists.txt)
   add_subdirectory(agent)

@@ -2,13 +2,17 @@
 // only what a robot says for itself.
 #include "dds/fleet_link.h"
 
+#include <chrono>
+#include <condition_variable>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -42,6 +46,13 @@ class WriterPartitions : public fdds::DomainParticipantListener {
     } else {
       partitions_[guid] = info.info.m_qos.m_partition.getNames();
     }
+  }
+
+  // Forgets every writer (those of a participant about to be deleted).
+  void Clear() {
+    std::lock_guard lock(mu_);
+    partitions_.clear();
+    rejected_.clear();
   }
 
   // True when the sample's writer publishes in "robot.<robot_id>" and no other partition;
@@ -102,6 +113,25 @@ class AliveTracker {
     if (it != writer_robot_.end()) MarkAlive(writer, it->second);
   }
 
+  // The reader is about to be recreated: every robot alive now is rejoining, reported neither
+  // offline while its writers match again nor online when they have.
+  void BeginRejoin() {
+    std::lock_guard lock(mu_);
+    for (const auto& [robot_id, alive] : alive_writers_) {
+      if (!alive.empty()) rejoining_.insert(robot_id);
+    }
+    alive_writers_.clear();
+  }
+
+  // The robots still rejoining are offline.
+  void EndRejoin() {
+    std::lock_guard lock(mu_);
+    for (const std::string& robot_id : rejoining_) {
+      if (notify_) notify_(robot_id, false);
+    }
+    rejoining_.clear();
+  }
+
   // The writer's lease expired (forget = false) or it is gone (forget = true).
   void Lost(const InstanceHandle_t& writer, bool forget) {
     std::lock_guard lock(mu_);
@@ -118,7 +148,7 @@ class AliveTracker {
     std::set<InstanceHandle_t>& alive = alive_writers_[robot_id];
     bool was_alive = !alive.empty();
     alive.insert(writer);
-    if (!was_alive && notify_) notify_(robot_id, true);
+    if (!was_alive && rejoining_.erase(robot_id) == 0 && notify_) notify_(robot_id, true);
   }
 
   std::function<void(const std::string&, bool)> notify_;
@@ -126,6 +156,7 @@ class AliveTracker {
   std::mutex mu_;
   std::map<InstanceHandle_t, std::string> writer_robot_;
   std::map<std::string, std::set<InstanceHandle_t>> alive_writers_;
+  std::set<std::string> rejoining_;
 };
 
 class StateListener : public internal::TakeListener<msg::RobotState, RobotState> {
@@ -173,7 +204,15 @@ class FleetLinkImpl final : public FleetLink {
           if (on_telemetry) on_telemetry(batch);
         }) {}
 
-  ~FleetLinkImpl() override { internal::DestroyParticipant(participant_); }
+  ~FleetLinkImpl() override {
+    {
+      std::lock_guard lock(rejoin_mu_);
+      stopping_ = true;
+    }
+    rejoin_cv_.notify_all();
+    if (rejoin_thread_.joinable()) rejoin_thread_.join();
+    internal::DestroyParticipant(participant_);
+  }
 
   Status Init() {
     StatusOr<fdds::DomainParticipant*> participant =
@@ -224,6 +263,24 @@ class FleetLinkImpl final : public FleetLink {
     return Write(ack.robot_id, &RobotWriters::ack, ToMsg(ack));
   }
 
+  Status Reload() override {
+    std::lock_guard lock(writers_mu_);
+    tracker_.BeginRejoin();
+    // The old participant goes first: both would share the listeners, and the old one's
+    // removals would erase what the new one discovers.
+    internal::DestroyParticipant(participant_);
+    participant_ = nullptr;
+    robots_.clear();
+    writers_.Clear();
+    Status st = Init();
+    if (!st.ok()) {
+      internal::DestroyParticipant(participant_);
+      participant_ = nullptr;
+    }
+    ArmRejoinDeadline();
+    return st;
+  }
+
  private:
   static DdsOptions WithDefaults(DdsOptions options) {
     if (options.participant_name.empty()) options.participant_name = "furrowd";
@@ -236,6 +293,34 @@ class FleetLinkImpl final : public FleetLink {
     fdds::DataWriter* command = nullptr;
     fdds::DataWriter* ack = nullptr;
   };
+
+  void ArmRejoinDeadline() {
+    std::lock_guard lock(rejoin_mu_);
+    rejoin_deadline_ = std::chrono::steady_clock::now() +
+                       std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                           std::chrono::duration<double>(kRejoinAfterReloadS));
+    if (!rejoin_thread_.joinable()) rejoin_thread_ = std::thread([this] { RejoinLoop(); });
+    rejoin_cv_.notify_all();
+  }
+
+  // Ends each reload's rejoin window at its deadline (a later reload moves the deadline).
+  void RejoinLoop() {
+    std::unique_lock lock(rejoin_mu_);
+    while (!stopping_) {
+      if (!rejoin_deadline_) {
+        rejoin_cv_.wait(lock, [&] { return stopping_ || rejoin_deadline_; });
+        continue;
+      }
+      const std::chrono::steady_clock::time_point due = *rejoin_deadline_;
+      if (rejoin_cv_.wait_until(lock, due, [&] { return stopping_ || rejoin_deadline_ != due; })) {
+        continue;
+      }
+      rejoin_deadline_.reset();
+      lock.unlock();
+      tracker_.EndRejoin();
+      lock.lock();
+    }
+  }
 
   template <typename Msg>
   Status Write(const std::string& robot_id, fdds::DataWriter* RobotWriters::*which, Msg msg) {
@@ -254,6 +339,9 @@ class FleetLinkImpl final : public FleetLink {
   StatusOr<RobotWriters*> WritersFor(const std::string& robot_id) {
     auto it = robots_.find(robot_id);
     if (it != robots_.end()) return &it->second;
+    if (participant_ == nullptr) {
+      return Status::Internal("the fleet link has no DDS participant (its reload failed)");
+    }
     fdds::PublisherQos pub_qos;
     pub_qos.partition().push_back(internal::RobotPartition(robot_id).c_str());
     fdds::Publisher* publisher = participant_->create_publisher(pub_qos);
@@ -285,8 +373,14 @@ class FleetLinkImpl final : public FleetLink {
   fdds::Topic* telemetry_topic_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
 
-  std::mutex writers_mu_;
+  std::mutex writers_mu_;  // also held by Reload(), so that no write meets a half-made link
   std::map<std::string, RobotWriters> robots_;
+
+  std::mutex rejoin_mu_;
+  std::condition_variable rejoin_cv_;
+  std::optional<std::chrono::steady_clock::time_point> rejoin_deadline_;
+  bool stopping_ = false;
+  std::thread rejoin_thread_;  // made by the first Reload()
 };
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <memory>
 #include <vector>
 
+#include "dds/robot_certificates.h"
 #include "dds_common.h"
 #include "furrow_fleetPubSubTypes.h"
 
@@ -105,6 +106,11 @@ Status ApplySecurity(const DdsOptions& options, fdds::DomainParticipantQos* qos)
                                      "deploy/dds-security/make-certs.sh)");
     }
     properties.emplace_back(file.property, "file://" + path.string());
+  }
+  // The revocation list of `furrowd robot revoke`: the handshake refuses the certificates on it.
+  const std::filesystem::path crl = dir / kIdentityCrlFile;
+  if (std::filesystem::exists(crl, ec)) {
+    properties.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_crl", "file://" + crl.string());
   }
   return Status::Ok();
 }

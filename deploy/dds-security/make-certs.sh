@@ -8,7 +8,10 @@
 #   governance.xml / .p7s      the domain rules, and their S/MIME signed form that DDS reads
 #   permissions.xml / .p7s     one grant per identity, and their S/MIME signed form
 #   ca/*.key.pem               the CAs' private keys: keep them on the machine that makes certs
+#   identity_ca.crl.pem        revoked identities, written by `furrowd robot revoke` (not here)
 # A robot needs only the two CA certificates, the two .p7s documents and its own cert and key.
+# `furrowd robot enroll ID` adds one robot to such a folder later, `furrowd robot revoke ID`
+# removes one.
 #
 # Usage: make-certs.sh [--force] [--days N] DIR ROBOT_ID...
 # A DIR that already holds these files is refused (exit 1) unless --force is given, which replaces
@@ -55,8 +58,8 @@ if [ -e "$dir/identity_ca.cert.pem" ] || [ -e "$dir/permissions_ca.cert.pem" ] |
   fi
   echo "make-certs: --force: replacing every DDS security file in $dir"
   rm -rf "$dir/ca"
-  rm -f "$dir"/*.cert.pem "$dir"/*.key.pem "$dir"/governance.xml "$dir"/governance.p7s \
-    "$dir"/permissions.xml "$dir"/permissions.p7s
+  rm -f "$dir"/*.cert.pem "$dir"/*.key.pem "$dir"/*.crl.pem "$dir"/governance.xml \
+    "$dir"/governance.p7s "$dir"/permissions.xml "$dir"/permissions.p7s
 fi
 mkdir -m 700 "$dir/ca"
 umask 077  # private keys readable by their owner only
@@ -139,6 +142,7 @@ EOF
 # literal "robot.*"); a robot's grant names only its own partition.
 not_before="$(date -u -d '-1 day' +%Y-%m-%dT%H:%M:%S)"
 not_after="$(date -u -d "+$days days" +%Y-%m-%dT%H:%M:%S)"
+# `furrowd robot enroll` writes a robot's grant in this same form (dds/src/robot_certificates.cc).
 grant() {  # NAME PARTITION PUBLISHED_TOPICS SUBSCRIBED_TOPICS
   local pub="" sub="" t
   for t in $3; do pub+="<topic>$t</topic>"; done

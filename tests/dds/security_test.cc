@@ -2,9 +2,11 @@
 // signed documents from the real deploy/dds-security/make-certs.sh. A secured robot and furrowd
 // exchange everything; a participant without a certificate hears and reaches nothing; a robot's
 // identity cannot read or write another robot's partition; and furrowd drops what a writer says
-// for a robot other than its partition's, secured or not.
+// for a robot other than its partition's, secured or not. A robot enrolled later into the folder
+// joins; once revoked and the fleet side reloaded, it is refused even with the files it kept.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -14,11 +16,13 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "dds/fleet_link.h"
+#include "dds/robot_certificates.h"
 #include "dds/robot_link.h"
 #include "dds/security_certs.h"
 #include "dds_common.h"
@@ -55,6 +59,7 @@ struct FleetRecorder {
   std::mutex mu;
   std::vector<RobotState> states;
   std::vector<std::string> alive;
+  std::vector<std::string> offline;
   std::vector<TelemetryBatch> batches;
   std::vector<RejectedSample> rejected;
 
@@ -66,7 +71,7 @@ struct FleetRecorder {
     };
     callbacks.on_robot_alive = [this](const std::string& id, bool up) {
       std::lock_guard lock(mu);
-      if (up) alive.push_back(id);
+      (up ? alive : offline).push_back(id);
     };
     callbacks.on_telemetry = [this](const TelemetryBatch& b) {
       std::lock_guard lock(mu);
@@ -90,6 +95,17 @@ struct FleetRecorder {
   bool HeardFrom(const std::string& id) {
     for (const std::string& heard : Heard()) {
       if (heard == id) return true;
+    }
+    return false;
+  }
+  bool WentOffline(const std::string& id) {
+    std::lock_guard lock(mu);
+    return std::find(offline.begin(), offline.end(), id) != offline.end();
+  }
+  bool HasStateOf(const std::string& id, int64_t mission_id) {
+    std::lock_guard lock(mu);
+    for (const RobotState& s : states) {
+      if (s.robot_id == id && s.mission_id == mission_id) return true;
     }
     return false;
   }
@@ -117,6 +133,13 @@ struct RobotRecorder {
   std::size_t count() {
     std::lock_guard lock(mu);
     return missions.size();
+  }
+  bool Has(int64_t mission_id) {
+    std::lock_guard lock(mu);
+    for (const MissionOrder& m : missions) {
+      if (m.mission_id == mission_id) return true;
+    }
+    return false;
   }
 };
 
@@ -406,6 +429,155 @@ TEST(DdsSecurity, CertificateOfAnotherCaIsRefused) {
   auto robot = Robot("r1", Dds(certs.dir()), &heard);
   ASSERT_FALSE(robot.ok());
   EXPECT_EQ(robot.status().code(), StatusCode::kInternal) << robot.status().ToString();
+}
+
+// A copy of the security folder, as a robot keeps it: its files stay when the folder changes.
+std::string CopyOfFolder(const std::string& dir, const std::string& name) {
+  const std::string copy = std::filesystem::path(dir).parent_path().string() + "/" + name;
+  std::filesystem::copy(dir, copy, std::filesystem::copy_options::recursive);
+  return copy;
+}
+
+std::string FileText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// One robot's exchange with the fleet: a state for `mission_id` heard by furrowd, the order for
+// `mission_id` taken by the robot.
+bool Exchanges(FleetLink& fleet, FleetRecorder& fleet_heard, RobotLink& robot,
+               RobotRecorder& robot_heard, const std::string& id, int64_t mission_id) {
+  RobotState state;
+  state.robot_id = id;
+  state.mission_id = mission_id;
+  EXPECT_TRUE(robot.PublishState(state).ok());
+  EXPECT_TRUE(fleet.SendMission(Order(id, mission_id)).ok());
+  return WaitUntil(
+      [&] { return fleet_heard.HasStateOf(id, mission_id) && robot_heard.Has(mission_id); },
+      kTimeoutS);
+}
+
+TEST(DdsSecurity, EnrolledRobotJoinsAndRevokedRobotIsRefusedAfterReload) {
+  TestCerts certs({"r1"});
+  ASSERT_TRUE(certs.ok()) << certs.log();
+  // r1 keeps the files of before the enrollment: the re-signed permissions.p7s is not needed.
+  const std::string r1_files = CopyOfFolder(certs.dir(), "r1-files");
+  const std::string r1_cert = FileText(certs.dir() + "/robot.r1.cert.pem");
+  auto enrolled = EnrollRobot(certs.dir(), "r3");
+  ASSERT_TRUE(enrolled.ok()) << enrolled.status().ToString();
+  EXPECT_EQ(enrolled->identity, "robot.r3");
+  auto not_after = RobotCertificateNotAfter(certs.dir(), "r3");
+  ASSERT_TRUE(not_after.ok()) << not_after.status().ToString();
+  EXPECT_EQ(*not_after, enrolled->not_after);
+  EXPECT_EQ(FileText(certs.dir() + "/robot.r1.cert.pem"), r1_cert);
+  const std::string r3_files = CopyOfFolder(certs.dir(), "r3-files");
+
+  FleetRecorder fleet_heard;
+  auto fleet = FleetLink::Create(Dds(certs.dir()), fleet_heard.Callbacks());
+  ASSERT_TRUE(fleet.ok()) << fleet.status().ToString();
+  RobotRecorder r1_heard, r3_heard;
+  auto r1 = Robot("r1", Dds(r1_files), &r1_heard);
+  ASSERT_TRUE(r1.ok()) << r1.status().ToString();
+  auto r3 = Robot("r3", Dds(r3_files), &r3_heard);
+  ASSERT_TRUE(r3.ok()) << r3.status().ToString();
+  ASSERT_TRUE(Exchanges(**fleet, fleet_heard, **r1, r1_heard, "r1", 1));
+  ASSERT_TRUE(Exchanges(**fleet, fleet_heard, **r3, r3_heard, "r3", 3));
+
+  auto revoked = RevokeRobot(certs.dir(), "r3");
+  ASSERT_TRUE(revoked.ok()) << revoked.status().ToString();
+  EXPECT_FALSE(std::filesystem::exists(certs.dir() + "/robot.r3.cert.pem"));
+  EXPECT_EQ(RobotCertificateNotAfter(certs.dir(), "r3").status().code(), StatusCode::kNotFound);
+  const Clock::time_point reloaded = Clock::now();
+  ASSERT_TRUE((*fleet)->Reload().ok());
+
+  // r1 works on, never reported offline; r3, running on with what it kept, hears nothing, is
+  // heard no more, and is reported offline once the rejoin window ends.
+  ASSERT_TRUE(Exchanges(**fleet, fleet_heard, **r1, r1_heard, "r1", 11));
+  RobotState state;
+  state.robot_id = "r3";
+  state.mission_id = 13;
+  ASSERT_TRUE((*r3)->PublishState(state).ok());
+  ASSERT_TRUE((*r3)->SendTelemetry(13, Samples(0, 5)).ok());
+  ASSERT_TRUE((*fleet)->SendMission(Order("r3", 13)).ok());
+  // A fresh participant from r3's kept files is refused too.
+  RobotRecorder r3_again_heard;
+  auto r3_again = Robot("r3", Dds(r3_files), &r3_again_heard);
+  ASSERT_TRUE(r3_again.ok()) << r3_again.status().ToString();
+  ASSERT_TRUE(WaitUntil([&] { return fleet_heard.WentOffline("r3"); }, kRejoinAfterReloadS + 5));
+  EXPECT_GE(SecondsSince(reloaded), kRejoinAfterReloadS - 1);
+  EXPECT_FALSE(fleet_heard.HasStateOf("r3", 13));
+  EXPECT_FALSE(fleet_heard.HasBatchOf("r3"));
+  EXPECT_FALSE(r3_heard.Has(13));
+  EXPECT_EQ(r3_again_heard.count(), 0u);
+  EXPECT_FALSE((*r3)->link_up());
+  EXPECT_FALSE((*r3_again)->link_up());
+  EXPECT_FALSE(fleet_heard.WentOffline("r1"));
+  EXPECT_TRUE((*r1)->link_up());
+  ASSERT_TRUE(Exchanges(**fleet, fleet_heard, **r1, r1_heard, "r1", 21));
+}
+
+TEST(DdsSecurity, ReEnrollingRevokesTheReplacedCertificate) {
+  TestCerts certs({"r1"});
+  ASSERT_TRUE(certs.ok()) << certs.log();
+  const std::string old_files = CopyOfFolder(certs.dir(), "r1-old");
+  auto again = EnrollRobot(certs.dir(), "r1", {30, /*force=*/true});
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_TRUE(again->replaced);
+  RobotRecorder heard;
+  auto renewed = Robot("r1", Dds(certs.dir()), &heard);
+  EXPECT_TRUE(renewed.ok()) << renewed.status().ToString();
+  // Revoking the new one keeps the old one listed.
+  ASSERT_TRUE(RevokeRobot(certs.dir(), "r1").ok());
+  // The replaced certificate with the folder's revocation list: refused at participant creation.
+  std::filesystem::copy_file(certs.dir() + "/" + kIdentityCrlFile,
+                             old_files + "/" + kIdentityCrlFile);
+  auto replaced = Robot("r1", Dds(old_files), &heard);
+  ASSERT_FALSE(replaced.ok());
+  EXPECT_EQ(replaced.status().code(), StatusCode::kInternal) << replaced.status().ToString();
+}
+
+TEST(DdsSecurity, EnrollAndRevokeRefuseBadRequests) {
+  TestCerts certs({"r1"});
+  ASSERT_TRUE(certs.ok()) << certs.log();
+  const std::string r1_cert = FileText(certs.dir() + "/robot.r1.cert.pem");
+  const std::string permissions = FileText(certs.dir() + "/permissions.p7s");
+  auto expect_refused = [&](const StatusOr<EnrolledRobot>& result, StatusCode code,
+                            const std::string& says) {
+    ASSERT_FALSE(result.ok());
+    EXPECT_EQ(result.status().code(), code) << result.status().ToString();
+    EXPECT_NE(result.status().message().find(says), std::string::npos)
+        << result.status().ToString();
+  };
+  expect_refused(EnrollRobot(certs.dir(), "r1"), StatusCode::kInvalidArgument, "already enrolled");
+  expect_refused(EnrollRobot(certs.dir(), "r*"), StatusCode::kInvalidArgument, "may hold only");
+  expect_refused(EnrollRobot(certs.dir(), ""), StatusCode::kInvalidArgument, "1 to 64");
+  expect_refused(EnrollRobot(certs.dir(), "r4", {0, false}), StatusCode::kInvalidArgument,
+                 "--days");
+  // Nothing of the refused requests reached the folder.
+  EXPECT_EQ(FileText(certs.dir() + "/robot.r1.cert.pem"), r1_cert);
+  EXPECT_EQ(FileText(certs.dir() + "/permissions.p7s"), permissions);
+  EXPECT_FALSE(std::filesystem::exists(certs.dir() + "/robot.r4.cert.pem"));
+
+  const std::string robot_side = CopyOfFolder(certs.dir(), "robot-side");
+  std::filesystem::remove_all(robot_side + "/ca");  // a robot's copy holds no CA keys
+  expect_refused(EnrollRobot(robot_side, "r4"), StatusCode::kInvalidArgument,
+                 "ca/identity_ca.key.pem");
+  // The identity CA's key where the permissions CA's belongs.
+  std::filesystem::create_directory(robot_side + "/ca");
+  std::filesystem::copy_file(certs.dir() + "/ca/identity_ca.key.pem",
+                             robot_side + "/ca/permissions_ca.key.pem");
+  std::filesystem::copy_file(certs.dir() + "/ca/identity_ca.key.pem",
+                             robot_side + "/ca/identity_ca.key.pem");
+  expect_refused(EnrollRobot(robot_side, "r4"), StatusCode::kInvalidArgument,
+                 "is not the key of permissions_ca.cert.pem");
+
+  auto unknown = RevokeRobot(certs.dir(), "r9");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_EQ(unknown.status().code(), StatusCode::kNotFound) << unknown.status().ToString();
+  EXPECT_FALSE(std::filesystem::exists(certs.dir() + "/" + kIdentityCrlFile));
+  EXPECT_EQ(RevokeRobot(certs.dir(), "r?").status().code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace

@@ -24,6 +24,14 @@
 //    dispatch or command id (transient-local alone can miss late joiners, Fast-DDS #3822).
 //  - on_robot_alive(robot_id, false) comes within the lease after a robot's process dies or
 //    loses the link; (robot_id, true) when it (re)appears.
+//  - Reload() deletes the participant and makes it again from DdsOptions, reading the security
+//    folder's files anew (a revocation list, re-signed permissions): every session
+//    authenticated before ends, so a robot whose certificate was revoked since is refused from
+//    then on. The other robots authenticate again and keep their status: a robot alive before
+//    is not reported offline unless it has not returned kRejoinAfterReloadS after the reload
+//    (nor online again when it returns). Send*() wait while it runs. When the new participant
+//    cannot be made (the error of Create()), the link has none and Send*() fail until a
+//    Reload() succeeds.
 #pragma once
 
 #include <cstdint>
@@ -46,6 +54,11 @@ struct RejectedSample {
   int64_t rejected_count = 0;     // samples dropped from this writer on this topic so far
 };
 
+// How long robots get after FleetLink::Reload() to authenticate with the new participant and
+// match again before they are reported offline: several discovery announcements (1 s apart on
+// the loopback profile) and PKI-DH handshake retries.
+inline constexpr double kRejoinAfterReloadS = 10;
+
 struct FleetLinkCallbacks {
   std::function<void(const RobotState&)> on_state;
   std::function<void(const std::string& robot_id, bool alive)> on_robot_alive;
@@ -65,6 +78,7 @@ class FleetLink {
   virtual Status RetractMission(const std::string& robot_id) = 0;
   virtual Status SendCommand(const Command& command) = 0;
   virtual Status SendAck(const TelemetryAck& ack) = 0;
+  virtual Status Reload() = 0;
 };
 
 }  // namespace furrow::fleet

@@ -15,7 +15,9 @@
 // turns on builtin.PKI-DH (authentication), builtin.Access-Permissions and builtin.AES-GCM-GMAC
 // (encryption) with either profile, the participant authenticating as `security_identity`
 // (DIR/<identity>.cert.pem and .key.pem; FleetLink uses "furrowd", RobotLink "robot.<id>" when
-// it is empty). Any security property the XML profile set is replaced. Every file must be a
+// it is empty). When DIR/identity_ca.crl.pem exists (furrowd robot revoke writes it), the
+// handshake also refuses every certificate on that revocation list; the list is read when the
+// participant is made. Any security property the XML profile set is replaced. Every file must be a
 // readable regular file before the participant is made (kInvalidArgument naming it otherwise); a
 // certificate, key or document that the plugins reject is kInternal. A secured participant talks
 // only to participants of the same CAs whose grants allow it, an unsecured one to none of them.
