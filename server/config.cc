@@ -73,11 +73,18 @@ Subcommands:
       create an API token and print it once on stdout
   furrowd backup --to PATH [--data-dir DIR]
       write a consistent copy of the database while furrowd runs or not
+  furrowd robot enroll ROBOT_ID [--days N] [--force] --dds-security DIR
+      issue the robot's certificate and grant from the folder's CAs (other robots unchanged)
+  furrowd robot revoke ROBOT_ID --dds-security DIR
+      put the robot's certificate on the folder's revocation list, remove its grant and files;
+      takes effect when furrowd reloads (SIGHUP) or restarts
 
 On first start with no tokens, furrowd writes an admin token to DATA_DIR/admin.token (mode 0600)
 and prints the dashboard's sign-in link, http://HOST:PORT/login?token=..., once on stdout (never
 in the log). The dashboard is at http://HOST:PORT/ (sign in with any token at /login).
 Logs are JSON lines on stderr. SIGTERM or SIGINT stops gracefully: requests in flight finish.
+SIGHUP reloads: with --dds-security, the fleet link's participant is made again from the folder
+(a robot revoked since can no longer authenticate; the others rejoin).
 Exit codes: 0 success, 1 runtime failure, 2 bad configuration or usage.)";
 
 }  // namespace
@@ -222,6 +229,28 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
   backup->footer("");
   backup->fallthrough();
   backup->add_option("--to", inv.backup_to, "the copy's path")->required();
+
+  CLI::App* robot = app.add_subcommand(
+      "robot", "enroll or revoke a robot's DDS Security certificate in the --dds-security folder");
+  robot->footer("");
+  robot->require_subcommand(1);
+  robot->fallthrough();
+  CLI::App* enroll = robot->add_subcommand(
+      "enroll", "issue the robot's key, certificate and grant with the folder's CA keys");
+  enroll->footer("");
+  enroll->fallthrough();
+  enroll->add_option("ROBOT_ID", inv.robot_id, "the robot id (letters, digits, '-', '_', '.')")
+      ->required();
+  enroll->add_option("--days", inv.enroll.days, "validity of the certificate and of the grant")
+      ->capture_default_str()
+      ->check(CLI::Range(1, fleet::kMaxEnrollDays));
+  enroll->add_flag("--force", inv.enroll.force,
+                   "replace an enrolled robot's certificate (the old one is revoked)");
+  CLI::App* revoke = robot->add_subcommand(
+      "revoke", "revoke the robot's certificate (effective when furrowd reloads: SIGHUP)");
+  revoke->footer("");
+  revoke->fallthrough();
+  revoke->add_option("ROBOT_ID", inv.robot_id, "the robot id")->required();
   app.require_subcommand(0, 1);
 
   std::vector<std::string> args(argv + std::min(argc, 1), argv + argc);
@@ -259,6 +288,14 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
     if (inv.token_name.empty()) return Status::InvalidArgument("--name must not be empty");
   } else if (backup->parsed()) {
     inv.command = Command::kBackup;
+  } else if (enroll->parsed() || revoke->parsed()) {
+    inv.command = enroll->parsed() ? Command::kRobotEnroll : Command::kRobotRevoke;
+    if (c.dds_security.empty()) {
+      return Status::InvalidArgument("robot " +
+                                     std::string(enroll->parsed() ? "enroll" : "revoke") +
+                                     " needs the security folder: --dds-security DIR (or "
+                                     "FURROW_DDS_SECURITY, or dds-security in the config file)");
+    }
   }
   return inv;
 }

@@ -1,5 +1,6 @@
 // furrowd's configuration: command-line flags, FURROW_* environment variables and an optional
-// TOML/INI config file (CLI11), and the subcommands `token create` and `backup`.
+// TOML/INI config file (CLI11), and the subcommands `token create`, `backup` and
+// `robot enroll|revoke`.
 //
 // Contract: every option has a flag (--listen), an environment variable (FURROW_LISTEN) and a
 // config-file key (listen = "..."); precedence is flag > environment > config file > default.
@@ -14,6 +15,7 @@
 #include <string>
 #include <utility>
 
+#include "dds/robot_certificates.h"
 #include "engine/status.h"
 #include "server/http_server.h"
 #include "server/log.h"
@@ -57,7 +59,7 @@ struct ServerConfig {
   LogLevel Level() const;
 };
 
-enum class Command { kServe, kHelp, kTokenCreate, kBackup };
+enum class Command { kServe, kHelp, kTokenCreate, kBackup, kRobotEnroll, kRobotRevoke };
 
 struct Invocation {
   Command command = Command::kServe;
@@ -69,6 +71,9 @@ struct Invocation {
   std::string token_db;  // --db; empty: the data dir's database
   // kBackup
   std::string backup_to;
+  // kRobotEnroll, kRobotRevoke: in the folder config.dds_security
+  std::string robot_id;
+  fleet::EnrollOptions enroll;  // kRobotEnroll: --days, --force
 };
 
 // Returns the value of an environment variable, or nullptr when it is unset.

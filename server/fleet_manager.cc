@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "api/codec.h"
+#include "dds/robot_certificates.h"
 
 namespace furrow::server {
 namespace {
@@ -379,19 +380,28 @@ class Manager : public FleetManager {
   }
 
   std::vector<api::RobotView> ListRobots() override {
-    std::lock_guard<std::mutex> lock(mu_);
     std::vector<api::RobotView> views;
-    for (const auto& [id, robot] : robots_) views.push_back(View(robot));
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      for (const auto& [id, robot] : robots_) views.push_back(View(robot));
+    }
+    for (api::RobotView& view : views) AddCertificate(view);
     return views;
   }
 
   StatusOr<api::RobotView> GetRobot(const std::string& robot_id) override {
-    std::lock_guard<std::mutex> lock(mu_);
-    auto robot = robots_.find(robot_id);
-    if (robot == robots_.end()) {
-      return Status::NotFound("robot '" + robot_id + "' is not known (furrowd has never seen it)");
+    api::RobotView view;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      auto robot = robots_.find(robot_id);
+      if (robot == robots_.end()) {
+        return Status::NotFound("robot '" + robot_id +
+                                "' is not known (furrowd has never seen it)");
+      }
+      view = View(robot->second);
     }
-    return View(robot->second);
+    AddCertificate(view);
+    return view;
   }
 
   std::unique_ptr<Subscription> Subscribe(
@@ -501,6 +511,14 @@ class Manager : public FleetManager {
              " on mission " + std::to_string(robot.state.mission_id) + ")";
     }
     return "";
+  }
+
+  // The certificate's expiry, from the security folder (file reads: outside mu_).
+  void AddCertificate(api::RobotView& view) const {
+    if (options_.dds_security_dir.empty()) return;
+    StatusOr<std::string> not_after =
+        fleet::RobotCertificateNotAfter(options_.dds_security_dir, view.id);
+    view.certificate_not_after = not_after.ok() ? *not_after : "";
   }
 
   api::RobotView View(const Robot& robot) {

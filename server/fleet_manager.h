@@ -45,6 +45,9 @@ struct FleetManagerOptions {
   double persist_interval_s = 1;
   double ack_interval_s = 0.2;
   double resume_grace_s = 10;
+  // The DDS Security folder ("" = off): robot views then carry their certificate's expiry,
+  // read from the folder on each request (so enroll and revoke show without a reload).
+  std::string dds_security_dir;
   storage::UnixMsClock now_unix_ms = storage::SystemUnixMsClock();
 };
 

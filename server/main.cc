@@ -1,7 +1,7 @@
 // furrowd: parses the configuration, opens the store, starts the fleet manager and its DDS link,
-// serves HTTP until SIGTERM/SIGINT, then stops in dependency order: the HTTP server (requests in
-// flight finish, event streams end), the fleet manager, the link, and the store (which flushes
-// the telemetry writer).
+// serves HTTP until SIGTERM/SIGINT (SIGHUP reloads), then stops in dependency order: the HTTP
+// server (requests in flight finish, event streams end), the fleet manager, the link, and the
+// store (which flushes the telemetry writer). `robot enroll|revoke` change the security folder.
 #include <pthread.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -16,6 +16,7 @@
 
 #include "api/service.h"
 #include "dds/fleet_link.h"
+#include "dds/robot_certificates.h"
 #include "server/config.h"
 #include "server/fleet_manager.h"
 #include "server/http_server.h"
@@ -66,15 +67,30 @@ void PrintDashboardLink(std::string address, const std::string& token_path) {
   std::fflush(stdout);
 }
 
+// SIGHUP, the fleet link's part: with DDS Security, its participant is made again from the
+// folder, so that a revoked robot's session ends and its certificate is refused from then on.
+void ReloadFleetLink(const ServerConfig& config, fleet::FleetLink& link, Logger& logger) {
+  if (config.dds_security.empty()) return;  // nothing of the link is read from files
+  if (Status status = link.Reload(); !status.ok()) {
+    logger.Log(LogLevel::kError, "fleet_link_reload_failed",
+               {{"error", status.ToString()},
+                {"detail", "no fleet link until a reload succeeds: fix the folder, send SIGHUP"}});
+    return;
+  }
+  logger.Lifecycle("fleet_link_reloaded", {{"dds_security", config.dds_security},
+                                           {"rejoin_s", fleet::kRejoinAfterReloadS}});
+}
+
 int Serve(const ServerConfig& config) {
   Logger logger(config.Level());
   // Blocked before any thread starts, so that every thread inherits the mask and the signals
   // reach only the sigwait() below.
-  sigset_t stop_signals;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGTERM);
-  sigaddset(&stop_signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGHUP);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   // A closed stderr pipe must not kill the daemon.
   signal(SIGPIPE, SIG_IGN);
 
@@ -92,6 +108,7 @@ int Serve(const ServerConfig& config) {
   fleet_options.store = store->get();
   fleet_options.logger = &logger;
   fleet_options.dispatch_resend_s = config.dispatch_resend_s;
+  fleet_options.dds_security_dir = config.dds_security;
   auto fleet_manager = FleetManager::Create(fleet_options);
   if (!fleet_manager.ok()) return Fail(logger, "fleet_manager", fleet_manager.status());
   fleet::DdsOptions dds_options;
@@ -138,7 +155,12 @@ int Serve(const ServerConfig& config) {
   if (*created) PrintDashboardLink((*server)->address(), config.AdminTokenPath());
 
   int signal_number = 0;
-  sigwait(&stop_signals, &signal_number);
+  for (;;) {
+    sigwait(&signals, &signal_number);
+    if (signal_number != SIGHUP) break;
+    logger.Lifecycle("reload", {{"signal", "SIGHUP"}});
+    ReloadFleetLink(config, **link, logger);
+  }
   logger.Lifecycle("shutdown", {{"signal", signal_number == SIGINT ? "SIGINT" : "SIGTERM"},
                                 {"drain_timeout_s", config.drain_timeout_s}});
   (*server)->Stop();
@@ -197,6 +219,38 @@ int Backup(const Invocation& inv) {
   return 0;
 }
 
+// Usage errors (a bad id, an enrolled robot, a folder without its CAs, nothing to revoke): 2.
+int CertificateFailure(const char* what, const Status& status) {
+  std::fprintf(stderr, "furrowd: robot %s failed: %s\n", what, status.message().c_str());
+  const bool usage =
+      status.code() == StatusCode::kInvalidArgument || status.code() == StatusCode::kNotFound;
+  return usage ? 2 : 1;
+}
+
+int RobotEnroll(const Invocation& inv) {
+  auto enrolled = fleet::EnrollRobot(inv.config.dds_security, inv.robot_id, inv.enroll);
+  if (!enrolled.ok()) return CertificateFailure("enroll", enrolled.status());
+  const char* identity = enrolled->identity.c_str();
+  std::fprintf(stderr, "enrolled %s in %s, valid until %s%s\n", identity,
+               inv.config.dds_security.c_str(), enrolled->not_after.c_str(),
+               enrolled->replaced ? "; its previous certificate is revoked (SIGHUP furrowd)" : "");
+  std::fprintf(stderr,
+               "copy to the robot: identity_ca.cert.pem permissions_ca.cert.pem governance.p7s "
+               "permissions.p7s %s.cert.pem %s.key.pem\n",
+               identity, identity);
+  return 0;
+}
+
+int RobotRevoke(const Invocation& inv) {
+  auto revoked = fleet::RevokeRobot(inv.config.dds_security, inv.robot_id);
+  if (!revoked.ok()) return CertificateFailure("revoke", revoked.status());
+  std::fprintf(stderr, "revoked %s (serial %s) in %s: listed in %s, grant and files removed\n",
+               revoked->identity.c_str(), revoked->serial_hex.c_str(),
+               inv.config.dds_security.c_str(), fleet::kIdentityCrlFile);
+  std::fprintf(stderr, "it takes effect when furrowd reloads: send it SIGHUP, or restart it\n");
+  return 0;
+}
+
 }  // namespace
 }  // namespace furrow::server
 
@@ -218,6 +272,10 @@ int main(int argc, char** argv) {
       return TokenCreate(*inv);
     case Command::kBackup:
       return Backup(*inv);
+    case Command::kRobotEnroll:
+      return RobotEnroll(*inv);
+    case Command::kRobotRevoke:
+      return RobotRevoke(*inv);
     case Command::kServe:
       break;
   }

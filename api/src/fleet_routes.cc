@@ -13,7 +13,7 @@ HttpResponse NoFleet(const RoutedRequest& request) {
 }
 
 json RobotToJson(const RobotView& robot) {
-  return {
+  json out = {
       {"id", robot.id},
       {"status", robot.status},
       {"last_seen", robot.last_seen_unix_ms > 0 ? json(IsoTime(robot.last_seen_unix_ms)) : json()},
@@ -22,6 +22,11 @@ json RobotToJson(const RobotView& robot) {
       {"progress", robot.progress},
       {"pose", {{"x_m", robot.x_m}, {"y_m", robot.y_m}, {"heading_rad", robot.heading_rad}}},
       {"speed_mps", robot.speed_mps}};
+  if (robot.certificate_not_after) {
+    const std::string& not_after = *robot.certificate_not_after;
+    out["certificate"] = {{"not_after", not_after.empty() ? json() : json(not_after)}};
+  }
+  return out;
 }
 
 // 202 with the mission's summary after a successful dispatch or cancel.

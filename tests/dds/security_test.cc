@@ -495,6 +495,9 @@ TEST(DdsSecurity, EnrolledRobotJoinsAndRevokedRobotIsRefusedAfterReload) {
   // r1 works on, never reported offline; r3, running on with what it kept, hears nothing, is
   // heard no more, and is reported offline once the rejoin window ends.
   ASSERT_TRUE(Exchanges(**fleet, fleet_heard, **r1, r1_heard, "r1", 11));
+  // A figure for the notes, not a limit.
+  std::printf("[ measure  ] reload -> r1 authenticated again, state and order through: %.0f ms\n",
+              SecondsSince(reloaded) * 1000);
   RobotState state;
   state.robot_id = "r3";
   state.mission_id = 13;

@@ -239,6 +239,34 @@ TEST_F(ConfigTest, TokenCreateSubcommand) {
   EXPECT_EQ(with_db->token_name, "cli");
 }
 
+TEST_F(ConfigTest, RobotEnrollAndRevokeSubcommands) {
+  const std::string dir = ::testing::TempDir();  // --dds-security must name an existing folder
+  env_["FURROW_DDS_SECURITY"] = dir;
+  auto enroll = Parse({"robot", "enroll", "r3"});
+  ASSERT_TRUE(enroll.ok()) << enroll.status().ToString();
+  EXPECT_EQ(enroll->command, Command::kRobotEnroll);
+  EXPECT_EQ(enroll->robot_id, "r3");
+  EXPECT_EQ(enroll->config.dds_security, dir);
+  EXPECT_EQ(enroll->enroll.days, fleet::EnrollOptions{}.days);
+  EXPECT_FALSE(enroll->enroll.force);
+  auto forced = Parse({"robot", "enroll", "r3", "--days", "30", "--force"});
+  ASSERT_TRUE(forced.ok()) << forced.status().ToString();
+  EXPECT_EQ(forced->enroll.days, 30);
+  EXPECT_TRUE(forced->enroll.force);
+  auto revoke = Parse({"robot", "revoke", "r3"});
+  ASSERT_TRUE(revoke.ok()) << revoke.status().ToString();
+  EXPECT_EQ(revoke->command, Command::kRobotRevoke);
+  EXPECT_EQ(revoke->robot_id, "r3");
+  for (const std::vector<std::string>& bad : std::vector<std::vector<std::string>>{
+           {"robot"}, {"robot", "enroll"}, {"robot", "enroll", "r3", "--days", "0"}}) {
+    EXPECT_FALSE(Parse(bad).ok()) << bad.size();
+  }
+  env_.erase("FURROW_DDS_SECURITY");
+  auto no_folder = Parse({"robot", "revoke", "r3"});
+  ASSERT_FALSE(no_folder.ok());
+  EXPECT_NE(no_folder.status().message().find("--dds-security"), std::string::npos);
+}
+
 TEST_F(ConfigTest, BackupSubcommand) {
   env_["FURROW_DATA_DIR"] = "/var/lib/furrow";
   auto inv = Parse({"backup", "--to", "/tmp/copy.db"});

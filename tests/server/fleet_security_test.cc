@@ -3,13 +3,17 @@
 // on a DDS domain of this test process's own. The secured pair runs a mission to completion
 // while participants without certificates on the same domain (one claiming to be the same
 // robot) see no mission and get nothing into the database; robot r1's certificate cannot act
-// as robot r2; a bad security folder stops furrowd and the agent at startup with a message.
+// as robot r2; a bad security folder stops furrowd and the agent at startup with a message. A
+// robot enrolled with `furrowd robot enroll` completes a mission; after `furrowd robot revoke`
+// and SIGHUP it is refused and goes offline while r1 works on; enroll and revoke errors exit 2.
+#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 
+#include "dds/fleet_link.h"
 #include "dds/security_certs.h"
 #include "server/api_fixture.h"
 #include "server/fleet_support.h"
@@ -59,6 +63,22 @@ class FleetSecurityTest : public ApiTest {
   }
 
   json Robots() { return Json(Call("GET", "/v1/robots", viewer_))["robots"]; }
+
+  int64_t DispatchedMission(const std::string& robot_id) {
+    const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
+    ClientResponse dispatched =
+        Call("POST", "/v1/missions/" + std::to_string(mission) + "/dispatch", operator_,
+             json{{"robot_id", robot_id}}.dump());
+    EXPECT_EQ(dispatched.status, 202) << dispatched.body;
+    return mission;
+  }
+
+  json CertificateOf(const std::string& robot_id) {
+    for (const json& robot : Robots()) {
+      if (robot["id"] == robot_id) return robot.value("certificate", json());
+    }
+    return json();
+  }
 
   bool RobotIs(const std::string& id, const std::string& status) {
     ClientResponse response = Call("GET", "/v1/robots/" + id, viewer_);
@@ -157,6 +177,77 @@ TEST_F(FleetSecurityTest, RobotCertificateCannotActAsAnotherRobot) {
   state.robot_id = "r2";
   ASSERT_TRUE((*r2)->PublishState(state).ok());
   EXPECT_TRUE(WaitFor([&] { return RobotIs("r2", "online"); }, 30)) << daemon_->StderrText();
+}
+
+TEST_F(FleetSecurityTest, EnrolledRobotWorksAndRevokedOneIsRefusedAfterSighup) {
+  CommandResult enroll =
+      RunFurrowd({"robot", "enroll", "r3", "--days", "30", "--dds-security", certs_.dir()});
+  ASSERT_EQ(enroll.exit_code, 0) << enroll.stderr_text;
+  auto r1 = StartAgent("r1");
+  auto r3 = StartAgent("r3");
+  ASSERT_NE(r1, nullptr);
+  ASSERT_NE(r3, nullptr);
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online") && RobotIs("r3", "online"); }, 30))
+      << "r3: " << r3->StderrText() << "\nfurrowd: " << daemon_->StderrText();
+  const int64_t first = DispatchedMission("r3");
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(first) == "completed"; }, 90))
+      << MissionStatus(first) << "\nr3: " << r3->StderrText();
+  // The expiry from the folder: r3's 30 days, r1's make-certs.sh default of 365.
+  const std::string r3_not_after = CertificateOf("r3").value("not_after", "");
+  const std::string r1_not_after = CertificateOf("r1").value("not_after", "");
+  ASSERT_EQ(r3_not_after.size(), std::string("2027-01-20T12:00:00Z").size()) << Robots().dump();
+  EXPECT_EQ(r3_not_after.back(), 'Z');
+  EXPECT_LT(r3_not_after, r1_not_after);  // ISO 8601 UTC orders as text
+
+  CommandResult revoke = RunFurrowd({"robot", "revoke", "r3", "--dds-security", certs_.dir()});
+  ASSERT_EQ(revoke.exit_code, 0) << revoke.stderr_text;
+  EXPECT_NE(revoke.stderr_text.find("SIGHUP"), std::string::npos) << revoke.stderr_text;
+  EXPECT_EQ(CertificateOf("r3"), json({{"not_after", nullptr}})) << Robots().dump();
+  ASSERT_EQ(::kill(daemon_->pid(), SIGHUP), 0);
+  ASSERT_TRUE(daemon_->WaitForLogEvent("fleet_link_reloaded", 20)) << daemon_->StderrText();
+
+  // r3's agent runs on with the files it loaded; furrowd no longer accepts it. r1 stays online
+  // throughout and completes a mission dispatched after the reload.
+  const int64_t second = DispatchedMission("r1");
+  bool r1_stayed_online = true;
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        r1_stayed_online = r1_stayed_online && !RobotIs("r1", "offline");
+        return RobotIs("r3", "offline");
+      },
+      fleet::kRejoinAfterReloadS + 10))
+      << daemon_->StderrText();
+  EXPECT_TRUE(r1_stayed_online);
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(second) == "completed"; }, 90))
+      << MissionStatus(second) << "\nr1: " << r1->StderrText();
+  EXPECT_TRUE(r3->running());
+  const int64_t refused = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
+  ClientResponse to_r3 = Call("POST", "/v1/missions/" + std::to_string(refused) + "/dispatch",
+                              operator_, json{{"robot_id", "r3"}}.dump());
+  EXPECT_EQ(to_r3.status, 409) << to_r3.body;
+  EXPECT_TRUE(RobotIs("r3", "offline"));
+}
+
+TEST_F(FleetSecurityTest, EnrollAndRevokeErrorsExitTwo) {
+  const auto expect_usage_error = [](const std::vector<std::string>& args,
+                                     const std::string& says) {
+    CommandResult result = RunFurrowd(args);
+    EXPECT_EQ(result.exit_code, 2) << result.stderr_text;
+    EXPECT_NE(result.stderr_text.find(says), std::string::npos) << result.stderr_text;
+  };
+  const std::string& dir = certs_.dir();
+  expect_usage_error({"robot", "enroll", "r1", "--dds-security", dir}, "already enrolled");
+  expect_usage_error({"robot", "enroll", "r 1", "--dds-security", dir}, "may hold only");
+  expect_usage_error({"robot", "enroll", "r4"}, "--dds-security");
+  expect_usage_error({"robot", "revoke", "r9", "--dds-security", dir}, "nothing to revoke");
+  expect_usage_error({"robot", "enroll", "r4", "--days", "0", "--dds-security", dir}, "--days");
+  // A robot's copy of the folder holds no CA keys.
+  const std::string robot_copy = std::filesystem::path(dir).parent_path().string() + "/copy";
+  std::filesystem::copy(dir, robot_copy, std::filesystem::copy_options::recursive);
+  std::filesystem::remove_all(robot_copy + "/ca");
+  expect_usage_error({"robot", "enroll", "r4", "--dds-security", robot_copy},
+                     "ca/identity_ca.key.pem");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/robot.r4.cert.pem"));
 }
 
 // A folder without the files: furrowd (exit 1, a fatal log line naming the file) and the agent

@@ -31,6 +31,9 @@ struct RobotView {
   std::string mode;        // the robot's own report: idle, accepted, running, ...
   double progress = 0;     // 0..1 of the current mission's path
   double x_m = 0, y_m = 0, heading_rad = 0, speed_mps = 0;
+  // With DDS Security only: the expiry of the robot's certificate in the security folder
+  // (ISO 8601 UTC), "" when the folder holds none (never enrolled, or revoked).
+  std::optional<std::string> certificate_not_after;
 };
 
 // One server-sent event: `event` is "status" or "telemetry"; `data_json` a JSON object.
