@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -55,6 +56,42 @@ std::string FormatIsoUtc(int64_t unix_ms) {
   return text;
 }
 
+namespace {
+
+// `text` cut to at most kMaxLogStringBytes bytes, without splitting a UTF-8 sequence.
+std::string TruncatedString(const std::string& text) {
+  std::size_t keep = kMaxLogStringBytes;
+  while (keep > 0 && (static_cast<unsigned char>(text[keep]) & 0xC0) == 0x80) --keep;
+  return text.substr(0, keep) + std::string(kLogTruncationMarker) + std::to_string(text.size()) +
+         " bytes]";
+}
+
+// `value` with every string and array bounded as the header says.
+nlohmann::json Bounded(const nlohmann::json& value) {
+  if (value.is_string()) {
+    const std::string& text = value.get_ref<const std::string&>();
+    return text.size() > kMaxLogStringBytes ? nlohmann::json(TruncatedString(text)) : value;
+  }
+  if (value.is_object()) {
+    nlohmann::json out = nlohmann::json::object();
+    for (const auto& [key, item] : value.items()) out[key] = Bounded(item);
+    return out;
+  }
+  if (value.is_array()) {
+    nlohmann::json out = nlohmann::json::array();
+    for (std::size_t i = 0; i < std::min(value.size(), kMaxLogArrayItems); ++i) {
+      out.push_back(Bounded(value[i]));
+    }
+    if (value.size() > kMaxLogArrayItems) {
+      out.push_back("[truncated: " + std::to_string(value.size()) + " items]");
+    }
+    return out;
+  }
+  return value;
+}
+
+}  // namespace
+
 void Logger::Log(LogLevel level, std::string_view event, const nlohmann::json& fields) {
   if (level >= min_level_) Write(level, event, fields);
 }
@@ -70,7 +107,7 @@ void Logger::Write(LogLevel level, std::string_view event, const nlohmann::json&
   nlohmann::ordered_json line = {
       {"ts", FormatIsoUtc(now_ms)}, {"level", LogLevelName(level)}, {"event", event}};
   if (fields.is_object()) {
-    for (const auto& [key, value] : fields.items()) line[key] = value;
+    for (const auto& [key, value] : fields.items()) line[key] = Bounded(value);
   }
   // Invalid UTF-8 from the wire (a peer's target) is replaced rather than thrown on.
   std::string text = line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);

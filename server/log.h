@@ -5,7 +5,11 @@
 // with a single write so that lines from concurrent threads never interleave. Events below the
 // configured level are dropped, except lifecycle events (Lifecycle(): listening, shutdown...),
 // which are always written, at level "info". Secrets (tokens) are never logged: callers pass
-// paths.
+// paths. Fields are bounded, since many carry what a peer sent (a method, a path, a robot id):
+// a string longer than kMaxLogStringBytes keeps its first kMaxLogStringBytes bytes (cut at a
+// character boundary) followed by kLogTruncationMarker and its full size, e.g.
+// "GETGETGET...[truncated: 15360 bytes]"; an array longer than kMaxLogArrayItems keeps its first
+// kMaxLogArrayItems items followed by the string "[truncated: N items]". Nested values alike.
 // RequestLog wraps an HttpHandler and logs one "request" event per answered request:
 // method, route (the response's route template, or the path when no route matched), status,
 // duration_ms and peer; 5xx responses are logged at level "error".
@@ -21,6 +25,10 @@
 #include "api/http.h"
 
 namespace furrow::server {
+
+inline constexpr std::size_t kMaxLogStringBytes = 256;
+inline constexpr std::size_t kMaxLogArrayItems = 32;
+inline constexpr std::string_view kLogTruncationMarker = "...[truncated: ";
 
 enum class LogLevel { kDebug, kInfo, kWarn, kError };
 const char* LogLevelName(LogLevel level);

@@ -84,7 +84,20 @@ bool MatchTemplate(const std::vector<std::string>& pattern, const std::vector<st
   return true;
 }
 
+// The method label: a standard method (RFC 9110, and PATCH) as sent, anything else "other". A
+// client may send any token as a method, and a series per token would grow without bound.
+std::string MethodLabel(std::string_view method) {
+  static constexpr std::string_view kKnown[] = {"GET",   "HEAD",    "POST",    "PUT",  "DELETE",
+                                                "PATCH", "OPTIONS", "CONNECT", "TRACE"};
+  for (std::string_view known : kKnown) {
+    if (method == known) return std::string(known);
+  }
+  return "other";
+}
+
 // Request counts by (route, method, status) and a latency histogram, in Prometheus text format.
+// Every label comes from a bounded set: the route is a route template (or "unmatched", never the
+// requested path), the method MethodLabel(), the status one the server chose.
 class RequestMetrics {
  public:
   static constexpr std::array<double, 12> kBucketsS = {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025,
@@ -92,7 +105,7 @@ class RequestMetrics {
 
   void Record(const std::string& method, const std::string& route, int status, double duration_s) {
     std::lock_guard<std::mutex> lock(mutex_);
-    ++requests_[{route.empty() ? "unmatched" : route, method, status}];
+    ++requests_[{route.empty() ? "unmatched" : route, MethodLabel(method), status}];
     Histogram& h = latency_[route.empty() ? "unmatched" : route];
     for (std::size_t i = 0; i < kBucketsS.size(); ++i) {
       if (duration_s <= kBucketsS[i]) ++h.buckets[i];

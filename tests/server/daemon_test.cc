@@ -1,8 +1,10 @@
 // furrowd as a whole: persistence across a restart, concurrent writers, metrics and the
 // request log.
+#include <sstream>
 #include <thread>
 
 #include "server/api_fixture.h"
+#include "server/log.h"
 
 namespace furrow::testing {
 namespace {
@@ -88,6 +90,78 @@ TEST_F(DaemonTest, MetricsCountRequestsByRouteAndStatus) {
   EXPECT_NE(text.find("furrow_telemetry_rows_written_total 0"), std::string::npos);
   EXPECT_NE(text.find("furrow_database_size_bytes "), std::string::npos);
   ExpectProblem(Call("GET", "/metrics", ""), 401);
+}
+
+// Made-up methods (any token parses as one) share the "other" series, and their log lines stay
+// short: a client without a token cannot grow the daemon's memory or its /metrics.
+TEST_F(DaemonTest, MadeUpMethodsKeepMetricsAndLogLinesBounded) {
+  HttpClient client = daemon_->Client();
+  int sent = 0;
+  auto send_made_up = [&](int count) {
+    for (int i = 0; i < count; ++i, ++sent) {
+      const std::string method = "X" + std::to_string(sent) + std::string(2000, 'Q');
+      StatusOr<ClientResponse> response =
+          client.Request(method, i % 2 == 0 ? "/v1/fields" : "/no/such/path");
+      ASSERT_TRUE(response.ok()) << response.status().ToString();
+      EXPECT_GE(response->status, 400);
+    }
+  };
+  // The requests counted under method "other", over all its series.
+  auto others = [](const std::string& text) {
+    int64_t count = 0;
+    for (std::size_t at = text.find("method=\"other\""); at != std::string::npos;
+         at = text.find("method=\"other\"", at + 1)) {
+      count += std::stoll(text.substr(text.find("} ", at) + 2));
+    }
+    return count;
+  };
+  // /metrics once every made-up request has been counted (counts trail the responses).
+  auto metrics_after = [&](int requests) {
+    ClientResponse metrics;
+    for (int attempt = 0; attempt < 200; ++attempt) {
+      metrics = Call("GET", "/metrics", viewer_);
+      if (others(metrics.body) == requests) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    EXPECT_EQ(others(metrics.body), requests) << metrics.body.substr(0, 4000);
+    return metrics.body;
+  };
+  // The series lines, but those of /metrics itself: the scrapes add them as they go.
+  auto series = [](const std::string& text) {
+    std::vector<std::string> lines;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("furrow_", 0) == 0 && line.find("route=\"/metrics\"") == std::string::npos) {
+        lines.push_back(line);
+      }
+    }
+    return lines;
+  };
+  auto bytes = [](const std::vector<std::string>& lines) {
+    std::size_t total = 0;
+    for (const std::string& line : lines) total += line.size();
+    return total;
+  };
+  send_made_up(10);
+  const std::vector<std::string> before = series(metrics_after(10));
+  send_made_up(300);
+  const std::string after_text = metrics_after(310);
+  const std::vector<std::string> after = series(after_text);
+  EXPECT_EQ(after.size(), before.size());
+  // Only the counters' digits (and the latency sums) may grow.
+  EXPECT_LT(bytes(after), bytes(before) + 100);
+  EXPECT_EQ(after_text.find("QQQQ"), std::string::npos);
+
+  ASSERT_TRUE(daemon_->WaitForLogEvent("request", 10, 310));
+  std::size_t made_up_lines = 0;
+  for (const json& line : daemon_->LogEvents("request")) {
+    const std::string method = line.value("method", "");
+    if (method.rfind("X", 0) != 0) continue;
+    ++made_up_lines;
+    EXPECT_LE(method.size(), server::kMaxLogStringBytes + 40) << method;
+    EXPECT_NE(method.find(server::kLogTruncationMarker), std::string::npos) << method;
+  }
+  EXPECT_EQ(made_up_lines, 310u);
 }
 
 TEST_F(DaemonTest, EveryRequestIsLoggedAsOneJsonLine) {

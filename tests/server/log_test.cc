@@ -75,6 +75,35 @@ TEST(LogTest, EscapesHostileTextAndKeepsOneLine) {
   EXPECT_TRUE(nlohmann::json::accept(capture.lines_[0]));
 }
 
+TEST(LogTest, LongStringsAndArraysAreCutWithAMarker) {
+  Capture capture;
+  Logger logger(LogLevel::kInfo, capture.sink());
+  const std::string long_text(15 * 1024, 'G');
+  // A two-byte character straddling the cut is dropped whole, not split.
+  const std::string accented = std::string(kMaxLogStringBytes - 1, 'a') + "\u00e9" + "tail";
+  nlohmann::json many = nlohmann::json::array();
+  for (std::size_t i = 0; i < 3 * kMaxLogArrayItems; ++i) many.push_back(long_text);
+  logger.Log(LogLevel::kInfo, "odd",
+             {{"method", long_text},
+              {"accented", accented},
+              {"nested", {{"partitions", many}}},
+              {"short", "GET"}});
+  ASSERT_EQ(capture.lines_.size(), 1u);
+  const auto json = nlohmann::json::parse(capture.lines_[0]);
+  const std::string marker = std::string(kLogTruncationMarker) + "15360 bytes]";
+  EXPECT_EQ(json["method"], std::string(kMaxLogStringBytes, 'G') + marker);
+  EXPECT_EQ(json["accented"], std::string(kMaxLogStringBytes - 1, 'a') +
+                                  std::string(kLogTruncationMarker) +
+                                  std::to_string(accented.size()) + " bytes]");
+  const nlohmann::json& partitions = json["nested"]["partitions"];
+  ASSERT_EQ(partitions.size(), kMaxLogArrayItems + 1);
+  EXPECT_EQ(partitions[0], std::string(kMaxLogStringBytes, 'G') + marker);
+  EXPECT_EQ(partitions.back(), "[truncated: " + std::to_string(many.size()) + " items]");
+  EXPECT_EQ(json["short"], "GET");
+  // The whole line stays small whatever the peer sent.
+  EXPECT_LT(capture.lines_[0].size(), (kMaxLogArrayItems + 4) * (kMaxLogStringBytes + 64));
+}
+
 TEST(LogTest, RequestLogWritesOneLinePerRequestAndForwards) {
   Capture capture;
   Logger logger(LogLevel::kInfo, capture.sink());
