@@ -25,6 +25,12 @@
 namespace furrow::server {
 namespace {
 
+std::string OctalMode(mode_t mode) {
+  char text[8];
+  std::snprintf(text, sizeof text, "%04o", static_cast<unsigned>(mode));
+  return text;
+}
+
 storage::StoreOptions StoreOptionsFor(const ServerConfig& config, const std::string& path) {
   storage::StoreOptions options;
   options.path = path;
@@ -33,16 +39,31 @@ storage::StoreOptions StoreOptionsFor(const ServerConfig& config, const std::str
   return options;
 }
 
-// Creates the data dir (mode 0700: it holds the database and the admin token).
-Status MakeDataDir(const std::string& dir) {
+// Creates the data dir with mode 0700: it holds the database and the admin token. An existing
+// one that its group or others may write to is set to 0700, with a warning: there another user
+// could replace furrow.db, or plant a link where the admin token is written.
+Status MakeDataDir(const std::string& dir, Logger& logger) {
   std::error_code ec;
   const std::filesystem::path path(dir);
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
   if (::mkdir(dir.c_str(), 0700) != 0 && errno != EEXIST) {
     return Status::Internal("cannot create the data dir " + dir + ": " + std::strerror(errno));
   }
-  if (!std::filesystem::is_directory(path, ec)) {
+  struct stat info {};
+  if (::stat(dir.c_str(), &info) != 0 || !S_ISDIR(info.st_mode)) {
     return Status::Internal("the data dir " + dir + " is not a directory");
+  }
+  const mode_t mode = info.st_mode & 07777;
+  if ((mode & (S_IWGRP | S_IWOTH)) != 0) {
+    if (::chmod(dir.c_str(), 0700) != 0) {
+      return Status::Internal("the data dir " + dir + " has mode " + OctalMode(mode) +
+                              " and cannot be set to 0700: " + std::strerror(errno));
+    }
+    logger.Log(LogLevel::kWarn, "data_dir_mode_fixed",
+               {{"data_dir", dir},
+                {"old_mode", OctalMode(mode)},
+                {"new_mode", "0700"},
+                {"detail", "other users could write to the data dir; furrowd set it to 0700"}});
   }
   return Status::Ok();
 }
@@ -78,7 +99,7 @@ int Serve(const ServerConfig& config) {
   // A closed stderr pipe must not kill the daemon.
   signal(SIGPIPE, SIG_IGN);
 
-  if (Status status = MakeDataDir(config.data_dir); !status.ok()) {
+  if (Status status = MakeDataDir(config.data_dir, logger); !status.ok()) {
     return Fail(logger, "data_dir", status);
   }
   auto store = storage::Store::Open(StoreOptionsFor(config, config.DatabasePath()));

@@ -117,9 +117,15 @@ StatusOr<bool> EnsureAdminToken(storage::Store& store, const std::string& token_
   if (*count > 0) return false;
   StatusOr<std::string> token = CreateToken(store, storage::Role::kAdmin, "initial admin");
   if (!token.ok()) return token.status();
-  // Written to a temporary file and renamed, so a reader never sees half a token.
+  // Written to a temporary file and renamed, so a reader never sees half a token. The file is
+  // made afresh (a stale one, or a link planted in its place, is removed, never followed): with
+  // O_EXCL and O_NOFOLLOW a link that reappears meanwhile makes the open fail instead.
   const std::string temporary = token_path + ".tmp";
-  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+  if (::unlink(temporary.c_str()) != 0 && errno != ENOENT) {
+    return Status::Internal("cannot remove " + temporary + ": " + std::strerror(errno));
+  }
+  const int fd =
+      ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
   if (fd < 0) return Status::Internal("cannot write " + temporary + ": " + std::strerror(errno));
   const std::string line = *token + "\n";
   const bool written = ::fchmod(fd, 0600) == 0 &&

@@ -5,6 +5,8 @@
 
 #include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "support/furrowd_process.h"
 #include "support/http_client.h"
@@ -93,6 +95,63 @@ TEST(FurrowdTest, DataDirIsCreatedWithMode0700) {
   EXPECT_TRUE(std::filesystem::exists(options.data_dir + "/furrow.db"));
   furrowd.reset();
   std::filesystem::remove_all(parent);
+}
+
+// A data dir others may write to (here 0777) is set to 0700, and the log says so.
+TEST(FurrowdTest, WorldWritableDataDirIsSetTo0700WithAWarning) {
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("furrowd-open-" + std::to_string(::getpid())))
+          .string();
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(::mkdir(dir.c_str(), 0700), 0);
+  ASSERT_EQ(::chmod(dir.c_str(), 0777), 0);  // past the umask
+  FurrowdOptions options;
+  options.data_dir = dir;
+  auto furrowd = StartOrDie(options);
+  ASSERT_NE(furrowd, nullptr);
+  struct stat info {};
+  ASSERT_EQ(::stat(dir.c_str(), &info), 0);
+  EXPECT_EQ(info.st_mode & 07777, 0700u);
+  const auto fixed = furrowd->LogEvents("data_dir_mode_fixed");
+  ASSERT_EQ(fixed.size(), 1u) << furrowd->StderrText();
+  EXPECT_EQ(fixed[0]["level"], "warn");
+  EXPECT_EQ(fixed[0]["data_dir"], dir);
+  EXPECT_EQ(fixed[0]["old_mode"], "0777");
+  EXPECT_EQ(fixed[0]["new_mode"], "0700");
+  // Once private, a restart finds nothing to fix.
+  ASSERT_TRUE(furrowd->Restart().ok());
+  EXPECT_EQ(furrowd->LogEvents("data_dir_mode_fixed").size(), 1u);
+  furrowd.reset();
+  std::filesystem::remove_all(dir);
+}
+
+// A symbolic link planted at admin.token.tmp is not written through: the token goes to a fresh
+// file, and the link's target is untouched.
+TEST(FurrowdTest, AdminTokenIsNotWrittenThroughALinkAtItsTemporaryPath) {
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("furrowd-link-" + std::to_string(::getpid())))
+          .string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir + "/data");
+  ASSERT_EQ(::chmod((dir + "/data").c_str(), 0700), 0);
+  const std::string victim = dir + "/victim";
+  { std::ofstream(victim) << "keep me\n"; }
+  std::filesystem::create_symlink(victim, dir + "/data/admin.token.tmp");
+  FurrowdOptions options;
+  options.data_dir = dir + "/data";
+  auto furrowd = StartOrDie(options);
+  ASSERT_NE(furrowd, nullptr);
+  std::ifstream in(victim);
+  std::string victim_text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(victim_text, "keep me\n");
+  const std::string token_path = options.data_dir + "/admin.token";
+  EXPECT_FALSE(std::filesystem::is_symlink(token_path));
+  EXPECT_TRUE(std::filesystem::is_regular_file(token_path));
+  EXPECT_EQ(furrowd->admin_token().rfind("fw_", 0), 0u) << furrowd->admin_token();
+  EXPECT_FALSE(std::filesystem::exists(
+      std::filesystem::symlink_status(options.data_dir + "/admin.token.tmp")));
+  furrowd.reset();
+  std::filesystem::remove_all(dir);
 }
 
 TEST(FurrowdTest, TokenCreatePrintsATokenThatAuthenticatesWithItsRole) {

@@ -47,7 +47,8 @@ StatusOr<std::string> CreateToken(storage::Store& store, storage::Role role,
                                   const std::string& name);
 
 // On a database without tokens, creates an admin token and writes it to `token_path` (mode
-// 0600, replacing any old file). Returns true when it created one.
+// 0600, replacing any old file) through a fresh `token_path`.tmp: a file or symbolic link found
+// there is removed, never written through. Returns true when it created one.
 StatusOr<bool> EnsureAdminToken(storage::Store& store, const std::string& token_path);
 
 // Hex SHA-256 of `text`.
