@@ -8,6 +8,8 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "engine/path.h"
 #include "engine/planner.h"
@@ -464,59 +466,76 @@ std::string EscapePointerToken(std::string_view token) {
   return out;
 }
 
-// Follows a SAX parse to name the value being read when the parser gives up; used to point at a
-// number that overflows a double, which is valid JSON syntax but no finite number.
+// Follows the parse (as its callback) to know the JSON pointer of the value being read, which
+// names a number that overflows a double when the parser gives up, and the keys each open object
+// has had so far, which names the first member that repeats a key.
 namespace {
-class PointerTracker {
+class ParseTracker {
  public:
-  bool null() { return Value(); }
-  bool boolean(bool) { return Value(); }
-  bool number_integer(json::number_integer_t) { return Value(); }
-  bool number_unsigned(json::number_unsigned_t) { return Value(); }
-  bool number_float(json::number_float_t, const std::string&) { return Value(); }
-  bool string(std::string&) { return Value(); }
-  bool binary(json::binary_t&) { return Value(); }
-  bool start_object(std::size_t) { return Push(false); }
-  bool key(std::string& key) {
-    stack_.back().key = key;
-    return true;
+  bool Event(json::parse_event_t event, const json& parsed) {
+    using Event = json::parse_event_t;
+    switch (event) {
+      case Event::object_start:
+      case Event::array_start:
+        stack_.push_back({event == Event::array_start, 0, "", {}});
+        break;
+      case Event::key: {
+        Frame& frame = stack_.back();
+        frame.key = parsed.get_ref<const std::string&>();
+        if (!frame.keys.insert(frame.key).second && !duplicate_) {
+          duplicate_ = Error(Pointer(), "duplicate key " + Quote(frame.key) +
+                                            ": a key may appear once in an object");
+        }
+        break;
+      }
+      case Event::object_end:
+      case Event::array_end:
+        stack_.pop_back();
+        NextValue();
+        break;
+      case Event::value:
+        NextValue();
+        break;
+    }
+    return true;  // keep every value
   }
-  bool end_object() { return Pop(); }
-  bool start_array(std::size_t) { return Push(true); }
-  bool end_array() { return Pop(); }
-  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) {
+
+  // The pointer of the value being read.
+  std::string Pointer() const {
+    std::string pointer;
     for (const Frame& frame : stack_) {
       pointer += "/" + (frame.array ? std::to_string(frame.index) : EscapePointerToken(frame.key));
     }
-    return false;
+    return pointer;
   }
-  std::string pointer;
+  // The error naming the first member whose key its object already had.
+  const MaybeError& duplicate() const { return duplicate_; }
 
  private:
   struct Frame {
     bool array = false;
-    std::size_t index = 0;
-    std::string key;
+    std::size_t index = 0;  // arrays: the index of the next value
+    std::string key;        // objects: the key of the member being read
+    std::set<std::string> keys;
   };
-  bool Value() {
+  void NextValue() {
     if (!stack_.empty() && stack_.back().array) ++stack_.back().index;
-    return true;
-  }
-  bool Push(bool array) {
-    stack_.push_back({array, 0, ""});
-    return true;
-  }
-  bool Pop() {
-    stack_.pop_back();
-    return Value();
   }
   std::vector<Frame> stack_;
+  MaybeError duplicate_;
 };
 }  // namespace
 
 ApiResult<json> ParseJson(std::string_view text) {
+  ParseTracker tracker;
   try {
-    return json::parse(text.begin(), text.end());
+    json parsed = json::parse(text.begin(), text.end(),
+                              [&tracker](int, json::parse_event_t event, json& value) {
+                                return tracker.Event(event, value);
+                              });
+    // Parsers differ on which copy wins; taking either would guess at the writer's intent.
+    if (const MaybeError& duplicate = tracker.duplicate()) return *duplicate;
+    return parsed;
   } catch (const json::exception& e) {
     std::string what = e.what();
     // Drop nlohmann's "[json.exception.parse_error.101] " prefix.
@@ -525,15 +544,17 @@ ApiResult<json> ParseJson(std::string_view text) {
     }
     what = AsciiOnly(OneLine(what));
     if (dynamic_cast<const json::out_of_range*>(&e) != nullptr) {  // a number overflowed
-      PointerTracker tracker;
-      json::sax_parse(text.begin(), text.end(), &tracker);
-      return ApiError{StatusCode::kOutOfRange, tracker.pointer,
+      return ApiError{StatusCode::kOutOfRange, tracker.Pointer(),
                       "not a finite number (" + what + ")"};
     }
     return Error("", "invalid JSON: " + what);
   } catch (const std::exception& e) {
     return Error("", "invalid JSON: " + OneLine(e.what()));
   }
+}
+
+bool IsJsonSyntaxError(const ApiError& error) {
+  return error.code == StatusCode::kInvalidArgument && error.pointer.empty();
 }
 
 ApiError FieldErrorFromStatus(const Status& status) {
@@ -714,12 +735,20 @@ static ApiResult<PlanParams> PlanParamsFromJsonImpl(const json& j, const PlanPar
     }
   }
   if (Status s = params.robot.Validate(); !s.ok()) {
-    // Messages read "robot <member> ..."; point at the member.
+    // Messages read "robot <member> ..."; point at the member, or at the shorthand that set it.
     std::string pointer = "/robot";
     const std::string& m = s.message();
     if (m.rfind("robot ", 0) == 0) {
       const std::size_t end = m.find(' ', 6);
-      pointer += "/" + m.substr(6, end == std::string::npos ? std::string::npos : end - 6);
+      const std::string member =
+          m.substr(6, end == std::string::npos ? std::string::npos : end - 6);
+      pointer += "/" + member;
+      for (const RobotShorthand& shorthand : kRobotShorthands) {
+        if (member == shorthand.robot_member && robot_set.count(member) == 0 &&
+            j.contains(shorthand.key)) {
+          pointer = std::string("/") + shorthand.key;
+        }
+      }
     }
     return ApiError{s.code(), pointer, OneLine(m)};
   }

@@ -22,6 +22,9 @@ json FieldResource(const storage::FieldRecord& record) {
   if (!record.geojson.empty()) {
     resource["geojson"] = json::parse(record.geojson);
     resource["projection"] = record.projection;
+    for (const GeoWarning& warning : FieldGeoJsonWarnings(resource["geojson"])) {
+      resource["warnings"].push_back({{"pointer", warning.pointer}, {"detail", warning.detail}});
+    }
   }
   return resource;
 }

@@ -191,6 +191,12 @@ ApiError ProjectionFailure(const std::string& pointer) {
 
 // ---- GeoJSON input ---------------------------------------------------------------------------
 
+std::string FormatDegrees(double degrees) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.7g", degrees);
+  return text;
+}
+
 struct LonLatRing {
   std::vector<std::pair<double, double>> positions;  // without the closing repeat
 };
@@ -201,6 +207,16 @@ MaybeError ReadCoordinate(const json& j, const std::string& pointer, double* out
   if (!std::isfinite(value)) return Error(pointer, "must be a finite number");
   *out = value;
   return std::nullopt;
+}
+
+bool InUtmRegion(double lon, double lat) {
+  return lon >= -180 && lon <= 180 && lat >= kMinUtmLatitudeDeg && lat <= kMaxUtmLatitudeDeg;
+}
+
+std::string SwappedHint(const json& position) {
+  return "; GeoJSON positions are [longitude, latitude] (RFC 7946), and " +
+         position.dump(-1, ' ', false, json::error_handler_t::replace) +
+         " looks like [latitude, longitude]: swap them";
 }
 
 MaybeError ReadPosition(const json& j, const std::string& pointer, std::pair<double, double>* out) {
@@ -217,18 +233,40 @@ MaybeError ReadPosition(const json& j, const std::string& pointer, std::pair<dou
   if (j.size() == 3) {
     if (MaybeError e = ReadCoordinate(j[2], Child(pointer, 2), &altitude)) return e;
   }
+  // A position read [lat, lon] fits once swapped: say so, since that is the likely mistake.
+  const std::string swapped = InUtmRegion(lat, lon) ? SwappedHint(j) : "";
   if (lon < -180 || lon > 180) {
-    return Error(Child(pointer, 0), "longitude must be within [-180, 180] degrees");
+    return Error(Child(pointer, 0), "longitude must be within [-180, 180] degrees" + swapped);
   }
   if (lat < -90 || lat > 90) {
-    return Error(Child(pointer, 1), "latitude must be within [-90, 90] degrees");
+    return Error(Child(pointer, 1), "latitude must be within [-90, 90] degrees" + swapped);
   }
-  if (lat < kMinUtmLatitudeDeg || lat > kMaxUtmLatitudeDeg) {
+  if (!InUtmRegion(lon, lat)) {
     return Error(Child(pointer, 1),
-                 "latitude lies outside the UTM region (80 S to 84 N), which the local frame uses",
+                 "latitude lies outside the UTM region (80 S to 84 N), which the local frame "
+                 "uses" +
+                     swapped,
                  StatusCode::kOutOfRange);
   }
   *out = {lon, lat};
+  return std::nullopt;
+}
+
+// An edge whose longitudes differ by more than 180 degrees crosses the antimeridian (RFC 7946
+// asks writers to cut such a geometry in two); read naively it would span the globe the other
+// way, and no single UTM frame holds both sides. Refused rather than guessed at.
+MaybeError RejectAntimeridian(const LonLatRing& ring, const std::string& pointer) {
+  const auto& p = ring.positions;  // closed: the last repeats the first
+  for (std::size_t k = 1; k < p.size(); ++k) {
+    if (std::abs(p[k].first - p[k - 1].first) > 180) {
+      return Error(Child(pointer, k),
+                   "the edge from position " + std::to_string(k - 1) +
+                       " crosses the antimeridian (longitude " + FormatDegrees(p[k - 1].first) +
+                       " to " + FormatDegrees(p[k].first) +
+                       "): fields across the antimeridian are not supported",
+                   StatusCode::kOutOfRange);
+    }
+  }
   return std::nullopt;
 }
 
@@ -253,6 +291,7 @@ MaybeError ReadLinearRing(const json& j, const std::string& pointer, LonLatRing*
     return Error(Child(pointer, j.size() - 1),
                  "the ring is not closed: its last position must equal its first");
   }
+  if (MaybeError e = RejectAntimeridian(ring, pointer)) return e;
   ring.positions.pop_back();
   *out = std::move(ring);
   return std::nullopt;
@@ -393,6 +432,20 @@ ApiResult<GeoField> FieldFromGeoJsonImpl(const json& j, const FieldLimits& limit
   }
   out.projection = FormatProjection(frame);
   return out;
+}
+
+// Twice the ring's signed area in degrees squared: positive counter-clockwise (lon east, lat
+// north).
+double SignedArea2(const LonLatRing& ring) {
+  const auto& p = ring.positions;
+  const auto [ox, oy] = p.front();
+  double area2 = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto& [x0, y0] = p[i];
+    const auto& [x1, y1] = p[(i + 1) % p.size()];
+    area2 += (x0 - ox) * (y1 - oy) - (x1 - ox) * (y0 - oy);
+  }
+  return area2;
 }
 
 // ---- GeoJSON and CSV output ------------------------------------------------------------------
@@ -573,6 +626,34 @@ std::string MissionPathCsvImpl(const json& document, std::string_view projection
 
 ApiResult<GeoField> FieldFromGeoJson(const json& feature, const FieldLimits& limits) {
   return Guard([&] { return FieldFromGeoJsonImpl(feature, limits); });
+}
+
+std::vector<GeoWarning> FieldGeoJsonWarnings(const json& feature) {
+  std::vector<GeoWarning> warnings;
+  if (!feature.is_object()) return warnings;
+  auto geometry = feature.find("geometry");
+  if (geometry == feature.end() || !geometry->is_object()) return warnings;
+  auto coordinates = geometry->find("coordinates");
+  if (coordinates == geometry->end() || !coordinates->is_array() || coordinates->empty()) {
+    return warnings;
+  }
+  const std::string pointer = Child(kCoordinates, 0);
+  LonLatRing boundary;
+  if (ReadLinearRing((*coordinates)[0], pointer, &boundary) || SignedArea2(boundary) >= 0) {
+    return warnings;
+  }
+  // Swapping the axes mirrors a ring, so a counter-clockwise ring read [lat, lon] runs clockwise.
+  const auto [lon, lat] = Centroid(boundary);
+  const int epsg = UtmCode(lon, lat);
+  warnings.push_back(
+      {pointer,
+       "the boundary runs clockwise, but RFC 7946 outer rings run counter-clockwise: "
+       "if its positions are [latitude, longitude], the field lies in the wrong place "
+       "(as read: around longitude " +
+           FormatDegrees(lon) + ", latitude " + FormatDegrees(lat) + ", UTM zone " +
+           std::to_string(epsg % 100) + (epsg < 32700 ? "N" : "S") +
+           "); then swap them and post the field again"});
+  return warnings;
 }
 
 ApiResult<json> MissionToGeoJson(const json& mission_document, std::string_view projection) {

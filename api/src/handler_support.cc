@@ -90,9 +90,9 @@ std::optional<nlohmann::json> ReadJsonBody(const RoutedRequest& request,
   }
   ApiResult<nlohmann::json> json = ParseJson(request.http.body);
   if (!json.ok()) {
-    const bool syntax = json.error().code != StatusCode::kOutOfRange;
-    *problem = syntax ? ProblemResponse(400, json.error().detail, request.http.target)
-                      : InvalidProblem(json.error(), request);
+    *problem = IsJsonSyntaxError(json.error())
+                   ? ProblemResponse(400, json.error().detail, request.http.target)
+                   : InvalidProblem(json.error(), request);
     return std::nullopt;
   }
   return std::move(json).value();

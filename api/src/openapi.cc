@@ -2,6 +2,7 @@
 // actually served; the schemas below describe the bodies.
 #include <nlohmann/json.hpp>
 
+#include "engine/robot.h"
 #include "routes.h"
 
 namespace furrow::api {
@@ -37,7 +38,9 @@ constexpr const char* kSchemas = R"json({
     "field": {"$ref": "#/components/schemas/NativeField"},
     "area_m2": {"type": "number", "description": "free area (boundary minus obstacles), m^2"},
     "geojson": {"$ref": "#/components/schemas/GeoJsonFieldFeature"},
-    "projection": {"type": "string", "description": "how local metres map to WGS84"}}},
+    "projection": {"type": "string", "description": "how local metres map to WGS84"},
+    "warnings": {"type": "array", "description": "GeoJSON fields: what to check although the field was accepted (a clockwise boundary: lat/lon swapped?)",
+      "items": {"type": "object", "properties": {"pointer": {"type": "string"}, "detail": {"type": "string"}}}}}},
   "FieldList": {"type": "object", "properties": {
     "fields": {"type": "array", "items": {"$ref": "#/components/schemas/Field"}},
     "next_page_token": {"type": "string", "nullable": true}}},
@@ -178,6 +181,27 @@ json Operation(const Route& route) {
   return operation;
 }
 
+// The schemas with the robot's plausible ranges (engine/robot.h) on its speed and acceleration
+// members, so that the document states the limits the decoder applies.
+json Schemas() {
+  json schemas = json::parse(kSchemas);
+  json& request = schemas["MissionRequest"]["properties"];
+  auto bound = [](json* member, PlausibleRange range) {
+    (*member)["minimum"] = range.min;
+    (*member)["maximum"] = range.max;
+    member->erase("exclusiveMinimum");
+  };
+  const std::pair<const char*, PlausibleRange> ranges[] = {
+      {"max_speed_mps", RobotParams::kSpeedRangeMps},
+      {"cruise_speed_mps", RobotParams::kSpeedRangeMps},
+      {"max_angular_speed_radps", RobotParams::kAngularSpeedRangeRadps},
+      {"max_accel_mps2", RobotParams::kAccelRangeMps2},
+  };
+  for (const auto& [name, range] : ranges) bound(&request["robot"]["properties"][name], range);
+  bound(&request["cruise_speed_mps"], RobotParams::kSpeedRangeMps);
+  return schemas;
+}
+
 }  // namespace
 
 std::string BuildOpenApiDocument(const std::vector<Route>& routes) {
@@ -200,7 +224,7 @@ std::string BuildOpenApiDocument(const std::vector<Route>& routes) {
       {"paths", paths},
       {"components",
        {{"securitySchemes", {{"bearer", {{"type", "http"}, {"scheme", "bearer"}}}}},
-        {"schemas", json::parse(kSchemas)}}}};
+        {"schemas", Schemas()}}}};
   return document.dump(2);
 }
 

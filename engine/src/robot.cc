@@ -1,6 +1,8 @@
 #include "engine/robot.h"
 
 #include <cmath>
+#include <sstream>
+#include <string>
 
 namespace furrow {
 
@@ -10,6 +12,16 @@ Status RequirePositive(const char* name, double value) {
     return Status::InvalidArgument(std::string("robot ") + name + " must be positive and finite");
   }
   return Status::Ok();
+}
+
+// The plausible-range check: the message states the range (the pointer is derived from the
+// "robot <member>" prefix).
+Status RequireWithin(const char* name, double value, PlausibleRange range, const char* unit) {
+  if (value >= range.min && value <= range.max) return Status::Ok();
+  std::ostringstream message;
+  message << "robot " << name << " must be within [" << range.min << ", " << range.max << "] "
+          << unit << ", a field robot's plausible range, not " << value;
+  return Status(StatusCode::kOutOfRange, message.str());
 }
 }  // namespace
 
@@ -26,6 +38,21 @@ Status RobotParams::Validate() const {
   };
   for (const auto& [name, value] : params) {
     if (Status s = RequirePositive(name, value); !s.ok()) return s;
+  }
+  struct Bounded {
+    const char* name;
+    double value;
+    PlausibleRange range;
+    const char* unit;
+  };
+  const Bounded bounded[] = {
+      {"max_speed_mps", max_speed_mps, kSpeedRangeMps, "m/s"},
+      {"cruise_speed_mps", cruise_speed_mps, kSpeedRangeMps, "m/s"},
+      {"max_angular_speed_radps", max_angular_speed_radps, kAngularSpeedRangeRadps, "rad/s"},
+      {"max_accel_mps2", max_accel_mps2, kAccelRangeMps2, "m/s^2"},
+  };
+  for (const Bounded& b : bounded) {
+    if (Status s = RequireWithin(b.name, b.value, b.range, b.unit); !s.ok()) return s;
   }
   if (cruise_speed_mps > max_speed_mps) {
     return Status::InvalidArgument("robot cruise_speed_mps exceeds max_speed_mps");

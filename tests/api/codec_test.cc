@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include "api/svg.h"
@@ -68,6 +69,31 @@ TEST(ParseJson, OverflowingNumberIsOutOfRangeWithItsPointer) {
   r = ParseJson(R"({"a/b": {"c": [true, {"d": 1e999}]}})");
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().pointer, "/a~1b/c/1/d");
+}
+
+TEST(ParseJson, DuplicateKeyIsRefusedWithThePointerOfTheRepeat) {
+  ApiResult<json> r = ParseJson(R"({"name": "a", "boundary": [], "name": "b"})");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, StatusCode::kInvalidArgument);
+  EXPECT_EQ(r.error().pointer, "/name");
+  EXPECT_NE(r.error().detail.find("duplicate key \"name\""), std::string::npos) << r.error().detail;
+  EXPECT_FALSE(IsJsonSyntaxError(r.error()));
+  // Nested, inside arrays, escaped keys, and a repeat spelled with an escape.
+  r = ParseJson(R"({"robot": {"x": 1}, "o": [{"a": 1}, {"a/b": 1, "a\u002fb": 2}]})");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().pointer, "/o/1/a~1b");
+  // The same key in sibling objects, or at another depth, is no repeat.
+  EXPECT_TRUE(
+      ParseJson(R"({"a": {"a": 1}, "b": [{"a": 1}, {"a": 2}], "c": {"a": {"a": 0}}})").ok());
+}
+
+TEST(ParseJson, SyntaxErrorsAreTheOnlyOnesWithoutAPointer) {
+  ApiResult<json> syntax = ParseJson("{\"a\": ");
+  ASSERT_FALSE(syntax.ok());
+  EXPECT_TRUE(IsJsonSyntaxError(syntax.error()));
+  ApiResult<json> overflow = ParseJson("1e400");
+  ASSERT_FALSE(overflow.ok());
+  EXPECT_FALSE(IsJsonSyntaxError(overflow.error()));
 }
 
 TEST(ParseJson, EmptyTextIsAnError) {
@@ -374,6 +400,24 @@ TEST(PlanParamsCodec, ShorthandContradictingRobot) {
 TEST(PlanParamsCodec, CruiseAboveMaxSpeedPointsAtCruise) {
   ExpectParamsError(J(R"({"robot": {"cruise_speed_mps": 4, "max_speed_mps": 3}})"),
                     "/robot/cruise_speed_mps");
+}
+
+// 1e-300 m/s is positive and finite, but planned every speed as 0.0.
+TEST(PlanParamsCodec, ImplausibleSpeedsAreOutOfRangeAtTheirPointer) {
+  ExpectParamsError(J(R"({"cruise_speed_mps": 1e-300})"), "/cruise_speed_mps",
+                    StatusCode::kOutOfRange);
+  ExpectParamsError(J(R"({"robot": {"cruise_speed_mps": 1e-300}})"), "/robot/cruise_speed_mps",
+                    StatusCode::kOutOfRange);
+  ExpectParamsError(J(R"({"robot": {"max_speed_mps": 300, "cruise_speed_mps": 1}})"),
+                    "/robot/max_speed_mps", StatusCode::kOutOfRange);
+  ExpectParamsError(J(R"({"robot": {"max_accel_mps2": 1e-12}})"), "/robot/max_accel_mps2",
+                    StatusCode::kOutOfRange);
+  ApiResult<PlanParams> r = PlanParamsFromJson(J(R"({"cruise_speed_mps": 0.001})"));
+  ASSERT_FALSE(r.ok());
+  std::ostringstream range;
+  range << "[" << RobotParams::kSpeedRangeMps.min << ", " << RobotParams::kSpeedRangeMps.max
+        << "] m/s";
+  EXPECT_NE(r.error().detail.find(range.str()), std::string::npos) << r.error().detail;
 }
 
 TEST(PlanParamsCodec, HeadlandsNotABool) {

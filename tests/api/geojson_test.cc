@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -299,6 +300,74 @@ TEST(FieldFromGeoJsonRules, OutsideTheUtmRegion) {
   EXPECT_NE(r.error().detail.find("UTM"), std::string::npos) << r.error().detail;
   ExpectError(Feature(json::array({Rectangle(20, -80.5, 10, 10)})), "/geometry/coordinates/0/0/1",
               StatusCode::kOutOfRange);
+}
+
+// A position read [lat, lon] (100 N does not exist) is refused, and the detail says to swap.
+TEST(FieldFromGeoJsonRules, LatitudeBeyondNinetySuggestsSwapping) {
+  json f = Feature(json::array({Rectangle(100.0, 10.0, 24, 15)}));
+  for (json& position : f["geometry"]["coordinates"][0]) std::swap(position[0], position[1]);
+  ApiResult<GeoField> r = FieldFromGeoJson(f);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().pointer, "/geometry/coordinates/0/0/1");
+  EXPECT_NE(r.error().detail.find("[-90, 90]"), std::string::npos) << r.error().detail;
+  EXPECT_NE(r.error().detail.find("[longitude, latitude]"), std::string::npos) << r.error().detail;
+  // No hint when swapping would not help either.
+  json g = Square();
+  g["geometry"]["coordinates"][0][2][1] = 95;
+  g["geometry"]["coordinates"][0][2][0] = 120;
+  r = FieldFromGeoJson(g);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().detail.find("swap"), std::string::npos) << r.error().detail;
+}
+
+// Read naively, an edge from 179.9995 E to 179.9995 W runs 359.999 degrees round the globe.
+TEST(FieldFromGeoJsonRules, RingAcrossTheAntimeridianIsRefused) {
+  const json ring =
+      json::array({json::array({179.9995, -17.0}), json::array({-179.9995, -17.0}),
+                   json::array({-179.9995, -16.9995}), json::array({179.9995, -16.9995}),
+                   json::array({179.9995, -17.0})});
+  ApiResult<GeoField> r = FieldFromGeoJson(Feature(json::array({ring})));
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().pointer, "/geometry/coordinates/0/1");
+  EXPECT_EQ(r.error().code, StatusCode::kOutOfRange);
+  EXPECT_NE(r.error().detail.find("antimeridian"), std::string::npos) << r.error().detail;
+  // An obstacle ring is checked too; a field near (not across) the antimeridian is fine.
+  const json near = Rectangle(179.99, -17.0, 24, 15);
+  EXPECT_TRUE(FieldFromGeoJson(Feature(json::array({near}))).ok());
+  ExpectError(Feature(json::array({near, ring})), "/geometry/coordinates/1/1",
+              StatusCode::kOutOfRange);
+}
+
+json FarmField() {
+  std::ifstream in(std::string(FURROW_SOURCE_DIR) + "/deploy/examples/farm-field.geojson");
+  std::stringstream text;
+  text << in.rdbuf();
+  return json::parse(text.str());
+}
+
+TEST(FieldGeoJsonWarnings, FarmFieldAsExportedHasNone) {
+  const json farm = FarmField();
+  ApiResult<GeoField> r = FieldFromGeoJson(farm);
+  ASSERT_TRUE(r.ok()) << r.error().ToString();
+  EXPECT_TRUE(FieldGeoJsonWarnings(farm).empty());
+}
+
+// The farm field (11.48 E, 48.27 N) written [lat, lon]: a valid field in the Arabian Sea (UTM
+// zone 39N), which nothing but the ring's winding tells from the real one.
+TEST(FieldGeoJsonWarnings, FarmFieldWithSwappedPositionsIsFlagged) {
+  json farm = FarmField();
+  for (json& ring : farm["geometry"]["coordinates"]) {
+    for (json& position : ring) std::swap(position[0], position[1]);
+  }
+  ApiResult<GeoField> r = FieldFromGeoJson(farm);
+  ASSERT_TRUE(r.ok()) << r.error().ToString();
+  EXPECT_EQ(r->projection.rfind("EPSG:32639 ", 0), 0u) << r->projection;
+  const std::vector<GeoWarning> warnings = FieldGeoJsonWarnings(farm);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0].pointer, "/geometry/coordinates/0");
+  EXPECT_NE(warnings[0].detail.find("clockwise"), std::string::npos) << warnings[0].detail;
+  EXPECT_NE(warnings[0].detail.find("UTM zone 39N"), std::string::npos) << warnings[0].detail;
+  EXPECT_EQ(warnings[0].detail.find('\n'), std::string::npos);
 }
 
 TEST(FieldFromGeoJsonRules, PropertiesNotAnObject) {

@@ -161,6 +161,73 @@ TEST_F(BadInputCorpusTest, EveryCaseGetsItsProblemAndTheDaemonKeepsServing) {
   EXPECT_EQ(Count("missions"), 0u);
 }
 
+// Valid JSON that means something else than it says: each is a 422 naming the member, on every
+// route that decodes JSON, and nothing is stored.
+TEST_F(BadInputCorpusTest, ValidJsonThatIsWrongIsRefusedAtItsMember) {
+  ASSERT_EQ(CreateField(PaperFieldJson()), 1);
+  const std::string square = "[[0,0],[10,0],[10,10],[0,10]]";
+  const std::string farm = ReadSourceFile("deploy/examples/farm-field.geojson");
+  json swapped_beyond_90 = json::parse(farm);
+  for (json& ring : swapped_beyond_90["geometry"]["coordinates"]) {
+    for (json& position : ring) position = {position[1], position[0].get<double>() + 80};
+  }
+  json antimeridian = json::parse(farm);
+  antimeridian["geometry"]["coordinates"] =
+      json::parse("[[[179.9995,-17],[-179.9995,-17],[-179.9995,-16.9995],[179.9995,-17]]]");
+  struct Wrong {
+    std::string name, target, body, pointer, detail_part;
+    const std::string* token;
+  };
+  const std::vector<Wrong> cases = {
+      {"duplicate field name", "/v1/fields",
+       R"({"name":"a","boundary":)" + square + R"(,"name":"b"})", "/name", "duplicate key",
+       &operator_},
+      {"duplicate geojson property", "/v1/fields",
+       R"({"type":"Feature","properties":{"name":"a","name":"b"},"geometry":null})",
+       "/properties/name", "duplicate key", &operator_},
+      {"duplicate mission parameter", "/v1/missions",
+       R"({"field_id":1,"robot":{"width_m":0.3,"width_m":0.5}})", "/robot/width_m", "duplicate key",
+       &operator_},
+      {"duplicate token role", "/v1/tokens", R"({"role":"viewer","role":"admin"})", "/role",
+       "duplicate key", &admin_},
+      {"latitude beyond 90", "/v1/fields", swapped_beyond_90.dump(), "/geometry/coordinates/0/0/1",
+       "[longitude, latitude]", &operator_},
+      {"across the antimeridian", "/v1/fields", antimeridian.dump(), "/geometry/coordinates/0/1",
+       "antimeridian", &operator_},
+      {"cruise speed 1e-300", "/v1/missions", R"({"field_id":1,"cruise_speed_mps":1e-300})",
+       "/cruise_speed_mps", "m/s", &operator_},
+      {"max speed of a car", "/v1/missions",
+       R"({"field_id":1,"robot":{"max_speed_mps":50,"cruise_speed_mps":20}})",
+       "/robot/max_speed_mps", "m/s", &operator_},
+  };
+  for (const Wrong& c : cases) {
+    SCOPED_TRACE(c.name);
+    ExpectProblem(Call("POST", c.target, *c.token, c.body), 422, c.pointer, c.detail_part);
+  }
+  EXPECT_EQ(Count("fields"), 1u);
+  EXPECT_EQ(Count("missions"), 0u);
+}
+
+// The farm field written [lat, lon] is a valid field in the Arabian Sea: it is stored, and the
+// field says, on creation and on every read, that its boundary runs the wrong way round.
+TEST_F(BadInputCorpusTest, SwappedLonLatFieldIsAcceptedWithAWarning) {
+  json farm = json::parse(ReadSourceFile("deploy/examples/farm-field.geojson"));
+  const json as_exported = Json(Call("POST", "/v1/fields", operator_, farm.dump()));
+  EXPECT_FALSE(as_exported.contains("warnings")) << as_exported.dump();
+  for (json& ring : farm["geometry"]["coordinates"]) {
+    for (json& position : ring) std::swap(position[0], position[1]);
+  }
+  ClientResponse created = Call("POST", "/v1/fields", operator_, farm.dump());
+  ASSERT_EQ(created.status, 201) << created.body;
+  for (const json& resource :
+       {Json(created), Json(Call("GET", created.Header("Location"), viewer_))}) {
+    ASSERT_EQ(resource["warnings"].size(), 1u) << resource.dump();
+    EXPECT_EQ(resource["warnings"][0]["pointer"], "/geometry/coordinates/0");
+    EXPECT_NE(resource["warnings"][0]["detail"].get<std::string>().find("UTM zone 39N"),
+              std::string::npos);
+  }
+}
+
 // The other side of the unicode cases: a well-formed name in any script is kept byte for byte.
 TEST_F(BadInputCorpusTest, UnicodeNamesAreKeptExactly) {
   const std::string name = "Feld S\u00fcd \u7530 \U0001F33E";

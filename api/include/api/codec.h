@@ -53,8 +53,13 @@ std::string EscapePointerToken(std::string_view token);
 
 // Parses JSON text. Errors: kInvalidArgument, pointer "", detail with the byte offset, for bad
 // syntax; kOutOfRange with the pointer to the number for a number that overflows a double
-// (valid syntax, but not a finite number).
+// (valid syntax, but not a finite number); kInvalidArgument with the pointer to the member for
+// the first member whose object already has its key (RFC 8259 leaves duplicates to the reader:
+// every document the daemon and the `furrow` command read is refused rather than guessed at).
 ApiResult<nlohmann::json> ParseJson(std::string_view text);
+// True for ParseJson's bad-syntax error (no pointer); false for a value that parses but is not
+// acceptable (an overflowing number, a duplicate key), which a member is to blame for.
+bool IsJsonSyntaxError(const ApiError& error);
 
 // Maps an engine Status from ValidateField() to an ApiError, deriving the pointer from the
 // message when it names the ring ("boundary..." -> "/boundary", "obstacle N..." ->
@@ -76,7 +81,10 @@ nlohmann::json FieldToJson(const Field& field);
 // and cruise_speed_mps (mapping into robot; an error if they contradict the robot object),
 // headlands (bool), sample_step_m, ga_population (integer 2..10000), ga_generations (integer
 // 0..100000: the planner's own bounds, so that every decoded set plans and every plan decodes),
-// measure_coverage (bool). Numbers must be finite; lengths, speeds and the sample step positive.
+// measure_coverage (bool). Numbers must be finite; lengths, speeds and the sample step positive;
+// the speeds, the angular speed and the acceleration inside RobotParams' plausible ranges
+// (engine/robot.h: kOutOfRange, the message states the range; the pointer names the shorthand
+// when one set the member).
 ApiResult<PlanParams> PlanParamsFromJson(const nlohmann::json& json,
                                          const PlanParams& defaults = {});
 // The `params` object of a mission: every key PlanParamsFromJson() reads, robot in full.

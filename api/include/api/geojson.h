@@ -14,7 +14,7 @@
 // projection stays valid a few degrees outside its zone), north or south by the centroid's
 // latitude; the origin is the boundary's bounding-box minimum, rounded down to whole metres.
 // Fields must lie inside the UTM region, 80 S to 84 N. A field straddling the antimeridian is not
-// supported (it fails the extent limit).
+// supported: an edge whose longitudes differ by more than 180 degrees is refused.
 //
 // Thread safety: every function may run on many threads at once. PROJ contexts are not
 // thread-safe, so each thread gets its own context and transformations on first use (a few
@@ -25,6 +25,7 @@
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include "api/codec.h"
 #include "engine/field.h"
@@ -44,11 +45,26 @@ struct GeoField {
 // (/type), `geometry` an object of type "Polygon" (/geometry/type), every ring an array of at
 // least 4 positions whose last repeats the first (/geometry/coordinates/N[/K]), every position
 // 2 or 3 finite numbers with lon in [-180, 180] and lat in [-90, 90] and inside the UTM region
-// (/geometry/coordinates/N/K/0 or /1). The field is then projected (see above) and checked with
+// (/geometry/coordinates/N/K/0 or /1; the detail suggests swapping a position that fits when
+// read [lat, lon]), no edge crossing the antimeridian (kOutOfRange at the edge's second position:
+// unsupported, see above). The field is then projected (see above) and checked with
 // furrow::ValidateField(field, limits); its errors point into the rings: boundary vertex K at
 // /geometry/coordinates/0/K, obstacle N at /geometry/coordinates/N+1, whole-field limits at
 // /geometry/coordinates (the details quote local metres).
 ApiResult<GeoField> FieldFromGeoJson(const nlohmann::json& feature, const FieldLimits& limits = {});
+
+// Something to check about an accepted field: a pointer into the Feature and a one-line detail.
+struct GeoWarning {
+  std::string pointer;
+  std::string detail;
+};
+
+// Warnings about a Feature that FieldFromGeoJson() accepts (none for one it refuses): a boundary
+// running clockwise, against RFC 7946's counter-clockwise outer rings, gets one at
+// /geometry/coordinates/0 saying where the field lies as read. Positions written [lat, lon] by
+// mistake mirror the ring, and when both numbers are below 90 nothing else in the data tells the
+// two readings apart; RFC 7946 asks readers not to refuse clockwise rings, so this is a warning.
+std::vector<GeoWarning> FieldGeoJsonWarnings(const nlohmann::json& feature);
 
 // A mission document (MissionToJson's output, decoded with MissionFromJson; `field` optional) as
 // a GeoJSON FeatureCollection, in this order:

@@ -1,14 +1,28 @@
 // The robot as the planner and the controllers see it: one place for its parameters and units.
 //
-// Contract: defaults are the paper's seeding robot (section 3); Validate() names the first
-// parameter that is not positive and finite.
+// Contract: defaults are the paper's seeding robot (section 3). Validate() names the first
+// parameter that is not positive and finite (kInvalidArgument), or that lies outside its
+// plausible range below (kOutOfRange), in a message "robot <member> ..." that states the range.
 #pragma once
 
 #include "engine/status.h"
 
 namespace furrow {
 
+// An inclusive range of plausible values.
+struct PlausibleRange {
+  double min = 0;
+  double max = 0;
+};
+
 struct RobotParams {
+  // Plausible for a field robot, from a slow seeding robot to a tractor-drawn drill: a value
+  // outside is a typo or a unit mistake, and would plan speeds that round to 0 or ramps and turns
+  // that take hours. cruise_speed_mps must also not exceed max_speed_mps.
+  static constexpr PlausibleRange kSpeedRangeMps{0.05, 10};  // max_speed_mps, cruise_speed_mps
+  static constexpr PlausibleRange kAngularSpeedRangeRadps{0.05, 10};
+  static constexpr PlausibleRange kAccelRangeMps2{0.05, 10};
+
   double width_m = 0.3;        // footprint width; the planner keeps width/2 clear each side
   double length_m = 0.4;       // body length
   double wheelbase_m = 0.3;    // front to rear axle (car-like plant)
