@@ -31,6 +31,10 @@ constexpr EnvOption kEnvOptions[] = {
     {"--body-timeout-s", "FURROW_BODY_TIMEOUT_S"},
     {"--drain-timeout-s", "FURROW_DRAIN_TIMEOUT_S"},
     {"--max-connections", "FURROW_MAX_CONNECTIONS"},
+    {"--max-connections-per-address", "FURROW_MAX_CONNECTIONS_PER_ADDRESS"},
+    {"--unauthenticated-idle-timeout-s", "FURROW_UNAUTHENTICATED_IDLE_TIMEOUT_S"},
+    {"--max-streams-per-token", "FURROW_MAX_STREAMS_PER_TOKEN"},
+    {"--max-streams-per-address", "FURROW_MAX_STREAMS_PER_ADDRESS"},
     {"--sync", "FURROW_SYNC"},
     {"--log-level", "FURROW_LOG_LEVEL"},
     {"--dds-profile", "FURROW_DDS_PROFILE"},
@@ -124,6 +128,8 @@ HttpServerOptions ServerConfig::ServerOptions() const {
   options.body_timeout_s = body_timeout_s;
   options.drain_timeout_s = drain_timeout_s;
   options.max_connections = max_connections;
+  options.max_connections_per_address = max_connections_per_address;
+  options.unauthenticated_idle_timeout_s = unauthenticated_idle_timeout_s;
   return options;
 }
 
@@ -173,6 +179,20 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
       ->check(CLI::PositiveNumber);
   AddOption(app, "--max-connections", "N", c.max_connections,
             "connections served at once (idle ones count); beyond, 503 and close")
+      ->check(CLI::Range(1, 1000000));
+  AddOption(app, "--max-connections-per-address", "N", c.max_connections_per_address,
+            "connections served at once from one client address; beyond, 429 and close (behind "
+            "a reverse proxy, raise it to --max-connections)")
+      ->check(CLI::Range(1, 1000000));
+  AddOption(app, "--unauthenticated-idle-timeout-s", "SECONDS", c.unauthenticated_idle_timeout_s,
+            "seconds a kept-alive connection may stay silent while none of its requests carried "
+            "a valid token (at most --idle-timeout-s)")
+      ->check(CLI::PositiveNumber);
+  AddOption(app, "--max-streams-per-token", "N", c.max_streams_per_token,
+            "event streams one token may hold open; beyond, 429")
+      ->check(CLI::Range(1, 1000000));
+  AddOption(app, "--max-streams-per-address", "N", c.max_streams_per_address,
+            "event streams one client address may hold open; beyond, 429")
       ->check(CLI::Range(1, 1000000));
   AddOption(app, "--sync", "MODE", c.sync,
             "SQLite synchronous mode: normal (a power cut may lose the last commits) or full")

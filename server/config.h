@@ -14,6 +14,7 @@
 #include <string>
 #include <utility>
 
+#include "api/service.h"
 #include "engine/status.h"
 #include "server/http_server.h"
 #include "server/log.h"
@@ -34,7 +35,11 @@ struct ServerConfig {
   double idle_timeout_s = 60;
   double body_timeout_s = 30;
   double drain_timeout_s = 10;
-  int max_connections = 1024;   // served at once; beyond, 503 and close
+  int max_connections = 1024;  // served at once; beyond, 503 and close
+  int max_connections_per_address = HttpServerOptions{}.max_connections_per_address;
+  double unauthenticated_idle_timeout_s = HttpServerOptions{}.unauthenticated_idle_timeout_s;
+  int max_streams_per_token = api::ServiceOptions{}.max_streams_per_token;
+  int max_streams_per_address = api::ServiceOptions{}.max_streams_per_address;
   std::string sync = "normal";  // SQLite synchronous: "normal" or "full"
   std::string log_level = "info";
   // Fleet link (dds/participant.h): "loopback" or a Fast DDS XML profiles file; DDS domain.

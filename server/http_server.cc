@@ -83,16 +83,56 @@ Status EnsureFileLimit(const HttpServerOptions& options) {
   return Status::Ok();
 }
 
-// The handler's view of a parsed request (shared with ParseHttpRequest): headers lower-cased,
-// repeated ones joined with ", "; the body is moved out of `message`.
-void FillRequest(http::request<http::string_body>& message, api::HttpRequest* request) {
-  request->method = std::string(message.method_string());
-  request->target = std::string(message.target());
-  for (const auto& field : message) {
+// The handler's view of a request's header (shared with ParseHttpRequest): headers
+// lower-cased, repeated ones joined with ", ".
+void FillHeader(const http::request_header<>& header, api::HttpRequest* request) {
+  request->method = std::string(header.method_string());
+  request->target = std::string(header.target());
+  request->headers.clear();
+  for (const auto& field : header) {
     auto [it, inserted] = request->headers.emplace(Lower(field.name_string()), field.value());
     if (!inserted) it->second.append(", ").append(field.value());
   }
+}
+
+// The whole request; the body is moved out of `message`.
+void FillRequest(http::request<http::string_body>& message, api::HttpRequest* request) {
+  FillHeader(message, request);
   request->body = std::move(message.body());
+}
+
+std::string_view TrimSpace(std::string_view text) {
+  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\t')) text.remove_suffix(1);
+  return text;
+}
+
+// What makes a header Beast accepts unfit to be served (RFC 9112 3.2, 6.1, 6.3), or nullopt.
+// Framing that a proxy in front might read differently is refused, not guessed at: the body
+// could otherwise be taken for a second request (request smuggling).
+std::optional<std::string> HeaderProblem(const http::request_header<>& header) {
+  const std::size_t hosts = header.count(http::field::host);
+  if (hosts > 1) return "the request has more than one Host header";
+  if (hosts == 0 && header.version() >= 11) return "an HTTP/1.1 request needs a Host header";
+  const std::size_t encodings = header.count(http::field::transfer_encoding);
+  if (encodings == 0) return std::nullopt;
+  if (header.version() < 11) return "Transfer-Encoding is not allowed in HTTP/1.0";
+  if (header.count(http::field::content_length) > 0) {
+    return "a request must not have both Transfer-Encoding and Content-Length";
+  }
+  if (encodings > 1 || Lower(TrimSpace(header[http::field::transfer_encoding])) != "chunked") {
+    return "the only Transfer-Encoding furrowd accepts is \"chunked\"";
+  }
+  return std::nullopt;
+}
+
+// The handler's headers minus framing, plus those furrowd puts on every response.
+void SetResponseHeaders(const api::HttpResponse& response, http::fields& fields) {
+  for (const auto& [name, value] : response.headers) {
+    if (!IsFramingHeader(name)) fields.insert(name, value);
+  }
+  // Browsers must not guess a type other than the declared one (JSON taken for HTML).
+  fields.set("X-Content-Type-Options", "nosniff");
 }
 
 class Session;
@@ -157,18 +197,22 @@ class Core {
   Core(const HttpServerOptions& options, api::HttpHandler* handler)
       : options(options), handler(handler) {}
 
-  // What becomes of a new connection: served, answered 503 (over max_connections), or closed
-  // at once (the refusals are at their limit too). Counted until Unregister().
-  enum class Admission { kServe, kRefuse, kDrop };
-  Admission Admit() {
+  // What becomes of a new connection from `address`: served, answered 429 (its address is at
+  // max_connections_per_address) or 503 (over max_connections), or closed at once (the
+  // refusals are at their limit too). Counted until Unregister().
+  enum class Admission { kServe, kRefuseAddress, kRefuseFull, kDrop };
+  Admission Admit(const std::string& address) {
     std::lock_guard<std::mutex> lock(mu_);
-    if (served_ < options.max_connections) {
+    const bool address_full = served_by_address_[address] >= options.max_connections_per_address;
+    if (!address_full && served_ < options.max_connections) {
       ++served_;
+      ++served_by_address_[address];
       return Admission::kServe;
     }
+    if (served_by_address_[address] == 0) served_by_address_.erase(address);
     if (refusing_ < kRefusingConnections) {
       ++refusing_;
-      return Admission::kRefuse;
+      return address_full ? Admission::kRefuseAddress : Admission::kRefuseFull;
     }
     return Admission::kDrop;
   }
@@ -177,10 +221,15 @@ class Core {
     std::lock_guard<std::mutex> lock(mu_);
     sessions_.emplace(id, std::move(session));
   }
-  void Unregister(uint64_t id, bool refused) {
+  void Unregister(uint64_t id, bool refused, const std::string& address) {
     std::lock_guard<std::mutex> lock(mu_);
     sessions_.erase(id);
-    --(refused ? refusing_ : served_);
+    if (refused) {
+      --refusing_;
+    } else {
+      --served_;
+      if (--served_by_address_[address] <= 0) served_by_address_.erase(address);
+    }
     if (sessions_.empty()) sessions_empty_.notify_all();
   }
   std::vector<std::shared_ptr<Session>> LiveSessions() {
@@ -206,7 +255,8 @@ class Core {
   std::mutex mu_;
   std::condition_variable sessions_empty_;
   std::unordered_map<uint64_t, std::weak_ptr<Session>> sessions_;
-  int served_ = 0;    // connections admitted to be served, guarded by mu_
+  int served_ = 0;  // connections admitted to be served, guarded by mu_
+  std::unordered_map<std::string, int> served_by_address_;  // guarded by mu_
   int refusing_ = 0;  // connections answering their 503, guarded by mu_
 };
 
@@ -214,8 +264,13 @@ class Core {
 // connection's strand.
 class Session : public std::enable_shared_from_this<Session> {
  public:
-  Session(Core& core, tcp::socket socket, uint64_t id, bool refused)
-      : core_(core), id_(id), refused_(refused), stream_(std::move(socket)) {
+  Session(Core& core, tcp::socket socket, uint64_t id, Core::Admission admission,
+          std::string address)
+      : core_(core),
+        id_(id),
+        admission_(admission),
+        address_(std::move(address)),
+        stream_(std::move(socket)) {
     ErrorCode ec;
     const tcp::endpoint remote = stream_.socket().remote_endpoint(ec);
     peer_ = ec ? "unknown" : FormatEndpoint(remote);
@@ -224,12 +279,12 @@ class Session : public std::enable_shared_from_this<Session> {
   }
   ~Session() {
     ReleaseStream();
-    core_.Unregister(id_, refused_);
+    core_.Unregister(id_, admission_ != Core::Admission::kServe, address_);
   }
 
   void Start() {
     asio::dispatch(stream_.get_executor(), [self = shared_from_this()] {
-      if (self->refused_) return self->Refuse();
+      if (self->admission_ != Core::Admission::kServe) return self->Refuse();
       self->WaitForRequest(Clock::now() + Seconds(self->core_.options.header_timeout_s));
     });
   }
@@ -321,6 +376,8 @@ class Session : public std::enable_shared_from_this<Session> {
     if (ec) return OnReadError(ec);
     ++requests_;
     const auto& message = parser_->get();
+    if (std::optional<std::string> problem = HeaderProblem(message)) return Reject(400, *problem);
+    if (AnswerAtHeader()) return;
     if (parser_->is_done()) return Dispatch();
     const bool expects_continue =
         Lower(message[http::field::expect]) == "100-continue" && message.version() == 11;
@@ -333,6 +390,28 @@ class Session : public std::enable_shared_from_this<Session> {
                         if (write_ec) return self->Close();
                         self->ReadBody();
                       });
+  }
+
+  // Asks the handler about the header; true when it refused the request, whose answer is then
+  // being written (without reading the body).
+  bool AnswerAtHeader() {
+    const auto& message = parser_->get();
+    api::HttpRequest header_only = BaseRequest();
+    FillHeader(message, &header_only);
+    api::HeaderVerdict verdict;
+    try {
+      verdict = core_.handler->Admit(header_only);
+    } catch (const std::exception& e) {
+      verdict.refusal = api::ProblemResponse(500, std::string("unexpected error: ") + e.what(),
+                                             header_only.target);
+    }
+    authenticated_ = authenticated_ || verdict.authenticated;
+    if (!verdict.refusal) return false;
+    // An unread body would be taken for the next request.
+    if (!parser_->is_done() || !message.keep_alive()) verdict.refusal->close_connection = true;
+    state_ = State::kHandling;
+    Write(std::move(header_only), std::move(*verdict.refusal), message.version());
+    return true;
   }
 
   void ReadBody() {
@@ -371,14 +450,21 @@ class Session : public std::enable_shared_from_this<Session> {
     Write(std::move(request), std::move(response), 11);
   }
 
-  // Over the connection limit: answered before any request is read, then closed.
+  // Over a connection limit: answered before any request is read, then closed.
   void Refuse() {
     request_start_ = Clock::now();
-    api::HttpResponse response = api::ProblemResponse(
-        503,
-        "furrowd serves at most " + std::to_string(core_.options.max_connections) +
-            " connections at once; retry later",
-        "");
+    api::HttpResponse response =
+        admission_ == Core::Admission::kRefuseAddress
+            ? api::ProblemResponse(429,
+                                   "furrowd serves at most " +
+                                       std::to_string(core_.options.max_connections_per_address) +
+                                       " connections from one address at once; retry later",
+                                   "")
+            : api::ProblemResponse(503,
+                                   "furrowd serves at most " +
+                                       std::to_string(core_.options.max_connections) +
+                                       " connections at once; retry later",
+                                   "");
     response.SetHeader("Retry-After", "1");
     response.close_connection = true;
     Write(BaseRequest(), std::move(response), 11);
@@ -420,9 +506,7 @@ class Session : public std::enable_shared_from_this<Session> {
     reply_.version(version);
     reply_.result(static_cast<unsigned>(response_.status));
     reply_.reason(api::ReasonPhrase(response_.status));
-    for (const auto& [name, value] : response_.headers) {
-      if (!IsFramingHeader(name)) reply_.insert(name, value);
-    }
+    SetResponseHeaders(response_, reply_);
     reply_.keep_alive(keep_alive_);
     const int status_class = response_.status / 100;
     if (status_class != 1 && response_.status != 204 && response_.status != 304) {
@@ -446,7 +530,11 @@ class Session : public std::enable_shared_from_this<Session> {
     reply_ = {};
     if (ec) return Close();
     if (!keep_alive_ || core_.stopping) return LingeringClose();
-    WaitForRequest(Clock::now() + Seconds(core_.options.idle_timeout_s));
+    const double idle_timeout_s =
+        authenticated_
+            ? core_.options.idle_timeout_s
+            : std::min(core_.options.idle_timeout_s, core_.options.unauthenticated_idle_timeout_s);
+    WaitForRequest(Clock::now() + Seconds(idle_timeout_s));
   }
 
   // The header of a streamed response: no Content-Length, the body ends with the connection.
@@ -456,9 +544,7 @@ class Session : public std::enable_shared_from_this<Session> {
     head.version(version);
     head.result(static_cast<unsigned>(response_.status));
     head.reason(api::ReasonPhrase(response_.status));
-    for (const auto& [name, value] : response_.headers) {
-      if (!IsFramingHeader(name)) head.insert(name, value);
-    }
+    SetResponseHeaders(response_, head);
     head.set(http::field::connection, "close");
     std::ostringstream text;
     text << head.base();
@@ -587,13 +673,15 @@ class Session : public std::enable_shared_from_this<Session> {
 
   Core& core_;
   const uint64_t id_;
-  const bool refused_;  // over max_connections: answer 503 and close
+  const Core::Admission admission_;  // a refusal: answer 429 or 503 and close
+  const std::string address_;        // the client's address, without the port
   beast::tcp_stream stream_;
   std::string peer_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   State state_ = State::kIdle;
   int64_t requests_ = 0;
+  bool authenticated_ = false;  // a request on this connection carried a valid credential
   Clock::time_point request_start_;
   api::HttpRequest request_;
   api::HttpResponse response_;  // owns the bytes that reply_ points to
@@ -714,15 +802,18 @@ class BeastHttpServer : public HttpServer {
         });
         return;
       }
-      const Core::Admission admission = core_.Admit();
+      ErrorCode endpoint_ec;
+      const tcp::endpoint remote = socket.remote_endpoint(endpoint_ec);
+      std::string address = endpoint_ec ? "unknown" : remote.address().to_string();
+      const Core::Admission admission = core_.Admit(address);
       if (admission == Core::Admission::kDrop) {
         ErrorCode close_ec;
         socket.close(close_ec);
         return Accept();
       }
       const uint64_t id = core_.next_session_id++;
-      auto session = std::make_shared<Session>(core_, std::move(socket), id,
-                                               admission == Core::Admission::kRefuse);
+      auto session =
+          std::make_shared<Session>(core_, std::move(socket), id, admission, std::move(address));
       core_.Register(id, session);
       session->Start();
       Accept();
@@ -776,6 +867,9 @@ StatusOr<ParsedHttpRequest> ParseHttpRequest(std::string_view bytes,
   if (ec || !parser.is_done()) {
     return Status::InvalidArgument("the request is not valid HTTP/1.1: " +
                                    (ec ? ec.message() : std::string("incomplete")));
+  }
+  if (std::optional<std::string> problem = HeaderProblem(parser.get())) {
+    return Status::InvalidArgument("the request is not valid HTTP/1.1: " + *problem);
   }
   auto message = parser.release();
   ParsedHttpRequest parsed;

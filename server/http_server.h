@@ -13,21 +13,30 @@
 //    own connection while fewer than `threads` handlers are busy. Accepting runs on the same
 //    pool. handler->Observe() is called after each response has been written (or failed),
 //    including the server's own error responses below (route "" for those).
+//  - Each request's header goes to handler->Admit() before any byte of its body is read; a
+//    refusal is written instead of reading the body (and the connection closed when a body was
+//    announced), so that a client without a valid credential cannot make furrowd buffer a body.
+//  - Parsing (RFC 9112): an HTTP/1.1 request without exactly one Host header, a
+//    Transfer-Encoding other than exactly `chunked` (or in HTTP/1.0), or one together with
+//    Content-Length gets 400 and the connection is closed (a proxy might frame the body
+//    otherwise). Every response carries `X-Content-Type-Options: nosniff`.
 //  - Limits: a header over max_header_bytes gets 431; a body over max_body_bytes gets 413
 //    (announced by Content-Length or found while reading a chunked body); a request line or
 //    header that is not HTTP gets 400. These are application/problem+json responses with
 //    `Connection: close`, after which the connection is closed. The header must arrive whole
 //    within header_timeout_s of its first byte (of the accept for a connection's first request),
-//    a kept-alive connection may stay silent for idle_timeout_s, the body must arrive within
+//    a kept-alive connection may stay silent for idle_timeout_s (unauthenticated_idle_timeout_s
+//    while none of its requests authenticated), the body must arrive within
 //    body_timeout_s of the header's end and the response must be written within body_timeout_s;
 //    a connection that misses a deadline is closed without a response. The write deadline is
 //    what ends a client that never reads: once the socket buffers are full, the response's
 //    write misses body_timeout_s and the connection is closed.
 //  - Connections: at most max_connections are served at once (each one counts, idle, reading,
-//    handling or streaming, until it is closed). A connection accepted beyond that gets a 503
-//    problem+json with `Retry-After: 1` and `Connection: close` without its request being read,
-//    and is closed; at most kRefusingConnections such answers are in flight at once, further
-//    connections are closed at accept without one. Start() raises the process's soft
+//    handling or streaming, until it is closed), at most max_connections_per_address of them from
+//    one client address. A connection accepted beyond that gets a 503 (429 beyond the
+//    per-address limit) problem+json with `Retry-After: 1` and `Connection: close` without its
+//    request being read, and is closed; at most kRefusingConnections such answers are in flight at
+//    once, further connections are closed at accept without one. Start() raises the process's soft
 //    RLIMIT_NOFILE to cover the connections plus the store's and the link's descriptors
 //    (FileDescriptorsNeeded) and fails with kInvalidArgument when the hard limit is too low.
 //  - Streamed responses (api::HttpResponse::start_stream): the header goes out without
@@ -70,6 +79,12 @@ struct HttpServerOptions {
   double stream_heartbeat_s = 15;
   std::size_t max_stream_queue_bytes = 4 * 1024 * 1024;
   int max_connections = 1024;
+  // Connections served at once from one client address (beyond, 429 and close). Behind a
+  // reverse proxy every client has the proxy's address: raise it to max_connections there.
+  int max_connections_per_address = 256;
+  // The idle timeout of a kept-alive connection none of whose requests carried a valid
+  // credential (the handler's HeaderVerdict::authenticated); at most idle_timeout_s.
+  double unauthenticated_idle_timeout_s = 10;
 };
 
 // Connections beyond max_connections that may be answering their 503 at once.

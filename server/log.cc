@@ -79,6 +79,10 @@ void Logger::Write(LogLevel level, std::string_view event, const nlohmann::json&
   sink_(text);
 }
 
+api::HeaderVerdict RequestLog::Admit(const api::HttpRequest& header_only) {
+  return inner_->Admit(header_only);
+}
+
 api::HttpResponse RequestLog::Handle(const api::HttpRequest& request) {
   return inner_->Handle(request);
 }

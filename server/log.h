@@ -56,6 +56,7 @@ class RequestLog : public api::HttpHandler {
   // Neither is owned; both must outlive this object.
   RequestLog(api::HttpHandler* inner, Logger* logger) : inner_(inner), logger_(logger) {}
 
+  api::HeaderVerdict Admit(const api::HttpRequest& header_only) override;
   api::HttpResponse Handle(const api::HttpRequest& request) override;
   void Observe(const api::HttpRequest& request, const api::HttpResponse& response,
                double duration_s) override;

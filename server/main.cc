@@ -117,6 +117,8 @@ int Serve(const ServerConfig& config) {
   service_options.store = store->get();
   service_options.fleet = fleet_manager->get();
   service_options.web_dir = config.web_dir;
+  service_options.max_streams_per_token = config.max_streams_per_token;
+  service_options.max_streams_per_address = config.max_streams_per_address;
   std::error_code web_dir_error;
   if (!std::filesystem::is_regular_file(config.web_dir + "/index.html", web_dir_error)) {
     logger.Log(LogLevel::kWarn, "web_dir_missing",

@@ -12,6 +12,7 @@
 #include <unordered_set>
 
 #include "routes.h"
+#include "stream_registry.h"
 
 namespace furrow::api {
 namespace {
@@ -28,6 +29,16 @@ std::vector<std::string> SplitPath(std::string_view path) {
     start = end + 1;
   }
   return parts;
+}
+
+bool ContainsEncodedSlash(std::string_view path) {
+  for (std::size_t at = path.find('%'); at != std::string_view::npos; at = path.find('%', at + 1)) {
+    if (path.size() > at + 2 && path[at + 1] == '2' &&
+        (path[at + 2] == 'f' || path[at + 2] == 'F')) {
+      return true;
+    }
+  }
+  return false;
 }
 
 int HexValue(char c) {
@@ -163,7 +174,9 @@ class TokenCache {
 
 class ServiceImpl : public Service {
  public:
-  explicit ServiceImpl(const ServiceOptions& options) : context_{options} {
+  explicit ServiceImpl(const ServiceOptions& options)
+      : context_{options},
+        streams_(options.max_streams_per_token, options.max_streams_per_address) {
     AddRoutes();
     for (const Route& route : routes_) patterns_.push_back(SplitPath(route.path));
     openapi_ = MarkInternal(BuildOpenApiDocument(routes_));
@@ -177,6 +190,29 @@ class ServiceImpl : public Service {
     } catch (...) {
       return ProblemResponse(500, "internal error", request.target);
     }
+  }
+
+  HeaderVerdict Admit(const HttpRequest& header_only) override {
+    HeaderVerdict verdict;
+    try {
+      RouteMatch match = MatchRoute(header_only);
+      if (!match.route) {
+        verdict.refusal = std::move(match.problem);
+        return verdict;
+      }
+      if (!match.route->role) return verdict;
+      HttpResponse response = Authorize(*match.route, header_only);
+      // A 403 comes with a valid token, of too low a role.
+      verdict.authenticated = response.status == 0 || response.status == 403;
+      if (response.status != 0) {
+        response.route = match.route->path;
+        verdict.refusal = std::move(response);
+      }
+    } catch (const std::exception& e) {
+      verdict.refusal =
+          ProblemResponse(500, std::string("internal error: ") + e.what(), header_only.target);
+    }
+    return verdict;
   }
 
   void Observe(const HttpRequest& request, const HttpResponse& response,
@@ -242,34 +278,58 @@ class ServiceImpl : public Service {
     first_web_route_ = routes_.size();
     AddWebRoutes(
         context_, [this](const std::string& token) { return Verify(token); }, &routes_);
-    // Token deletions must take effect at once: evict the cache after each one.
+    // Token deletions must take effect at once: evict the cache after each one, and end the
+    // streams the token opened.
     for (Route& route : routes_) {
       if (route.method == "DELETE" && route.path == "/v1/tokens/{id}") {
         route.handler = [this, inner = route.handler](const RoutedRequest& request) {
           HttpResponse response = inner(request);
           tokens_.Clear();
+          streams_.EndRevoked();
           return response;
         };
       }
     }
   }
 
-  HttpResponse HandleUnguarded(const HttpRequest& request) {
+  // What a request's method and path select: a route with its parameters, or the problem
+  // (400, 404, 405) when none does.
+  struct RouteMatch {
+    const Route* route = nullptr;
+    std::string path;
+    std::map<std::string, std::string> query;
+    std::map<std::string, std::string> params;
+    HttpResponse problem;
+  };
+
+  RouteMatch MatchRoute(const HttpRequest& request) const {
+    RouteMatch match;
     const std::size_t query_start = request.target.find('?');
     const std::string_view raw_path = std::string_view(request.target).substr(0, query_start);
+    // A proxy may take an encoded '/' for a separator or not: refused, so that nobody routes
+    // the path otherwise than we do.
+    if (ContainsEncodedSlash(raw_path)) {
+      match.problem = ProblemResponse(
+          400, "the request path contains an encoded '/' (%2F), which furrowd does not accept",
+          request.target);
+      return match;
+    }
     std::optional<std::string> path = PercentDecode(raw_path, false);
     if (!path || path->empty() || path->front() != '/') {
-      return ProblemResponse(400, "the request target is not a valid path", request.target);
+      match.problem =
+          ProblemResponse(400, "the request target is not a valid path", request.target);
+      return match;
     }
-    std::map<std::string, std::string> query;
     if (query_start != std::string::npos) {
-      if (!ParseFormEncoded(std::string_view(request.target).substr(query_start + 1), &query)) {
-        return ProblemResponse(400, "the query string is not valid percent-encoding",
-                               request.target);
+      if (!ParseFormEncoded(std::string_view(request.target).substr(query_start + 1),
+                            &match.query)) {
+        match.problem =
+            ProblemResponse(400, "the query string is not valid percent-encoding", request.target);
+        return match;
       }
     }
-
-    const std::vector<std::string> parts = SplitPath(*path);
+    match.path = std::move(*path);
+    const std::vector<std::string> parts = SplitPath(match.path);
     std::vector<std::string> allowed;
     for (std::size_t i = 0; i < routes_.size(); ++i) {
       std::map<std::string, std::string> params;
@@ -281,24 +341,50 @@ class ServiceImpl : public Service {
         if (route.method == "GET") allowed.push_back("HEAD");
         continue;
       }
-      HttpResponse response = Authorize(route, request);
-      if (response.status == 0) {
-        RoutedRequest routed{request, *path, std::move(query), std::move(params)};
-        response = route.handler(routed);
-      }
-      response.route = route.path;
-      return response;
+      match.route = &route;
+      match.params = std::move(params);
+      return match;
     }
     if (!allowed.empty()) {
       std::string allow;
       for (const std::string& method : allowed) allow += (allow.empty() ? "" : ", ") + method;
-      HttpResponse response = ProblemResponse(
+      match.problem = ProblemResponse(
           405, "method " + request.method + " is not allowed here; allowed: " + allow,
           request.target);
-      response.SetHeader("Allow", allow);
-      return response;
+      match.problem.SetHeader("Allow", allow);
+      return match;
     }
-    return ProblemResponse(404, "no route matches " + *path, request.target);
+    match.problem = ProblemResponse(404, "no route matches " + match.path, request.target);
+    return match;
+  }
+
+  HttpResponse HandleUnguarded(const HttpRequest& request) {
+    RouteMatch match = MatchRoute(request);
+    if (!match.route) return std::move(match.problem);
+    const Route& route = *match.route;
+    HttpResponse response = Authorize(route, request);
+    if (response.status == 0) {
+      RoutedRequest routed{request, match.path, std::move(match.query), std::move(match.params)};
+      response = route.handler(routed);
+      if (response.start_stream) CountStream(route, request, &response);
+    }
+    response.route = route.path;
+    return response;
+  }
+
+  // Counts a stream against its token's and its address's limits (429 beyond); on a token
+  // revocation the stream ends unless its request is still authorised.
+  void CountStream(const Route& route, const HttpRequest& request, HttpResponse* response) {
+    const std::string token = RequestToken(request);
+    HttpRequest header_only = request;
+    header_only.body.clear();
+    std::optional<HttpResponse> refused = streams_.Open(
+        token.empty() ? "" : Sha256Hex(token), PeerAddress(request.peer), request.target,
+        [this, &route, header_only = std::move(header_only)] {
+          return Authorize(route, header_only).status == 0;
+        },
+        response);
+    if (refused) *response = std::move(*refused);
   }
 
   // Status 0 means "authorised"; otherwise the 401/403 problem.
@@ -360,6 +446,7 @@ class ServiceImpl : public Service {
   std::string openapi_;
   RequestMetrics metrics_;
   TokenCache tokens_;
+  StreamRegistry streams_;
 };
 
 }  // namespace

@@ -214,7 +214,6 @@ class WebRoutes {
     if (auto not_modified = NotModified(request, etag)) return *not_modified;
     HttpResponse response = JsonResponse(200, std::move(*body), MediaTypeOf(relative));
     SetETag(&response, etag);
-    response.SetHeader("X-Content-Type-Options", "nosniff");
     response.SetHeader("Referrer-Policy", "no-referrer");
     if (MediaTypeOf(relative).rfind("text/html", 0) == 0) {
       response.SetHeader("Content-Security-Policy", kPagePolicy);

@@ -3,7 +3,8 @@
 #
 #   tests/bench/hostile_bench.sh [BUILD_DIR] [DURATION_S=10] [CONNECTIONS="1 4 16 64"]
 #
-# Starts furrowd (temporary data dir, --threads $(nproc), default limits and timeouts) and plans
+# Starts furrowd (temporary data dir, --threads $(nproc), default limits and timeouts but
+# --max-connections-per-address 1024, as every client is on 127.0.0.1) and plans
 # the paper field's mission (order paper, 260 KB of JSON). For each connection count, runs
 # `wrk -t2 -cN -dDURATION_S --latency` (-t1 for one connection) on GET /v1/missions/{id}, first alone, then while
 # tests/bench/hostile_load.py (started anew for each run) keeps 500 idle connections, 50
@@ -33,7 +34,7 @@ cleanup() {
 trap cleanup EXIT
 
 bench_start_furrowd "$furrowd" "$work/data" "$work/furrowd.log" --threads "$(nproc)" \
-  --log-level "${FURROW_BENCH_LOG_LEVEL:-warn}"
+  --max-connections-per-address 1024 --log-level "${FURROW_BENCH_LOG_LEVEL:-warn}"
 bench_plan_paper_mission
 port="${api##*:}"
 

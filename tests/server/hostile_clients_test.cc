@@ -80,9 +80,15 @@ class HostileClientsTest : public ApiTest {
  protected:
   FurrowdOptions Options() const override {
     FurrowdOptions options;
-    options.args = {"--header-timeout-s", std::to_string(kHeaderTimeout_s),
-                    "--body-timeout-s",   std::to_string(kWriteTimeout_s),
-                    "--domain",           std::to_string(TestDdsDomain())};
+    // All the clients share 127.0.0.1: the per-address limit must not be what refuses them.
+    options.args = {"--header-timeout-s",
+                    std::to_string(kHeaderTimeout_s),
+                    "--body-timeout-s",
+                    std::to_string(kWriteTimeout_s),
+                    "--max-connections-per-address",
+                    "1024",
+                    "--domain",
+                    std::to_string(TestDdsDomain())};
     return options;
   }
 
@@ -471,9 +477,14 @@ TEST(FurrowdFileLimitTest, RaisesItsSoftFileLimitToServeMaxConnections) {
   low.rlim_cur = 1024;
   ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
   FurrowdOptions furrowd_options;
-  furrowd_options.args = {"--max-connections",  std::to_string(options.max_connections),
-                          "--header-timeout-s", "60",
-                          "--domain",           std::to_string(TestDdsDomain())};
+  furrowd_options.args = {"--max-connections",
+                          std::to_string(options.max_connections),
+                          "--max-connections-per-address",
+                          std::to_string(options.max_connections),
+                          "--header-timeout-s",
+                          "60",
+                          "--domain",
+                          std::to_string(TestDdsDomain())};
   auto started = FurrowdProcess::Start(furrowd_options);
   rlimit raised = original;
   raised.rlim_cur = std::max<rlim_t>(original.rlim_cur, needed + kConnections + 64);

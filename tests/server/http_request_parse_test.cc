@@ -23,8 +23,9 @@ TEST(HttpRequestParse, TranslatesLikeTheServer) {
 }
 
 TEST(HttpRequestParse, DecodesAChunkedBodyAndHttp10) {
-  StatusOr<ParsedHttpRequest> chunked =
-      ParseHttpRequest("POST / HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\n2\r\n{}\r\n0\r\n\r\n");
+  StatusOr<ParsedHttpRequest> chunked = ParseHttpRequest(
+      "POST / HTTP/1.1\r\nHost: a\r\nTransfer-Encoding: chunked\r\n\r\n"
+      "2\r\n{}\r\n0\r\n\r\n");
   ASSERT_TRUE(chunked.ok()) << chunked.status().ToString();
   EXPECT_EQ(chunked->request.body, "{}");
   StatusOr<ParsedHttpRequest> old = ParseHttpRequest("GET / HTTP/1.0\r\n\r\n");
@@ -54,6 +55,17 @@ TEST(HttpRequestParse, LimitsAreTheServers) {
                 .code(),
             StatusCode::kOutOfRange);
   EXPECT_EQ(ParseHttpRequest("BAD\r\n\r\n").status().code(), StatusCode::kInvalidArgument);
+}
+
+// The header checks are the server's: a framing a proxy may read otherwise is not a request.
+TEST(HttpRequestParse, RefusesWhatTheServerAnswers400) {
+  for (const char* bytes : {"GET / HTTP/1.1\r\n\r\n",
+                            "POST / HTTP/1.1\r\nHost: a\r\nTransfer-Encoding: xchunked\r\n\r\n",
+                            "POST / HTTP/1.1\r\nHost: a\r\nTransfer-Encoding: xchunked\r\n"
+                            "Content-Length: 2\r\n\r\n{}"}) {
+    StatusOr<ParsedHttpRequest> parsed = ParseHttpRequest(bytes);
+    EXPECT_EQ(parsed.status().code(), StatusCode::kInvalidArgument) << bytes;
+  }
 }
 
 }  // namespace

@@ -25,9 +25,19 @@ double SecondsSince(Clock::time_point start) {
 }
 
 // /echo returns the body; /slow sleeps 300 ms; /close asks for Connection: close; /peer
-// returns the peer address; /headers returns the request's headers as JSON.
+// returns the peer address; /headers returns the request's headers as JSON; /guarded is
+// refused at the header (401) without `X-Key: ok`, which is the credential.
 class TestHandler : public api::HttpHandler {
  public:
+  api::HeaderVerdict Admit(const api::HttpRequest& header_only) override {
+    api::HeaderVerdict verdict;
+    verdict.authenticated = header_only.Header("x-key") == "ok";
+    if (header_only.target == "/guarded" && !verdict.authenticated) {
+      verdict.refusal = api::ProblemResponse(401, "no key", header_only.target);
+    }
+    return verdict;
+  }
+
   api::HttpResponse Handle(const api::HttpRequest& request) override {
     api::HttpResponse response;
     response.SetHeader("Content-Type", "text/plain");
@@ -377,6 +387,163 @@ TEST_F(HttpServerTest, StopIsIdempotent) {
   server_->Stop();
   server_->Stop();
   server_.reset();
+}
+
+// Sends `bytes` on a new connection and reads one response.
+StatusOr<furrow::testing::ClientResponse> RawExchange(HttpClient& client,
+                                                      const std::string& bytes) {
+  if (Status status = client.Connect(); !status.ok()) return status;
+  if (Status status = client.SendRaw(bytes); !status.ok()) return status;
+  return client.ReadResponse();
+}
+
+TEST_F(HttpServerTest, RequestRefusedAtTheHeaderIsAnsweredBeforeItsBodyIsSent) {
+  StartServer();
+  HttpClient client = Client();
+  // The body is announced but never sent: only an answer at the header can come back.
+  auto response = RawExchange(client,
+                              "POST /guarded HTTP/1.1\r\nHost: x\r\nContent-Length: 1000\r\n"
+                              "Expect: 100-continue\r\n\r\n");
+  ASSERT_TRUE(response.ok()) << response.status().ToString();
+  EXPECT_EQ(response->status, 401);
+  EXPECT_EQ(response->Header("Content-Type"), "application/problem+json");
+  // The unread body must not be taken for the next request.
+  EXPECT_EQ(response->Header("Connection"), "close");
+  EXPECT_TRUE(client.WaitForClose(3));
+  const auto observed = handler_.WaitForObservations(1);
+  ASSERT_EQ(observed.size(), 1u);
+  EXPECT_EQ(observed[0].status, 401);
+
+  // Without a body the connection stays; with the credential the body is read and handled.
+  HttpClient kept = Client();
+  auto refused = kept.Get("/guarded");
+  ASSERT_TRUE(refused.ok());
+  EXPECT_EQ(refused->status, 401);
+  auto admitted = kept.Request("POST", "/guarded", {{"X-Key", "ok"}}, "abc");
+  ASSERT_TRUE(admitted.ok()) << admitted.status().ToString();
+  EXPECT_EQ(admitted->status, 200);
+  EXPECT_EQ(kept.connections_opened(), 1);
+}
+
+TEST_F(HttpServerTest, ConnectionThatNeverAuthenticatedGetsTheShorterIdleTimeout) {
+  options_.idle_timeout_s = 30;
+  options_.unauthenticated_idle_timeout_s = 0.5;
+  StartServer();
+  HttpClient anonymous = Client();
+  HttpClient authenticated = Client();
+  ASSERT_TRUE(anonymous.Get("/echo").ok());
+  ASSERT_TRUE(authenticated.Get("/echo", {{"X-Key", "ok"}}).ok());
+  ASSERT_TRUE(authenticated.Get("/echo").ok());  // once authenticated, it stays so
+  const Clock::time_point start = Clock::now();
+  EXPECT_TRUE(anonymous.WaitForClose(5));
+  EXPECT_GE(SecondsSince(start), 0.4);
+  EXPECT_FALSE(authenticated.WaitForClose(1.5));
+  auto still = authenticated.Get("/echo");
+  ASSERT_TRUE(still.ok());
+  EXPECT_EQ(authenticated.connections_opened(), 1);
+}
+
+TEST_F(HttpServerTest, ConnectionsBeyondTheLimitOfOneAddressGet429) {
+  options_.max_connections_per_address = 3;
+  options_.idle_timeout_s = 30;
+  options_.unauthenticated_idle_timeout_s = 30;
+  StartServer();
+  std::vector<HttpClient> open;
+  for (int i = 0; i < 3; ++i) {
+    open.push_back(Client());
+    auto response = open.back().Get("/echo");
+    ASSERT_TRUE(response.ok()) << i;
+    EXPECT_EQ(response->status, 200) << i;
+  }
+  HttpClient extra = Client();
+  auto refused = extra.Get("/echo");
+  ASSERT_TRUE(refused.ok()) << refused.status().ToString();
+  EXPECT_EQ(refused->status, 429);
+  EXPECT_EQ(refused->Header("Retry-After"), "1");
+  EXPECT_EQ(refused->Header("Connection"), "close");
+  EXPECT_NE(refused->body.find("at most 3 connections from one address"), std::string::npos)
+      << refused->body;
+  EXPECT_TRUE(extra.WaitForClose(3));
+  // A slot freed is taken again.
+  open.pop_back();
+  bool served = false;
+  for (int attempt = 0; attempt < 50 && !served; ++attempt) {
+    HttpClient next = Client();
+    auto response = next.Get("/echo");
+    served = response.ok() && response->status == 200;
+    if (!served) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_TRUE(served);
+}
+
+// Framings that a proxy in front may read otherwise than furrowd: each gets 400 and the close,
+// and the bytes after the header are never served as a request of their own.
+TEST_F(HttpServerTest, TransferEncodingOtherThanChunkedGets400AndTheBodyIsNotServed) {
+  StartServer();
+  const std::string smuggled = "GET /peer HTTP/1.1\r\nHost: x\r\n\r\n";
+  for (const std::string& framing :
+       {std::string("Transfer-Encoding: xchunked\r\n"),
+        std::string("Transfer-Encoding: chunked, identity\r\n"),
+        std::string("Transfer-Encoding: gzip, chunked\r\n"),
+        std::string("Transfer-Encoding: gzip\r\nTransfer-Encoding: chunked\r\n"),
+        std::string("Transfer-Encoding: xchunked\r\nContent-Length: " +
+                    std::to_string(smuggled.size()) + "\r\n")}) {
+    HttpClient client = Client();
+    auto response =
+        RawExchange(client, "POST /echo HTTP/1.1\r\nHost: x\r\n" + framing + "\r\n" + smuggled);
+    ASSERT_TRUE(response.ok()) << framing << response.status().ToString();
+    EXPECT_EQ(response->status, 400) << framing;
+    EXPECT_EQ(response->Header("Connection"), "close") << framing;
+    const std::string rest = client.ReadUntilClose(3);
+    EXPECT_EQ(rest.find("HTTP/1.1"), std::string::npos) << framing << rest;
+  }
+  HttpClient old = Client();
+  auto http10 = RawExchange(old,
+                            "POST /echo HTTP/1.0\r\nTransfer-Encoding: chunked\r\n\r\n"
+                            "3\r\nabc\r\n0\r\n\r\n");
+  ASSERT_TRUE(http10.ok());
+  EXPECT_EQ(http10->status, 400);
+  // Exactly "chunked" is served.
+  HttpClient chunked = Client();
+  auto served = RawExchange(chunked,
+                            "POST /echo HTTP/1.1\r\nHost: x\r\n"
+                            "Transfer-Encoding: Chunked\r\n\r\n3\r\nabc\r\n0\r\n\r\n");
+  ASSERT_TRUE(served.ok());
+  EXPECT_EQ(served->status, 200);
+  EXPECT_EQ(served->body, "abc");
+}
+
+TEST_F(HttpServerTest, Http11RequestWithoutExactlyOneHostGets400) {
+  StartServer();
+  for (const std::string& request :
+       {std::string("GET /echo HTTP/1.1\r\n\r\n"),
+        std::string("GET /echo HTTP/1.1\r\nHost: a\r\nHost: b\r\n\r\n")}) {
+    HttpClient client = Client();
+    auto response = RawExchange(client, request);
+    ASSERT_TRUE(response.ok()) << request << response.status().ToString();
+    EXPECT_EQ(response->status, 400) << request;
+    EXPECT_NE(response->body.find("Host"), std::string::npos) << response->body;
+    EXPECT_TRUE(client.WaitForClose(3));
+  }
+  HttpClient old = Client();
+  auto http10 = RawExchange(old, "GET /echo HTTP/1.0\r\n\r\n");  // Host is HTTP/1.1's
+  ASSERT_TRUE(http10.ok());
+  EXPECT_EQ(http10->status, 200);
+}
+
+TEST_F(HttpServerTest, EveryResponseSaysNoSniff) {
+  StartServer();
+  HttpClient client = Client();
+  auto handled = client.Get("/echo");
+  ASSERT_TRUE(handled.ok());
+  EXPECT_EQ(handled->Header("X-Content-Type-Options"), "nosniff");
+  auto refused = client.Get("/guarded");
+  ASSERT_TRUE(refused.ok());
+  EXPECT_EQ(refused->Header("X-Content-Type-Options"), "nosniff");
+  auto too_large = client.Post("/echo", std::string(2000, 'x'));  // the transport's own 413
+  ASSERT_TRUE(too_large.ok());
+  EXPECT_EQ(too_large->status, 413);
+  EXPECT_EQ(too_large->Header("X-Content-Type-Options"), "nosniff");
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 // Contract: the server (server/) parses the wire format, enforces the transport limits (header
 // and body size, timeouts) and calls HttpHandler::Handle() once per complete request, from any
 // of its worker threads at the same time; Handle() never throws and always returns a response.
+// Before it reads a request's body the server calls HttpHandler::Admit() with the header alone;
+// a refusal is sent instead of reading the body (and of calling Handle()).
 // After the response has been written (or the write failed), the server calls Observe() with
 // the time from the first byte of the request to the last byte of the response.
 // Header names are compared case-insensitively; HttpRequest stores them lower-cased.
@@ -12,6 +14,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -69,9 +72,25 @@ HttpResponse ProblemResponse(int status, std::string_view detail, std::string_vi
 // The reason phrase of a status code ("Not Found"); "Unknown" for codes not listed.
 const char* ReasonPhrase(int status);
 
+// What a handler makes of a request's header, before any byte of its body is read.
+struct HeaderVerdict {
+  // Set: the answer, sent without reading the body (the server closes the connection when a
+  // body was announced). Unset: the server reads the body and calls Handle().
+  std::optional<HttpResponse> refusal;
+  // The request carries a valid credential. A connection none of whose requests did gets the
+  // server's shorter idle timeout.
+  bool authenticated = false;
+};
+
 class HttpHandler {
  public:
   virtual ~HttpHandler() = default;
+  // Called with the request's method, target, headers and peer (body empty); thread-safe and
+  // cheap (no body, no planning); never throws. The default admits every request.
+  virtual HeaderVerdict Admit(const HttpRequest& header_only) {
+    (void)header_only;
+    return {};
+  }
   virtual HttpResponse Handle(const HttpRequest& request) = 0;
   virtual void Observe(const HttpRequest& request, const HttpResponse& response,
                        double duration_s) {

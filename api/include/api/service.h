@@ -2,10 +2,14 @@
 // of the v1 API — over a Store. It knows nothing of sockets: the server hands it parsed
 // requests (api/http.h).
 //
-// Contract: Handle() is thread-safe and never throws; every error is an
+// Contract: Admit() and Handle() are thread-safe and never throw; Admit() refuses at the header
+// what the header alone decides (no route, a bad path, a missing or invalid credential, too low
+// a role), with the problem Handle() would answer; Handle() re-checks it all. Every error is an
 // application/problem+json response with the right 4xx/5xx status. Writes are single Store
 // transactions, so a failed request leaves nothing half-written. The routes, their roles and
-// their documentation live in one table (see OpenApiDocument()).
+// their documentation live in one table (see OpenApiDocument()). Event streams are limited per
+// token and per client address (429 with Retry-After beyond), and revoking a token ends the
+// streams it opened.
 #pragma once
 
 #include <memory>
@@ -30,6 +34,9 @@ struct ServiceOptions {
   // The dashboard's files (index.html, login.html, assets), served at /, /login and /static/;
   // "" serves no dashboard.
   std::string web_dir;
+  // Open event streams one token, and one client address, may hold at once; beyond, 429.
+  int max_streams_per_token = 16;
+  int max_streams_per_address = 32;
 };
 
 class Service : public HttpHandler {
