@@ -108,12 +108,13 @@ TEST_F(WebRoutesTest, MissingFilesAre404AndNothingOutsideTheWebDirIsServed) {
   ExpectProblem(Get("/static/vendor"), 404);  // a directory
   for (const char* target :
        {"/static/../secret.txt", "/static/%2e%2e/secret.txt", "/static/vendor/../../secret.txt",
-        "/static/..%2fsecret.txt", "/static/link.txt", "/static/.hidden", "/static//etc/passwd"}) {
+        "/static/link.txt", "/static/.hidden", "/static//etc/passwd"}) {
     SCOPED_TRACE(target);
     ClientResponse response = Get(target);
     EXPECT_EQ(response.status, 404) << response.body;
     EXPECT_EQ(response.body.find("outside the web dir"), std::string::npos);
   }
+  ExpectProblem(Get("/static/..%2fsecret.txt"), 400);  // an encoded '/' is refused before routing
 }
 
 TEST_F(WebRoutesTest, ThePageNeedsATokenAndRedirectsToTheLogin) {
