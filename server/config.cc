@@ -33,6 +33,7 @@ constexpr EnvOption kEnvOptions[] = {
     {"--max-connections", "FURROW_MAX_CONNECTIONS"},
     {"--max-connections-per-address", "FURROW_MAX_CONNECTIONS_PER_ADDRESS"},
     {"--unauthenticated-idle-timeout-s", "FURROW_UNAUTHENTICATED_IDLE_TIMEOUT_S"},
+    {"--unauthenticated-max-body-bytes", "FURROW_UNAUTHENTICATED_MAX_BODY_BYTES"},
     {"--max-streams-per-token", "FURROW_MAX_STREAMS_PER_TOKEN"},
     {"--max-streams-per-address", "FURROW_MAX_STREAMS_PER_ADDRESS"},
     {"--sync", "FURROW_SYNC"},
@@ -130,6 +131,7 @@ HttpServerOptions ServerConfig::ServerOptions() const {
   options.max_connections = max_connections;
   options.max_connections_per_address = max_connections_per_address;
   options.unauthenticated_idle_timeout_s = unauthenticated_idle_timeout_s;
+  options.unauthenticated_max_body_bytes = static_cast<size_t>(unauthenticated_max_body_bytes);
   return options;
 }
 
@@ -188,6 +190,9 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
             "seconds a kept-alive connection may stay silent while none of its requests carried "
             "a valid token (at most --idle-timeout-s)")
       ->check(CLI::PositiveNumber);
+  AddOption(app, "--unauthenticated-max-body-bytes", "BYTES", c.unauthenticated_max_body_bytes,
+            "largest body of a request without a valid token (the login form); 413 beyond")
+      ->check(CLI::Range(int64_t{1}, int64_t{1} << 30));
   AddOption(app, "--max-streams-per-token", "N", c.max_streams_per_token,
             "event streams one token may hold open; beyond, 429")
       ->check(CLI::Range(1, 1000000));

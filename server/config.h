@@ -38,6 +38,8 @@ struct ServerConfig {
   int max_connections = 1024;  // served at once; beyond, 503 and close
   int max_connections_per_address = HttpServerOptions{}.max_connections_per_address;
   double unauthenticated_idle_timeout_s = HttpServerOptions{}.unauthenticated_idle_timeout_s;
+  int64_t unauthenticated_max_body_bytes =
+      static_cast<int64_t>(HttpServerOptions{}.unauthenticated_max_body_bytes);
   int max_streams_per_token = api::ServiceOptions{}.max_streams_per_token;
   int max_streams_per_address = api::ServiceOptions{}.max_streams_per_address;
   std::string sync = "normal";  // SQLite synchronous: "normal" or "full"

@@ -343,7 +343,8 @@ class Session : public std::enable_shared_from_this<Session> {
     if (core_.stopping) return Close();
     parser_.emplace();
     parser_->header_limit(static_cast<std::uint32_t>(core_.options.max_header_bytes));
-    parser_->body_limit(core_.options.max_body_bytes);
+    body_limit_bytes_ = core_.options.max_body_bytes;
+    parser_->body_limit(body_limit_bytes_);
     if (buffer_.size() > 0) {
       request_start_ = Clock::now();
       return ReadHeader(request_start_ + Seconds(core_.options.header_timeout_s));
@@ -406,6 +407,17 @@ class Session : public std::enable_shared_from_this<Session> {
                                              header_only.target);
     }
     authenticated_ = authenticated_ || verdict.authenticated;
+    if (!verdict.refusal && !verdict.authenticated) {
+      // Open routes take small bodies (the login form): a client without a token gets no more.
+      body_limit_bytes_ =
+          std::min(core_.options.max_body_bytes, core_.options.unauthenticated_max_body_bytes);
+      parser_->body_limit(body_limit_bytes_);  // for a chunked body; Content-Length is here
+      const auto announced = parser_->content_length();
+      if (announced && *announced > body_limit_bytes_) {
+        RejectBodyOverLimit();
+        return true;
+      }
+    }
     if (!verdict.refusal) return false;
     // An unread body would be taken for the next request.
     if (!parser_->is_done() || !message.keep_alive()) verdict.refusal->close_connection = true;
@@ -427,16 +439,21 @@ class Session : public std::enable_shared_from_this<Session> {
       return Reject(431, "the request header exceeds the limit of " +
                              std::to_string(core_.options.max_header_bytes) + " bytes");
     }
-    if (ec == http::error::body_limit) {
-      return Reject(413, "the request body exceeds the limit of " +
-                             std::to_string(core_.options.max_body_bytes) + " bytes");
-    }
+    if (ec == http::error::body_limit) return RejectBodyOverLimit();
     // A message cut short by the peer or by a deadline gets no answer: nobody waits for it.
     if (IsHttpParseError(ec) && ec != http::error::end_of_stream &&
         ec != http::error::partial_message) {
       return Reject(400, "the request is not valid HTTP/1.1: " + ec.message());
     }
     Close();
+  }
+
+  void RejectBodyOverLimit() {
+    Reject(413, "the request body exceeds the limit of " + std::to_string(body_limit_bytes_) +
+                    " bytes" +
+                    (body_limit_bytes_ < core_.options.max_body_bytes
+                         ? " for a request without a valid token"
+                         : ""));
   }
 
   // Answers a request the transport refused, then closes the connection.
@@ -681,7 +698,8 @@ class Session : public std::enable_shared_from_this<Session> {
   std::optional<http::request_parser<http::string_body>> parser_;
   State state_ = State::kIdle;
   int64_t requests_ = 0;
-  bool authenticated_ = false;  // a request on this connection carried a valid credential
+  bool authenticated_ = false;        // a request on this connection carried a valid credential
+  std::size_t body_limit_bytes_ = 0;  // the current request's
   Clock::time_point request_start_;
   api::HttpRequest request_;
   api::HttpResponse response_;  // owns the bytes that reply_ points to

@@ -15,7 +15,9 @@
 //    including the server's own error responses below (route "" for those).
 //  - Each request's header goes to handler->Admit() before any byte of its body is read; a
 //    refusal is written instead of reading the body (and the connection closed when a body was
-//    announced), so that a client without a valid credential cannot make furrowd buffer a body.
+//    announced), so that a client without a valid credential cannot make furrowd buffer a body;
+//    a request the handler admits without a valid credential (an open route) may carry at most
+//    unauthenticated_max_body_bytes (413 beyond).
 //  - Parsing (RFC 9112): an HTTP/1.1 request without exactly one Host header, a
 //    Transfer-Encoding other than exactly `chunked` (or in HTTP/1.0), or one together with
 //    Content-Length gets 400 and the connection is closed (a proxy might frame the body
@@ -85,6 +87,9 @@ struct HttpServerOptions {
   // The idle timeout of a kept-alive connection none of whose requests carried a valid
   // credential (the handler's HeaderVerdict::authenticated); at most idle_timeout_s.
   double unauthenticated_idle_timeout_s = 10;
+  // The largest body of a request without a valid credential (open routes: the login form);
+  // 413 beyond, before the body is read. At most max_body_bytes.
+  std::size_t unauthenticated_max_body_bytes = 64 * 1024;
 };
 
 // Connections beyond max_connections that may be answering their 503 at once.

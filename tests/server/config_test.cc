@@ -179,7 +179,7 @@ TEST_F(ConfigTest, DdsSecurityFolderMustExist) {
 TEST_F(ConfigTest, PreAuthenticationLimitsByFlagAndEnvironment) {
   env_["FURROW_MAX_STREAMS_PER_ADDRESS"] = "7";
   auto inv = Parse({"--max-connections-per-address", "5", "--unauthenticated-idle-timeout-s", "2.5",
-                    "--max-streams-per-token", "3"});
+                    "--max-streams-per-token", "3", "--unauthenticated-max-body-bytes", "100"});
   ASSERT_TRUE(inv.ok()) << inv.status().ToString();
   const ServerConfig& c = inv->config;
   EXPECT_EQ(c.max_streams_per_token, 3);
@@ -187,6 +187,7 @@ TEST_F(ConfigTest, PreAuthenticationLimitsByFlagAndEnvironment) {
   const HttpServerOptions options = c.ServerOptions();
   EXPECT_EQ(options.max_connections_per_address, 5);
   EXPECT_EQ(options.unauthenticated_idle_timeout_s, 2.5);
+  EXPECT_EQ(options.unauthenticated_max_body_bytes, 100u);
   for (const char* bad : {"--max-connections-per-address=0", "--max-streams-per-token=0",
                           "--unauthenticated-idle-timeout-s=0"}) {
     EXPECT_FALSE(Parse({bad}).ok()) << bad;
@@ -221,7 +222,7 @@ TEST_F(ConfigTest, ExampleConfigFileUncommentedGivesTheDefaults) {
       ++keys;
     }
   }
-  EXPECT_EQ(keys, 16);
+  EXPECT_EQ(keys, 17);
   auto from_file = Parse({"--config", WriteConfig(text)});
   ASSERT_TRUE(from_file.ok()) << from_file.status().ToString();
   auto defaults = Parse({});
@@ -240,6 +241,7 @@ TEST_F(ConfigTest, ExampleConfigFileUncommentedGivesTheDefaults) {
   EXPECT_EQ(a.max_connections, b.max_connections);
   EXPECT_EQ(a.max_connections_per_address, b.max_connections_per_address);
   EXPECT_EQ(a.unauthenticated_idle_timeout_s, b.unauthenticated_idle_timeout_s);
+  EXPECT_EQ(a.unauthenticated_max_body_bytes, b.unauthenticated_max_body_bytes);
   EXPECT_EQ(a.max_streams_per_token, b.max_streams_per_token);
   EXPECT_EQ(a.max_streams_per_address, b.max_streams_per_address);
   EXPECT_EQ(a.sync, b.sync);

@@ -425,6 +425,35 @@ TEST_F(HttpServerTest, RequestRefusedAtTheHeaderIsAnsweredBeforeItsBodyIsSent) {
   EXPECT_EQ(kept.connections_opened(), 1);
 }
 
+TEST_F(HttpServerTest, BodyWithoutACredentialHasTheSmallerLimit) {
+  options_.unauthenticated_max_body_bytes = 100;
+  StartServer();
+  HttpClient client = Client();
+  // Announced, never sent: the 413 comes from the header.
+  auto response =
+      RawExchange(client, "POST /echo HTTP/1.1\r\nHost: x\r\nContent-Length: 101\r\n\r\n");
+  ASSERT_TRUE(response.ok()) << response.status().ToString();
+  EXPECT_EQ(response->status, 413);
+  EXPECT_NE(response->body.find("100 bytes for a request without a valid token"), std::string::npos)
+      << response->body;
+  EXPECT_TRUE(client.WaitForClose(3));
+  HttpClient chunked = Client();
+  auto too_long = RawExchange(chunked,
+                              "POST /echo HTTP/1.1\r\nHost: x\r\n"
+                              "Transfer-Encoding: chunked\r\n\r\n65\r\n" +
+                                  std::string(101, 'c') + "\r\n0\r\n\r\n");
+  ASSERT_TRUE(too_long.ok());
+  EXPECT_EQ(too_long->status, 413);
+  HttpClient small = Client();
+  auto within = small.Post("/echo", std::string(100, 's'));
+  ASSERT_TRUE(within.ok());
+  EXPECT_EQ(within->status, 200);
+  auto with_key = small.Request("POST", "/echo", {{"X-Key", "ok"}}, std::string(1000, 'k'));
+  ASSERT_TRUE(with_key.ok());
+  EXPECT_EQ(with_key->status, 200);
+  EXPECT_EQ(with_key->body.size(), 1000u);
+}
+
 TEST_F(HttpServerTest, ConnectionThatNeverAuthenticatedGetsTheShorterIdleTimeout) {
   options_.idle_timeout_s = 30;
   options_.unauthenticated_idle_timeout_s = 0.5;

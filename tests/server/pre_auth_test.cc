@@ -81,6 +81,13 @@ TEST_F(PreAuthTest, BodyForARouteThatNeedsATokenIsRefusedBeforeItIsRead) {
   StatusOr<ClientResponse> missing = nowhere.ReadResponse();
   ASSERT_TRUE(missing.ok()) << missing.status().ToString();
   EXPECT_EQ(missing->status, 404);
+  // The open login form takes no large body from a client without a token.
+  HttpClient login = SendHeader(
+      "POST /login HTTP/1.1\r\nHost: t\r\nContent-Type: application/x-www-form-urlencoded\r\n"
+      "Content-Length: 4000000\r\n\r\n");
+  StatusOr<ClientResponse> too_large = login.ReadResponse();
+  ASSERT_TRUE(too_large.ok()) << too_large.status().ToString();
+  EXPECT_EQ(too_large->status, 413);
   // With a token of the right role the body is read and handled.
   EXPECT_EQ(Call("POST", "/v1/fields", operator_, PaperFieldJson()).status, 201);
   ExpectStillServing();
