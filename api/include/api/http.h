@@ -77,8 +77,8 @@ struct HeaderVerdict {
   // Set: the answer, sent without reading the body (the server closes the connection when a
   // body was announced). Unset: the server reads the body and calls Handle().
   std::optional<HttpResponse> refusal;
-  // The request carries a valid credential. A connection none of whose requests did gets the
-  // server's shorter idle timeout.
+  // The request carries a valid credential. Without one the server applies its smaller body
+  // limit, and a connection none of whose requests had one gets its shorter idle timeout.
   bool authenticated = false;
 };
 
