@@ -1,11 +1,12 @@
 // libFuzzer target: raw bytes as an HTTP/1.1 request -> furrowd's own request parsing
 // (server::ParseHttpRequest: the Beast parser and translation of server/http_server.cc) ->
-// api::Service::Handle over a real SQLite store in a temporary directory (one per process).
+// api::Service::Admit on its header, then Handle on the whole request, over a real SQLite store in
+// a temporary directory (one per process).
 // The first byte picks how credentials go in, after the request line: none, the admin token as
 // `Authorization: Bearer` (also lower-case, doubled, or a wrong token), a viewer token, the
-// dashboard's cookie, or a Basic header. Properties: Handle() never throws or crashes, answers
-// a status between 100 and 599 that is never 500, and every error (>= 400) is
-// application/problem+json.
+// dashboard's cookie, or a Basic header. Properties: Admit() and Handle() never throw or crash;
+// Handle() answers a status between 100 and 599 that is never 500, every error (>= 400) is
+// application/problem+json, and a request Admit() refuses gets the same status from Handle().
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -94,9 +95,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   StatusOr<server::ParsedHttpRequest> parsed = server::ParseHttpRequest(bytes);
   if (!parsed.ok()) return 0;  // furrowd answers 400/413/431 itself, or waits for more bytes
   parsed->request.peer = "127.0.0.1:1";
+  api::HttpRequest header_only = parsed->request;
+  header_only.body.clear();
+  const api::HeaderVerdict verdict = daemon.service->Admit(header_only);
   const api::HttpResponse response = daemon.service->Handle(parsed->request);
   const std::string what = parsed->request.method + " " + parsed->request.target + " -> " +
                            std::to_string(response.status);
+  if (verdict.refusal) {
+    Check(verdict.refusal->status == response.status, "refused at the header with " +
+                                                          std::to_string(verdict.refusal->status) +
+                                                          ", but the whole request gets: " + what);
+  }
   Check(response.status >= 100 && response.status <= 599, "status out of range: " + what);
   Check(response.status != 500, "internal server error: " + what + " " + response.body);
   if (response.status >= 400) {
