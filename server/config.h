@@ -16,6 +16,7 @@
 #include <utility>
 
 #include "dds/robot_certificates.h"
+#include "api/service.h"
 #include "engine/status.h"
 #include "server/http_server.h"
 #include "server/log.h"
@@ -36,7 +37,13 @@ struct ServerConfig {
   double idle_timeout_s = 60;
   double body_timeout_s = 30;
   double drain_timeout_s = 10;
-  int max_connections = 1024;   // served at once; beyond, 503 and close
+  int max_connections = 1024;  // served at once; beyond, 503 and close
+  int max_connections_per_address = HttpServerOptions{}.max_connections_per_address;
+  double unauthenticated_idle_timeout_s = HttpServerOptions{}.unauthenticated_idle_timeout_s;
+  int64_t unauthenticated_max_body_bytes =
+      static_cast<int64_t>(HttpServerOptions{}.unauthenticated_max_body_bytes);
+  int max_streams_per_token = api::ServiceOptions{}.max_streams_per_token;
+  int max_streams_per_address = api::ServiceOptions{}.max_streams_per_address;
   std::string sync = "normal";  // SQLite synchronous: "normal" or "full"
   std::string log_level = "info";
   // Fleet link (dds/participant.h): "loopback" or a Fast DDS XML profiles file; DDS domain.
