@@ -11,6 +11,8 @@ if(FURROW_SERVER_SOURCES)
     FURROW_WEB_DIR="${FURROW_WEB_DIR}")
   target_link_libraries(furrow_server PUBLIC furrow_api furrow_storage Boost::headers
     Threads::Threads CLI11::CLI11)
+  # furrowd's own HTTPS (http_server.cc, Asio SSL).
+  target_link_libraries(furrow_server PRIVATE OpenSSL::SSL)
   # The fleet link (dds/); FleetManager and furrowd's main need it.
   if(TARGET furrow_dds)
     target_link_libraries(furrow_server PUBLIC furrow_dds)

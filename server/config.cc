@@ -22,6 +22,8 @@ struct EnvOption {
 constexpr EnvOption kEnvOptions[] = {
     {"--config", "FURROW_CONFIG"},
     {"--listen", "FURROW_LISTEN"},
+    {"--tls-cert", "FURROW_TLS_CERT"},
+    {"--tls-key", "FURROW_TLS_KEY"},
     {"--data-dir", "FURROW_DATA_DIR"},
     {"--threads", "FURROW_THREADS"},
     {"--max-body-bytes", "FURROW_MAX_BODY_BYTES"},
@@ -77,7 +79,9 @@ Subcommands:
 On first start with no tokens, furrowd writes an admin token to DATA_DIR/admin.token (mode 0600)
 and prints the dashboard's sign-in link, http://HOST:PORT/login?token=..., once on stdout (never
 in the log). The dashboard is at http://HOST:PORT/ (sign in with any token at /login).
+With --tls-cert and --tls-key the same is served as https://HOST:PORT/.
 Logs are JSON lines on stderr. SIGTERM or SIGINT stops gracefully: requests in flight finish.
+SIGHUP reloads the TLS certificate and key (a failed reload keeps the old ones).
 Exit codes: 0 success, 1 runtime failure, 2 bad configuration or usage.)";
 
 }  // namespace
@@ -124,6 +128,8 @@ HttpServerOptions ServerConfig::ServerOptions() const {
   options.body_timeout_s = body_timeout_s;
   options.drain_timeout_s = drain_timeout_s;
   options.max_connections = max_connections;
+  options.tls_cert_file = tls_cert;
+  options.tls_key_file = tls_key;
   return options;
 }
 
@@ -147,6 +153,13 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
         auto parsed = ParseListen(value);
         return parsed.ok() ? std::string() : parsed.status().message();
       });
+  AddOption(app, "--tls-cert", "FILE", c.tls_cert,
+            "serve HTTPS (TLS 1.2+) with this PEM certificate chain, leaf first; needs --tls-key; "
+            "SIGHUP reloads both; default plain HTTP")
+      ->check(CLI::ExistingFile);
+  AddOption(app, "--tls-key", "FILE", c.tls_key,
+            "the PEM private key of --tls-cert (not encrypted)")
+      ->check(CLI::ExistingFile);
   AddOption(app, "--data-dir", "DIR", c.data_dir,
             "directory of furrow.db and admin.token (made 0700)")
       ->check([](const std::string& value) {
@@ -259,6 +272,15 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
     if (inv.token_name.empty()) return Status::InvalidArgument("--name must not be empty");
   } else if (backup->parsed()) {
     inv.command = Command::kBackup;
+  }
+  if (c.tls_cert.empty() != c.tls_key.empty()) {
+    return Status::InvalidArgument(
+        "--tls-cert and --tls-key go together: give both for HTTPS, or neither for plain HTTP");
+  }
+  if (inv.command == Command::kServe && !c.tls_cert.empty()) {
+    if (Status status = CheckTlsFiles(c.tls_cert, c.tls_key); !status.ok()) {
+      return Status::InvalidArgument("--tls-cert/--tls-key: " + status.message());
+    }
   }
   return inv;
 }

@@ -43,6 +43,9 @@ struct ServerConfig {
   // DDS Security: the folder of deploy/dds-security/make-certs.sh ("" = off); furrowd
   // authenticates as "furrowd" from it (dds/participant.h).
   std::string dds_security;
+  // HTTPS: PEM certificate chain and private key, both or neither ("" = plain HTTP).
+  std::string tls_cert;
+  std::string tls_key;
   // A robot silent this long is offline; robots must offer a liveliness lease at most this.
   double robot_lease_s = 2;
   double dispatch_resend_s = 1;  // period of re-sending an unacknowledged order or command

@@ -1,11 +1,15 @@
 // The only Boost.Beast translation unit of furrowd (see http_server.h for the contract).
 #include "server/http_server.h"
 
+#include <openssl/err.h>
+#include <openssl/ssl.h>
+#include <openssl/x509.h>
 #include <sys/resource.h>
 
 #include <algorithm>
 #include <atomic>
 #include <boost/asio.hpp>
+#include <boost/asio/ssl.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <cctype>
@@ -14,6 +18,7 @@
 #include <condition_variable>
 #include <cstring>
 #include <exception>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -30,6 +35,7 @@ namespace {
 namespace asio = boost::asio;
 namespace beast = boost::beast;
 namespace http = beast::http;
+namespace ssl = asio::ssl;
 using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
 using ErrorCode = beast::error_code;
@@ -59,6 +65,86 @@ bool IsFramingHeader(std::string_view name) {
 bool IsHttpParseError(const ErrorCode& ec) {
   return ec.category() == http::make_error_code(http::error::bad_method).category();
 }
+
+// A server context for TLS 1.2 and later (OpenSSL's default ciphers) with the certificate chain
+// and key of these files.
+StatusOr<std::shared_ptr<ssl::context>> LoadTlsContext(const std::string& cert_file,
+                                                       const std::string& key_file) {
+  auto context = std::make_shared<ssl::context>(ssl::context::tls_server);
+  context->set_options(ssl::context::default_workarounds | ssl::context::no_sslv2 |
+                       ssl::context::no_sslv3 | ssl::context::no_tlsv1 | ssl::context::no_tlsv1_1 |
+                       ssl::context::single_dh_use);
+  if (::SSL_CTX_set_min_proto_version(context->native_handle(), TLS1_2_VERSION) != 1) {
+    return Status::Internal("OpenSSL refused TLS 1.2 as the least version");
+  }
+  // An encrypted key fails to load instead of prompting on the terminal.
+  context->set_password_callback(
+      [](std::size_t, ssl::context::password_purpose) { return std::string(); });
+  ErrorCode ec;
+  context->use_certificate_chain_file(cert_file, ec);
+  if (ec) {
+    return Status::InvalidArgument("cannot load the TLS certificate " + cert_file + ": " +
+                                   ec.message());
+  }
+  context->use_private_key_file(key_file, ssl::context::pem, ec);
+  if (ec && ERR_GET_REASON(static_cast<unsigned long>(ec.value())) == X509_R_KEY_VALUES_MISMATCH) {
+    return Status::InvalidArgument("the TLS private key " + key_file +
+                                   " does not match the certificate " + cert_file);
+  }
+  if (ec) {
+    return Status::InvalidArgument("cannot load the TLS private key " + key_file + ": " +
+                                   ec.message());
+  }
+  return context;
+}
+
+// A connection's bytes: plain TCP, or TLS over it. One type for both, chosen per call at run
+// time, so that Beast's HTTP reading and writing (most of this file's compile time) are compiled
+// once. Deadlines and the socket are the TCP stream's.
+class ConnectionStream {
+ public:
+  using executor_type = beast::tcp_stream::executor_type;
+
+  // Plain TCP when `tls_context` is null.
+  ConnectionStream(tcp::socket socket, std::shared_ptr<ssl::context> tls_context)
+      : tcp_(std::move(socket)), tls_context_(std::move(tls_context)) {
+    if (tls_context_) tls_.emplace(tcp_, *tls_context_);
+  }
+
+  bool tls() const { return tls_.has_value(); }
+  executor_type get_executor() { return tcp_.get_executor(); }
+  tcp::socket& socket() { return tcp_.socket(); }
+  void expires_at(Clock::time_point deadline) { tcp_.expires_at(deadline); }
+  void expires_after(Clock::duration timeout) { tcp_.expires_after(timeout); }
+  void expires_never() { tcp_.expires_never(); }
+  void close() { tcp_.close(); }
+
+  template <typename Buffers, typename Handler>
+  void async_read_some(const Buffers& buffers, Handler&& handler) {
+    if (tls_) return tls_->async_read_some(buffers, std::forward<Handler>(handler));
+    tcp_.async_read_some(buffers, std::forward<Handler>(handler));
+  }
+  template <typename Buffers, typename Handler>
+  void async_write_some(const Buffers& buffers, Handler&& handler) {
+    if (tls_) return tls_->async_write_some(buffers, std::forward<Handler>(handler));
+    tcp_.async_write_some(buffers, std::forward<Handler>(handler));
+  }
+
+  // TLS only: the server's handshake, and close_notify followed by the wait for the client's.
+  template <typename Handler>
+  void async_handshake(Handler&& handler) {
+    tls_->async_handshake(ssl::stream_base::server, std::forward<Handler>(handler));
+  }
+  template <typename Handler>
+  void async_shutdown(Handler&& handler) {
+    tls_->async_shutdown(std::forward<Handler>(handler));
+  }
+
+ private:
+  beast::tcp_stream tcp_;
+  std::shared_ptr<ssl::context> tls_context_;  // outlives tls_
+  std::optional<ssl::stream<beast::tcp_stream&>> tls_;
+};
 
 // Raises the soft RLIMIT_NOFILE to what the options need (never lowers it): at the default soft
 // limit of 1024 a full house of connections would make accept() fail with EMFILE.
@@ -214,8 +300,12 @@ class Core {
 // connection's strand.
 class Session : public std::enable_shared_from_this<Session> {
  public:
-  Session(Core& core, tcp::socket socket, uint64_t id, bool refused)
-      : core_(core), id_(id), refused_(refused), stream_(std::move(socket)) {
+  Session(Core& core, tcp::socket socket, std::shared_ptr<ssl::context> tls_context, uint64_t id,
+          bool refused)
+      : core_(core),
+        id_(id),
+        refused_(refused),
+        stream_(std::move(socket), std::move(tls_context)) {
     ErrorCode ec;
     const tcp::endpoint remote = stream_.socket().remote_endpoint(ec);
     peer_ = ec ? "unknown" : FormatEndpoint(remote);
@@ -229,8 +319,10 @@ class Session : public std::enable_shared_from_this<Session> {
 
   void Start() {
     asio::dispatch(stream_.get_executor(), [self = shared_from_this()] {
-      if (self->refused_) return self->Refuse();
-      self->WaitForRequest(Clock::now() + Seconds(self->core_.options.header_timeout_s));
+      self->Handshake([self] {
+        if (self->refused_) return self->Refuse();
+        self->WaitForRequest(self->accepted_ + Seconds(self->core_.options.header_timeout_s));
+      });
     });
   }
 
@@ -282,6 +374,25 @@ class Session : public std::enable_shared_from_this<Session> {
     kStreaming,
     kClosing
   };
+
+  // The TLS handshake, due with the first request's header; `then` runs once it succeeded.
+  void Handshake(std::function<void()> then) {
+    if (!stream_.tls()) return then();
+    stream_.expires_at(accepted_ + Seconds(core_.options.header_timeout_s));
+    stream_.async_handshake([self = shared_from_this(), then = std::move(then)](ErrorCode ec) {
+      if (ec) return self->Close();
+      then();
+    });
+  }
+
+  // TLS's orderly end instead of a half-close: close_notify, then the client's close_notify (or
+  // its close) is awaited for a moment while its other bytes are discarded, so that it reads our
+  // last bytes whole and can tell the end of a streamed body from a cut.
+  void CloseNotify() {
+    state_ = State::kClosing;
+    stream_.expires_after(Seconds(std::min(1.0, core_.options.header_timeout_s)));
+    stream_.async_shutdown([self = shared_from_this()](ErrorCode) { self->Close(); });
+  }
 
   // Waits for the first byte of the next request (unless pipelined bytes are buffered).
   void WaitForRequest(Clock::time_point first_byte_deadline) {
@@ -387,6 +498,7 @@ class Session : public std::enable_shared_from_this<Session> {
   api::HttpRequest BaseRequest() const {
     api::HttpRequest request;
     request.peer = peer_;
+    request.tls = stream_.tls();
     return request;
   }
 
@@ -539,6 +651,7 @@ class Session : public std::enable_shared_from_this<Session> {
   // after a moment.
   void FinishStream() {
     ReleaseStream();
+    if (stream_.tls()) return CloseNotify();
     ErrorCode ec;
     stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
     if (ec) return Close();
@@ -560,6 +673,7 @@ class Session : public std::enable_shared_from_this<Session> {
   // Half-closes and discards what the client still sends for a moment, so that the client
   // reads our last response instead of a reset caused by its unread bytes.
   void LingeringClose() {
+    if (stream_.tls()) return CloseNotify();
     state_ = State::kClosing;
     ErrorCode ec;
     stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
@@ -588,7 +702,8 @@ class Session : public std::enable_shared_from_this<Session> {
   Core& core_;
   const uint64_t id_;
   const bool refused_;  // over max_connections: answer 503 and close
-  beast::tcp_stream stream_;
+  const Clock::time_point accepted_ = Clock::now();
+  ConnectionStream stream_;
   std::string peer_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
@@ -646,6 +761,12 @@ class BeastHttpServer : public HttpServer {
     const HttpServerOptions& o = core_.options;
     if (o.threads < 1) return Status::InvalidArgument("threads must be at least 1");
     if (o.max_connections < 1) return Status::InvalidArgument("max_connections must be at least 1");
+    if (o.tls_cert_file.empty() != o.tls_key_file.empty()) {
+      return Status::InvalidArgument("HTTPS needs both a certificate and a key file");
+    }
+    if (o.tls()) {
+      if (Status status = ReloadTls(); !status.ok()) return status;
+    }
     if (Status status = EnsureFileLimit(o); !status.ok()) return status;
     ErrorCode ec;
     tcp::resolver resolver(io_);
@@ -675,6 +796,16 @@ class BeastHttpServer : public HttpServer {
 
   uint16_t port() const override { return bound_.port(); }
   std::string address() const override { return FormatEndpoint(bound_); }
+
+  Status ReloadTls() override {
+    const HttpServerOptions& o = core_.options;
+    if (!o.tls()) return Status::InvalidArgument("the server speaks plain HTTP: no TLS to reload");
+    auto context = LoadTlsContext(o.tls_cert_file, o.tls_key_file);
+    if (!context.ok()) return context.status();
+    std::lock_guard<std::mutex> lock(tls_mu_);
+    tls_context_ = std::move(*context);
+    return Status::Ok();
+  }
 
   void Stop() override {
     std::lock_guard<std::mutex> lock(stop_mu_);
@@ -721,12 +852,18 @@ class BeastHttpServer : public HttpServer {
         return Accept();
       }
       const uint64_t id = core_.next_session_id++;
-      auto session = std::make_shared<Session>(core_, std::move(socket), id,
+      auto session = std::make_shared<Session>(core_, std::move(socket), TlsContext(), id,
                                                admission == Core::Admission::kRefuse);
       core_.Register(id, session);
       session->Start();
       Accept();
     });
+  }
+
+  // The context new connections get; null for plain HTTP.
+  std::shared_ptr<ssl::context> TlsContext() {
+    std::lock_guard<std::mutex> lock(tls_mu_);
+    return tls_context_;
   }
 
   // Declared first so that sessions still held by io_'s pending handlers can unregister
@@ -740,6 +877,8 @@ class BeastHttpServer : public HttpServer {
   std::vector<std::thread> threads_;
   std::mutex stop_mu_;
   bool stopped_ = false;
+  std::mutex tls_mu_;
+  std::shared_ptr<ssl::context> tls_context_;  // guarded by tls_mu_; null for plain HTTP
 };
 
 }  // namespace
@@ -748,6 +887,10 @@ long FileDescriptorsNeeded(const HttpServerOptions& options) {
   constexpr long kReserve = 256;  // DDS sockets and shared memory, logs, web files, slack
   return static_cast<long>(options.max_connections) + kRefusingConnections +
          3L * (options.threads + 2) + kReserve;
+}
+
+Status CheckTlsFiles(const std::string& cert_file, const std::string& key_file) {
+  return LoadTlsContext(cert_file, key_file).status();
 }
 
 StatusOr<ParsedHttpRequest> ParseHttpRequest(std::string_view bytes,

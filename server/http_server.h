@@ -45,6 +45,13 @@
 //    streams after their queued bytes, for up to drain_timeout_s, then closes what is left, waits
 //    for running Handle() calls to return and joins the threads. It is idempotent and may not be
 //    called from a handler.
+//  - HTTPS (tls_cert_file and tls_key_file set): every connection starts with a TLS handshake
+//    (TLS 1.2 or later), which must end within header_timeout_s of the accept like the first
+//    header; a client that fails it (plain HTTP, an old TLS version) is closed without an
+//    answer. Every timeout above then covers the TLS records too. A connection that closes after
+//    a response sends close_notify and waits for the client's (at most the linger above)
+//    instead of a bare half-close. Requests carry tls = true. ReloadTls() swaps the certificate
+//    and key for new connections; open ones keep the ones they were accepted with.
 #pragma once
 
 #include <cstddef>
@@ -70,7 +77,18 @@ struct HttpServerOptions {
   double stream_heartbeat_s = 15;
   std::size_t max_stream_queue_bytes = 4 * 1024 * 1024;
   int max_connections = 1024;
+  // HTTPS: PEM files of the certificate (chain, leaf first) and its private key; both empty for
+  // plain HTTP.
+  std::string tls_cert_file;
+  std::string tls_key_file;
+
+  bool tls() const { return !tls_cert_file.empty(); }
 };
+
+// Loads a certificate chain and its private key as the server would serve them: kInvalidArgument
+// naming the file when one cannot be read or parsed (an encrypted key too: furrowd never asks
+// for a passphrase), or when the key does not match the certificate.
+Status CheckTlsFiles(const std::string& cert_file, const std::string& key_file);
 
 // Connections beyond max_connections that may be answering their 503 at once.
 constexpr int kRefusingConnections = 64;
@@ -91,6 +109,10 @@ class HttpServer {
   virtual uint16_t port() const = 0;
   // The bound address, "127.0.0.1:8080" (IPv6 as "[::1]:8080").
   virtual std::string address() const = 0;
+  // Reads the options' certificate and key files again: connections accepted from then on use
+  // them, open ones keep theirs. On failure (as CheckTlsFiles) the old ones stay in use;
+  // kInvalidArgument on a plain-HTTP server.
+  virtual Status ReloadTls() = 0;
   virtual void Stop() = 0;
 };
 

@@ -1,7 +1,7 @@
 // furrowd: parses the configuration, opens the store, starts the fleet manager and its DDS link,
-// serves HTTP until SIGTERM/SIGINT, then stops in dependency order: the HTTP server (requests in
-// flight finish, event streams end), the fleet manager, the link, and the store (which flushes
-// the telemetry writer).
+// serves HTTP (or HTTPS; SIGHUP reloads its certificate) until SIGTERM/SIGINT, then stops in
+// dependency order: the HTTP server (requests in flight finish, event streams end), the fleet
+// manager, the link, and the store (which flushes the telemetry writer).
 #include <pthread.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -55,15 +55,32 @@ int Fail(Logger& logger, const std::string& what, const Status& status) {
 // The sign-in link with the admin token created on this start, once on stdout: the JSON log
 // never carries tokens, and stdout is the operator's terminal (under systemd, the journal, which
 // then holds the token like DATA_DIR/admin.token does; revoke it after making other tokens).
-void PrintDashboardLink(std::string address, const std::string& token_path) {
+void PrintDashboardLink(std::string address, const std::string& token_path, bool tls) {
   std::ifstream in(token_path);
   std::string token;
   if (!std::getline(in, token) || token.empty()) return;
   // A wildcard address is not one a browser can open; this host's loopback is.
   if (address.rfind("0.0.0.0:", 0) == 0) address.replace(0, 7, "127.0.0.1");
   if (address.rfind("[::]:", 0) == 0) address.replace(0, 4, "[::1]");
-  std::printf("dashboard: http://%s/login?token=%s\n", address.c_str(), token.c_str());
+  std::printf("dashboard: %s://%s/login?token=%s\n", tls ? "https" : "http", address.c_str(),
+              token.c_str());
   std::fflush(stdout);
+}
+
+// SIGHUP: new connections get the files' certificate and key; on failure the old ones stay.
+void ReloadTls(const ServerConfig& config, HttpServer& server, Logger& logger) {
+  if (config.tls_cert.empty()) {
+    logger.Log(LogLevel::kInfo, "reload_skipped",
+               {{"detail", "SIGHUP reloads the TLS certificate; this furrowd serves plain HTTP"}});
+    return;
+  }
+  if (Status status = server.ReloadTls(); !status.ok()) {
+    logger.Log(LogLevel::kError, "tls_reload_failed",
+               {{"error", status.message()}, {"detail", "still serving the previous certificate"}});
+    return;
+  }
+  logger.Log(LogLevel::kInfo, "tls_reloaded",
+             {{"tls_cert", config.tls_cert}, {"tls_key", config.tls_key}});
 }
 
 int Serve(const ServerConfig& config) {
@@ -74,6 +91,7 @@ int Serve(const ServerConfig& config) {
   sigemptyset(&stop_signals);
   sigaddset(&stop_signals, SIGTERM);
   sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGHUP);  // not a stop: reloads the TLS certificate and key
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
   // A closed stderr pipe must not kill the daemon.
   signal(SIGPIPE, SIG_IGN);
@@ -132,13 +150,18 @@ int Serve(const ServerConfig& config) {
   logger.Lifecycle("listening", {{"address", (*server)->address()},
                                  {"data_dir", config.data_dir},
                                  {"threads", config.threads},
+                                 {"tls", !config.tls_cert.empty()},
                                  {"dds_profile", config.dds_profile},
                                  {"dds_security", !config.dds_security.empty()},
                                  {"domain", config.domain}});
-  if (*created) PrintDashboardLink((*server)->address(), config.AdminTokenPath());
+  if (*created) {
+    PrintDashboardLink((*server)->address(), config.AdminTokenPath(), !config.tls_cert.empty());
+  }
 
   int signal_number = 0;
-  sigwait(&stop_signals, &signal_number);
+  while (sigwait(&stop_signals, &signal_number) == 0 && signal_number == SIGHUP) {
+    ReloadTls(config, **server, logger);
+  }
   logger.Lifecycle("shutdown", {{"signal", signal_number == SIGINT ? "SIGINT" : "SIGTERM"},
                                 {"drain_timeout_s", config.drain_timeout_s}});
   (*server)->Stop();

@@ -46,6 +46,11 @@ if(FURROW_SERVER_TESTS)
     FURROW_AGENT="$<TARGET_FILE:furrow-agent>"
     FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(server_tests furrowd furrow-agent)
+  # The HTTPS tests make certificates with openssl and speak to furrowd with curl.
+  find_program(FURROW_OPENSSL_PROGRAM openssl REQUIRED)
+  find_program(FURROW_CURL_PROGRAM curl REQUIRED)
+  target_compile_definitions(server_tests PRIVATE FURROW_OPENSSL="${FURROW_OPENSSL_PROGRAM}"
+    FURROW_CURL="${FURROW_CURL_PROGRAM}")
   gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server)
 endif()
 

@@ -225,6 +225,36 @@ TEST_F(ConfigTest, ExampleConfigFileUncommentedGivesTheDefaults) {
   EXPECT_EQ(a.log_level, b.log_level);
 }
 
+// The files' contents are checked by the TLS tests (tls_test.cc); here the flags' plumbing.
+TEST_F(ConfigTest, TlsCertificateAndKeyComeTogetherFromAnySource) {
+  const std::string file = WriteConfig("");  // any existing file passes the existence check
+  env_["FURROW_TLS_CERT"] = file;
+  auto env_cert_only = Parse({});
+  ASSERT_FALSE(env_cert_only.ok());
+  EXPECT_NE(env_cert_only.status().message().find("--tls-cert and --tls-key go together"),
+            std::string::npos)
+      << env_cert_only.status().message();
+  env_.clear();
+  auto key_in_file = Parse({"--config", WriteConfig("tls-key = \"" + file + "\"\n")});
+  ASSERT_FALSE(key_in_file.ok());
+  EXPECT_NE(key_in_file.status().message().find("go together"), std::string::npos);
+  auto missing = Parse({"--tls-cert", file + ".missing", "--tls-key", file});
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("--tls-cert"), std::string::npos);
+  // Subcommands do not serve: the files are not loaded, so the empty file passes.
+  auto backup = Parse({"--tls-cert", file, "--tls-key", file, "backup", "--to", "copy.db"});
+  ASSERT_TRUE(backup.ok()) << backup.status().ToString();
+  EXPECT_EQ(backup->config.tls_cert, file);
+  auto serve = Parse({"--tls-cert", file, "--tls-key", file});
+  ASSERT_FALSE(serve.ok());
+  EXPECT_NE(serve.status().message().find("cannot load the TLS certificate " + file),
+            std::string::npos)
+      << serve.status().message();
+  auto defaults = Parse({});
+  ASSERT_TRUE(defaults.ok());
+  EXPECT_FALSE(defaults->config.ServerOptions().tls());
+}
+
 TEST_F(ConfigTest, TokenCreateSubcommand) {
   auto inv = Parse({"token", "create", "--role", "operator", "--name", "ci", "--data-dir", "/d"});
   ASSERT_TRUE(inv.ok()) << inv.status().ToString();

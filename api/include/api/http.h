@@ -25,6 +25,7 @@ struct HttpRequest {
   std::map<std::string, std::string> headers;  // lower-case names
   std::string body;
   std::string peer;  // "127.0.0.1:53422", for logs
+  bool tls = false;  // arrived over furrowd's own HTTPS (not a TLS proxy in front of it)
 
   // The header's value, or "" when absent. `name` must be lower-case.
   std::string_view Header(std::string_view name) const;
