@@ -46,11 +46,12 @@ if(FURROW_SERVER_TESTS)
     FURROW_AGENT="$<TARGET_FILE:furrow-agent>"
     FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(server_tests furrowd furrow-agent)
-  # The HTTPS tests make certificates with openssl and speak to furrowd with curl.
+  # The HTTPS tests make certificates with openssl and speak to furrowd with curl and Python.
   find_program(FURROW_OPENSSL_PROGRAM openssl REQUIRED)
   find_program(FURROW_CURL_PROGRAM curl REQUIRED)
+  find_program(FURROW_PYTHON_PROGRAM python3 REQUIRED)
   target_compile_definitions(server_tests PRIVATE FURROW_OPENSSL="${FURROW_OPENSSL_PROGRAM}"
-    FURROW_CURL="${FURROW_CURL_PROGRAM}")
+    FURROW_CURL="${FURROW_CURL_PROGRAM}" FURROW_PYTHON="${FURROW_PYTHON_PROGRAM}")
   gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server)
 endif()
 

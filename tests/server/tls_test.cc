@@ -1,7 +1,7 @@
 // furrowd's own HTTPS (--tls-cert/--tls-key): certificates made here with the openssl command,
-// spoken to with curl, both as child processes; the transport in-process (request.tls, the end of
-// a streamed response) and the real furrowd (start-up errors, plain HTTP on the port, TLS
-// versions, SIGHUP reloads).
+// spoken to with curl (and Python's ssl where curl is lenient), all as child processes; the
+// transport in-process (request.tls, the end of a streamed response) and the real furrowd (start-up
+// errors, plain HTTP on the port, TLS versions, SIGHUP reloads).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <stdlib.h>
@@ -20,7 +20,7 @@
 #include "support/timeout_scale.h"
 
 #ifndef FURROW_CURL
-#error "the build must define FURROW_CURL and FURROW_OPENSSL (tests/CMakeLists.txt)"
+#error "the build must define FURROW_CURL, FURROW_OPENSSL and FURROW_PYTHON (tests/CMakeLists.txt)"
 #endif
 
 namespace furrow::testing {
@@ -143,15 +143,41 @@ TEST_F(TlsTransportTest, RequestsSayWhetherTheyCameOverTls) {
   EXPECT_EQ(plain->body, "plain");
 }
 
-// A streamed response ends with the connection; under TLS the client must see close_notify,
-// or it cannot tell the end from a cut (curl on OpenSSL 3: "unexpected eof while reading").
-TEST_F(TlsTransportTest, AStreamEndsWithCloseNotify) {
+// A TLS client (Python's ssl) that sends `GET PATH` with `Connection: close` and prints what it
+// reads until the end; it fails with SSLEOFError when the server closes without close_notify
+// (so the client cannot tell the end of the body from a cut).
+constexpr char kStrictTlsClient[] = R"(
+import socket, ssl, sys
+port, ca_file, path = int(sys.argv[1]), sys.argv[2], sys.argv[3]
+context = ssl.create_default_context(cafile=ca_file)
+with socket.create_connection(("127.0.0.1", port), timeout=10) as raw:
+    with context.wrap_socket(raw, server_hostname="127.0.0.1", suppress_ragged_eofs=False) as tls:
+        request = "GET %s HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n" % path
+        tls.sendall(request.encode())
+        received = b""
+        while True:
+            chunk = tls.recv(65536)
+            if not chunk:
+                break
+            received += chunk
+sys.stdout.write(received.decode())
+)";
+
+// The body of a streamed response ends with the connection, and a kept-alive connection that
+// closes after its response ends too: both with close_notify.
+TEST_F(TlsTransportTest, ConnectionsEndWithCloseNotify) {
   auto https = StartServer(true);
   ASSERT_NE(https, nullptr);
-  const CommandResult streamed =
-      Curl({"--cacert", certificate_.cert, HttpsUrl(https->port(), "/stream")});
-  EXPECT_EQ(streamed.exit_code, 0) << streamed.stderr_text;
-  EXPECT_EQ(streamed.stdout_text, "data: 0\n\ndata: 1\n\ndata: 2\n\n");
+  for (const std::string path : {"/stream", "/tls"}) {
+    const CommandResult read = RunCommand(
+        FURROW_PYTHON,
+        {"-c", kStrictTlsClient, std::to_string(https->port()), certificate_.cert, path});
+    EXPECT_EQ(read.exit_code, 0) << path << ": " << read.stderr_text;
+    const std::size_t header_end = read.stdout_text.find("\r\n\r\n");
+    ASSERT_NE(header_end, std::string::npos) << path << ": " << read.stdout_text;
+    const std::string body = read.stdout_text.substr(header_end + 4);
+    EXPECT_EQ(body, path == "/stream" ? "data: 0\n\ndata: 1\n\ndata: 2\n\n" : "tls") << path;
+  }
 }
 
 TEST_F(TlsTransportTest, StartFailsWithoutItsKey) {
