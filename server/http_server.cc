@@ -19,10 +19,12 @@
 #include <cstring>
 #include <exception>
 #include <functional>
+#include <iterator>
 #include <mutex>
 #include <optional>
 #include <sstream>
 #include <thread>
+#include <type_traits>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -119,15 +121,30 @@ class ConnectionStream {
   void expires_never() { tcp_.expires_never(); }
   void close() { tcp_.close(); }
 
+  // The TLS side takes one buffer and one handler type: Asio's SSL operations are then compiled
+  // once, not once per Beast operation (which doubled this file's compile time). An SSL stream
+  // reads into and writes from the first non-empty buffer only anyway.
   template <typename Buffers, typename Handler>
   void async_read_some(const Buffers& buffers, Handler&& handler) {
-    if (tls_) return tls_->async_read_some(buffers, std::forward<Handler>(handler));
-    tcp_.async_read_some(buffers, std::forward<Handler>(handler));
+    if (!tls_) return tcp_.async_read_some(buffers, std::forward<Handler>(handler));
+    tls_->async_read_some(FirstBuffer<asio::mutable_buffer>(buffers),
+                          Erase(std::forward<Handler>(handler)));
   }
   template <typename Buffers, typename Handler>
   void async_write_some(const Buffers& buffers, Handler&& handler) {
-    if (tls_) return tls_->async_write_some(buffers, std::forward<Handler>(handler));
-    tcp_.async_write_some(buffers, std::forward<Handler>(handler));
+    if (!tls_) return tcp_.async_write_some(buffers, std::forward<Handler>(handler));
+    // A response's header and body in one TLS record rather than one each (as Beast's
+    // flat_stream does). One write is in flight at a time, so one buffer serves.
+    const std::size_t size = asio::buffer_size(buffers);
+    if (size <= kCoalesceBytes &&
+        std::next(asio::buffer_sequence_begin(buffers)) != asio::buffer_sequence_end(buffers)) {
+      coalesced_.resize(size);
+      asio::buffer_copy(asio::buffer(coalesced_), buffers);
+      return tls_->async_write_some(asio::const_buffer(asio::buffer(coalesced_)),
+                                    Erase(std::forward<Handler>(handler)));
+    }
+    tls_->async_write_some(FirstBuffer<asio::const_buffer>(buffers),
+                           Erase(std::forward<Handler>(handler)));
   }
 
   // TLS only: the server's handshake, and close_notify followed by the wait for the client's.
@@ -141,9 +158,31 @@ class ConnectionStream {
   }
 
  private:
+  using IoHandler = std::function<void(ErrorCode, std::size_t)>;
+
+  // A handler may be move-only; std::function needs a copyable one.
+  template <typename Handler>
+  static IoHandler Erase(Handler&& handler) {
+    auto held = std::make_shared<std::decay_t<Handler>>(std::forward<Handler>(handler));
+    return [held](ErrorCode ec, std::size_t bytes) { (*held)(ec, bytes); };
+  }
+
+  template <typename Buffer, typename Buffers>
+  static Buffer FirstBuffer(const Buffers& buffers) {
+    for (auto it = asio::buffer_sequence_begin(buffers); it != asio::buffer_sequence_end(buffers);
+         ++it) {
+      const Buffer buffer(*it);
+      if (buffer.size() > 0) return buffer;
+    }
+    return Buffer();
+  }
+
+  static constexpr std::size_t kCoalesceBytes = 16 * 1024;  // a TLS record's most
+
   beast::tcp_stream tcp_;
   std::shared_ptr<ssl::context> tls_context_;  // outlives tls_
   std::optional<ssl::stream<beast::tcp_stream&>> tls_;
+  std::string coalesced_;  // the bytes of a coalesced write in flight
 };
 
 // Raises the soft RLIMIT_NOFILE to what the options need (never lowers it): at the default soft

@@ -86,14 +86,21 @@ std::string HttpsUrl(uint16_t port, const std::string& path) {
 constexpr int kCurlSslConnectError = 35;
 constexpr int kCurlPeerFailedVerification = 60;
 
+std::string LargeBody() {
+  std::string body;
+  for (int i = 0; body.size() < 100 * 1024; ++i) body += std::to_string(i) + "\n";
+  return body;
+}
+
 // The transport in-process: /tls answers whether the request came over TLS, /stream streams
-// three events and ends.
+// three events and ends, /large is 100 KB (many TLS records; /tls fits in one with its header).
 class TlsHandler : public api::HttpHandler {
  public:
   api::HttpResponse Handle(const api::HttpRequest& request) override {
     api::HttpResponse response;
     response.SetHeader("Content-Type", "text/plain");
     if (request.target == "/tls") response.body = request.tls ? "tls" : "plain";
+    if (request.target == "/large") response.body = LargeBody();
     if (request.target == "/stream") {
       response.SetHeader("Content-Type", "text/event-stream");
       response.start_stream = [](std::shared_ptr<api::ResponseStream> stream) {
@@ -134,6 +141,11 @@ TEST_F(TlsTransportTest, RequestsSayWhetherTheyCameOverTls) {
       Curl({"--cacert", certificate_.cert, HttpsUrl(https->port(), "/tls")});
   EXPECT_EQ(over_tls.exit_code, 0) << over_tls.stderr_text;
   EXPECT_EQ(over_tls.stdout_text, "tls");
+
+  const CommandResult large =
+      Curl({"--cacert", certificate_.cert, HttpsUrl(https->port(), "/large")});
+  EXPECT_EQ(large.exit_code, 0) << large.stderr_text;
+  EXPECT_TRUE(large.stdout_text == LargeBody()) << large.stdout_text.size() << " bytes";
 
   auto http = StartServer(false);
   ASSERT_NE(http, nullptr);
