@@ -314,6 +314,11 @@ TEST(FurrowdTlsConfigTest, BadCertificateSettingsStopTheStartWithExitCode2) {
   const CertificateFiles other = MakeCertificate(dir.path(), "other");
   const std::string garbage = dir.path() + "/garbage.pem";
   WriteFile(garbage, "not a certificate\n");
+  const std::string encrypted_key = dir.path() + "/encrypted.key";
+  const CommandResult encrypted = RunCommand(
+      FURROW_OPENSSL,
+      {"pkey", "-in", mine.key, "-aes256", "-passout", "pass:secret", "-out", encrypted_key});
+  ASSERT_EQ(encrypted.exit_code, 0) << encrypted.stderr_text;
   const std::string data_dir = dir.path() + "/data";
   struct Case {
     std::vector<std::string> args;
@@ -327,6 +332,9 @@ TEST(FurrowdTlsConfigTest, BadCertificateSettingsStopTheStartWithExitCode2) {
       {{"--tls-cert", mine.cert, "--tls-key", garbage},
        "cannot load the TLS private key " + garbage},
       {{"--tls-cert", mine.cert, "--tls-key", other.key}, "does not match the certificate"},
+      // Refused without asking for the passphrase (a prompt would wait for the timeout).
+      {{"--tls-cert", mine.cert, "--tls-key", encrypted_key},
+       "cannot load the TLS private key " + encrypted_key},
       {{"--tls-cert", dir.path() + "/missing.pem", "--tls-key", mine.key}, "missing.pem"},
   };
   for (const Case& c : cases) {
