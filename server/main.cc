@@ -1,7 +1,8 @@
 // furrowd: parses the configuration, opens the store, starts the fleet manager and its DDS link,
-// serves HTTP until SIGTERM/SIGINT (SIGHUP reloads), then stops in dependency order: the HTTP
-// server (requests in flight finish, event streams end), the fleet manager, the link, and the
-// store (which flushes the telemetry writer). `robot enroll|revoke` change the security folder.
+// serves HTTP (or HTTPS) until SIGTERM/SIGINT (SIGHUP reloads the TLS certificate and the DDS
+// Security folder), then stops in dependency order: the HTTP server (requests in flight finish,
+// event streams end), the fleet manager, the link, and the store (which flushes the telemetry
+// writer). `robot enroll|revoke` change the security folder.
 #include <pthread.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -77,14 +78,15 @@ int Fail(Logger& logger, const std::string& what, const Status& status) {
 // The sign-in link with the admin token created on this start, once on stdout: the JSON log
 // never carries tokens, and stdout is the operator's terminal (under systemd, the journal, which
 // then holds the token like DATA_DIR/admin.token does; revoke it after making other tokens).
-void PrintDashboardLink(std::string address, const std::string& token_path) {
+void PrintDashboardLink(std::string address, const std::string& token_path, bool tls) {
   std::ifstream in(token_path);
   std::string token;
   if (!std::getline(in, token) || token.empty()) return;
   // A wildcard address is not one a browser can open; this host's loopback is.
   if (address.rfind("0.0.0.0:", 0) == 0) address.replace(0, 7, "127.0.0.1");
   if (address.rfind("[::]:", 0) == 0) address.replace(0, 4, "[::1]");
-  std::printf("dashboard: http://%s/login?token=%s\n", address.c_str(), token.c_str());
+  std::printf("dashboard: %s://%s/login?token=%s\n", tls ? "https" : "http", address.c_str(),
+              token.c_str());
   std::fflush(stdout);
 }
 
@@ -100,6 +102,33 @@ void ReloadFleetLink(const ServerConfig& config, fleet::FleetLink& link, Logger&
   }
   logger.Lifecycle("fleet_link_reloaded", {{"dds_security", config.dds_security},
                                            {"rejoin_s", fleet::kRejoinAfterReloadS}});
+}
+
+// SIGHUP, the server's part: new connections get the files' certificate and key; on failure the
+// old ones stay.
+void ReloadTls(const ServerConfig& config, HttpServer& server, Logger& logger) {
+  if (config.tls_cert.empty()) return;  // plain HTTP: no files to read
+  if (Status status = server.ReloadTls(); !status.ok()) {
+    logger.Log(LogLevel::kError, "tls_reload_failed",
+               {{"error", status.message()}, {"detail", "still serving the previous certificate"}});
+    return;
+  }
+  logger.Log(LogLevel::kInfo, "tls_reloaded",
+             {{"tls_cert", config.tls_cert}, {"tls_key", config.tls_key}});
+}
+
+// SIGHUP: the files furrowd serves from are read again; nothing else changes.
+void Reload(const ServerConfig& config, HttpServer& server, fleet::FleetLink& link,
+            Logger& logger) {
+  if (config.tls_cert.empty() && config.dds_security.empty()) {
+    logger.Log(LogLevel::kInfo, "reload_skipped",
+               {{"detail", "SIGHUP reloads the TLS certificate and the DDS Security folder; "
+                           "this furrowd uses neither"}});
+    return;
+  }
+  logger.Lifecycle("reload", {{"signal", "SIGHUP"}});
+  ReloadTls(config, server, logger);
+  ReloadFleetLink(config, link, logger);
 }
 
 int Serve(const ServerConfig& config) {
@@ -173,17 +202,19 @@ int Serve(const ServerConfig& config) {
   logger.Lifecycle("listening", {{"address", (*server)->address()},
                                  {"data_dir", config.data_dir},
                                  {"threads", config.threads},
+                                 {"tls", !config.tls_cert.empty()},
                                  {"dds_profile", config.dds_profile},
                                  {"dds_security", !config.dds_security.empty()},
                                  {"domain", config.domain}});
-  if (*created) PrintDashboardLink((*server)->address(), config.AdminTokenPath());
+  if (*created) {
+    PrintDashboardLink((*server)->address(), config.AdminTokenPath(), !config.tls_cert.empty());
+  }
 
   int signal_number = 0;
   for (;;) {
     sigwait(&signals, &signal_number);
     if (signal_number != SIGHUP) break;
-    logger.Lifecycle("reload", {{"signal", "SIGHUP"}});
-    ReloadFleetLink(config, **link, logger);
+    Reload(config, **server, **link, logger);
   }
   logger.Lifecycle("shutdown", {{"signal", signal_number == SIGINT ? "SIGINT" : "SIGTERM"},
                                 {"drain_timeout_s", config.drain_timeout_s}});

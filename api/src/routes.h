@@ -87,14 +87,16 @@ StatusOr<std::optional<storage::Role>> SessionRole(const ServiceContext& context
                                                    const std::string& session_id);
 // Deletes the session; one that is already gone is no error.
 Status EndSession(const ServiceContext& context, const std::string& session_id);
-// The Set-Cookie value that gives the browser `session_id`, or with "" removes the cookie.
-std::string SessionCookie(const ServiceOptions& options, const std::string& session_id);
+// The Set-Cookie value that gives the browser `session_id`, or with "" removes the cookie;
+// Secure when the request came over furrowd's own TLS.
+std::string SessionCookie(const ServiceOptions& options, const HttpRequest& request,
+                          const std::string& session_id);
 // POST, PUT, PATCH and DELETE: the methods a cross-site page must not send with the cookie.
 bool ChangesState(std::string_view method);
 // "" when the request comes from furrowd's own pages, else why not: Sec-Fetch-Site, when
-// present, must be same-origin; without it, Origin must be furrowd's own (scheme and Host
-// header). A request with neither is refused too.
-std::string CrossOriginReason(const HttpRequest& request, const ServiceOptions& options);
+// present, must be same-origin; without it, Origin must be furrowd's own (the request's scheme
+// and Host header). A request with neither is refused too.
+std::string CrossOriginReason(const HttpRequest& request);
 
 // `bytes` random bytes from the system's CSPRNG as unpadded base64url.
 StatusOr<std::string> RandomBase64Url(std::size_t bytes);

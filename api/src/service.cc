@@ -432,7 +432,7 @@ class ServiceImpl : public Service {
     }
     const bool by_session = credential.kind == Credential::Kind::kSession;
     if (by_session && ChangesState(request.method)) {
-      const std::string reason = CrossOriginReason(request, context_.options);
+      const std::string reason = CrossOriginReason(request);
       if (!reason.empty()) return ProblemResponse(403, reason, request.target);
     }
     StatusOr<std::optional<Role>> role = CredentialRole(credential);

@@ -12,12 +12,12 @@ namespace {
 // 256 bits, as for tokens: a session id cannot be guessed either.
 constexpr std::size_t kSessionIdBytes = 32;
 
-std::string CookieAttributes(const ServiceOptions& options, int64_t max_age_s) {
+std::string CookieAttributes(bool secure, int64_t max_age_s) {
   // HttpOnly: page scripts cannot read it; SameSite=Strict: other sites' requests do not
   // carry it; Max-Age: the browser drops it when the session ends anyway.
   std::string attributes =
       "; Path=/; Max-Age=" + std::to_string(max_age_s) + "; HttpOnly; SameSite=Strict";
-  if (options.https) attributes += "; Secure";
+  if (secure) attributes += "; Secure";
   return attributes;
 }
 
@@ -58,16 +58,17 @@ Status EndSession(const ServiceContext& context, const std::string& session_id) 
   return status.code() == StatusCode::kNotFound ? Status::Ok() : status;
 }
 
-std::string SessionCookie(const ServiceOptions& options, const std::string& session_id) {
+std::string SessionCookie(const ServiceOptions& options, const HttpRequest& request,
+                          const std::string& session_id) {
   return std::string(kSessionCookie) + "=" + session_id +
-         CookieAttributes(options, session_id.empty() ? 0 : options.session_lifetime_s);
+         CookieAttributes(request.tls, session_id.empty() ? 0 : options.session_lifetime_s);
 }
 
 bool ChangesState(std::string_view method) {
   return method == "POST" || method == "PUT" || method == "PATCH" || method == "DELETE";
 }
 
-std::string CrossOriginReason(const HttpRequest& request, const ServiceOptions& options) {
+std::string CrossOriginReason(const HttpRequest& request) {
   // Browsers set Sec-Fetch-Site themselves (pages cannot); it also covers a proxy that
   // rewrites Host, which would defeat the Origin comparison.
   auto fetch_site = request.headers.find("sec-fetch-site");
@@ -82,7 +83,7 @@ std::string CrossOriginReason(const HttpRequest& request, const ServiceOptions& 
            "Sec-Fetch-Site header (send a bearer token instead of the cookie)";
   }
   const std::string own =
-      std::string(options.https ? "https://" : "http://") + std::string(request.Header("host"));
+      std::string(request.tls ? "https://" : "http://") + std::string(request.Header("host"));
   if (!request.Header("host").empty() && EqualsIgnoringCase(origin->second, own)) return "";
   return "the request came from another origin (Origin: " + origin->second + ", furrowd is " + own +
          "); with the session cookie, only furrowd's own pages may change state";

@@ -77,8 +77,8 @@ bool IsPlainRelativePath(std::string_view relative) {
 // Why a sign-in must not set the cookie, "" when it may. A link opened from a terminal, typed
 // or pasted is a navigation with Sec-Fetch-Site: none; one followed from another site's page is
 // cross-site or same-site (login CSRF: it would sign the browser in as someone else).
-std::string SignInRefusal(const RoutedRequest& request, const ServiceOptions& options) {
-  if (request.http.method == "POST") return CrossOriginReason(request.http, options);
+std::string SignInRefusal(const RoutedRequest& request) {
+  if (request.http.method == "POST") return CrossOriginReason(request.http);
   const std::string_view fetch_site = request.http.Header("sec-fetch-site");
   if (fetch_site == "none" || fetch_site == "same-origin") return "";
   return "a sign-in link is accepted only when opened directly (typed, pasted or opened from a "
@@ -132,13 +132,13 @@ class WebRoutes {
   HttpResponse Logout(const RoutedRequest& request) const {
     const Credential credential = RequestCredential(request.http);
     if (credential.kind == Credential::Kind::kSession) {
-      const std::string reason = CrossOriginReason(request.http, context_.options);
+      const std::string reason = CrossOriginReason(request.http);
       if (!reason.empty()) return ProblemResponse(403, reason, request.http.target);
       Status ended = EndSession(context_, credential.secret);
       if (!ended.ok()) return StoreProblem(ended, request);
     }
     HttpResponse response = Redirect("/login");
-    response.SetHeader("Set-Cookie", SessionCookie(context_.options, ""));
+    response.SetHeader("Set-Cookie", SessionCookie(context_.options, request.http, ""));
     return response;
   }
 
@@ -156,7 +156,7 @@ class WebRoutes {
   // A valid token starts a session: the cookie gets its id, never the token. The browser's
   // previous session, if any, ends.
   HttpResponse SignIn(const std::string& token, const RoutedRequest& request) const {
-    const std::string refusal = SignInRefusal(request, context_.options);
+    const std::string refusal = SignInRefusal(request);
     if (!refusal.empty()) return ProblemResponse(403, refusal, request.http.target);
     StatusOr<storage::TokenRecord> record = context_.store().FindTokenByHash(Sha256Hex(token));
     if (!record.ok()) {
@@ -176,7 +176,7 @@ class WebRoutes {
       }
     }
     HttpResponse response = Redirect("/");
-    response.SetHeader("Set-Cookie", SessionCookie(context_.options, *session));
+    response.SetHeader("Set-Cookie", SessionCookie(context_.options, request.http, *session));
     return response;
   }
 

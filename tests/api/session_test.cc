@@ -72,7 +72,6 @@ class SessionTest : public ::testing::Test {
     options.web_dir = (dir_ / "web").string();
     options.session_lifetime_s = kLifetimeS;
     options.now_unix_ms = [this] { return now_unix_ms_.load(); };
-    options.https = https_;
     service_ = NewService(options);
     admin_ = *CreateToken(*store_, Role::kAdmin, "admin");
     operator_ = *CreateToken(*store_, Role::kOperator, "operator");
@@ -93,6 +92,7 @@ class SessionTest : public ::testing::Test {
     request.headers = std::move(headers);
     request.headers.emplace("host", "127.0.0.1:8080");
     request.body = body;
+    request.tls = https_;
     return service_->Handle(request);
   }
 

@@ -39,9 +39,6 @@ struct ServiceOptions {
   int64_t session_lifetime_s = 0;
   // The wall clock that ages sessions (they outlive restarts, so not a steady clock).
   storage::UnixMsClock now_unix_ms = storage::SystemUnixMsClock();
-  // The server serves HTTPS: the session cookie is Secure and furrowd's own origin, which
-  // cookie-authenticated writes must come from, is https://HOST instead of http://HOST.
-  bool https = false;
   // Open event streams one token, and one client address, may hold at once; beyond, 429.
   int max_streams_per_token = 16;
   int max_streams_per_address = 32;
