@@ -35,6 +35,12 @@ Status Exhausted(const std::string& what, double needed, const std::string& unit
 constexpr const char* kPathSamplesRemedy =
     "use a larger sample_step_m, a wider swath or a smaller field";
 
+// kCancelled once the caller has cancelled the plan.
+Status CheckCancelled(const PlanLimits& limits) {
+  if (limits.cancelled && limits.cancelled()) return Status::Cancelled("the plan was cancelled");
+  return Status::Ok();
+}
+
 Status RequirePositive(const char* name, double value) {
   if (!std::isfinite(value) || value <= 0) {
     return Status::InvalidArgument(std::string(name) + " must be positive and finite");
@@ -97,6 +103,7 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const PlanL
     if (!best.ok()) return best.status();
     angle = *best;
   }
+  if (Status s = CheckCancelled(limits); !s.ok()) return s;
   StatusOr<Decomposition> decomposed = DecomposeBounded(*valid, angle, limits.max_trapezoids);
   if (!decomposed.ok()) return decomposed.status();
   const Decomposition& dec = *decomposed;
@@ -152,22 +159,38 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const PlanL
                      limits.max_transit_nodes, "use fewer or simpler obstacles");
   }
   const CellPlanner cell_planner(clearance, *transit, params);
+  if (Status s = CheckCancelled(limits); !s.ok()) return s;
 
   // Patterns of every cell that has room for the robot; the route works on those.
   std::vector<std::vector<CellPattern>> patterns;
   std::vector<int> cell_of;                             // routing index -> index in dec.cells
   std::vector<int> index_of(dec.cells.size() + 1, -1);  // cell number -> routing index
-  // The swaths are part of the path, so their length bounds the sampled path from below: a plan
-  // over the path-sample limit stops here, before the (eightfold) patterns are built.
-  double swaths_m = 0;
-  for (size_t i = 0; i < dec.cells.size(); ++i) {
-    const CellPlanner::Rows rows = cell_planner.RowsOf(dec.cells[i]);
-    swaths_m += rows.min_swath_length_m();
+  // The rows of every cell first, cheap next to the patterns: the swaths are part of the path,
+  // so their length bounds the sampled path from below, and the headland passes' samples are
+  // bounded too; a plan over either limit stops here, before any (eightfold) pattern is built.
+  std::vector<CellPlanner::Rows> cell_rows;
+  cell_rows.reserve(dec.cells.size());
+  double swaths_m = 0, headland_samples = 0;
+  for (const SweepCell& cell : dec.cells) {
+    if (Status s = CheckCancelled(limits); !s.ok()) return s;
+    cell_rows.push_back(cell_planner.RowsOf(cell));
+    swaths_m += cell_rows.back().min_swath_length_m();
     if (swaths_m / params.sample_step_m > limits.max_path_samples) {
       return Exhausted("the sampled path", swaths_m / params.sample_step_m, "samples or more",
                        limits.max_path_samples, kPathSamplesRemedy);
     }
-    StatusOr<std::vector<CellPattern>> p = cell_planner.Patterns(dec.cells[i], rows);
+    headland_samples += cell_planner.HeadlandSamples(
+        cell, cell_rows.back(), limits.max_headland_samples - headland_samples);
+    if (headland_samples > limits.max_headland_samples) {
+      return Exhausted("headland coverage", headland_samples, "samples or more",
+                       limits.max_headland_samples,
+                       "use a smaller min_turn_radius_m (the headland passes cover what the "
+                       "turns reach), a wider swath or headlands false");
+    }
+  }
+  for (size_t i = 0; i < dec.cells.size(); ++i) {
+    if (Status s = CheckCancelled(limits); !s.ok()) return s;
+    StatusOr<std::vector<CellPattern>> p = cell_planner.Patterns(dec.cells[i], cell_rows[i]);
     if (!p.ok()) {
       return Status(p.status().code(),
                     "cell " + std::to_string(dec.cells[i].number) + ": " + p.status().message());
@@ -212,6 +235,7 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const PlanL
     out.route = route;
     out.transits.resize(route.cells.size());
     for (size_t i = 0; i < route.cells.size(); ++i) {
+      if (Status s = CheckCancelled(limits); !s.ok()) return s;
       const CellPattern& p = patterns[route.cells[i]][route.variants[i]];
       out.non_working_m += p.inner_non_working_m;
       if (i == 0) continue;
@@ -237,7 +261,10 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const PlanL
     ga.population = params.ga_population;
     ga.generations = params.ga_generations;
     ga.seed = params.seed;
-    StatusOr<RealizedRoute> genetic = realize(GeneticRoute(problem, ga, paper->route));
+    ga.stop = limits.cancelled;
+    const Route genetic_route = GeneticRoute(problem, ga, paper->route);
+    if (Status s = CheckCancelled(limits); !s.ok()) return s;
+    StatusOr<RealizedRoute> genetic = realize(genetic_route);
     if (!genetic.ok()) return genetic.status();
     // The GA's straight-line estimates can mislead it around obstacles; the walk stays a
     // candidate so the GA's answer is never worse than the paper's.
@@ -266,11 +293,13 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const PlanL
     return Exhausted("measuring coverage", static_cast<double>(mission.segments.size()), "segments",
                      limits.max_coverage_segments, "set measure_coverage to false");
   }
+  if (Status s = CheckCancelled(limits); !s.ok()) return s;
   mission.path = SamplePath(mission.segments, params.robot, params.sample_step_m);
 
   MissionStats& stats = mission.stats;
   stats = SummarizeSegments(mission.segments);
   stats.cells = static_cast<int>(dec.cells.size());
+  if (Status s = CheckCancelled(limits); !s.ok()) return s;
   if (params.measure_coverage) {
     const CoverageReport coverage =
         MeasureCoverage(valid->free_space, mission.segments, half_width);

@@ -510,6 +510,7 @@ Route GeneticRoute(const RoutingProblem& problem, const GaParams& params, const 
   double best_so_far = std::numeric_limits<double>::infinity();
   int stalled = 0;
   for (int gen = 0; gen < params.generations && stalled < kStallGenerations; ++gen) {
+    if (params.stop && params.stop()) break;
     sort_ranks();
     if (pop[rank[0]].cost < best_so_far - 1e-9) {
       best_so_far = pop[rank[0]].cost;

@@ -18,6 +18,8 @@ const char* StatusCodeName(StatusCode code) {
       return "not_found";
     case StatusCode::kUnavailable:
       return "unavailable";
+    case StatusCode::kCancelled:
+      return "cancelled";
     case StatusCode::kInternal:
       return "internal";
   }

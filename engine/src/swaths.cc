@@ -34,6 +34,28 @@ struct Bulb {
   }
 };
 
+// The normal of the wall a-b pointing into the cell on `side` (-1 left wall, +1 right wall).
+Vec2 Inward(const Vec2& a, const Vec2& b, int side) {
+  const Vec2 u = (b - a).normalized();
+  return side > 0 ? Vec2(-u.y(), u.x()) : Vec2(u.y(), -u.x());
+}
+
+// How far the offset line turns round a wall corner, from the normal before to the one after.
+double CornerTurn(const Vec2& n_prev, const Vec2& n) {
+  return std::atan2(n_prev.x() * n.y() - n_prev.y() * n.x(), n_prev.dot(n));
+}
+
+// The offset lines of two walls meeting towards the cell cross at one point, unless the corner
+// is too sharp for it to be near the walls.
+bool CornerMeets(const Vec2& n_prev, const Vec2& n) {
+  return 1 + n_prev.dot(n) > 0.05;
+}
+
+// Arc steps whose chords stay within the tangency slack of an arc of radius `offset_m`.
+double ArcStep(double offset_m) {
+  return 2 * std::acos(std::max(0.0, 1 - kTangencySlackM / offset_m));
+}
+
 }  // namespace
 
 std::vector<Segment> Reversed(const std::vector<Segment>& segments) {
@@ -164,43 +186,46 @@ StatusOr<double> CellPlanner::AppendTransit(const Vec2& a, const Vec2& b, int ce
   return length;
 }
 
-std::vector<std::vector<Vec2>> CellPlanner::Headland(const SweepCell& cell, int side,
-                                                     double offset_m) const {
-  // Walk the wall chain bottom to top and put samples at `offset_m` from it on the cell's side:
-  // along each edge, and on an arc around each vertex where the wall turns away from the cell.
-  // A sample or chord that comes closer than the offset to any other wall breaks the pass.
+Ring CellPlanner::WallChain(const SweepCell& cell, int side) {
   Ring chain;
   for (const auto& slice : cell.left_right) {
     const Vec2 p(side > 0 ? slice.x_right : slice.x_left, slice.y);
     if (chain.empty() || (p - chain.back()).norm() > 1e-9) chain.push_back(p);
   }
+  return chain;
+}
+
+int CellPlanner::EdgePieces(double length_m) const {
   const double step = std::clamp(width_m_ / 2, 0.05, 0.5);
-  // Arc steps whose chords stay within the tangency slack of the arc.
-  const double arc_step = 2 * std::acos(std::max(0.0, 1 - kTangencySlackM / offset_m));
-  auto inward = [side](const Vec2& a, const Vec2& b) {
-    const Vec2 u = (b - a).normalized();
-    return side > 0 ? Vec2(-u.y(), u.x()) : Vec2(u.y(), -u.x());
-  };
+  return std::max(1, static_cast<int>(std::ceil(length_m / step)));
+}
+
+std::vector<std::vector<Vec2>> CellPlanner::Headland(const SweepCell& cell, int side,
+                                                     double offset_m) const {
+  // Walk the wall chain bottom to top and put samples at `offset_m` from it on the cell's side:
+  // along each edge, and on an arc around each vertex where the wall turns away from the cell.
+  // A sample or chord that comes closer than the offset to any other wall breaks the pass.
+  const Ring chain = WallChain(cell, side);
+  const double arc_step = ArcStep(offset_m);
   std::vector<Vec2> samples;
   for (size_t e = 0; e + 1 < chain.size(); ++e) {
     const Vec2 a = chain[e], b = chain[e + 1];
-    const Vec2 n = inward(a, b);
+    const Vec2 n = Inward(a, b, side);
     if (e > 0) {
-      const Vec2 n_prev = inward(chain[e - 1], a);
+      const Vec2 n_prev = Inward(chain[e - 1], a, side);
       if ((b - a).dot(n_prev) > 0) {
         // The wall turns towards the cell: the two offset lines meet at one point.
-        if (1 + n_prev.dot(n) > 0.05)
+        if (CornerMeets(n_prev, n))
           samples.push_back(a + offset_m * (n_prev + n) / (1 + n_prev.dot(n)));
       } else {
-        const double turn = std::atan2(n_prev.x() * n.y() - n_prev.y() * n.x(), n_prev.dot(n));
+        const double turn = CornerTurn(n_prev, n);
         const int arcs = static_cast<int>(std::ceil(std::abs(turn) / arc_step));
         for (int k = 1; k < arcs; ++k) {
           samples.push_back(a + offset_m * Rotate(n_prev, turn * k / arcs));
         }
       }
     }
-    const double length = (b - a).norm();
-    const int pieces = std::max(1, static_cast<int>(std::ceil(length / step)));
+    const int pieces = EdgePieces((b - a).norm());
     for (int k = 0; k <= pieces; ++k)
       samples.push_back(a + (b - a) * (double(k) / pieces) + offset_m * n);
   }
@@ -290,6 +315,60 @@ double CellPlanner::Rows::min_swath_length_m() const {
   return sum;
 }
 
+double CellPlanner::HeadlandBand() const {
+  return 2 * (clearance_m_ + kTangencySlackM);
+}
+
+double CellPlanner::HeadlandPasses(const SweepCell& cell, const Rows& rows, int side) const {
+  if (!headlands_ || rows.fold_back.size() < 2) return 0;
+  // On a slanted wall a turn's disc touches the wall ahead of the rows' corners, which then lie
+  // up to reach * sin(slant) farther out: add passes for that.
+  double sin_slant = 0;
+  for (size_t k = 1; k < cell.left_right.size(); ++k) {
+    const auto& a = cell.left_right[k - 1];
+    const auto& b = cell.left_right[k];
+    const double dx = side > 0 ? b.x_right - a.x_right : b.x_left - a.x_left;
+    sin_slant = std::max(sin_slant, std::abs(dx) / std::hypot(dx, b.y - a.y));
+  }
+  const double reach = TurnReach() * (1 + sin_slant);
+  return std::max(1.0, std::ceil(reach / HeadlandBand() - 0.02));
+}
+
+double CellPlanner::HeadlandSamples(const SweepCell& cell, const Rows& rows, double budget) const {
+  double samples = 0;
+  for (int side : {-1, 1}) {
+    const double passes = HeadlandPasses(cell, rows, side);
+    if (passes == 0) continue;
+    // Headland()'s samples: those along the edges and where the wall turns towards the cell are
+    // the same in every pass; the arcs round the corners where it turns away grow with the
+    // pass's offset.
+    const Ring chain = WallChain(cell, side);
+    double per_pass = 0;
+    std::vector<double> arc_turns;
+    for (size_t e = 0; e + 1 < chain.size(); ++e) {
+      const Vec2 a = chain[e], b = chain[e + 1];
+      if (e > 0) {
+        const Vec2 n_prev = Inward(chain[e - 1], a, side), n = Inward(a, b, side);
+        if ((b - a).dot(n_prev) > 0) {
+          per_pass += CornerMeets(n_prev, n) ? 1 : 0;
+        } else {
+          arc_turns.push_back(std::abs(CornerTurn(n_prev, n)));
+        }
+      }
+      per_pass += EdgePieces((b - a).norm()) + 1;
+    }
+    samples += passes * per_pass;
+    if (samples > budget) return samples;
+    // At most budget / per_pass passes (per_pass >= 2) before the budget is exceeded.
+    for (double i = 0; i < passes && !arc_turns.empty(); ++i) {
+      const double arc_step = ArcStep(clearance_m_ + i * HeadlandBand());
+      for (double turn : arc_turns) samples += std::max(0.0, std::ceil(turn / arc_step) - 1);
+      if (samples > budget) return samples;
+    }
+  }
+  return samples;
+}
+
 CellPlanner::Rows CellPlanner::RowsOf(const SweepCell& cell) const {
   // Row heights, bottom to top: the outermost `margin` inside the cell, or, where the cell ends
   // in a point the robot cannot reach, as far out as a row still fits.
@@ -352,23 +431,11 @@ StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell,
 
   // Headland passes per wall ([0] left, [1] right), enough to cover what the turns reach.
   std::vector<std::vector<std::vector<Vec2>>> headlands[2];
-  if (headlands_ && rows.size() > 1) {
-    const double band = 2 * (clearance_m_ + kTangencySlackM);
-    for (int side : {-1, 1}) {
-      // On a slanted wall a turn's disc touches the wall ahead of the rows' corners, which then
-      // lie up to reach * sin(slant) farther out: add passes for that.
-      double sin_slant = 0;
-      for (size_t k = 1; k < cell.left_right.size(); ++k) {
-        const auto& a = cell.left_right[k - 1];
-        const auto& b = cell.left_right[k];
-        const double dx = side > 0 ? b.x_right - a.x_right : b.x_left - a.x_left;
-        sin_slant = std::max(sin_slant, std::abs(dx) / std::hypot(dx, b.y - a.y));
-      }
-      const double reach = TurnReach() * (1 + sin_slant);
-      const int passes = std::max(1, static_cast<int>(std::ceil(reach / band - 0.02)));
-      for (int i = 0; i < passes; ++i) {
-        headlands[side > 0 ? 1 : 0].push_back(Headland(cell, side, clearance_m_ + i * band));
-      }
+  for (int side : {-1, 1}) {
+    const double passes = HeadlandPasses(cell, cell_rows, side);
+    for (int i = 0; i < passes; ++i) {
+      headlands[side > 0 ? 1 : 0].push_back(
+          Headland(cell, side, clearance_m_ + i * HeadlandBand()));
     }
   }
 

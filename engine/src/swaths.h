@@ -57,6 +57,11 @@ class CellPlanner {
   // The first stage, cheap next to the patterns: the planner checks its limits on the bound
   // between the two.
   Rows RowsOf(const SweepCell& cell) const;
+  // The points that the headland passes of Patterns(cell, rows) test against the walls (each
+  // pass's samples, over as many passes as the turns reach across), counted without building
+  // them, and only until the count exceeds `budget`: the planner checks its limit on it before
+  // the patterns.
+  double HeadlandSamples(const SweepCell& cell, const Rows& rows, double budget) const;
   // The cell's patterns over `rows`; empty when no row has room for the robot.
   StatusOr<std::vector<CellPattern>> Patterns(const SweepCell& cell, const Rows& rows) const;
 
@@ -74,6 +79,15 @@ class CellPlanner {
                                     int cell) const;
   // Polylines along the cell's left (side -1) or right (+1) wall at `offset_m` from it.
   std::vector<std::vector<Vec2>> Headland(const SweepCell& cell, int side, double offset_m) const;
+  // The cell's left (side -1) or right (+1) wall, bottom to top.
+  static Ring WallChain(const SweepCell& cell, int side);
+  // Into how many pieces a headland pass cuts a wall edge of `length_m` (one sample per end).
+  int EdgePieces(double length_m) const;
+  // The distance between headland passes.
+  double HeadlandBand() const;
+  // How many headland passes the wall on `side` gets: enough to cover what the turns reach,
+  // none without headlands or with fewer than two rows.
+  double HeadlandPasses(const SweepCell& cell, const Rows& rows, int side) const;
   // How far beyond a swath's end a turn's footprint reaches, which headlands must cover.
   double TurnReach() const;
 

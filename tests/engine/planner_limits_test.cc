@@ -161,5 +161,40 @@ TEST(PlannerLimitsTest, CoverageSegmentsOnlyWhenMeasuring) {
   EXPECT_TRUE(Plan(PaperField(), p, limits).ok());
 }
 
+TEST(PlannerLimitsTest, HeadlandSamplesRefuseATurningRadiusFarBeyondTheField) {
+  // A 10 km turning radius on a 24 m field: the headland passes would cover what the turns
+  // reach, tens of thousands of them per wall; the count stops the plan before any is built.
+  PlanParams p;
+  p.robot.min_turn_radius_m = 10000;
+  ExpectExhausted(PlanLimits{}, "headland coverage needs", p);
+  ExpectExhausted(PlanLimits{}, "samples or more (limit 5000000); use a smaller min_turn_radius_m",
+                  p);
+  PlanLimits none;
+  none.max_headland_samples = 0;
+  ExpectExhausted(none, "headland coverage needs");
+  PlanParams no_headlands;
+  no_headlands.headlands = false;
+  EXPECT_TRUE(Plan(PaperField(), no_headlands, none).ok());
+}
+
+TEST(PlannerLimitsTest, ACancelledPlanStopsWithCancelled) {
+  for (CellOrderMethod order : {CellOrderMethod::kPaper, CellOrderMethod::kGa}) {
+    PlanParams p;
+    p.order = order;
+    int asked = 0;
+    PlanLimits limits;
+    limits.cancelled = [&asked] { return ++asked > 3; };
+    const StatusOr<Mission> m = Plan(PaperField(), p, limits);
+    ASSERT_FALSE(m.ok());
+    EXPECT_EQ(m.status().code(), StatusCode::kCancelled) << m.status().ToString();
+    EXPECT_EQ(asked, 4) << "the plan stops at the first check that says cancelled";
+  }
+  int asked = 0;
+  PlanLimits never;
+  never.cancelled = [&asked] { return ++asked < 0; };
+  EXPECT_TRUE(Plan(PaperField(), PlanParams{}, never).ok());
+  EXPECT_GT(asked, 5) << "asked between the stages and cell by cell";
+}
+
 }  // namespace
 }  // namespace furrow

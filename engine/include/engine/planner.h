@@ -6,8 +6,11 @@
 // GA, never worse than the walk), joins them with obstacle-free transits, samples the path with a
 // speed profile and measures coverage. Every part of the path keeps the robot's footprint (half
 // its width each side) inside the boundary and out of the obstacles, within 1 mm. Pure and
-// deterministic for a given seed. The work is bounded by PlanLimits (below).
+// deterministic for a given seed. The work is bounded by PlanLimits (below), and the caller may
+// cancel it (PlanLimits::cancelled).
 #pragma once
+
+#include <functional>
 
 #include "engine/clock.h"
 #include "engine/field.h"
@@ -40,11 +43,21 @@ struct PlanLimits {
   int max_transit_nodes = 20000;
   // Cell-order GA: ga_population x ga_generations x routed cells (cell evaluations).
   double max_ga_cell_evaluations = 2e8;
-  // Path samples: the mission's length over sample_step_m; checked first, cell by cell, on a
-  // lower bound of the swaths, before a cell's patterns are built.
+  // Path samples: the mission's length over sample_step_m; checked first on a lower bound of
+  // the swaths, before any cell's patterns are built.
   double max_path_samples = 1e7;
   // Coverage measurement (measure_coverage): mission segments measured.
   double max_coverage_segments = 1e6;
+  // Headland samples: the points the passes along each cell's walls test against the walls (as
+  // many passes as the turns reach across: a minimum turning radius far beyond the field's size
+  // asks for tens of thousands, each with arcs that grow with its offset); counted, until the
+  // count exceeds the limit, before any cell's patterns are built.
+  double max_headland_samples = 5e6;
+
+  // Not a limit: the caller's way to stop a plan whose result nobody waits for any more. Asked
+  // between the stages, cell by cell and once per GA generation; when it returns true, Plan()
+  // returns kCancelled soon after. Empty: never cancelled.
+  std::function<bool()> cancelled;
 };
 
 // `clock` only times the planning (stats.planning_ms).

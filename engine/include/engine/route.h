@@ -57,6 +57,8 @@ struct GaParams {
   int generations = 200;
   double mutation_rate = 0.2;
   std::uint64_t seed = 1;
+  // Asked once per generation; true ends the search early with the best order so far.
+  std::function<bool()> stop;
 };
 
 double RouteCost(const RoutingProblem& problem, const std::vector<int>& cells,

@@ -19,6 +19,7 @@ enum class StatusCode {
   kFailedPrecondition,
   kNotFound,
   kUnavailable,  // a condition that may pass by itself (a busy resource): retry later
+  kCancelled,    // the caller stopped the work (nobody waits for its result any more)
   kInternal,
 };
 
@@ -40,6 +41,7 @@ class Status {
   static Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
   static Status NotFound(std::string m) { return {StatusCode::kNotFound, std::move(m)}; }
   static Status Unavailable(std::string m) { return {StatusCode::kUnavailable, std::move(m)}; }
+  static Status Cancelled(std::string m) { return {StatusCode::kCancelled, std::move(m)}; }
 
   bool ok() const { return code_ == StatusCode::kOk; }
   StatusCode code() const { return code_; }
