@@ -31,6 +31,9 @@ constexpr EnvOption kEnvOptions[] = {
     {"--body-timeout-s", "FURROW_BODY_TIMEOUT_S"},
     {"--drain-timeout-s", "FURROW_DRAIN_TIMEOUT_S"},
     {"--max-connections", "FURROW_MAX_CONNECTIONS"},
+    {"--worker-threads", "FURROW_WORKER_THREADS"},
+    {"--heavy-queue", "FURROW_HEAVY_QUEUE"},
+    {"--heavy-per-token", "FURROW_HEAVY_PER_TOKEN"},
     {"--sync", "FURROW_SYNC"},
     {"--log-level", "FURROW_LOG_LEVEL"},
     {"--dds-profile", "FURROW_DDS_PROFILE"},
@@ -127,6 +130,14 @@ HttpServerOptions ServerConfig::ServerOptions() const {
   return options;
 }
 
+WorkerPoolOptions ServerConfig::WorkerOptions() const {
+  WorkerPoolOptions options;
+  options.threads = worker_threads;
+  options.max_queued = heavy_queue;
+  options.max_per_caller = heavy_per_token;
+  return options;
+}
+
 LogLevel ServerConfig::Level() const {
   return ParseLogLevel(log_level).value_or(LogLevel::kInfo);
 }
@@ -152,7 +163,8 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
       ->check([](const std::string& value) {
         return value.empty() ? std::string("the data dir must not be empty") : std::string();
       });
-  AddOption(app, "--threads", "N", c.threads, "worker threads (each handles one request at a time)")
+  AddOption(app, "--threads", "N", c.threads,
+            "I/O threads (accept, read, write, handle light requests)")
       ->check(CLI::Range(1, 1024));
   AddOption(app, "--max-body-bytes", "BYTES", c.max_body_bytes, "largest request body (413 beyond)")
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 30));
@@ -174,6 +186,16 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
   AddOption(app, "--max-connections", "N", c.max_connections,
             "connections served at once (idle ones count); beyond, 503 and close")
       ->check(CLI::Range(1, 1000000));
+  AddOption(app, "--worker-threads", "N", c.worker_threads,
+            "threads for heavy requests (planning, reports, mission renders), apart from the "
+            "--threads that read and answer the others")
+      ->check(CLI::Range(1, 1024));
+  AddOption(app, "--heavy-queue", "N", c.heavy_queue,
+            "heavy requests that may wait for a worker thread; beyond, 503 with Retry-After")
+      ->check(CLI::Range(0, 100000));
+  AddOption(app, "--heavy-per-token", "N", c.heavy_per_token,
+            "heavy requests one token may have waiting or running; beyond, 429 with Retry-After")
+      ->check(CLI::Range(1, 100000));
   AddOption(app, "--sync", "MODE", c.sync,
             "SQLite synchronous mode: normal (a power cut may lose the last commits) or full")
       ->check(CLI::IsMember({"normal", "full"}));

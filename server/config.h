@@ -34,7 +34,11 @@ struct ServerConfig {
   double idle_timeout_s = 60;
   double body_timeout_s = 30;
   double drain_timeout_s = 10;
-  int max_connections = 1024;   // served at once; beyond, 503 and close
+  int max_connections = 1024;  // served at once; beyond, 503 and close
+  // The worker pool of heavy requests (server/worker_pool.h states the defaults).
+  int worker_threads = WorkerPoolOptions{}.threads;
+  int heavy_queue = WorkerPoolOptions{}.max_queued;
+  int heavy_per_token = WorkerPoolOptions{}.max_per_caller;
   std::string sync = "normal";  // SQLite synchronous: "normal" or "full"
   std::string log_level = "info";
   // Fleet link (dds/participant.h): "loopback" or a Fast DDS XML profiles file; DDS domain.
@@ -53,7 +57,8 @@ struct ServerConfig {
   std::string DatabasePath() const { return data_dir + "/furrow.db"; }
   std::string AdminTokenPath() const { return data_dir + "/admin.token"; }
   // Valid only for a config that ParseInvocation accepted.
-  HttpServerOptions ServerOptions() const;
+  HttpServerOptions ServerOptions() const;  // without the worker pool
+  WorkerPoolOptions WorkerOptions() const;
   LogLevel Level() const;
 };
 

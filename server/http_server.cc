@@ -191,10 +191,35 @@ class Core {
     }
     return live;
   }
+  // Heavy jobs taken by the pool and not yet returned (their response posted).
+  void HeavyStarted() {
+    std::lock_guard<std::mutex> lock(mu_);
+    ++heavy_in_flight_;
+  }
+  void HeavyReturned() {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (--heavy_in_flight_ == 0) heavy_done_.notify_all();
+  }
+  // After it, no job posts to the io_context any more.
+  void WaitForHeavyJobs() {
+    std::unique_lock<std::mutex> lock(mu_);
+    heavy_done_.wait(lock, [this] { return heavy_in_flight_ == 0; });
+  }
+
   // True when every session ended within `timeout`.
   bool WaitForNoSessions(Clock::duration timeout) {
     std::unique_lock<std::mutex> lock(mu_);
     return sessions_empty_.wait_for(lock, timeout, [this] { return sessions_.empty(); });
+  }
+
+  // handler->Handle(), which promises not to throw; if it does, the calling thread survives.
+  api::HttpResponse Handle(const api::HttpRequest& request) {
+    try {
+      return handler->Handle(request);
+    } catch (const std::exception& e) {
+      return api::ProblemResponse(500, std::string("unexpected error: ") + e.what(),
+                                  request.target);
+    }
   }
 
   const HttpServerOptions options;
@@ -208,6 +233,8 @@ class Core {
   std::unordered_map<uint64_t, std::weak_ptr<Session>> sessions_;
   int served_ = 0;    // connections admitted to be served, guarded by mu_
   int refusing_ = 0;  // connections answering their 503, guarded by mu_
+  std::condition_variable heavy_done_;
+  int heavy_in_flight_ = 0;  // guarded by mu_
 };
 
 // One connection: a loop of wait-for-bytes, read header, read body, handle, write, all on the
@@ -395,18 +422,118 @@ class Session : public std::enable_shared_from_this<Session> {
     auto message = parser_->release();
     api::HttpRequest request = BaseRequest();
     FillRequest(message, &request);
-    api::HttpResponse response;
-    try {
-      response = core_.handler->Handle(request);
-    } catch (const std::exception& e) {
-      // Handlers promise not to throw; if one does, the pool thread must survive it.
-      response =
-          api::ProblemResponse(500, std::string("unexpected error: ") + e.what(), request.target);
-    }
-    if (!message.keep_alive() || Lower(response.Header("connection")) == "close") {
+    request_keep_alive_ = message.keep_alive();
+    request_version_ = message.version();
+    const api::RequestClass kind = core_.handler->Classify(request);
+    if (kind.heavy && core_.options.workers) return DispatchHeavy(std::move(request), kind.caller);
+    api::HttpResponse response = core_.Handle(request);
+    Answer(std::move(request), std::move(response));
+  }
+
+  // Writes the handler's response; the connection closes after it when either side asks.
+  void Answer(api::HttpRequest request, api::HttpResponse response) {
+    if (!request_keep_alive_ || Lower(response.Header("connection")) == "close") {
       response.close_connection = true;
     }
-    Write(std::move(request), std::move(response), message.version());
+    Write(std::move(request), std::move(response), request_version_);
+  }
+
+  // Hands a heavy request to the worker pool, or answers 503/429 at once when it is full.
+  void DispatchHeavy(api::HttpRequest request, const std::string& caller) {
+    auto cancelled = std::make_shared<std::atomic<bool>>(false);
+    request.cancelled = cancelled;
+    auto heavy = std::make_shared<api::HttpRequest>(std::move(request));
+    // The job's continuation gives its session to the strand: the worker thread must not hold
+    // the last reference once the server may be gone (after HeavyReturned()).
+    WorkerPool::Job job = [self = shared_from_this(), heavy]() mutable {
+      auto response = std::make_shared<api::HttpResponse>(self->core_.Handle(*heavy));
+      return std::function<void()>([self = std::move(self), response]() mutable {
+        Core& core = self->core_;
+        {  // a strand executor must not outlive its io_context either
+          auto executor = self->stream_.get_executor();
+          asio::post(executor, [self = std::move(self), response] {
+            self->OnHeavyHandled(std::move(*response));
+          });
+        }
+        core.HeavyReturned();
+      });
+    };
+    core_.HeavyStarted();
+    const WorkerPool::Admission admission = core_.options.workers->Submit(caller, std::move(job));
+    if (admission == WorkerPool::Admission::kTaken) {
+      heavy_request_ = std::move(heavy);
+      cancelled_ = std::move(cancelled);
+      return WatchClient();
+    }
+    core_.HeavyReturned();
+    api::HttpResponse refusal = Refusal(admission, heavy->target);
+    Answer(std::move(*heavy), std::move(refusal));
+  }
+
+  // The answer to a heavy request the pool did not take: 503 or 429, with Retry-After.
+  api::HttpResponse Refusal(WorkerPool::Admission admission, const std::string& target) const {
+    const WorkerPoolOptions& limits = core_.options.workers->options();
+    api::HttpResponse response;
+    if (admission == WorkerPool::Admission::kCallerBusy) {
+      response = api::ProblemResponse(
+          429,
+          "this token already has " + std::to_string(limits.max_per_caller) +
+              " heavy requests (planning, reports, mission renders) waiting or running; retry "
+              "when one has finished",
+          target);
+    } else if (admission == WorkerPool::Admission::kQueueFull) {
+      response = api::ProblemResponse(503,
+                                      "furrowd is busy: " + std::to_string(limits.max_queued) +
+                                          " heavy requests already wait for one of its " +
+                                          std::to_string(limits.threads) + " workers; retry later",
+                                      target);
+    } else {
+      response = api::ProblemResponse(503, "furrowd is shutting down", target);
+    }
+    response.SetHeader("Retry-After", std::to_string(kHeavyRetryAfterS));
+    return response;
+  }
+
+  // While a heavy request waits or runs: a read that ends when the client closes (cancelling the
+  // work) or sends the next request's first bytes (kept for the parser), or that we cancel
+  // once the response is ready.
+  void WatchClient() {
+    watching_ = true;
+    stream_.expires_never();
+    stream_.async_read_some(buffer_.prepare(4096),
+                            [self = shared_from_this()](ErrorCode ec, std::size_t n) {
+                              self->watching_ = false;
+                              if (!ec) {
+                                self->buffer_.commit(n);
+                              } else if (ec != asio::error::operation_aborted) {
+                                self->cancelled_->store(true);
+                              }
+                              if (self->heavy_response_) self->FinishHeavy();
+                            });
+  }
+
+  void OnHeavyHandled(api::HttpResponse response) {
+    heavy_response_ = std::move(response);
+    if (!watching_) return FinishHeavy();
+    ErrorCode ec;
+    beast::get_lowest_layer(stream_).socket().cancel(ec);  // the watch's end calls FinishHeavy
+  }
+
+  void FinishHeavy() {
+    api::HttpRequest request = std::move(*heavy_request_);
+    api::HttpResponse response = std::move(*heavy_response_);
+    heavy_request_.reset();
+    heavy_response_.reset();
+    const bool client_gone = cancelled_->load();
+    cancelled_.reset();
+    if (!client_gone && state_ != State::kClosing) {
+      return Answer(std::move(request), std::move(response));
+    }
+    // Nobody reads an answer: none is written, and the log and metrics say 499.
+    response.status = 499;
+    const double duration_s = std::chrono::duration<double>(Clock::now() - request_start_).count();
+    core_.handler->Observe(request, response, duration_s);
+    Close();
   }
 
   void Write(api::HttpRequest request, api::HttpResponse response, unsigned version) {
@@ -579,6 +706,7 @@ class Session : public std::enable_shared_from_this<Session> {
 
   void Close() {
     state_ = State::kClosing;
+    if (cancelled_) cancelled_->store(true);  // a heavy request in progress stops
     ErrorCode ec;
     stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
     stream_.close();
@@ -607,6 +735,15 @@ class Session : public std::enable_shared_from_this<Session> {
   std::string in_flight_;  // the bytes of the write in progress
   bool writing_ = false;
   bool stream_ending_ = false;  // no more producer bytes are taken
+  // The request being handled.
+  bool request_keep_alive_ = true;
+  unsigned request_version_ = 11;
+  // A heavy request on the worker pool: its request and cancellation flag (shared with the
+  // job), the response once the job is done, and whether the client watch is pending.
+  std::shared_ptr<api::HttpRequest> heavy_request_;
+  std::shared_ptr<std::atomic<bool>> cancelled_;
+  std::optional<api::HttpResponse> heavy_response_;
+  bool watching_ = false;
 };
 
 bool StreamHandle::Write(std::string bytes) {
@@ -693,6 +830,7 @@ class BeastHttpServer : public HttpServer {
       // a session's end, and handlers return in bounded time.
       core_.WaitForNoSessions(Seconds(core_.options.drain_timeout_s));
     }
+    core_.WaitForHeavyJobs();  // closed above, their requests are cancelled
     work_.reset();
     io_.stop();
     for (auto& thread : threads_) thread.join();
@@ -747,7 +885,8 @@ class BeastHttpServer : public HttpServer {
 long FileDescriptorsNeeded(const HttpServerOptions& options) {
   constexpr long kReserve = 256;  // DDS sockets and shared memory, logs, web files, slack
   return static_cast<long>(options.max_connections) + kRefusingConnections +
-         3L * (options.threads + 2) + kReserve;
+         3L * (options.threads + (options.workers ? options.workers->options().threads : 0) + 2) +
+         kReserve;
 }
 
 StatusOr<ParsedHttpRequest> ParseHttpRequest(std::string_view bytes,

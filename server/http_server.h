@@ -8,11 +8,19 @@
 //  - Per connection, requests are read and answered one at a time (pipelined requests are
 //    buffered and answered in order), with keep-alive unless the request or the response asks
 //    for `Connection: close`.
-//  - handler->Handle() runs on the pool thread that read the request, so at most `threads`
-//    requests are handled at once; a slow handler (planning takes up to ~1 s) delays only its
-//    own connection while fewer than `threads` handlers are busy. Accepting runs on the same
-//    pool. handler->Observe() is called after each response has been written (or failed),
-//    including the server's own error responses below (route "" for those).
+//  - handler->Classify() decides where a request runs. A light one is handled on the I/O
+//    thread that read it. A heavy one (planning, reports, whole-mission renders) goes to the
+//    WorkerPool options.workers (worker_pool.h), so that however many heavy requests run, the
+//    `threads` I/O threads keep accepting, reading and answering light ones; its response is
+//    written back on the connection's strand. When max_queued heavy requests already wait for a
+//    worker the request gets 503, when its caller already has max_per_caller heavy requests
+//    waiting or running it gets 429, both problem+json with `Retry-After:
+//    kHeavyRetryAfterS`. While a heavy request waits or runs, the connection is watched: when
+//    the client closes it (EOF or error: a half-close counts as gone), request.cancelled is
+//    set, no response is written, the connection is closed and Observe() sees status 499.
+//    Bytes of a pipelined next request end the watch (they are kept for the next read).
+//    handler->Observe() is called after each response has been written (or failed), including
+//    the server's own error responses below (route "" for those).
 //  - Limits: a header over max_header_bytes gets 431; a body over max_body_bytes gets 413
 //    (announced by Content-Length or found while reading a chunked body); a request line or
 //    header that is not HTTP gets 400. These are application/problem+json responses with
@@ -42,8 +50,9 @@
 //    byte).
 //  - Stop() (also run by the destructor) stops accepting, closes idle connections, lets
 //    requests in flight finish and be answered (with `Connection: close`) and ends open
-//    streams after their queued bytes, for up to drain_timeout_s, then closes what is left, waits
-//    for running Handle() calls to return and joins the threads. It is idempotent and may not be
+//    streams after their queued bytes, for up to drain_timeout_s, then closes what is left
+//    (which cancels heavy requests still waiting or running), waits for running Handle() calls
+//    (heavy ones included) to return and joins the threads. It is idempotent and may not be
 //    called from a handler.
 #pragma once
 
@@ -54,6 +63,7 @@
 
 #include "api/http.h"
 #include "engine/status.h"
+#include "server/worker_pool.h"
 
 namespace furrow::server {
 
@@ -70,14 +80,21 @@ struct HttpServerOptions {
   double stream_heartbeat_s = 15;
   std::size_t max_stream_queue_bytes = 4 * 1024 * 1024;
   int max_connections = 1024;
+  // Where heavy requests run (see Classify above); not owned, must outlive the server. Null:
+  // every request is handled on the I/O threads.
+  WorkerPool* workers = nullptr;
 };
+
+// The Retry-After of the 503 and 429 answers to heavy requests, in seconds.
+constexpr int kHeavyRetryAfterS = 2;
 
 // Connections beyond max_connections that may be answering their 503 at once.
 constexpr int kRefusingConnections = 64;
 
 // The file descriptors a furrowd with these options may hold: every connection (served or
-// being refused), three per SQLite connection (one per thread, the writer and the telemetry
-// writer; the database, its WAL and shm), and a reserve for the DDS link, logs and web files.
+// being refused), three per SQLite connection (one per I/O and worker thread, the writer and
+// the telemetry writer; the database, its WAL and shm), and a reserve for the DDS link, logs and
+// web files.
 long FileDescriptorsNeeded(const HttpServerOptions& options);
 
 class HttpServer {

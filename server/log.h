@@ -8,7 +8,8 @@
 // paths.
 // RequestLog wraps an HttpHandler and logs one "request" event per answered request:
 // method, route (the response's route template, or the path when no route matched), status,
-// duration_ms and peer; 5xx responses are logged at level "error".
+// duration_ms and peer; 5xx responses are logged at level "error", 499 (the client went away
+// before a heavy request's answer, which was not sent) at "info".
 #pragma once
 
 #include <functional>
@@ -56,6 +57,9 @@ class RequestLog : public api::HttpHandler {
   // Neither is owned; both must outlive this object.
   RequestLog(api::HttpHandler* inner, Logger* logger) : inner_(inner), logger_(logger) {}
 
+  api::RequestClass Classify(const api::HttpRequest& request) override {
+    return inner_->Classify(request);
+  }
   api::HttpResponse Handle(const api::HttpRequest& request) override;
   void Observe(const api::HttpRequest& request, const api::HttpResponse& response,
                double duration_s) override;

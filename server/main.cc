@@ -29,7 +29,8 @@ storage::StoreOptions StoreOptionsFor(const ServerConfig& config, const std::str
   storage::StoreOptions options;
   options.path = path;
   options.synchronous_full = config.sync == "full";
-  options.read_connections = config.threads;  // one per worker: reads never queue
+  // One per I/O and worker thread: reads never queue.
+  options.read_connections = config.threads + config.worker_threads;
   return options;
 }
 
@@ -113,7 +114,13 @@ int Serve(const ServerConfig& config) {
   if (!link.ok()) return Fail(logger, "fleet_link", link.status());
   (*fleet_manager)->Start(link->get());
 
+  auto workers = WorkerPool::Start(config.WorkerOptions());
+  if (!workers.ok()) {
+    (*fleet_manager)->Stop();
+    return Fail(logger, "worker_pool", workers.status());
+  }
   api::ServiceOptions service_options;
+  service_options.extra_metrics = [pool = workers->get()] { return pool->MetricsText(); };
   service_options.store = store->get();
   service_options.fleet = fleet_manager->get();
   service_options.web_dir = config.web_dir;
@@ -124,7 +131,9 @@ int Serve(const ServerConfig& config) {
   }
   std::unique_ptr<api::Service> service = api::NewService(service_options);
   RequestLog handler(service.get(), &logger);
-  auto server = HttpServer::Start(config.ServerOptions(), &handler);
+  HttpServerOptions server_options = config.ServerOptions();
+  server_options.workers = workers->get();
+  auto server = HttpServer::Start(server_options, &handler);
   if (!server.ok()) {
     (*fleet_manager)->Stop();  // before the link goes: the manager's worker sends on it
     return Fail(logger, "listen", server.status());
@@ -132,6 +141,7 @@ int Serve(const ServerConfig& config) {
   logger.Lifecycle("listening", {{"address", (*server)->address()},
                                  {"data_dir", config.data_dir},
                                  {"threads", config.threads},
+                                 {"worker_threads", config.worker_threads},
                                  {"dds_profile", config.dds_profile},
                                  {"dds_security", !config.dds_security.empty()},
                                  {"domain", config.domain}});
@@ -142,6 +152,7 @@ int Serve(const ServerConfig& config) {
   logger.Lifecycle("shutdown", {{"signal", signal_number == SIGINT ? "SIGINT" : "SIGTERM"},
                                 {"drain_timeout_s", config.drain_timeout_s}});
   (*server)->Stop();
+  (*workers)->Stop();  // idle by now: the server waited for its heavy requests
   service.reset();
   (*fleet_manager)->Stop();  // no more link callbacks reach it, no more sends
   link->reset();

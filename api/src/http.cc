@@ -24,6 +24,10 @@ std::string Slug(std::string_view title) {
 
 }  // namespace
 
+bool HttpRequest::Cancelled() const {
+  return cancelled && cancelled->load();
+}
+
 std::string_view HttpRequest::Header(std::string_view name) const {
   auto it = headers.find(std::string(name));
   return it == headers.end() ? std::string_view() : std::string_view(it->second);
@@ -88,6 +92,8 @@ const char* ReasonPhrase(int status) {
       return "Too Many Requests";
     case 431:
       return "Request Header Fields Too Large";
+    case 499:  // nginx's code for a request whose client went away before the answer
+      return "Client Closed Request";
     case 500:
       return "Internal Server Error";
     case 503:

@@ -37,6 +37,12 @@ HttpResponse MissionJsonResponse(int status, const storage::MissionRecord& recor
   return response;
 }
 
+// The answer to a request whose client went away (the server does not send it; it is logged).
+HttpResponse CancelledProblem(const RoutedRequest& request) {
+  return ProblemResponse(499, "the client went away: the work stopped and nothing was stored",
+                         request.http.target);
+}
+
 // Validates the planning request and plans it; nullopt with *problem on failure.
 std::optional<storage::MissionRecord> PlanRequestedMission(const ServiceContext& context,
                                                            const RoutedRequest& request,
@@ -79,8 +85,11 @@ std::optional<storage::MissionRecord> PlanRequestedMission(const ServiceContext&
   ApiResult<Field> field = FieldFromJson(json::parse(field_record->field_json));
   if (!field.ok())
     return fail(ProblemResponse(500, "stored field is invalid", request.http.target));
-  StatusOr<Mission> mission = Plan(*field, *params);
+  PlanLimits limits;
+  limits.cancelled = [&request] { return request.http.Cancelled(); };
+  StatusOr<Mission> mission = Plan(*field, *params, limits);
   if (!mission.ok()) {
+    if (mission.status().code() == StatusCode::kCancelled) return fail(CancelledProblem(request));
     return fail(ProblemResponse(422, "the field cannot be planned: " + mission.status().message(),
                                 request.http.target));
   }
@@ -90,6 +99,8 @@ std::optional<storage::MissionRecord> PlanRequestedMission(const ServiceContext&
   record.field_id = field_id_value;
   record.request_json = body->dump();
   record.document = MissionToJson(*mission, options).dump();
+  // The client that left while the document was encoded gets nothing stored either.
+  if (request.http.Cancelled()) return fail(CancelledProblem(request));
   return record;
 }
 
@@ -343,7 +354,8 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                      "MissionRequest",
                      "Mission",
                      {},
-                     [context](const RoutedRequest& r) { return CreateMission(context, r); }});
+                     [context](const RoutedRequest& r) { return CreateMission(context, r); },
+                     kHeavy});
   routes->push_back({"GET",
                      "/v1/missions",
                      Role::kViewer,
@@ -362,7 +374,8 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                      "",
                      "Mission",
                      {},
-                     [context](const RoutedRequest& r) { return GetMission(context, r); }});
+                     [context](const RoutedRequest& r) { return GetMission(context, r); },
+                     kHeavy});
   routes->push_back(
       {"GET",
        "/v1/missions/{id}/telemetry",
@@ -373,7 +386,8 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
        "",
        "Telemetry",
        {"after_seq", "limit", "every", "downsample", "points"},
-       [context](const RoutedRequest& r) { return GetTelemetry(context, r); }});
+       [context](const RoutedRequest& r) { return GetTelemetry(context, r); },
+       kHeavy});
   routes->push_back({"GET",
                      "/v1/missions/{id}/report",
                      Role::kViewer,
@@ -383,7 +397,8 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                      "",
                      "Report",
                      {},
-                     [context](const RoutedRequest& r) { return GetReport(context, r); }});
+                     [context](const RoutedRequest& r) { return GetReport(context, r); },
+                     kHeavy});
 }
 
 }  // namespace furrow::api

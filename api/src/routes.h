@@ -39,7 +39,11 @@ struct Route {
   std::string response_schema;            // components/schemas name of the success body, or ""
   std::vector<std::string> query_params;  // documented query parameters
   RouteHandler handler;
+  // CPU-heavy (planning, reports, renders of a whole mission): the server runs it on its worker
+  // pool, and the handler checks request.http.Cancelled() where it can stop.
+  bool heavy = false;
 };
+inline constexpr bool kHeavy = true;
 
 // The service's dependencies, as the resource handlers see them.
 struct ServiceContext {

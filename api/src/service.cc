@@ -179,6 +179,18 @@ class ServiceImpl : public Service {
     }
   }
 
+  // Heavy when the route is and the caller may use it: a refusal (401, 403, 404) is light.
+  RequestClass Classify(const HttpRequest& request) override {
+    try {
+      RouteMatch match = MatchRoute(request);
+      if (match.route == nullptr || !match.route->heavy) return {};
+      if (Authorize(*match.route, request).status != 0) return {};
+      return {true, Sha256Hex(RequestToken(request))};
+    } catch (...) {
+      return {};  // Handle() answers the request, and its error
+    }
+  }
+
   void Observe(const HttpRequest& request, const HttpResponse& response,
                double duration_s) override {
     metrics_.Record(request.method, response.route, response.status, duration_s);
@@ -195,6 +207,7 @@ class ServiceImpl : public Service {
            "# TYPE furrow_database_size_bytes gauge\n"
            "furrow_database_size_bytes "
         << context_.store().DatabaseSizeBytes() << "\n";
+    if (context_.options.extra_metrics) out << context_.options.extra_metrics();
     return out.str();
   }
 
@@ -254,18 +267,32 @@ class ServiceImpl : public Service {
     }
   }
 
-  HttpResponse HandleUnguarded(const HttpRequest& request) {
+  // The route that serves a request, with the decoded path, query and path parameters; or no
+  // route and the problem (400, 404, 405).
+  struct RouteMatch {
+    const Route* route = nullptr;
+    std::string path;
+    std::map<std::string, std::string> query;
+    std::map<std::string, std::string> params;
+    HttpResponse problem;
+  };
+
+  RouteMatch MatchRoute(const HttpRequest& request) const {
+    RouteMatch match;
     const std::size_t query_start = request.target.find('?');
     const std::string_view raw_path = std::string_view(request.target).substr(0, query_start);
     std::optional<std::string> path = PercentDecode(raw_path, false);
     if (!path || path->empty() || path->front() != '/') {
-      return ProblemResponse(400, "the request target is not a valid path", request.target);
+      match.problem =
+          ProblemResponse(400, "the request target is not a valid path", request.target);
+      return match;
     }
-    std::map<std::string, std::string> query;
     if (query_start != std::string::npos) {
-      if (!ParseFormEncoded(std::string_view(request.target).substr(query_start + 1), &query)) {
-        return ProblemResponse(400, "the query string is not valid percent-encoding",
-                               request.target);
+      if (!ParseFormEncoded(std::string_view(request.target).substr(query_start + 1),
+                            &match.query)) {
+        match.problem =
+            ProblemResponse(400, "the query string is not valid percent-encoding", request.target);
+        return match;
       }
     }
 
@@ -281,24 +308,34 @@ class ServiceImpl : public Service {
         if (route.method == "GET") allowed.push_back("HEAD");
         continue;
       }
-      HttpResponse response = Authorize(route, request);
-      if (response.status == 0) {
-        RoutedRequest routed{request, *path, std::move(query), std::move(params)};
-        response = route.handler(routed);
-      }
-      response.route = route.path;
-      return response;
+      match.route = &route;
+      match.path = std::move(*path);
+      match.params = std::move(params);
+      return match;
     }
     if (!allowed.empty()) {
       std::string allow;
       for (const std::string& method : allowed) allow += (allow.empty() ? "" : ", ") + method;
-      HttpResponse response = ProblemResponse(
+      match.problem = ProblemResponse(
           405, "method " + request.method + " is not allowed here; allowed: " + allow,
           request.target);
-      response.SetHeader("Allow", allow);
-      return response;
+      match.problem.SetHeader("Allow", allow);
+      return match;
     }
-    return ProblemResponse(404, "no route matches " + *path, request.target);
+    match.problem = ProblemResponse(404, "no route matches " + *path, request.target);
+    return match;
+  }
+
+  HttpResponse HandleUnguarded(const HttpRequest& request) {
+    RouteMatch match = MatchRoute(request);
+    if (match.route == nullptr) return std::move(match.problem);
+    HttpResponse response = Authorize(*match.route, request);
+    if (response.status == 0) {
+      RoutedRequest routed{request, match.path, std::move(match.query), std::move(match.params)};
+      response = match.route->handler(routed);
+    }
+    response.route = match.route->path;
+    return response;
   }
 
   // Status 0 means "authorised"; otherwise the 401/403 problem.

@@ -5,9 +5,13 @@
 // of its worker threads at the same time; Handle() never throws and always returns a response.
 // After the response has been written (or the write failed), the server calls Observe() with
 // the time from the first byte of the request to the last byte of the response.
+// Before Handle(), the server asks Classify() how to run the request: a heavy one runs on a
+// bounded pool of worker threads apart from the I/O threads, under a per-caller limit, and its
+// `cancelled` flag is set when the client goes away meanwhile (long handlers check it and stop).
 // Header names are compared case-insensitively; HttpRequest stores them lower-cased.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -25,7 +29,11 @@ struct HttpRequest {
   std::map<std::string, std::string> headers;  // lower-case names
   std::string body;
   std::string peer;  // "127.0.0.1:53422", for logs
+  // Set by the server when the client goes away before the answer; null when it does not watch.
+  std::shared_ptr<const std::atomic<bool>> cancelled;
 
+  // True once the client has gone away: nobody reads the answer any more.
+  bool Cancelled() const;
   // The header's value, or "" when absent. `name` must be lower-case.
   std::string_view Header(std::string_view name) const;
 };
@@ -69,9 +77,22 @@ HttpResponse ProblemResponse(int status, std::string_view detail, std::string_vi
 // The reason phrase of a status code ("Not Found"); "Unknown" for codes not listed.
 const char* ReasonPhrase(int status);
 
+// How the server runs a request (HttpHandler::Classify).
+struct RequestClass {
+  // CPU-heavy (planning, reports, large renders): on the worker pool, off the I/O threads.
+  bool heavy = false;
+  // Who asks (a digest of the caller's credential), for the per-caller limit of heavy requests.
+  std::string caller;
+};
+
 class HttpHandler {
  public:
   virtual ~HttpHandler() = default;
+  // Cheap (no planning, no rendering) and thread-safe; light by default.
+  virtual RequestClass Classify(const HttpRequest& request) {
+    (void)request;
+    return {};
+  }
   virtual HttpResponse Handle(const HttpRequest& request) = 0;
   virtual void Observe(const HttpRequest& request, const HttpResponse& response,
                        double duration_s) {

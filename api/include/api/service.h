@@ -8,6 +8,7 @@
 // their documentation live in one table (see OpenApiDocument()).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -30,6 +31,8 @@ struct ServiceOptions {
   // The dashboard's files (index.html, login.html, assets), served at /, /login and /static/;
   // "" serves no dashboard.
   std::string web_dir;
+  // More Prometheus text for /metrics (furrowd's worker pool); empty: none.
+  std::function<std::string()> extra_metrics;
 };
 
 class Service : public HttpHandler {
