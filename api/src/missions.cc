@@ -350,7 +350,7 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                      "/v1/missions",
                      Role::kOperator,
                      "Plan a coverage mission on a stored field and store it",
-                     {201, 400, 401, 403, 413, 415, 422},
+                     {201, 400, 401, 403, 413, 415, 422, 429, 503},
                      "MissionRequest",
                      "Mission",
                      {},
@@ -370,7 +370,7 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                      Role::kViewer,
                      "Read a mission: JSON, GeoJSON (Accept: application/geo+json) or the "
                      "sampled path as CSV (Accept: text/csv)",
-                     {200, 304, 401, 403, 404, 406},
+                     {200, 304, 401, 403, 404, 406, 429, 503},
                      "",
                      "Mission",
                      {},
@@ -382,7 +382,7 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
        Role::kViewer,
        "Stored telemetry samples in seq order (JSON or CSV); downsample=lttb&points=N "
        "keeps N samples that preserve the lateral error's shape",
-       {200, 400, 401, 403, 404, 406},
+       {200, 400, 401, 403, 404, 406, 429, 503},
        "",
        "Telemetry",
        {"after_seq", "limit", "every", "downsample", "points"},
@@ -393,7 +393,7 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                      Role::kViewer,
                      "Planned vs tracked: lengths, run time, errors on straights and turns, "
                      "sample gaps",
-                     {200, 401, 403, 404},
+                     {200, 401, 403, 404, 429, 503},
                      "",
                      "Report",
                      {},
