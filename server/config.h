@@ -44,6 +44,10 @@ struct ServerConfig {
       static_cast<int64_t>(HttpServerOptions{}.unauthenticated_max_body_bytes);
   int max_streams_per_token = api::ServiceOptions{}.max_streams_per_token;
   int max_streams_per_address = api::ServiceOptions{}.max_streams_per_address;
+  // The worker pool of heavy requests (server/worker_pool.h states the defaults).
+  int worker_threads = WorkerPoolOptions{}.threads;
+  int heavy_queue = WorkerPoolOptions{}.max_queued;
+  int heavy_per_token = WorkerPoolOptions{}.max_per_caller;
   std::string sync = "normal";  // SQLite synchronous: "normal" or "full"
   std::string log_level = "info";
   // Fleet link (dds/participant.h): "loopback" or a Fast DDS XML profiles file; DDS domain.
@@ -67,7 +71,8 @@ struct ServerConfig {
   std::string DatabasePath() const { return data_dir + "/furrow.db"; }
   std::string AdminTokenPath() const { return data_dir + "/admin.token"; }
   // Valid only for a config that ParseInvocation accepted.
-  HttpServerOptions ServerOptions() const;
+  HttpServerOptions ServerOptions() const;  // without the worker pool
+  WorkerPoolOptions WorkerOptions() const;
   LogLevel Level() const;
 };
 

@@ -12,7 +12,8 @@
 // kMaxLogArrayItems items followed by the string "[truncated: N items]". Nested values alike.
 // RequestLog wraps an HttpHandler and logs one "request" event per answered request:
 // method, route (the response's route template, or the path when no route matched), status,
-// duration_ms and peer; 5xx responses are logged at level "error".
+// duration_ms and peer; 5xx responses are logged at level "error", 499 (the client went away
+// before a heavy request's answer, which was not sent) at "info".
 #pragma once
 
 #include <functional>
@@ -65,6 +66,9 @@ class RequestLog : public api::HttpHandler {
   RequestLog(api::HttpHandler* inner, Logger* logger) : inner_(inner), logger_(logger) {}
 
   api::HeaderVerdict Admit(const api::HttpRequest& header_only) override;
+  api::RequestClass Classify(const api::HttpRequest& request) override {
+    return inner_->Classify(request);
+  }
   api::HttpResponse Handle(const api::HttpRequest& request) override;
   void Observe(const api::HttpRequest& request, const api::HttpResponse& response,
                double duration_s) override;

@@ -37,6 +37,12 @@ HttpResponse MissionJsonResponse(int status, const storage::MissionRecord& recor
   return response;
 }
 
+// The answer to a request whose client went away (the server does not send it; it is logged).
+HttpResponse CancelledProblem(const RoutedRequest& request) {
+  return ProblemResponse(499, "the client went away: the work stopped and nothing was stored",
+                         request.http.target);
+}
+
 // Validates the planning request and plans it; nullopt with *problem on failure.
 std::optional<storage::MissionRecord> PlanRequestedMission(const ServiceContext& context,
                                                            const RoutedRequest& request,
@@ -79,8 +85,11 @@ std::optional<storage::MissionRecord> PlanRequestedMission(const ServiceContext&
   ApiResult<Field> field = FieldFromJson(json::parse(field_record->field_json));
   if (!field.ok())
     return fail(ProblemResponse(500, "stored field is invalid", request.http.target));
-  StatusOr<Mission> mission = Plan(*field, *params);
+  PlanLimits limits;
+  limits.cancelled = [&request] { return request.http.Cancelled(); };
+  StatusOr<Mission> mission = Plan(*field, *params, limits);
   if (!mission.ok()) {
+    if (mission.status().code() == StatusCode::kCancelled) return fail(CancelledProblem(request));
     return fail(ProblemResponse(422, "the field cannot be planned: " + mission.status().message(),
                                 request.http.target));
   }
@@ -90,6 +99,8 @@ std::optional<storage::MissionRecord> PlanRequestedMission(const ServiceContext&
   record.field_id = field_id_value;
   record.request_json = body->dump();
   record.document = MissionToJson(*mission, options).dump();
+  // The client that left while the document was encoded gets nothing stored either.
+  if (request.http.Cancelled()) return fail(CancelledProblem(request));
   return record;
 }
 
@@ -339,11 +350,12 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                      "/v1/missions",
                      Role::kOperator,
                      "Plan a coverage mission on a stored field and store it",
-                     {201, 400, 401, 403, 413, 415, 422},
+                     {201, 400, 401, 403, 413, 415, 422, 429, 503},
                      "MissionRequest",
                      "Mission",
                      {},
-                     [context](const RoutedRequest& r) { return CreateMission(context, r); }});
+                     [context](const RoutedRequest& r) { return CreateMission(context, r); },
+                     kHeavy});
   routes->push_back({"GET",
                      "/v1/missions",
                      Role::kViewer,
@@ -358,32 +370,35 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                      Role::kViewer,
                      "Read a mission: JSON, GeoJSON (Accept: application/geo+json) or the "
                      "sampled path as CSV (Accept: text/csv)",
-                     {200, 304, 401, 403, 404, 406},
+                     {200, 304, 401, 403, 404, 406, 429, 503},
                      "",
                      "Mission",
                      {},
-                     [context](const RoutedRequest& r) { return GetMission(context, r); }});
+                     [context](const RoutedRequest& r) { return GetMission(context, r); },
+                     kHeavy});
   routes->push_back(
       {"GET",
        "/v1/missions/{id}/telemetry",
        Role::kViewer,
        "Stored telemetry samples in seq order (JSON or CSV); downsample=lttb&points=N "
        "keeps N samples that preserve the lateral error's shape",
-       {200, 400, 401, 403, 404, 406},
+       {200, 400, 401, 403, 404, 406, 429, 503},
        "",
        "Telemetry",
        {"after_seq", "limit", "every", "downsample", "points"},
-       [context](const RoutedRequest& r) { return GetTelemetry(context, r); }});
+       [context](const RoutedRequest& r) { return GetTelemetry(context, r); },
+       kHeavy});
   routes->push_back({"GET",
                      "/v1/missions/{id}/report",
                      Role::kViewer,
                      "Planned vs tracked: lengths, run time, errors on straights and turns, "
                      "sample gaps",
-                     {200, 401, 403, 404},
+                     {200, 401, 403, 404, 429, 503},
                      "",
                      "Report",
                      {},
-                     [context](const RoutedRequest& r) { return GetReport(context, r); }});
+                     [context](const RoutedRequest& r) { return GetReport(context, r); },
+                     kHeavy});
 }
 
 }  // namespace furrow::api

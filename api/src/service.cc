@@ -228,6 +228,18 @@ class ServiceImpl : public Service {
     return verdict;
   }
 
+  // Heavy when the route is and the caller may use it: a refusal (401, 403, 404) is light.
+  RequestClass Classify(const HttpRequest& request) override {
+    try {
+      RouteMatch match = MatchRoute(request);
+      if (match.route == nullptr || !match.route->heavy) return {};
+      if (Authorize(*match.route, request).status != 0) return {};
+      return {true, CallerOf(request)};
+    } catch (...) {
+      return {};  // Handle() answers the request, and its error
+    }
+  }
+
   void Observe(const HttpRequest& request, const HttpResponse& response,
                double duration_s) override {
     metrics_.Record(request.method, response.route, response.status, duration_s);
@@ -244,6 +256,7 @@ class ServiceImpl : public Service {
            "# TYPE furrow_database_size_bytes gauge\n"
            "furrow_database_size_bytes "
         << context_.store().DatabaseSizeBytes() << "\n";
+    if (context_.options.extra_metrics) out << context_.options.extra_metrics();
     return out.str();
   }
 
@@ -393,7 +406,7 @@ class ServiceImpl : public Service {
     HttpRequest header_only = request;
     header_only.body.clear();
     std::optional<HttpResponse> refused = streams_.Open(
-        StreamOwner(request), PeerAddress(request.peer), request.target,
+        CallerOf(request), PeerAddress(request.peer), request.target,
         [this, &route, header_only = std::move(header_only)] {
           return Authorize(route, header_only).status == 0;
         },
@@ -401,10 +414,10 @@ class ServiceImpl : public Service {
     if (refused) *response = std::move(*refused);
   }
 
-  // Whose quota a stream counts against: its token's id, whether the request came with the
-  // token or with a browser session signed in by it (so that signing in again and again does
-  // not multiply a token's streams); "" when the credential is not valid.
-  std::string StreamOwner(const HttpRequest& request) {
+  // Whose quota a stream or a heavy request counts against: its token's id, whether the request
+  // came with the token or with a browser session signed in by it (so that signing in again and
+  // again does not multiply a token's share); "" when the credential is not valid.
+  std::string CallerOf(const HttpRequest& request) {
     const Credential credential = RequestCredential(request);
     if (credential.kind == Credential::Kind::kBearer) {
       StatusOr<storage::TokenRecord> token =

@@ -12,6 +12,7 @@
 // streams it opened.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -42,6 +43,8 @@ struct ServiceOptions {
   // Open event streams one token, and one client address, may hold at once; beyond, 429.
   int max_streams_per_token = 16;
   int max_streams_per_address = 32;
+  // More Prometheus text for /metrics (furrowd's worker pool); empty: none.
+  std::function<std::string()> extra_metrics;
 };
 
 class Service : public HttpHandler {
