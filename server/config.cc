@@ -34,6 +34,7 @@ constexpr EnvOption kEnvOptions[] = {
     {"--drain-timeout-s", "FURROW_DRAIN_TIMEOUT_S"},
     {"--max-connections", "FURROW_MAX_CONNECTIONS"},
     {"--max-connections-per-address", "FURROW_MAX_CONNECTIONS_PER_ADDRESS"},
+    {"--max-connections-per-token", "FURROW_MAX_CONNECTIONS_PER_TOKEN"},
     {"--unauthenticated-idle-timeout-s", "FURROW_UNAUTHENTICATED_IDLE_TIMEOUT_S"},
     {"--unauthenticated-max-body-bytes", "FURROW_UNAUTHENTICATED_MAX_BODY_BYTES"},
     {"--max-streams-per-token", "FURROW_MAX_STREAMS_PER_TOKEN"},
@@ -51,6 +52,18 @@ constexpr EnvOption kEnvOptions[] = {
     {"--web-dir", "FURROW_WEB_DIR"},
     {"--session-lifetime-s", "FURROW_SESSION_LIFETIME_S"},
 };
+
+}  // namespace
+
+std::vector<std::string> ConfigFileKeys() {
+  std::vector<std::string> keys;
+  for (const EnvOption& option : kEnvOptions) {
+    if (std::string(option.flag) != "--config") keys.push_back(std::string(option.flag).substr(2));
+  }
+  return keys;
+}
+
+namespace {
 
 std::string EnvNameOf(const std::string& flag) {
   for (const EnvOption& option : kEnvOptions) {
@@ -145,6 +158,7 @@ HttpServerOptions ServerConfig::ServerOptions() const {
   options.drain_timeout_s = drain_timeout_s;
   options.max_connections = max_connections;
   options.max_connections_per_address = max_connections_per_address;
+  options.max_connections_per_token = max_connections_per_token;
   options.unauthenticated_idle_timeout_s = unauthenticated_idle_timeout_s;
   options.unauthenticated_max_body_bytes = static_cast<size_t>(unauthenticated_max_body_bytes);
   options.tls_cert_file = tls_cert;
@@ -218,6 +232,10 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
   AddOption(app, "--max-connections-per-address", "N", c.max_connections_per_address,
             "connections served at once from one client address; beyond, 429 and close (behind "
             "a reverse proxy, raise it to --max-connections)")
+      ->check(CLI::Range(1, 1000000));
+  AddOption(app, "--max-connections-per-token", "N", c.max_connections_per_token,
+            "connections one token (with its browser sessions) may hold at once, counted from "
+            "its first request on each; beyond, 429 and close")
       ->check(CLI::Range(1, 1000000));
   AddOption(app, "--unauthenticated-idle-timeout-s", "SECONDS", c.unauthenticated_idle_timeout_s,
             "seconds a kept-alive connection may stay silent while none of its requests carried "

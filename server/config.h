@@ -14,9 +14,10 @@
 #include <functional>
 #include <string>
 #include <utility>
+#include <vector>
 
-#include "dds/robot_certificates.h"
 #include "api/service.h"
+#include "dds/robot_certificates.h"
 #include "engine/status.h"
 #include "server/http_server.h"
 #include "server/log.h"
@@ -26,6 +27,9 @@ namespace furrow::server {
 // The web dir compiled in (FURROW_WEB_DIR: the source tree's server/web unless the build set
 // an install location).
 std::string DefaultWebDir();
+
+// The keys a config file may hold: every option's flag without its dashes (--config excluded).
+std::vector<std::string> ConfigFileKeys();
 
 struct ServerConfig {
   std::string listen = "127.0.0.1:8080";   // HOST:PORT, IPv6 as [::1]:8080; port 0 = ephemeral
@@ -39,6 +43,7 @@ struct ServerConfig {
   double drain_timeout_s = 10;
   int max_connections = 1024;  // served at once; beyond, 503 and close
   int max_connections_per_address = HttpServerOptions{}.max_connections_per_address;
+  int max_connections_per_token = HttpServerOptions{}.max_connections_per_token;
   double unauthenticated_idle_timeout_s = HttpServerOptions{}.unauthenticated_idle_timeout_s;
   int64_t unauthenticated_max_body_bytes =
       static_cast<int64_t>(HttpServerOptions{}.unauthenticated_max_body_bytes);

@@ -342,6 +342,20 @@ class Core {
     return Admission::kDrop;
   }
 
+  // Counts a connection against `caller`; false (nothing counted) when the caller already holds
+  // max_connections_per_token. Each true is matched by one ReleaseCaller().
+  bool HoldForCaller(const std::string& caller) {
+    std::lock_guard<std::mutex> lock(mu_);
+    int& held = held_by_caller_[caller];
+    if (held >= options.max_connections_per_token) return false;
+    ++held;
+    return true;
+  }
+  void ReleaseCaller(const std::string& caller) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (--held_by_caller_[caller] <= 0) held_by_caller_.erase(caller);
+  }
+
   void Register(uint64_t id, std::weak_ptr<Session> session) {
     std::lock_guard<std::mutex> lock(mu_);
     sessions_.emplace(id, std::move(session));
@@ -407,6 +421,7 @@ class Core {
   std::unordered_map<uint64_t, std::weak_ptr<Session>> sessions_;
   int served_ = 0;  // connections admitted to be served, guarded by mu_
   std::unordered_map<std::string, int> served_by_address_;  // guarded by mu_
+  std::unordered_map<std::string, int> held_by_caller_;     // guarded by mu_
   int refusing_ = 0;  // connections answering their 503, guarded by mu_
   std::condition_variable heavy_done_;
   int heavy_in_flight_ = 0;  // guarded by mu_
@@ -431,6 +446,7 @@ class Session : public std::enable_shared_from_this<Session> {
   }
   ~Session() {
     ReleaseStream();
+    if (!caller_.empty()) core_.ReleaseCaller(caller_);
     core_.Unregister(id_, admission_ != Core::Admission::kServe, address_);
   }
 
@@ -566,6 +582,15 @@ class Session : public std::enable_shared_from_this<Session> {
                       });
   }
 
+  // The first caller that authenticates on this connection holds it (counted once); false when
+  // that caller already holds its limit of connections.
+  bool HoldForCaller(const std::string& caller) {
+    if (caller.empty() || !caller_.empty()) return true;
+    if (!core_.HoldForCaller(caller)) return false;
+    caller_ = caller;
+    return true;
+  }
+
   // Asks the handler about the header; true when it refused the request, whose answer is then
   // being written (without reading the body).
   bool AnswerAtHeader() {
@@ -580,6 +605,15 @@ class Session : public std::enable_shared_from_this<Session> {
                                              header_only.target);
     }
     authenticated_ = authenticated_ || verdict.authenticated;
+    if (!verdict.refusal && !HoldForCaller(verdict.caller)) {
+      verdict.refusal = api::ProblemResponse(
+          429,
+          "one token may hold at most " + std::to_string(core_.options.max_connections_per_token) +
+              " connections at once (its browser sessions included); close one or retry later",
+          header_only.target);
+      verdict.refusal->SetHeader("Retry-After", "1");
+      verdict.refusal->close_connection = true;
+    }
     if (!verdict.refusal && !verdict.authenticated) {
       // Open routes take small bodies (the login form): a client without a token gets no more.
       body_limit_bytes_ =
@@ -977,6 +1011,7 @@ class Session : public std::enable_shared_from_this<Session> {
   State state_ = State::kIdle;
   int64_t requests_ = 0;
   bool authenticated_ = false;        // a request on this connection carried a valid credential
+  std::string caller_;                // who holds this connection (Core::HoldForCaller), or ""
   std::size_t body_limit_bytes_ = 0;  // the current request's
   Clock::time_point request_start_;
   api::HttpRequest request_;

@@ -101,6 +101,10 @@ struct HttpServerOptions {
   // Connections served at once from one client address (beyond, 429 and close). Behind a
   // reverse proxy every client has the proxy's address: raise it to max_connections there.
   int max_connections_per_address = 256;
+  // Connections one caller (a token, with the browser sessions signed in by it) may hold at
+  // once, counted from the first request on a connection that authenticated (the handler's
+  // HeaderVerdict::caller); beyond, that request gets 429 and the connection is closed.
+  int max_connections_per_token = 64;
   // The idle timeout of a kept-alive connection none of whose requests carried a valid
   // credential (the handler's HeaderVerdict::authenticated); at most idle_timeout_s.
   double unauthenticated_idle_timeout_s = 10;

@@ -164,25 +164,29 @@ class RequestMetrics {
 // deletes tokens (and evicts them here); tokens created elsewhere are found on a cache miss.
 class TokenCache {
  public:
-  std::optional<Role> Find(const std::string& hash) {
+  struct Entry {
+    Role role = Role::kViewer;
+    int64_t id = 0;
+  };
+  std::optional<Entry> Find(const std::string& hash) {
     std::lock_guard<std::mutex> lock(mutex_);
-    auto it = roles_.find(hash);
-    if (it == roles_.end()) return std::nullopt;
+    auto it = entries_.find(hash);
+    if (it == entries_.end()) return std::nullopt;
     return it->second;
   }
-  void Put(const std::string& hash, Role role) {
+  void Put(const std::string& hash, Entry entry) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (roles_.size() > 10000) roles_.clear();  // bounded; misses just read the database
-    roles_[hash] = role;
+    if (entries_.size() > 10000) entries_.clear();  // bounded; misses just read the database
+    entries_[hash] = entry;
   }
   void Clear() {
     std::lock_guard<std::mutex> lock(mutex_);
-    roles_.clear();
+    entries_.clear();
   }
 
  private:
   std::mutex mutex_;
-  std::unordered_map<std::string, Role> roles_;
+  std::unordered_map<std::string, Entry> entries_;
 };
 
 class ServiceImpl : public Service {
@@ -217,6 +221,7 @@ class ServiceImpl : public Service {
       HttpResponse response = Authorize(*match.route, header_only);
       // A 403 comes with a valid token, of too low a role.
       verdict.authenticated = response.status == 0 || response.status == 403;
+      if (verdict.authenticated) verdict.caller = CallerOf(header_only);
       if (response.status != 0) {
         response.route = match.route->path;
         verdict.refusal = std::move(response);
@@ -420,9 +425,8 @@ class ServiceImpl : public Service {
   std::string CallerOf(const HttpRequest& request) {
     const Credential credential = RequestCredential(request);
     if (credential.kind == Credential::Kind::kBearer) {
-      StatusOr<storage::TokenRecord> token =
-          context_.store().FindTokenByHash(Sha256Hex(credential.secret));
-      if (token.ok()) return "token " + std::to_string(token->id);
+      StatusOr<std::optional<TokenCache::Entry>> token = FindToken(credential.secret);
+      if (token.ok() && *token) return "token " + std::to_string((*token)->id);
     } else if (credential.kind == Credential::Kind::kSession) {
       StatusOr<storage::SessionRecord> session =
           context_.store().FindSessionByHash(Sha256Hex(credential.secret));
@@ -478,15 +482,26 @@ class ServiceImpl : public Service {
 
   // The token's role, nullopt when no token has that hash.
   StatusOr<std::optional<Role>> Verify(const std::string& token) {
+    StatusOr<std::optional<TokenCache::Entry>> entry = FindToken(token);
+    if (!entry.ok()) return entry.status();
+    if (!*entry) return std::optional<Role>();
+    return std::optional<Role>((*entry)->role);
+  }
+
+  // The token's role and id, from the cache or the store; nullopt when no token has that hash.
+  StatusOr<std::optional<TokenCache::Entry>> FindToken(const std::string& token) {
     const std::string hash = Sha256Hex(token);
-    if (std::optional<Role> cached = tokens_.Find(hash)) return cached;
+    if (std::optional<TokenCache::Entry> cached = tokens_.Find(hash)) return cached;
     StatusOr<storage::TokenRecord> record = context_.store().FindTokenByHash(hash);
     if (!record.ok()) {
-      if (record.status().code() == StatusCode::kNotFound) return std::optional<Role>();
+      if (record.status().code() == StatusCode::kNotFound) {
+        return std::optional<TokenCache::Entry>();
+      }
       return record.status();
     }
-    tokens_.Put(hash, record->role);
-    return std::optional<Role>(record->role);
+    const TokenCache::Entry entry{record->role, record->id};
+    tokens_.Put(hash, entry);
+    return std::optional<TokenCache::Entry>(entry);
   }
 
   static HttpResponse Unauthorized(const HttpRequest& request, std::string_view detail) {

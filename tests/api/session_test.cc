@@ -180,6 +180,26 @@ TEST_F(SessionTest, SignInSetsAnHttpOnlyStrictCookieWithARandomSessionIdNotTheTo
   EXPECT_EQ(Send("GET", "/v1/fields", WithCookie(viewer_)).status, 401);
 }
 
+// The header check names who a request's credential belongs to: a token and the browser
+// sessions signed in with it are one caller (the server's per-token connection limit counts
+// them together), another token is another, and no valid credential is nobody.
+TEST_F(SessionTest, ATokenAndItsSessionsAreOneCallerAtTheHeader) {
+  auto caller = [this](Headers headers) {
+    HttpRequest request;
+    request.method = "GET";
+    request.target = "/v1/fields";
+    request.headers = std::move(headers);
+    request.headers.emplace("host", "127.0.0.1:8080");
+    return service_->Admit(request).caller;
+  };
+  const std::string by_token = caller({{"authorization", "Bearer " + viewer_}});
+  EXPECT_FALSE(by_token.empty());
+  EXPECT_EQ(caller(WithCookie(SignedIn(viewer_))), by_token);
+  EXPECT_NE(caller({{"authorization", "Bearer " + operator_}}), by_token);
+  EXPECT_EQ(caller({{"authorization", "Bearer fw_not_a_token"}}), "");
+  EXPECT_EQ(caller({}), "");
+}
+
 TEST_F(SessionTest, OverHttpsTheCookieIsSecureAndTheOwnOriginIsHttps) {
   TearDown();
   https_ = true;

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -198,18 +199,20 @@ TEST_F(ConfigTest, DdsSecurityFolderMustExist) {
 
 TEST_F(ConfigTest, PreAuthenticationLimitsByFlagAndEnvironment) {
   env_["FURROW_MAX_STREAMS_PER_ADDRESS"] = "7";
-  auto inv = Parse({"--max-connections-per-address", "5", "--unauthenticated-idle-timeout-s", "2.5",
-                    "--max-streams-per-token", "3", "--unauthenticated-max-body-bytes", "100"});
+  auto inv = Parse({"--max-connections-per-address", "5", "--max-connections-per-token", "4",
+                    "--unauthenticated-idle-timeout-s", "2.5", "--max-streams-per-token", "3",
+                    "--unauthenticated-max-body-bytes", "100"});
   ASSERT_TRUE(inv.ok()) << inv.status().ToString();
   const ServerConfig& c = inv->config;
   EXPECT_EQ(c.max_streams_per_token, 3);
   EXPECT_EQ(c.max_streams_per_address, 7);
   const HttpServerOptions options = c.ServerOptions();
   EXPECT_EQ(options.max_connections_per_address, 5);
+  EXPECT_EQ(options.max_connections_per_token, 4);
   EXPECT_EQ(options.unauthenticated_idle_timeout_s, 2.5);
   EXPECT_EQ(options.unauthenticated_max_body_bytes, 100u);
-  for (const char* bad : {"--max-connections-per-address=0", "--max-streams-per-token=0",
-                          "--unauthenticated-idle-timeout-s=0"}) {
+  for (const char* bad : {"--max-connections-per-address=0", "--max-connections-per-token=0",
+                          "--max-streams-per-token=0", "--unauthenticated-idle-timeout-s=0"}) {
     EXPECT_FALSE(Parse({bad}).ok()) << bad;
   }
 }
@@ -228,21 +231,24 @@ TEST_F(ConfigTest, HelpDocumentsEveryOptionAndItsEnvironmentVariable) {
   }
 }
 
-// deploy/furrowd.example.conf lists every option with its default, commented out.
+// deploy/furrowd.example.conf lists every option, commented out: "# key = default", or
+// "#key = example" for one that is off by default.
 TEST_F(ConfigTest, ExampleConfigFileUncommentedGivesTheDefaults) {
   std::ifstream in(std::string(FURROW_SOURCE_DIR) + "/deploy/furrowd.example.conf");
   ASSERT_TRUE(in.good());
   std::string text;
-  int keys = 0;
+  std::set<std::string> keys;
   for (std::string line; std::getline(in, line);) {
-    // "# key = value" lines are settings; other comments are prose.
-    if (line.rfind("# ", 0) == 0 && line.find(" = ") != std::string::npos &&
-        line.find(' ', 2) == line.find(" = ")) {
-      text += line.substr(2) + "\n";
-      ++keys;
-    }
+    const std::size_t equals = line.find(" = ");
+    if (line.rfind("#", 0) != 0 || equals == std::string::npos) continue;
+    const std::size_t start = line.rfind("# ", 0) == 0 ? 2 : 1;
+    const std::string key = line.substr(start, equals - start);
+    if (key.find(' ') != std::string::npos) continue;  // prose
+    keys.insert(key);
+    if (start == 2) text += line.substr(2) + "\n";
   }
-  EXPECT_EQ(keys, 17);
+  const std::vector<std::string> options = ConfigFileKeys();
+  EXPECT_EQ(keys, std::set<std::string>(options.begin(), options.end()));
   auto from_file = Parse({"--config", WriteConfig(text)});
   ASSERT_TRUE(from_file.ok()) << from_file.status().ToString();
   auto defaults = Parse({});
@@ -260,6 +266,15 @@ TEST_F(ConfigTest, ExampleConfigFileUncommentedGivesTheDefaults) {
   EXPECT_EQ(a.drain_timeout_s, b.drain_timeout_s);
   EXPECT_EQ(a.max_connections, b.max_connections);
   EXPECT_EQ(a.max_connections_per_address, b.max_connections_per_address);
+  EXPECT_EQ(a.max_connections_per_token, b.max_connections_per_token);
+  EXPECT_EQ(a.worker_threads, b.worker_threads);
+  EXPECT_EQ(a.heavy_queue, b.heavy_queue);
+  EXPECT_EQ(a.heavy_per_token, b.heavy_per_token);
+  EXPECT_EQ(a.dds_profile, b.dds_profile);
+  EXPECT_EQ(a.domain, b.domain);
+  EXPECT_EQ(a.robot_lease_s, b.robot_lease_s);
+  EXPECT_EQ(a.dispatch_resend_s, b.dispatch_resend_s);
+  EXPECT_EQ(a.session_lifetime_s, b.session_lifetime_s);
   EXPECT_EQ(a.unauthenticated_idle_timeout_s, b.unauthenticated_idle_timeout_s);
   EXPECT_EQ(a.unauthenticated_max_body_bytes, b.unauthenticated_max_body_bytes);
   EXPECT_EQ(a.max_streams_per_token, b.max_streams_per_token);

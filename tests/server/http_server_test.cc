@@ -32,6 +32,7 @@ class TestHandler : public api::HttpHandler {
   api::HeaderVerdict Admit(const api::HttpRequest& header_only) override {
     api::HeaderVerdict verdict;
     verdict.authenticated = header_only.Header("x-key") == "ok";
+    if (verdict.authenticated) verdict.caller = std::string(header_only.Header("x-caller"));
     if (header_only.target == "/guarded" && !verdict.authenticated) {
       verdict.refusal = api::ProblemResponse(401, "no key", header_only.target);
     }
@@ -499,6 +500,45 @@ TEST_F(HttpServerTest, ConnectionsBeyondTheLimitOfOneAddressGet429) {
   for (int attempt = 0; attempt < 50 && !served; ++attempt) {
     HttpClient next = Client();
     auto response = next.Get("/echo");
+    served = response.ok() && response->status == 200;
+    if (!served) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_TRUE(served);
+}
+
+// One caller's connections beyond max_connections_per_token: 429 and the close; another caller
+// and the caller's own open connections are still served; a connection closed frees its slot.
+TEST_F(HttpServerTest, ConnectionsBeyondTheLimitOfOneTokenGet429) {
+  options_.max_connections_per_token = 2;
+  StartServer();
+  const furrow::testing::HeaderList alice = {{"X-Key", "ok"}, {"X-Caller", "alice"}};
+  std::vector<HttpClient> open;
+  for (int i = 0; i < 2; ++i) {
+    open.push_back(Client());
+    auto response = open.back().Get("/echo", alice);
+    ASSERT_TRUE(response.ok()) << i;
+    EXPECT_EQ(response->status, 200) << i;
+  }
+  HttpClient extra = Client();
+  auto refused = extra.Get("/echo", alice);
+  ASSERT_TRUE(refused.ok()) << refused.status().ToString();
+  EXPECT_EQ(refused->status, 429);
+  EXPECT_EQ(refused->Header("Retry-After"), "1");
+  EXPECT_NE(refused->body.find("at most 2 connections"), std::string::npos) << refused->body;
+  EXPECT_TRUE(extra.WaitForClose(3));
+  HttpClient bob = Client();
+  auto other = bob.Get("/echo", {{"X-Key", "ok"}, {"X-Caller", "bob"}});
+  ASSERT_TRUE(other.ok());
+  EXPECT_EQ(other->status, 200);
+  auto again = open[0].Get("/echo", alice);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->status, 200);
+  EXPECT_EQ(open[0].connections_opened(), 1);
+  open.pop_back();
+  bool served = false;
+  for (int attempt = 0; attempt < 50 && !served; ++attempt) {
+    HttpClient next = Client();
+    auto response = next.Get("/echo", alice);
     served = response.ok() && response->status == 200;
     if (!served) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }

@@ -89,6 +89,9 @@ struct HeaderVerdict {
   // The request carries a valid credential. Without one the server applies its smaller body
   // limit, and a connection none of whose requests had one gets its shorter idle timeout.
   bool authenticated = false;
+  // Whom the credential belongs to (the handler's key, e.g. a token's id; "" when unknown): a
+  // connection counts against the first caller that authenticated on it.
+  std::string caller;
 };
 
 // How the server runs a request (HttpHandler::Classify).
