@@ -243,6 +243,31 @@ TEST_F(FurrowdTlsTest, ServesHttpsOnLoopbackToAClientTrustingItsCertificate) {
   EXPECT_EQ(listening.back().value("address", "").rfind("127.0.0.1:", 0), 0u);
 }
 
+// Heavy requests run on the worker pool while the connection is watched for the client going
+// away: over TLS the watch and the answer share the encrypted stream, and both must hold.
+TEST_F(FurrowdTlsTest, PlansAndReadsAMissionOverHttps) {
+  const std::vector<std::string> common = {
+      "--cacert", first_.cert,
+      "-H",       "Authorization: Bearer " + daemon_->admin_token(),
+      "-H",       "Content-Type: application/json"};
+  auto post = [&](const std::string& path, const std::string& body) {
+    std::vector<std::string> args = common;
+    args.insert(args.end(), {"-d", body, HttpsUrl(daemon_->port(), path)});
+    return Curl(args);
+  };
+  const CommandResult field =
+      post("/v1/fields", R"({"name":"plot","boundary":[[0,0],[6,0],[6,3],[0,3]]})");
+  ASSERT_EQ(field.exit_code, 0) << field.stderr_text;
+  const CommandResult mission = post("/v1/missions", R"({"field_id":1,"order":"paper"})");
+  ASSERT_EQ(mission.exit_code, 0) << mission.stderr_text;
+  EXPECT_NE(mission.stdout_text.find("\"segments\""), std::string::npos) << mission.stdout_text;
+  std::vector<std::string> get = common;
+  get.push_back(HttpsUrl(daemon_->port(), "/v1/missions/1"));
+  const CommandResult read = Curl(get);
+  ASSERT_EQ(read.exit_code, 0) << read.stderr_text;
+  EXPECT_EQ(read.stdout_text, mission.stdout_text);
+}
+
 TEST_F(FurrowdTlsTest, AClientThatDoesNotTrustTheCertificateFailsVerification) {
   const CommandResult untrusted = Curl({HttpsUrl(daemon_->port(), "/healthz")});
   EXPECT_EQ(untrusted.exit_code, kCurlPeerFailedVerification) << untrusted.stderr_text;
