@@ -123,8 +123,9 @@ void Reload(const ServerConfig& config, HttpServer& server, fleet::FleetLink& li
             Logger& logger) {
   if (config.tls_cert.empty() && config.dds_security.empty()) {
     logger.Log(LogLevel::kInfo, "reload_skipped",
-               {{"detail", "SIGHUP reloads the TLS certificate and the DDS Security folder; "
-                           "this furrowd uses neither"}});
+               {{"detail",
+                 "SIGHUP reloads the TLS certificate and the DDS Security folder; "
+                 "this furrowd uses neither"}});
     return;
   }
   logger.Lifecycle("reload", {{"signal", "SIGHUP"}});
