@@ -187,9 +187,9 @@ std::optional<HttpResponse> NotModified(const RoutedRequest& request, const std:
   return response;
 }
 
-std::optional<std::string> Negotiate(const RoutedRequest& request,
+std::optional<std::string> Negotiate(const HttpRequest& request,
                                      const std::vector<std::string>& offered) {
-  std::string_view accept = request.http.Header("accept");
+  std::string_view accept = request.Header("accept");
   if (accept.empty()) return offered.front();
   // Takes the first acceptable element in header order; q-values other than q=0 are treated
   // alike (clients here name one type).

@@ -170,9 +170,22 @@ std::optional<storage::MissionRecord> ReadMission(const ServiceContext& context,
   return std::move(record).value();
 }
 
+// The representations of a mission, the stored JSON first (the default).
+const std::vector<std::string>& MissionMedia() {
+  static const std::vector<std::string> media = {kJson, kGeoJson, kCsv};
+  return media;
+}
+
+// A mission read renders GeoJSON or CSV from the document (heavy), or answers the stored JSON
+// document as it is (light: a copy, no computation).
+bool RendersMission(const HttpRequest& request) {
+  const std::optional<std::string> media = Negotiate(request, MissionMedia());
+  return media && *media != kJson;
+}
+
 HttpResponse GetMission(const ServiceContext& context, const RoutedRequest& request) {
   HttpResponse problem;
-  std::optional<std::string> media = Negotiate(request, {kJson, kGeoJson, kCsv});
+  std::optional<std::string> media = Negotiate(request.http, MissionMedia());
   if (!media) {
     return ProblemResponse(406,
                            "missions are served as application/json, application/geo+json "
@@ -248,7 +261,7 @@ std::vector<storage::TelemetryRow> DownsampleLttb(std::vector<storage::Telemetry
 
 HttpResponse GetTelemetry(const ServiceContext& context, const RoutedRequest& request) {
   HttpResponse problem;
-  std::optional<std::string> media = Negotiate(request, {kJson, kCsv});
+  std::optional<std::string> media = Negotiate(request.http, {kJson, kCsv});
   if (!media) {
     return ProblemResponse(406, "telemetry is served as application/json or text/csv",
                            request.http.target);
@@ -355,7 +368,7 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                      "Mission",
                      {},
                      [context](const RoutedRequest& r) { return CreateMission(context, r); },
-                     kHeavy});
+                     AlwaysHeavy});
   routes->push_back({"GET",
                      "/v1/missions",
                      Role::kViewer,
@@ -375,7 +388,7 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                      "Mission",
                      {},
                      [context](const RoutedRequest& r) { return GetMission(context, r); },
-                     kHeavy});
+                     RendersMission});
   routes->push_back(
       {"GET",
        "/v1/missions/{id}/telemetry",
@@ -387,7 +400,7 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
        "Telemetry",
        {"after_seq", "limit", "every", "downsample", "points"},
        [context](const RoutedRequest& r) { return GetTelemetry(context, r); },
-       kHeavy});
+       AlwaysHeavy});
   routes->push_back({"GET",
                      "/v1/missions/{id}/report",
                      Role::kViewer,
@@ -398,7 +411,7 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                      "Report",
                      {},
                      [context](const RoutedRequest& r) { return GetReport(context, r); },
-                     kHeavy});
+                     AlwaysHeavy});
 }
 
 }  // namespace furrow::api

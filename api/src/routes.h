@@ -39,11 +39,15 @@ struct Route {
   std::string response_schema;            // components/schemas name of the success body, or ""
   std::vector<std::string> query_params;  // documented query parameters
   RouteHandler handler;
-  // CPU-heavy (planning, reports, renders of a whole mission): the server runs it on its worker
-  // pool, and the handler checks request.http.Cancelled() where it can stop.
-  bool heavy = false;
+  // Whether a request of the route is CPU-heavy (planning, reports, renders of a whole mission):
+  // the server runs those on its worker pool, and the handler checks request.http.Cancelled()
+  // where it can stop. Null: never heavy.
+  bool (*heavy)(const HttpRequest& request) = nullptr;
 };
-inline constexpr bool kHeavy = true;
+// Every request of the route is heavy.
+inline bool AlwaysHeavy(const HttpRequest&) {
+  return true;
+}
 
 // The service's dependencies, as the resource handlers see them.
 struct ServiceContext {
@@ -140,7 +144,7 @@ std::optional<HttpResponse> NotModified(const RoutedRequest& request, const std:
 void SetETag(HttpResponse* response, const std::string& etag);
 // Which representation the Accept header asks for among `offered` (first is the default when
 // Accept is absent or */*); nullopt when none is acceptable (406).
-std::optional<std::string> Negotiate(const RoutedRequest& request,
+std::optional<std::string> Negotiate(const HttpRequest& request,
                                      const std::vector<std::string>& offered);
 // A mission's summary: id, field_id, status, robot_id, created_at, updated_at.
 nlohmann::json MissionEnvelope(const storage::MissionRecord& record);

@@ -237,7 +237,7 @@ class ServiceImpl : public Service {
   RequestClass Classify(const HttpRequest& request) override {
     try {
       RouteMatch match = MatchRoute(request);
-      if (match.route == nullptr || !match.route->heavy) return {};
+      if (match.route == nullptr || !match.route->heavy || !match.route->heavy(request)) return {};
       if (Authorize(*match.route, request).status != 0) return {};
       return {true, CallerOf(request)};
     } catch (...) {

@@ -132,6 +132,22 @@ TEST_F(HeavyQueueTest, ATokenOverItsShareAnswers429WithRetryAfter) {
   EXPECT_EQ(Call("GET", "/v1/fields/" + std::to_string(field), operator_).status, 200);
 }
 
+// A mission's stored JSON is answered as it is (light) while its GeoJSON and CSV renders are
+// heavy: with the worker and the queue full, the JSON read is served and the render refused.
+TEST_F(HeavyQueueTest, AMissionsJsonReadIsLightAndItsRendersAreHeavy) {
+  const int64_t small = CreateField(R"({"name":"plot","boundary":[[0,0],[12,0],[12,6],[0,6]]})");
+  const std::string mission = "/v1/missions/" + std::to_string(CreateMission(small));
+  const int64_t field = CreateField(SlowFieldJson());
+  const std::string second_viewer = NewToken("viewer");
+  auto running = StartPlan(field, operator_);
+  auto waiting = StartPlan(field, operator_);
+  WaitForPool(1, 1);
+  EXPECT_EQ(Call("GET", mission, second_viewer).status, 200);
+  for (const char* media : {"application/geo+json", "text/csv"}) {
+    ExpectBusyProblem(Call("GET", mission, second_viewer, "", {{"Accept", media}}), 503);
+  }
+}
+
 class HeavyCancelTest : public HeavyRequestsTest {
  protected:
   FurrowdOptions Options() const override {
