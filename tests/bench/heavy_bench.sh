@@ -14,26 +14,11 @@
 # gauges, the plans' answers by status, and the load average. Everything stops by itself; nothing leaves 127.0.0.1.
 set -euo pipefail
 
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-source "$root/tests/bench/bench_lib.sh"
-build="${1:-$root/build}"
+# shellcheck source=tests/bench/bench_lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/bench_lib.sh"
+bench_setup "${1:-$root/build}" wrk curl python3
 duration_s="${2:-10}"
 heavy="${3:-8}"
-furrowd="$build/server/furrowd"
-bench_require wrk curl python3
-[ -x "$furrowd" ] || { echo "heavy_bench: $furrowd not built" >&2; exit 2; }
-
-work="$(mktemp -d)"
-furrowd_pid=""
-heavy_pids=()
-cleanup() {
-  local pid
-  for pid in "${heavy_pids[@]}"; do kill "$pid" 2>/dev/null || true; done
-  for pid in "${heavy_pids[@]}"; do wait "$pid" 2>/dev/null || true; done
-  [ -n "$furrowd_pid" ] && kill "$furrowd_pid" 2>/dev/null && wait "$furrowd_pid" 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
 
 bench_start_furrowd "$furrowd" "$work/data" "$work/furrowd.log" \
   --log-level "${FURROW_BENCH_LOG_LEVEL:-warn}"
@@ -100,7 +85,7 @@ for target in /healthz "/v1/fields/$field_id"; do
 done
 for i in $(seq "$heavy"); do
   plan_forever "${tokens[$((i % 2))]}" "$work/plans.log" &
-  heavy_pids+=("$!")
+  bench_pids+=("$!")  # the heavy clients, stopped on exit
 done
 sleep 2  # every client's first plan is in
 for target in /healthz "/v1/fields/$field_id"; do
@@ -110,13 +95,11 @@ done
 running="$(curl -fsS "${auth[@]}" "$api/metrics" | grep '^furrow_heavy_requests' | tr '\n' ' ')"
 load_after="$(bench_load)"
 
-printf '%-20s %12s %10s %10s %14s %10s %10s\n' target "quiet req/s" p50 p99 "loaded req/s" p50 p99
+row='%-20s %12s %10s %10s %14s %10s %10s\n'
+# shellcheck disable=SC2059  # one format for the header and the rows
+printf "$row" target "quiet req/s" p50 p99 "loaded req/s" p50 p99
 for target in /healthz "/v1/fields/$field_id"; do
-  read -r q_rps q_p50 q_p99 q_bad <<<"${quiet[$target]}"
-  read -r l_rps l_p50 l_p99 l_bad <<<"${loaded[$target]}"
-  printf '%-20s %12s %10s %10s %14s %10s %10s\n' "$target" "$q_rps" "$q_p50" "$q_p99" "$l_rps" \
-    "$l_p50" "$l_p99"
-  [ "$q_bad" = 0 ] && [ "$l_bad" = 0 ] || echo "  non-2xx answers: quiet $q_bad, loaded $l_bad"
+  bench_compare_row "$row" "$target" loaded "${quiet[$target]}" "${loaded[$target]}"
 done
 printf '%-20s %30s %30s\n' "probe every 10 ms" "quiet p50 p99 max" "loaded p50 p99 max"
 for target in /healthz "/v1/fields/$field_id"; do

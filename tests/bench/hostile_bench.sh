@@ -14,24 +14,11 @@
 # nothing leaves 127.0.0.1.
 set -euo pipefail
 
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-source "$root/tests/bench/bench_lib.sh"
-build="${1:-$root/build}"
+# shellcheck source=tests/bench/bench_lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/bench_lib.sh"
+bench_setup "${1:-$root/build}" wrk curl python3
 duration_s="${2:-10}"
 read -r -a connections <<<"${3:-1 4 16 64}"
-furrowd="$build/server/furrowd"
-bench_require wrk curl python3
-[ -x "$furrowd" ] || { echo "hostile_bench: $furrowd not built" >&2; exit 2; }
-
-work="$(mktemp -d)"
-furrowd_pid=""
-hostile_pid=""
-cleanup() {
-  [ -n "$hostile_pid" ] && kill "$hostile_pid" 2>/dev/null && wait "$hostile_pid" 2>/dev/null || true
-  [ -n "$furrowd_pid" ] && kill "$furrowd_pid" 2>/dev/null && wait "$furrowd_pid" 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
 
 bench_start_furrowd "$furrowd" "$work/data" "$work/furrowd.log" --threads "$(nproc)" \
   --max-connections-per-address 1024 --log-level "${FURROW_BENCH_LOG_LEVEL:-warn}"
@@ -52,21 +39,19 @@ for c in "${connections[@]}"; do
   python3 "$root/tests/bench/hostile_load.py" --port "$port" --token "$token" \
     --mission "$mission_id" --duration-s "$((duration_s + 6))" >>"$work/hostile.json" &
   hostile_pid=$!
+  bench_pids=("$hostile_pid")  # stopped on exit while it runs
   sleep 3
   hostile[$c]="$(run_wrk "$c")"
   wait "$hostile_pid" || true
-  hostile_pid=""
+  bench_pids=()
 done
 load_after="$(bench_load)"
 
-printf '%-12s %12s %10s %10s %12s %10s %10s\n' connections "quiet req/s" "p50" "p99" \
-  "hostile req/s" "p50" "p99"
+row='%-12s %12s %10s %10s %12s %10s %10s\n'
+# shellcheck disable=SC2059  # one format for the header and the rows
+printf "$row" connections "quiet req/s" "p50" "p99" "hostile req/s" "p50" "p99"
 for c in "${connections[@]}"; do
-  read -r q_rps q_p50 q_p99 q_bad <<<"${quiet[$c]}"
-  read -r h_rps h_p50 h_p99 h_bad <<<"${hostile[$c]}"
-  printf '%-12s %12s %10s %10s %12s %10s %10s\n' "$c" "$q_rps" "$q_p50" "$q_p99" "$h_rps" \
-    "$h_p50" "$h_p99"
-  [ "$q_bad" = 0 ] && [ "$h_bad" = 0 ] || echo "  non-2xx answers: quiet $q_bad, hostile $h_bad"
+  bench_compare_row "$row" "$c" hostile "${quiet[$c]}" "${hostile[$c]}"
 done
 echo "hostile clients, per run:"
 sed 's/^/  /' "$work/hostile.json"

@@ -11,23 +11,10 @@
 # benchmark (storage writer vs bare SQLite). Everything stops by itself; nothing leaves 127.0.0.1.
 set -euo pipefail
 
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-source "$root/tests/bench/bench_lib.sh"
-build="${1:-$root/build}"
+# shellcheck source=tests/bench/bench_lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/bench_lib.sh"
+bench_setup "${1:-$root/build}" wrk nginx curl python3
 duration_s="${2:-10}"
-furrowd="$build/server/furrowd"
-bench_require wrk nginx curl python3
-[ -x "$furrowd" ] || { echo "http_bench: $furrowd not built" >&2; exit 2; }
-
-work="$(mktemp -d)"
-furrowd_pid=""
-nginx_pid=""
-cleanup() {
-  [ -n "$furrowd_pid" ] && kill "$furrowd_pid" 2>/dev/null && wait "$furrowd_pid" 2>/dev/null || true
-  [ -n "$nginx_pid" ] && kill "$nginx_pid" 2>/dev/null && wait "$nginx_pid" 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
 
 bench_start_furrowd "$furrowd" "$work/data" "$work/furrowd.log" --threads "$(nproc)" \
   --log-level "${FURROW_BENCH_LOG_LEVEL:-info}"
@@ -59,7 +46,7 @@ http {
 }
 EOF
 nginx -p "$work/nginx" -c "$work/nginx/nginx.conf" &
-nginx_pid=$!
+bench_pids+=("$!")  # nginx, stopped on exit
 for _ in $(seq 100); do
   curl -fsS "http://127.0.0.1:$static_port/mission.json" -o /dev/null 2>&1 && break
   sleep 0.1

@@ -10,28 +10,17 @@
 # itself; nothing leaves 127.0.0.1.
 set -euo pipefail
 
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-source "$root/tests/bench/bench_lib.sh"
-build="${1:-$root/build}"
+# shellcheck source=tests/bench/bench_lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/bench_lib.sh"
+bench_setup "${1:-$root/build}" curl python3
 requests="${2:-10000}"
 method_bytes="${3:-15000}"
-furrowd="$build/server/furrowd"
-bench_require curl python3
-[ -x "$furrowd" ] || { echo "metrics_growth_bench: $furrowd not built" >&2; exit 2; }
-
-work="$(mktemp -d)"
-furrowd_pid=""
-cleanup() {
-  [ -n "$furrowd_pid" ] && kill "$furrowd_pid" 2>/dev/null && wait "$furrowd_pid" 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
 
 bench_start_furrowd "$furrowd" "$work/data" "$work/furrowd.log"
 port="${api##*:}"
 
 rss_mb() {
-  awk '/^VmRSS:/ {printf "%.1f", $2 / 1024}' "/proc/$furrowd_pid/status"
+  awk -v kib="$(bench_rss_kib "$furrowd_pid")" 'BEGIN {printf "%.1f", kib / 1024}'
 }
 
 # "BYTES SECONDS" of one GET /metrics.

@@ -11,28 +11,16 @@
 # Nothing leaves 127.0.0.1.
 set -euo pipefail
 
-root="$(cd "$(dirname "$0")/../.." && pwd)"
-build="${1:-$root/build}"
-connections="${2:-600}"
-furrowd="$build/server/furrowd"
 # shellcheck source=tests/bench/bench_lib.sh
-source "$root/tests/bench/bench_lib.sh"
-bench_require curl python3
-
-work="$(mktemp -d)"
-furrowd_pid=""
-cleanup() {
-  [ -n "$furrowd_pid" ] && kill "$furrowd_pid" 2>/dev/null && wait "$furrowd_pid" 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/bench_lib.sh"
+bench_setup "${1:-$root/build}" curl python3
+connections="${2:-600}"
 
 bench_start_furrowd "$furrowd" "$work/data" "$work/furrowd.log" --max-connections-per-address 1024 \
   --log-level warn
 port="${api##*:}"
-rss_kib() { awk -v key="$1:" '$1 == key {print $2}' "/proc/$furrowd_pid/status"; }
 
-before="$(rss_kib VmRSS)"
+before="$(bench_rss_kib "$furrowd_pid")"
 python3 - "$port" "$connections" <<'PY'
 import collections, socket, sys, threading, time
 
@@ -73,4 +61,4 @@ for t in threads:
 print("connections %d, answers %s, %.1f s" % (
     count, ", ".join("%s x%d" % kv for kv in sorted(answers.items())), time.monotonic() - began))
 PY
-echo "furrowd resident memory: before ${before} KiB, peak $(rss_kib VmHWM) KiB"
+echo "furrowd resident memory: before ${before} KiB, peak $(bench_rss_kib "$furrowd_pid" VmHWM) KiB"

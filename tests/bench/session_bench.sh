@@ -9,21 +9,10 @@
 # that of a bare GET /healthz (both one curl process each).
 set -euo pipefail
 
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-source "$root/tests/bench/bench_lib.sh"
-build="${1:-$root/build}"
+# shellcheck source=tests/bench/bench_lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/bench_lib.sh"
+bench_setup "${1:-$root/build}" wrk curl python3
 duration_s="${2:-5}"
-furrowd="$build/server/furrowd"
-bench_require wrk curl python3
-[ -x "$furrowd" ] || { echo "session_bench: $furrowd not built" >&2; exit 2; }
-
-work="$(mktemp -d)"
-furrowd_pid=""
-cleanup() {
-  [ -n "$furrowd_pid" ] && kill "$furrowd_pid" 2>/dev/null && wait "$furrowd_pid" 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
 
 bench_start_furrowd "$furrowd" "$work/data" "$work/furrowd.log" --log-level warn
 

@@ -27,30 +27,16 @@
 # Every child is stopped on exit (trap). FURROW_SOAK_KEEP=1 keeps the work dir (logs, data).
 set -euo pipefail
 
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-source "$root/tests/bench/bench_lib.sh"
-build="${1:-$root/build}"
+# shellcheck source=tests/bench/bench_lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/bench_lib.sh"
+bench_setup "${1:-$root/build}" wrk curl python3 flock
 duration_s="${2:-300}"
 robots="${FURROW_SOAK_ROBOTS:-10}"
 time_scale="${FURROW_SOAK_TIME_SCALE:-20}"
 connections="${FURROW_SOAK_CONNECTIONS:-16}"
-furrowd="$build/server/furrowd"
 agent="$build/dds/agent/furrow-agent"
-bench_require wrk curl python3 flock
-for binary in "$furrowd" "$agent"; do
-  [ -x "$binary" ] || { echo "soak: $binary not built" >&2; exit 2; }
-done
-
-work="$(mktemp -d)"
-pids=()
-furrowd_pid=""
-cleanup() {
-  local pid
-  for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
-  for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
-  if [ "${FURROW_SOAK_KEEP:-0}" = 1 ]; then echo "soak: work dir kept: $work"; else rm -rf "$work"; fi
-}
-trap cleanup EXIT
+[ -x "$agent" ] || { echo "soak: $agent not built" >&2; exit 2; }
+bench_keep_work="${FURROW_SOAK_KEEP:-0}"
 trap 'exit 130' INT TERM
 
 domain=""
@@ -65,13 +51,12 @@ echo "soak: ${duration_s}s, $robots robots (sim, ${time_scale}x), wrk -t2 -c$con
   "DDS domain $domain (loopback); $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
 bench_start_furrowd "$furrowd" "$work/data" "$work/furrowd.log" --domain "$domain" \
   --log-level "${FURROW_BENCH_LOG_LEVEL:-warn}"
-pids+=("$furrowd_pid")
 robot_ids=()
 for i in $(seq "$robots"); do
   robot_ids+=("soak-$i")
   "$agent" --robot-id "soak-$i" --backend sim --time-scale "$time_scale" --domain "$domain" \
     --seed "$i" 2>"$work/agent-$i.log" &
-  pids+=($!)
+  bench_pids+=("$!")
 done
 
 field_id="$(curl -fsS "${auth[@]}" -H 'Content-Type: application/json' \
@@ -90,7 +75,7 @@ python3 "$root/tests/bench/soak_fleet.py" dispatch --api "$api" --token "$token"
   --field-id "$field_id" --robots "$robot_list" --duration-s "$duration_s" \
   --out "$work/missions.json" >"$work/dispatch.out" 2>"$work/dispatch.err" &
 dispatch_pid=$!
-pids+=("$dispatch_pid")
+bench_pids+=("$dispatch_pid")
 first_missions=""
 for _ in $(seq 600); do
   first_missions="$(sed -n 's/^first-missions //p' "$work/dispatch.out")"
@@ -101,11 +86,11 @@ done
 
 (
   while kill -0 "$furrowd_pid" 2>/dev/null; do
-    echo "$(date +%s) $(awk '/^VmRSS/ {print $2}' "/proc/$furrowd_pid/status")"
+    echo "$(date +%s) $(bench_rss_kib "$furrowd_pid")"
     sleep 5
   done
 ) >"$work/rss.txt" &
-pids+=($!)
+bench_pids+=("$!")
 wrk_start="$(date +%s)"
 # shellcheck disable=SC2086  # the mission ids are separate arguments
 wrk -t2 -c"$connections" -d"${duration_s}s" --timeout 10s -s "$root/tests/bench/soak_mixed.lua" \

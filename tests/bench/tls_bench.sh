@@ -10,25 +10,11 @@
 # connection (TCP connect, the TLS handshake, the request). Everything stops by itself.
 set -euo pipefail
 
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-source "$root/tests/bench/bench_lib.sh"
-build="${1:-$root/build}"
+# shellcheck source=tests/bench/bench_lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/bench_lib.sh"
+bench_setup "${1:-$root/build}" wrk curl openssl python3
 duration_s="${2:-10}"
 new_connections="${3:-200}"
-furrowd="$build/server/furrowd"
-bench_require wrk curl openssl python3
-[ -x "$furrowd" ] || { echo "tls_bench: $furrowd not built" >&2; exit 2; }
-
-work="$(mktemp -d)"
-pids=()
-cleanup() {
-  local pid
-  for pid in "${pids[@]}"; do
-    kill "$pid" 2>/dev/null && wait "$pid" 2>/dev/null || true
-  done
-  rm -rf "$work"
-}
-trap cleanup EXIT
 
 openssl req -x509 -newkey ec -pkeyopt ec_paramgen_curve:P-256 -nodes -days 1 -subj /CN=bench \
   -addext subjectAltName=IP:127.0.0.1 -keyout "$work/key.pem" -out "$work/cert.pem" 2>/dev/null
@@ -40,7 +26,7 @@ start() {
   port="$(bench_free_port)"
   "$furrowd" --listen "127.0.0.1:$port" --data-dir "$work/$name" --log-level warn "$@" \
     >/dev/null 2>"$work/$name.log" &
-  pids+=("$!")
+  bench_pids+=("$!")  # stopped on exit
   url="$scheme://127.0.0.1:$port"
   for _ in $(seq 100); do
     curl -fsS --cacert "$work/cert.pem" "$url/healthz" >/dev/null 2>&1 && return
