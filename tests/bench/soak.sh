@@ -116,9 +116,12 @@ echo "  $requests requests, $rps req/s; latency p50 $(ms "$p50_us") ms, p90 $(ms
   "p99 $(ms "$p99_us") ms, max $(ms "$max_us") ms"
 server_errors="$(awk '$1 == "status" && $2 >= 500 {n += $3} END {print n + 0}' "$work/wrk.txt")"
 socket_errors=$((e_connect + e_read + e_write + e_timeout))
-[ "$server_errors" = 0 ] && check OK "zero 5xx" || check FAIL "$server_errors answers were 5xx"
-[ "$socket_errors" = 0 ] && check OK "every request answered" ||
+if [ "$server_errors" = 0 ]; then check OK "zero 5xx"; else check FAIL "$server_errors answers were 5xx"; fi
+if [ "$socket_errors" = 0 ]; then
+  check OK "every request answered"
+else
   check FAIL "socket errors: connect $e_connect, read $e_read, write $e_write, timeout $e_timeout"
+fi
 logged_5xx="$(grep -c '"level":"error"' "$work/furrowd.log" || true)"
 [ "$logged_5xx" = 0 ] || check FAIL "furrowd logged $logged_5xx errors (first: $(grep -m1 '"level":"error"' "$work/furrowd.log"))"
 
