@@ -122,3 +122,12 @@ endif()
 if(FURROW_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# The docs check: README.md's and docs/*.md's relative links and named docs/ files exist, and the
+# README's first commands are scripts here, its test command the one CI runs.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME docs_check
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(docs_check PROPERTIES LABELS docs)
+endif()
