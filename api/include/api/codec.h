@@ -7,7 +7,7 @@
 // a non-finite number, an out-of-range value or an unknown member (in fields and plan
 // parameters) is an error; the first offending member found is reported (members are checked in
 // key order, since JSON objects are unordered).
-// Encoders always succeed and produce the formats documented in /work/notes/api-cli.md:
+// Encoders always succeed and produce the formats documented in the README ("Mission JSON"):
 //  - segment geometry, stats, params and cell polygons at full double precision (so a mission
 //    survives a round trip exactly);
 //  - the sampled `path` rounded to 1e-4 m and `speeds_mps` to 1e-4 m/s, to keep files small.
