@@ -605,6 +605,8 @@ class Session : public std::enable_shared_from_this<Session> {
                                              header_only.target);
     }
     authenticated_ = authenticated_ || verdict.authenticated;
+    request_heavy_ = verdict.heavy;
+    request_caller_ = verdict.caller;
     if (!verdict.refusal && !HoldForCaller(verdict.caller)) {
       verdict.refusal = api::ProblemResponse(
           429,
@@ -708,8 +710,9 @@ class Session : public std::enable_shared_from_this<Session> {
     FillRequest(message, &request);
     request_keep_alive_ = message.keep_alive();
     request_version_ = message.version();
-    const api::RequestClass kind = core_.handler->Classify(request);
-    if (kind.heavy && core_.options.workers) return DispatchHeavy(std::move(request), kind.caller);
+    if (request_heavy_ && core_.options.workers) {
+      return DispatchHeavy(std::move(request), request_caller_);
+    }
     api::HttpResponse response = core_.Handle(request);
     Answer(std::move(request), std::move(response));
   }
@@ -1028,6 +1031,9 @@ class Session : public std::enable_shared_from_this<Session> {
   bool stream_ending_ = false;  // no more producer bytes are taken
   // The request being handled.
   bool request_keep_alive_ = true;
+  // The header verdict's: whether the request runs on the worker pool, and whose share it uses.
+  bool request_heavy_ = false;
+  std::string request_caller_;
   unsigned request_version_ = 11;
   // A heavy request on the worker pool: its request and cancellation flag (shared with the
   // job), the response once the job is done, and whether the client watch is pending.

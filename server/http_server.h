@@ -8,7 +8,8 @@
 //  - Per connection, requests are read and answered one at a time (pipelined requests are
 //    buffered and answered in order), with keep-alive unless the request or the response asks
 //    for `Connection: close`.
-//  - handler->Classify() decides where a request runs. A light one is handled on the I/O
+//  - handler->Admit()'s verdict (below) decides where a request runs. A light one is handled on the
+//  I/O
 //    thread that read it. A heavy one (planning, reports, whole-mission renders) goes to the
 //    WorkerPool options.workers (worker_pool.h), so that however many heavy requests run, the
 //    `threads` I/O threads keep accepting, reading and answering light ones; its response is
@@ -116,7 +117,7 @@ struct HttpServerOptions {
   std::string tls_cert_file;
   std::string tls_key_file;
 
-  // Where heavy requests run (see Classify above); not owned, must outlive the server. Null:
+  // Where heavy requests run (see Admit above); not owned, must outlive the server. Null:
   // every request is handled on the I/O threads.
   WorkerPool* workers = nullptr;
 

@@ -66,9 +66,6 @@ class RequestLog : public api::HttpHandler {
   RequestLog(api::HttpHandler* inner, Logger* logger) : inner_(inner), logger_(logger) {}
 
   api::HeaderVerdict Admit(const api::HttpRequest& header_only) override;
-  api::RequestClass Classify(const api::HttpRequest& request) override {
-    return inner_->Classify(request);
-  }
   api::HttpResponse Handle(const api::HttpRequest& request) override;
   void Observe(const api::HttpRequest& request, const api::HttpResponse& response,
                double duration_s) override;

@@ -217,7 +217,11 @@ class ServiceImpl : public Service {
         verdict.refusal = std::move(match.problem);
         return verdict;
       }
-      if (!match.route->role) return verdict;
+      const bool heavy = match.route->heavy && match.route->heavy(header_only);
+      if (!match.route->role) {
+        verdict.heavy = heavy;
+        return verdict;
+      }
       HttpResponse response = Authorize(*match.route, header_only);
       // A 403 comes with a valid token, of too low a role.
       verdict.authenticated = response.status == 0 || response.status == 403;
@@ -225,24 +229,14 @@ class ServiceImpl : public Service {
       if (response.status != 0) {
         response.route = match.route->path;
         verdict.refusal = std::move(response);
+      } else {
+        verdict.heavy = heavy;
       }
     } catch (const std::exception& e) {
       verdict.refusal =
           ProblemResponse(500, std::string("internal error: ") + e.what(), header_only.target);
     }
     return verdict;
-  }
-
-  // Heavy when the route is and the caller may use it: a refusal (401, 403, 404) is light.
-  RequestClass Classify(const HttpRequest& request) override {
-    try {
-      RouteMatch match = MatchRoute(request);
-      if (match.route == nullptr || !match.route->heavy || !match.route->heavy(request)) return {};
-      if (Authorize(*match.route, request).status != 0) return {};
-      return {true, CallerOf(request)};
-    } catch (...) {
-      return {};  // Handle() answers the request, and its error
-    }
   }
 
   void Observe(const HttpRequest& request, const HttpResponse& response,

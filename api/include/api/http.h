@@ -7,9 +7,9 @@
 // a refusal is sent instead of reading the body (and of calling Handle()).
 // After the response has been written (or the write failed), the server calls Observe() with
 // the time from the first byte of the request to the last byte of the response.
-// Before Handle(), the server asks Classify() how to run the request: a heavy one runs on a
-// bounded pool of worker threads apart from the I/O threads, under a per-caller limit, and its
-// `cancelled` flag is set when the client goes away meanwhile (long handlers check it and stop).
+// Admit() also says how to run an admitted request: a heavy one runs on a bounded pool of worker
+// threads apart from the I/O threads, under a per-caller limit, and its `cancelled` flag is set
+// when the client goes away meanwhile (long handlers check it and stop).
 // Header names are compared case-insensitively; HttpRequest stores them lower-cased.
 #pragma once
 
@@ -90,16 +90,12 @@ struct HeaderVerdict {
   // limit, and a connection none of whose requests had one gets its shorter idle timeout.
   bool authenticated = false;
   // Whom the credential belongs to (the handler's key, e.g. a token's id; "" when unknown): a
-  // connection counts against the first caller that authenticated on it.
+  // connection counts against the first caller that authenticated on it, and a heavy request
+  // against this caller's share of the worker pool.
   std::string caller;
-};
-
-// How the server runs a request (HttpHandler::Classify).
-struct RequestClass {
-  // CPU-heavy (planning, reports, large renders): on the worker pool, off the I/O threads.
+  // An admitted request that is CPU-heavy (planning, reports, large renders): the server runs it
+  // on its worker pool, off the I/O threads. A refused request is never heavy.
   bool heavy = false;
-  // Who asks (a digest of the caller's credential), for the per-caller limit of heavy requests.
-  std::string caller;
 };
 
 class HttpHandler {
@@ -109,11 +105,6 @@ class HttpHandler {
   // cheap (no body, no planning); never throws. The default admits every request.
   virtual HeaderVerdict Admit(const HttpRequest& header_only) {
     (void)header_only;
-    return {};
-  }
-  // Cheap (no planning, no rendering) and thread-safe; light by default.
-  virtual RequestClass Classify(const HttpRequest& request) {
-    (void)request;
     return {};
   }
   virtual HttpResponse Handle(const HttpRequest& request) = 0;
