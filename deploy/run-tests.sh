@@ -19,6 +19,13 @@ else
   echo "run-tests: no npm, no /usr/bin/chromium or Node.js < 20; the web_dashboard test is" \
     "skipped" >&2
 fi
+# The API contract test's packages (an OpenAPI 3.1 validator, ajv, ajv-formats; pinned in
+# tests/contract/package-lock.json), on the Node.js that Debian 12 ships too.
+if command -v npm >/dev/null 2>&1; then
+  npm ci --prefix tests/contract --no-audit --no-fund
+else
+  echo "run-tests: no npm; the openapi_valid test is skipped" >&2
+fi
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build_dir" -j"$(nproc)"
 ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)"

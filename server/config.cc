@@ -333,6 +333,10 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
   revoke->footer("");
   revoke->fallthrough();
   revoke->add_option("ROBOT_ID", inv.robot_id, "the robot id")->required();
+  CLI::App* openapi = app.add_subcommand(
+      "openapi", "print the OpenAPI document served at /v1/openapi.json on stdout and exit");
+  openapi->footer("");
+  openapi->fallthrough();
   app.require_subcommand(0, 1);
 
   std::vector<std::string> args(argv + std::min(argc, 1), argv + argc);
@@ -370,6 +374,8 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
     if (inv.token_name.empty()) return Status::InvalidArgument("--name must not be empty");
   } else if (backup->parsed()) {
     inv.command = Command::kBackup;
+  } else if (openapi->parsed()) {
+    inv.command = Command::kOpenApi;
   } else if (enroll->parsed() || revoke->parsed()) {
     inv.command = enroll->parsed() ? Command::kRobotEnroll : Command::kRobotRevoke;
     if (c.dds_security.empty()) {

@@ -81,7 +81,8 @@ struct ServerConfig {
   LogLevel Level() const;
 };
 
-enum class Command { kServe, kHelp, kTokenCreate, kBackup, kRobotEnroll, kRobotRevoke };
+// kOpenApi: print the OpenAPI document furrowd would serve with this configuration.
+enum class Command { kServe, kHelp, kTokenCreate, kBackup, kRobotEnroll, kRobotRevoke, kOpenApi };
 
 struct Invocation {
   Command command = Command::kServe;

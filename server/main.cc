@@ -42,6 +42,17 @@ storage::StoreOptions StoreOptionsFor(const ServerConfig& config, const std::str
   return options;
 }
 
+// The service's options that the configuration decides (the routes served among them: the
+// dashboard's when web_dir is set); Serve() adds the store, the fleet and the worker metrics.
+api::ServiceOptions ServiceOptionsFor(const ServerConfig& config) {
+  api::ServiceOptions options;
+  options.web_dir = config.web_dir;
+  options.session_lifetime_s = config.session_lifetime_s;
+  options.max_streams_per_token = config.max_streams_per_token;
+  options.max_streams_per_address = config.max_streams_per_address;
+  return options;
+}
+
 // Creates the data dir with mode 0700: it holds the database and the admin token. An existing
 // one that its group or others may write to is set to 0700, with a warning: there another user
 // could replace furrow.db, or plant a link where the admin token is written.
@@ -187,14 +198,10 @@ int Serve(const ServerConfig& config) {
     (*fleet_manager)->Stop();
     return Fail(logger, "worker_pool", workers.status());
   }
-  api::ServiceOptions service_options;
+  api::ServiceOptions service_options = ServiceOptionsFor(config);
   service_options.extra_metrics = [pool = workers->get()] { return pool->MetricsText(); };
   service_options.store = store->get();
   service_options.fleet = fleet_manager->get();
-  service_options.web_dir = config.web_dir;
-  service_options.session_lifetime_s = config.session_lifetime_s;
-  service_options.max_streams_per_token = config.max_streams_per_token;
-  service_options.max_streams_per_address = config.max_streams_per_address;
   std::error_code web_dir_error;
   if (!std::filesystem::is_regular_file(config.web_dir + "/index.html", web_dir_error)) {
     logger.Log(LogLevel::kWarn, "web_dir_missing",
@@ -286,6 +293,15 @@ int Backup(const Invocation& inv) {
   return 0;
 }
 
+// The document of the service Serve() would run: built from the same route table, without a
+// database (a service's document needs none) and without a socket.
+int PrintOpenApi(const Invocation& inv) {
+  const std::unique_ptr<api::Service> service = api::NewService(ServiceOptionsFor(inv.config));
+  std::fputs(service->OpenApiDocument().c_str(), stdout);
+  std::fputc('\n', stdout);
+  return std::fflush(stdout) == 0 ? 0 : 1;
+}
+
 // Usage errors (a bad id, an enrolled robot, a folder without its CAs, nothing to revoke): 2.
 int CertificateFailure(const char* what, const Status& status) {
   std::fprintf(stderr, "furrowd: robot %s failed: %s\n", what, status.message().c_str());
@@ -343,6 +359,8 @@ int main(int argc, char** argv) {
       return RobotEnroll(*inv);
     case Command::kRobotRevoke:
       return RobotRevoke(*inv);
+    case Command::kOpenApi:
+      return PrintOpenApi(*inv);
     case Command::kServe:
       break;
   }

@@ -118,6 +118,22 @@ else()
     "`npm ci --prefix tests/web`")
 endif()
 
+# The API contract (tests/contract, its npm packages pinned in package-lock.json and installed
+# by `npm ci --prefix tests/contract` in deploy/run-tests.sh): the document `furrowd openapi`
+# prints, the one served at /v1/openapi.json, is valid OpenAPI 3.1.
+if(FURROW_NODE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/contract/node_modules/@seriousme/openapi-schema-validator
+   AND TARGET furrowd)
+  add_test(NAME openapi_valid
+    COMMAND sh -c "\"$1\" openapi --web-dir \"$2\" > openapi.json && \"$3\" \"$4\" openapi.json"
+      openapi_valid $<TARGET_FILE:furrowd> ${PROJECT_SOURCE_DIR}/server/web ${FURROW_NODE}
+      ${CMAKE_CURRENT_SOURCE_DIR}/contract/validate_openapi.mjs
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(openapi_valid PROPERTIES LABELS contract)
+else()
+  message(STATUS "openapi_valid test not registered: it needs node and "
+    "`npm ci --prefix tests/contract`")
+endif()
+
 # libFuzzer targets, their seed corpora and the bounded CI run (tests/fuzz/run-fuzzers.sh).
 if(FURROW_FUZZ)
   add_subdirectory(fuzz)

@@ -1,5 +1,5 @@
-// The OpenAPI 3.0 document, built from the route table so that it cannot drift from the routes
-// actually served; the schemas below describe the bodies.
+// The OpenAPI 3.1 document (its schemas are JSON Schema 2020-12), built from the route table so
+// that it cannot drift from the routes actually served; the schemas below describe the bodies.
 #include <nlohmann/json.hpp>
 
 #include "engine/robot.h"
@@ -43,7 +43,7 @@ constexpr const char* kSchemas = R"json({
       "items": {"type": "object", "properties": {"pointer": {"type": "string"}, "detail": {"type": "string"}}}}}},
   "FieldList": {"type": "object", "properties": {
     "fields": {"type": "array", "items": {"$ref": "#/components/schemas/Field"}},
-    "next_page_token": {"type": "string", "nullable": true}}},
+    "next_page_token": {"type": ["string", "null"]}}},
   "MissionRequest": {"type": "object", "required": ["field_id"],
     "description": "field_id plus the plan parameters; all but field_id optional",
     "properties": {"field_id": {"type": "integer", "minimum": 1},
@@ -68,7 +68,7 @@ constexpr const char* kSchemas = R"json({
     "field_id": {"type": "integer"},
     "status": {"type": "string", "enum": ["planned", "dispatched", "accepted", "running",
       "completed", "aborted", "cancelled"]},
-    "robot_id": {"type": "string", "nullable": true},
+    "robot_id": {"type": ["string", "null"]},
     "created_at": {"type": "string", "format": "date-time"},
     "updated_at": {"type": "string", "format": "date-time"}}},
   "Mission": {"allOf": [{"$ref": "#/components/schemas/MissionSummary"}, {"type": "object",
@@ -82,7 +82,7 @@ constexpr const char* kSchemas = R"json({
       "field": {"$ref": "#/components/schemas/NativeField"}}}]},
   "MissionList": {"type": "object", "properties": {
     "missions": {"type": "array", "items": {"$ref": "#/components/schemas/MissionSummary"}},
-    "next_page_token": {"type": "string", "nullable": true}}},
+    "next_page_token": {"type": ["string", "null"]}}},
   "TelemetrySample": {"type": "object", "properties": {"seq": {"type": "integer"},
     "t_s": {"type": "number"}, "x_m": {"type": "number"}, "y_m": {"type": "number"},
     "heading_rad": {"type": "number"}, "speed_mps": {"type": "number"},
@@ -90,7 +90,7 @@ constexpr const char* kSchemas = R"json({
     "segment": {"type": "integer"}}},
   "Telemetry": {"type": "object", "properties": {"mission_id": {"type": "integer"},
     "samples": {"type": "array", "items": {"$ref": "#/components/schemas/TelemetrySample"}},
-    "next_after_seq": {"type": "integer", "nullable": true}}},
+    "next_after_seq": {"type": ["integer", "null"]}}},
   "Report": {"type": "object", "properties": {"mission_id": {"type": "integer"},
     "status": {"type": "string"}, "sample_count": {"type": "integer"},
     "seq": {"type": "object", "properties": {"min": {"type": "integer"},
@@ -101,8 +101,8 @@ constexpr const char* kSchemas = R"json({
     "properties": {"robot_id": {"type": "string", "minLength": 1}}},
   "Robot": {"type": "object", "properties": {"id": {"type": "string"},
     "status": {"type": "string", "enum": ["online", "busy", "offline"]},
-    "last_seen": {"type": "string", "format": "date-time", "nullable": true},
-    "mission_id": {"type": "integer", "nullable": true},
+    "last_seen": {"type": ["string", "null"], "format": "date-time"},
+    "mission_id": {"type": ["integer", "null"]},
     "mode": {"type": "string", "description": "the robot's own report: idle, accepted, running, paused, completed, aborted, cancelled"},
     "progress": {"type": "number", "minimum": 0, "maximum": 1},
     "pose": {"type": "object", "properties": {"x_m": {"type": "number"},
@@ -134,6 +134,13 @@ json Operation(const Route& route) {
     operation["x-furrow-role"] = storage::RoleName(*route.role);
   }
   json parameters = json::array();
+  if (route.path.find("{path...}") != std::string::npos) {
+    parameters.push_back({{"name", "path"},
+                          {"in", "path"},
+                          {"required", true},
+                          {"description", "the rest of the path: a file under the web dir"},
+                          {"schema", {{"type", "string"}}}});
+  }
   if (route.path.find("{id}") != std::string::npos) {
     const bool text_id = route.path.rfind("/v1/robots/", 0) == 0;  // robot ids are names
     parameters.push_back({{"name", "id"},
@@ -204,15 +211,24 @@ json Schemas() {
 
 }  // namespace
 
+std::string OpenApiPath(const std::string& route_path) {
+  constexpr std::string_view kRest = "...}";
+  if (route_path.size() < kRest.size() ||
+      route_path.compare(route_path.size() - kRest.size(), kRest.size(), kRest) != 0) {
+    return route_path;
+  }
+  return route_path.substr(0, route_path.size() - kRest.size()) + "}";
+}
+
 std::string BuildOpenApiDocument(const std::vector<Route>& routes) {
   json paths = json::object();
   for (const Route& route : routes) {
     std::string method = route.method;
     for (char& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    paths[route.path][method] = Operation(route);
+    paths[OpenApiPath(route.path)][method] = Operation(route);
   }
   json document = {
-      {"openapi", "3.0.3"},
+      {"openapi", "3.1.0"},
       {"info",
        {{"title", "Furrow fleet API"},
         {"version", "1"},

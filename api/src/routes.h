@@ -113,8 +113,11 @@ StatusOr<std::string> RandomBase64Url(std::size_t bytes);
 // *fields, the last value of a repeated key winning; false on bad percent-encoding.
 bool ParseFormEncoded(std::string_view text, std::map<std::string, std::string>* fields);
 
-// The OpenAPI 3.0 document for `routes`.
+// The OpenAPI 3.1 document for `routes`.
 std::string BuildOpenApiDocument(const std::vector<Route>& routes);
+// A route's path as an OpenAPI path template: a last "{name...}" becomes "{name}" (OpenAPI has
+// no rest-of-path expression; the parameter's description says it takes the rest).
+std::string OpenApiPath(const std::string& route_path);
 
 // Helpers shared by the resource modules.
 HttpResponse JsonResponse(int status, std::string body,

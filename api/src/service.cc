@@ -511,7 +511,7 @@ class ServiceImpl : public Service {
     for (std::size_t i = first_web_route_; i < routes_.size(); ++i) {
       std::string method = routes_[i].method;
       for (char& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-      parsed["paths"][routes_[i].path][method]["x-furrow-internal"] = true;
+      parsed["paths"][OpenApiPath(routes_[i].path)][method]["x-furrow-internal"] = true;
     }
     return parsed.dump(2);
   }

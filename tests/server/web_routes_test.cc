@@ -230,7 +230,7 @@ TEST_F(WebRoutesTest, DashboardRoutesAreDocumentedAsInternal) {
                                                         {"/login", "get"},
                                                         {"/login", "post"},
                                                         {"/logout", "post"},
-                                                        {"/static/{path...}", "get"}}) {
+                                                        {"/static/{path}", "get"}}) {
     EXPECT_EQ(document["paths"][path][method].value("x-furrow-internal", false), true)
         << path << " " << method;
   }

@@ -25,7 +25,9 @@
 namespace furrow::api {
 
 struct ServiceOptions {
-  storage::Store* store = nullptr;  // not owned; must outlive the service
+  // Not owned; must outlive the service. Null only for a service whose OpenApiDocument() alone
+  // is read (`furrowd openapi`): its handlers and MetricsText() need the store.
+  storage::Store* store = nullptr;
   // Robots, dispatch, cancel and live events; not owned. Null: those routes answer 503.
   Fleet* fleet = nullptr;
   FieldLimits field_limits;
