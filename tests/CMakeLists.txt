@@ -31,6 +31,22 @@ if(FURROW_STORAGE_TESTS)
   gtest_discover_tests(storage_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS storage)
 endif()
 
+# The contract check: the server tests' HTTP client records every response it receives
+# (tests/support/contract_log.h) in contract-responses/, and contract_check validates them
+# against the OpenAPI document furrowd serves (tests/contract/validate_responses.mjs; ajv pinned
+# in tests/contract/package-lock.json, installed by `npm ci --prefix tests/contract`). As a ctest
+# fixture: any run of server tests starts with contract_log_reset and ends with contract_check.
+find_program(FURROW_NODE node)
+set(FURROW_CONTRACT_LOG_DIR ${CMAKE_CURRENT_BINARY_DIR}/contract-responses)
+set(FURROW_CONTRACT_PROPERTIES)
+if(FURROW_NODE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/contract/node_modules/ajv
+   AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/contract/node_modules/ajv-formats)
+  set(FURROW_CONTRACT_PROPERTIES
+    ENVIRONMENT FURROW_CONTRACT_LOG=${FURROW_CONTRACT_LOG_DIR} FIXTURES_REQUIRED furrow_contract)
+else()
+  message(STATUS "contract_check not registered: it needs node and `npm ci --prefix tests/contract`")
+endif()
+
 # furrowd as a real process on an ephemeral loopback port, driven by a real HTTP client.
 file(GLOB_RECURSE FURROW_SERVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)
 if(FURROW_SERVER_TESTS)
@@ -52,7 +68,23 @@ if(FURROW_SERVER_TESTS)
   find_program(FURROW_PYTHON_PROGRAM python3 REQUIRED)
   target_compile_definitions(server_tests PRIVATE FURROW_OPENSSL="${FURROW_OPENSSL_PROGRAM}"
     FURROW_CURL="${FURROW_CURL_PROGRAM}" FURROW_PYTHON="${FURROW_PYTHON_PROGRAM}")
-  gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server)
+  gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS server ${FURROW_CONTRACT_PROPERTIES})
+  if(FURROW_CONTRACT_PROPERTIES)
+    add_test(NAME contract_log_reset COMMAND ${CMAKE_COMMAND} -E rm -rf ${FURROW_CONTRACT_LOG_DIR})
+    set_tests_properties(contract_log_reset PROPERTIES FIXTURES_SETUP furrow_contract
+      LABELS contract)
+    add_test(NAME contract_check COMMAND ${FURROW_NODE}
+      ${CMAKE_CURRENT_SOURCE_DIR}/contract/validate_responses.mjs
+      --responses ${FURROW_CONTRACT_LOG_DIR} --furrowd $<TARGET_FILE:furrowd>
+      --web-dir ${PROJECT_SOURCE_DIR}/server/web)
+    set_tests_properties(contract_check PROPERTIES FIXTURES_CLEANUP furrow_contract
+      LABELS contract TIMEOUT 300)
+    # The checker itself, on small documents and exchanges of its own.
+    add_test(NAME contract_checker_test COMMAND ${FURROW_NODE} --test
+      ${CMAKE_CURRENT_SOURCE_DIR}/contract/response_contract.test.mjs)
+    set_tests_properties(contract_checker_test PROPERTIES LABELS contract)
+  endif()
 endif()
 
 find_package(benchmark QUIET)
@@ -103,7 +135,6 @@ endif()
 # The dashboard in headless Debian Chromium (playwright-core from tests/web/package-lock.json,
 # installed by `npm ci --prefix tests/web` in deploy/run-tests.sh) against a real furrowd and a
 # simulated furrow-agent. Screenshots and the daemons' logs go to web-screenshots/.
-find_program(FURROW_NODE node)
 set(FURROW_CHROMIUM /usr/bin/chromium)
 if(FURROW_NODE AND EXISTS ${FURROW_CHROMIUM}
    AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/web/node_modules/playwright-core

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstring>
 
+#include "support/contract_log.h"
 #include "support/timeout_scale.h"
 
 namespace furrow::testing {
@@ -238,7 +239,9 @@ StatusOr<ClientResponse> HttpClient::Request(const std::string& method, const st
   request += body;
   last_method_ = method;
   if (Status status = SendRaw(request); !status.ok()) return status;
-  return ReadResponse();
+  StatusOr<ClientResponse> response = ReadResponse();
+  if (response.ok()) RecordExchange(method, target, *response);
+  return response;
 }
 
 StatusOr<ClientResponse> HttpClient::Get(const std::string& target, const HeaderList& headers) {

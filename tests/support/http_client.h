@@ -6,9 +6,10 @@
 // hangs on a silent server.
 // Request() reuses the kept-alive connection when the server kept it open and opens a new one
 // otherwise (connections_opened() counts them). Responses are framed by Content-Length (or read to
-// the close when there is none); 1xx interim responses are skipped. The raw calls send arbitrary
-// bytes and read whatever comes back, for malformed-request and slow-client tests. Failures are
-// Status errors, never exceptions.
+// the close when there is none); 1xx interim responses are skipped. Request()'s responses go to
+// the contract log when FURROW_CONTRACT_LOG is set (support/contract_log.h). The raw calls send
+// arbitrary bytes and read whatever comes back, for malformed-request and slow-client tests.
+// Failures are Status errors, never exceptions.
 #pragma once
 
 #include <cstdint>
