@@ -47,17 +47,30 @@ function extensionKeywords(value, found = new Set()) {
   return found;
 }
 
-// A path template as a matcher: "{name}" takes one segment. Literal segments make a template
-// more specific, so /v1/a/b wins over /v1/a/{id}.
-function templateMatcher(template) {
-  const segments = template.split('/');
-  const pattern = segments.map((segment) => {
-    if (/^\{[^}]+\}$/.test(segment)) return '[^/]+';
-    return segment.replace(/[.*+?^${}()|[\]\\]/g, '\\$&');
-  }).join('/');
-  const literals = segments.filter((segment) => !segment.startsWith('{')).length;
-  return { template, regex: new RegExp(`^${pattern}$`), literals };
+// A request path's segments, percent-decoded as the server routes them (a segment that does not
+// decode stays as it is).
+function pathSegments(path) {
+  return path.split('/').map((segment) => {
+    try {
+      return decodeURIComponent(segment);
+    } catch {
+      return segment;
+    }
+  });
 }
+
+// A path template as a matcher: "{name}" takes one non-empty segment. Literal segments make a
+// template more specific, so /v1/a/b wins over /v1/a/{id}.
+function templateMatcher(template) {
+  const segments = template.split('/').map((segment) =>
+    (/^\{[^}]+\}$/.test(segment) ? null : segment));
+  const matches = (requested) => requested.length === segments.length &&
+    segments.every((literal, i) => (literal === null ? requested[i] !== '' : literal === requested[i]));
+  return { template, matches, literals: segments.filter((s) => s !== null).length };
+}
+
+// Long methods and targets (the bad-input corpus sends some) shortened for the report.
+const shown = (text, limit = 80) => (text.length > limit ? `${text.slice(0, limit)}...` : text);
 
 export class ResponseContract {
   constructor(document) {
@@ -89,8 +102,9 @@ export class ResponseContract {
   }
 
   operation(method, path) {
+    const requested = pathSegments(path);
     for (const matcher of this.matchers) {
-      if (!matcher.regex.test(path)) continue;
+      if (!matcher.matches(requested)) continue;
       const item = this.document.paths[matcher.template];
       const verb = method.toLowerCase();
       const operation = METHODS.includes(verb) ? item[verb] : undefined;
@@ -159,7 +173,7 @@ export function checkExchanges(document, exchanges) {
     operations: new Map(),  // "GET /v1/fields" -> Set of statuses seen
   };
   const note = (map, key, example) => {
-    const entry = map.get(key) ?? { count: 0, example };
+    const entry = map.get(key) ?? { count: 0, example: shown(example) };
     entry.count += 1;
     map.set(key, entry);
   };
@@ -190,7 +204,8 @@ export function checkExchanges(document, exchanges) {
     if (!operation) {
       report.outside += 1;
       if (hasBody && json && type === 'application/problem+json' && hasProblemSchema) {
-        validate(exchange, `${exchange.method} ${path} (outside the document) ${exchange.status}`,
+        validate(exchange,
+          `${shown(exchange.method, 20)} ${shown(path)} (outside the document) ${exchange.status}`,
           problemPointer);
       }
       continue;

@@ -70,6 +70,7 @@ test('a literal path wins over a template, a template parameter takes one segmen
     exchange('GET', '/v1/items/special', 200, 'application/json', '[1,2]'),
     exchange('GET', '/v1/items/7/svg', 200, 'image/svg+xml'),
     exchange('GET', '/v1/items/7/8', 200, 'application/json', '{}'),
+    exchange('GET', '/v1/items/%73pecial', 200, 'application/json', '[]'),
   ]);
   assert.deepEqual(keys(report.mismatches), []);
   assert.deepEqual(keys(report.undocumented), []);
