@@ -388,7 +388,8 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                      "Mission",
                      {},
                      [context](const RoutedRequest& r) { return GetMission(context, r); },
-                     RendersMission});
+                     RendersMission,
+                     {{200, kGeoJson, "MissionGeoJson"}, {200, kCsv, ""}}});
   routes->push_back(
       {"GET",
        "/v1/missions/{id}/telemetry",
@@ -400,7 +401,8 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
        "Telemetry",
        {"after_seq", "limit", "every", "downsample", "points"},
        [context](const RoutedRequest& r) { return GetTelemetry(context, r); },
-       AlwaysHeavy});
+       AlwaysHeavy,
+       {{200, kCsv, ""}}});
   routes->push_back({"GET",
                      "/v1/missions/{id}/report",
                      Role::kViewer,

@@ -1,5 +1,6 @@
 // The OpenAPI 3.1 document (its schemas are JSON Schema 2020-12), built from the route table so
 // that it cannot drift from the routes actually served; the schemas below describe the bodies.
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "engine/robot.h"
@@ -119,11 +120,51 @@ constexpr const char* kSchemas = R"json({
   "CreatedToken": {"allOf": [{"$ref": "#/components/schemas/Token"}, {"type": "object",
     "properties": {"token": {"type": "string", "description": "the secret, shown once"}}}]},
   "TokenList": {"type": "object", "properties": {
-    "tokens": {"type": "array", "items": {"$ref": "#/components/schemas/Token"}}}}
+    "tokens": {"type": "array", "items": {"$ref": "#/components/schemas/Token"}}}},
+  "MissionGeoJson": {"type": "object", "required": ["type", "features"],
+    "description": "RFC 7946 FeatureCollection of the field, its cells and the mission's pieces (properties.layer)",
+    "properties": {"type": {"const": "FeatureCollection"}, "field_name": {"type": "string"},
+      "projection": {"type": "string"}, "crs_note": {"type": "string"},
+      "features": {"type": "array", "items": {"type": "object",
+        "required": ["type", "geometry", "properties"],
+        "properties": {"type": {"const": "Feature"},
+          "geometry": {"type": "object", "required": ["type", "coordinates"],
+            "properties": {"type": {"type": "string"}, "coordinates": {"type": "array"}}},
+          "properties": {"type": "object", "required": ["layer"],
+            "properties": {"layer": {"type": "string"}}}}}}}},
+  "OpenApiDocument": {"type": "object", "required": ["openapi", "info", "paths"],
+    "description": "this document", "properties": {"openapi": {"type": "string", "pattern": "^3\\.1\\."}}}
 })json";
 
 json Ref(const std::string& schema) {
   return {{"$ref", "#/components/schemas/" + schema}};
+}
+
+// A route's own statuses and those the server may answer to any request: a request it cannot
+// parse or route (400), a header over its limit (431), a connection limit (429 from one address,
+// 503 in all) or a shutdown (503), an unexpected error (500); and to a write, a body over its
+// limit (413) and a full disk (507).
+std::vector<int> DocumentedStatuses(const Route& route) {
+  std::vector<int> statuses = route.statuses;
+  statuses.insert(statuses.end(), {400, 429, 431, 500, 503});
+  if (ChangesState(route.method)) statuses.insert(statuses.end(), {413, 507});
+  std::sort(statuses.begin(), statuses.end());
+  statuses.erase(std::unique(statuses.begin(), statuses.end()), statuses.end());
+  return statuses;
+}
+
+// The route's other representations of `status` (Route::representations) into *response.
+void AddRepresentations(const Route& route, int status, json* response) {
+  for (const Representation& representation : route.representations) {
+    if (representation.status != status) continue;
+    const std::string& type = representation.media_type;
+    const bool is_json = type == "application/json" ||
+                         (type.size() > 5 && type.compare(type.size() - 5, 5, "+json") == 0);
+    json schema = !representation.schema.empty() ? Ref(representation.schema)
+                  : is_json                      ? json::object()
+                                                 : json{{"type", "string"}};
+    (*response)["content"][type] = {{"schema", std::move(schema)}};
+  }
 }
 
 json Operation(const Route& route) {
@@ -170,7 +211,7 @@ json Operation(const Route& route) {
     operation["requestBody"] = {{"required", true}, {"content", content}};
   }
   json responses = json::object();
-  for (int status : route.statuses) {
+  for (int status : DocumentedStatuses(route)) {
     json response = {{"description", ReasonPhrase(status)}};
     if (status >= 400) {
       response["content"] = {{"application/problem+json", {{"schema", Ref("Problem")}}}};
@@ -182,6 +223,7 @@ json Operation(const Route& route) {
                route.path.compare(route.path.size() - 7, 7, "/events") == 0) {
       response["content"] = {{"text/event-stream", {{"schema", {{"type", "string"}}}}}};
     }
+    AddRepresentations(route, status, &response);
     responses[std::to_string(status)] = response;
   }
   operation["responses"] = responses;

@@ -28,6 +28,15 @@ struct RoutedRequest {
 
 using RouteHandler = std::function<HttpResponse(const RoutedRequest&)>;
 
+// A body a route's response may have beside its JSON success body (response_schema) and its
+// problems: a representation chosen by Accept, or a page or file. `schema` names its
+// components/schemas entry; "" is any JSON value for a JSON type, else a string body.
+struct Representation {
+  int status;
+  std::string media_type;
+  std::string schema;
+};
+
 struct Route {
   std::string method;
   // Template, e.g. "/v1/fields/{id}"; a last segment "{name...}" takes the rest of the path.
@@ -43,6 +52,7 @@ struct Route {
   // the server runs those on its worker pool, and the handler checks request.http.Cancelled()
   // where it can stop. Null: never heavy.
   bool (*heavy)(const HttpRequest& request) = nullptr;
+  std::vector<Representation> representations = {};  // for the OpenAPI document
 };
 // Every request of the route is heavy.
 inline bool AlwaysHeavy(const HttpRequest&) {

@@ -293,7 +293,7 @@ class ServiceImpl : public Service {
                        "This OpenAPI document",
                        {200, 401, 403},
                        "",
-                       "",
+                       "OpenApiDocument",
                        {},
                        [this](const RoutedRequest&) { return JsonResponse(200, openapi_); }});
     AddFieldRoutes(context_, &routes_);

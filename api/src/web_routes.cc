@@ -48,6 +48,22 @@ std::string_view MediaTypeOf(const std::string& path) {
   return "application/octet-stream";
 }
 
+// What the asset route may answer, for the OpenAPI document: each type of kMediaTypes once,
+// without its parameters, and the fallback.
+std::vector<Representation> AssetRepresentations() {
+  std::vector<Representation> representations;
+  auto add = [&](std::string_view type) {
+    const std::string bare(type.substr(0, type.find(';')));
+    for (const Representation& known : representations) {
+      if (known.media_type == bare) return;
+    }
+    representations.push_back({200, bare, ""});
+  };
+  for (const auto& entry : kMediaTypes) add(entry.second);
+  add(MediaTypeOf(""));
+  return representations;
+}
+
 std::optional<std::string> ReadWholeFile(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::nullopt;
@@ -255,7 +271,9 @@ void AddWebRoutes(const ServiceContext& context, CallerRole caller_role,
                      "",
                      "",
                      {},
-                     [web](const RoutedRequest& r) { return web->Page(r); }});
+                     [web](const RoutedRequest& r) { return web->Page(r); },
+                     nullptr,
+                     {{200, "text/html", ""}}});
   routes->push_back({"GET",
                      "/login",
                      std::nullopt,
@@ -265,7 +283,9 @@ void AddWebRoutes(const ServiceContext& context, CallerRole caller_role,
                      "",
                      "",
                      {},
-                     [web](const RoutedRequest& r) { return web->LoginForm(r); }});
+                     [web](const RoutedRequest& r) { return web->LoginForm(r); },
+                     nullptr,
+                     {{200, "text/html", ""}, {401, "text/html", ""}}});
   routes->push_back({"POST",
                      "/login",
                      std::nullopt,
@@ -276,7 +296,9 @@ void AddWebRoutes(const ServiceContext& context, CallerRole caller_role,
                      "",
                      "",
                      {},
-                     [web](const RoutedRequest& r) { return web->LoginPost(r); }});
+                     [web](const RoutedRequest& r) { return web->LoginPost(r); },
+                     nullptr,
+                     {{401, "text/html", ""}}});
   routes->push_back({"POST",
                      "/logout",
                      std::nullopt,
@@ -295,7 +317,9 @@ void AddWebRoutes(const ServiceContext& context, CallerRole caller_role,
                      "",
                      "",
                      {},
-                     [web](const RoutedRequest& r) { return web->Asset(r); }});
+                     [web](const RoutedRequest& r) { return web->Asset(r); },
+                     nullptr,
+                     AssetRepresentations()});
 }
 
 }  // namespace furrow::api
