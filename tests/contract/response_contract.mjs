@@ -138,8 +138,9 @@ export class ResponseContract {
       return [{ path: pointer, message: `the schema does not compile: ${error.message}` }];
     }
     if (validate(body)) return [];
+    // Array indices as "*": one mismatch of every item of a list is one finding.
     return validate.errors.map((error) => ({
-      path: error.instancePath || '/',
+      path: error.instancePath.replace(/\/\d+(?=\/|$)/g, '/*') || '/',
       message: `${error.message}${error.params && Object.keys(error.params).length
         ? ` ${JSON.stringify(error.params)}` : ''} (schema ${error.schemaPath})`,
     }));
@@ -187,9 +188,9 @@ export function checkExchanges(document, exchanges) {
       return;
     }
     report.validated += 1;
-    for (const error of contract.schemaErrors(pointer, body)) {
-      note(report.mismatches, `${where} ${error.path}: ${error.message}`, exchange.target);
-    }
+    const found = new Set(contract.schemaErrors(pointer, body)
+      .map((error) => `${where} ${error.path}: ${error.message}`));
+    for (const key of found) note(report.mismatches, key, exchange.target);
   };
 
   for (const exchange of exchanges) {

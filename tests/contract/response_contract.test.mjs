@@ -65,6 +65,16 @@ test('a member of the wrong type, an extra member and a bad date-time are mismat
   assert.match(found, /must NOT have additional properties.*colour/);
 });
 
+test('one mismatch in every item of a list is one finding', () => {
+  const listDocument = structuredClone(document);
+  listDocument.paths['/v1/items/special'].get.responses[200].content['application/json'].schema =
+    { type: 'array', items: { $ref: '#/components/schemas/Item' } };
+  const report = checkExchanges(listDocument, [exchange('GET', '/v1/items/special', 200,
+    'application/json', '[{"id":"1"},{"id":"2"},{"id":3}]')]);
+  assert.deepEqual([...report.mismatches.values()].map((entry) => entry.count), [1]);
+  assert.match(keys(report.mismatches)[0], /200 application\/json \/\*\/id: must be integer/);
+});
+
 test('a literal path wins over a template, a template parameter takes one segment', () => {
   const report = checkExchanges(document, [
     exchange('GET', '/v1/items/special', 200, 'application/json', '[1,2]'),
