@@ -3,8 +3,8 @@
 // object of its status and the media object of its content type, and a JSON body is validated
 // with ajv against that media object's schema (JSON Schema 2020-12, the dialect of OpenAPI 3.1).
 //
-// checkExchanges() returns the report: `mismatches` (a body the schema refuses, or a JSON type
-// whose body does not parse), `undocumented` (an operation's response with no schema at all: a
+// checkExchanges() returns the report: `mismatches` (a body the schema refuses, a JSON type
+// whose body does not parse, or a problem whose status member is not the response's), `undocumented` (an operation's response with no schema at all: a
 // status, or a content type, the document does not name), and the figures of what was seen.
 // Requests outside the document (no path template matches, or a method the path does not
 // offer) must still answer problems that are Problem documents; anything else they answer is
@@ -188,6 +188,12 @@ export function checkExchanges(document, exchanges) {
       return;
     }
     report.validated += 1;
+    // RFC 9457: a problem's status member is the response's status.
+    if (mediaTypeOf(exchange.content_type) === 'application/problem+json' &&
+        typeof body?.status === 'number' && body.status !== exchange.status) {
+      note(report.mismatches, `${where} /status: the problem says ${JSON.stringify(body.status)}`,
+        exchange.target);
+    }
     const found = new Set(contract.schemaErrors(pointer, body)
       .map((error) => `${where} ${error.path}: ${error.message}`));
     for (const key of found) note(report.mismatches, key, exchange.target);

@@ -98,6 +98,13 @@ test('a status range and a $ref response object select the Problem schema', () =
   assert.match(keys(bad.mismatches)[0], /GET \/v1\/items\/\{id\} 404 application\/problem\+json \/status: must be integer/);
 });
 
+test("a problem's status member must be the response's status", () => {
+  const report = checkExchanges(document, [
+    exchange('GET', '/v1/items/x', 404, 'application/problem+json', '{"status":400}')]);
+  assert.deepEqual(keys(report.mismatches),
+    ['GET /v1/items/{id} 404 application/problem+json /status: the problem says 400']);
+});
+
 test('an undocumented status or content type has no schema', () => {
   const report = checkExchanges(document, [
     exchange('GET', '/v1/items/7', 500, 'application/problem+json', '{"status":500}'),
