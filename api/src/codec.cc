@@ -8,9 +8,12 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
+#include "api/plan_params.h"
 #include "engine/path.h"
 #include "engine/planner.h"
 
@@ -23,11 +26,6 @@ using MaybeError = std::optional<ApiError>;
 
 constexpr double kPathScalePerM = 1e4;     // path rounded to 0.1 mm
 constexpr double kSpeedScalePerMps = 1e4;  // speeds rounded to 0.1 mm/s
-constexpr double kMinSampleStepM = 1e-3;
-constexpr double kMaxSampleStepM = 0.1;
-constexpr int kMinGaPopulation = 2;  // ValidatePlanParams' bounds: the GA needs two parents
-constexpr int kMaxGaPopulation = 10000;
-constexpr int kMaxGaGenerations = 100000;
 
 ApiError Error(std::string pointer, std::string detail,
                StatusCode code = StatusCode::kInvalidArgument) {
@@ -237,50 +235,115 @@ const std::map<std::string, SegmentType>& SegmentTypes() {
   return *types;
 }
 
-// ---- robot and plan parameters -------------------------------------------------------------
+// ---- robot and plan parameters (the table of api/plan_params.h) -----------------------------
 
-struct RobotMember {
-  const char* name;
-  double RobotParams::*field;
-};
+// A finite number inside the descriptor's bounds: "must be positive" when the only bound is
+// > 0, else kOutOfRange stating the bounds.
+MaybeError ReadBoundedNumber(const PlanParamDescriptor& d, const json& j,
+                             const std::string& pointer, double* out) {
+  double value = 0;
+  if (MaybeError e = ReadNumber(j, pointer, &value)) return e;
+  const bool below = d.min && (d.min->exclusive ? value <= d.min->value : value < d.min->value);
+  const bool above = d.max && (d.max->exclusive ? value >= d.max->value : value > d.max->value);
+  if (below || above) {
+    if (!d.max && d.min->exclusive && d.min->value == 0) return Error(pointer, "must be positive");
+    std::ostringstream shown;
+    shown << value;
+    return Error(pointer, "must be " + PlanParamBoundsText(d) + ", not " + shown.str(),
+                 StatusCode::kOutOfRange);
+  }
+  *out = value;
+  return std::nullopt;
+}
 
-constexpr RobotMember kRobotMembers[] = {
-    {"width_m", &RobotParams::width_m},
-    {"length_m", &RobotParams::length_m},
-    {"wheelbase_m", &RobotParams::wheelbase_m},
-    {"max_speed_mps", &RobotParams::max_speed_mps},
-    {"max_angular_speed_radps", &RobotParams::max_angular_speed_radps},
-    {"min_turn_radius_m", &RobotParams::min_turn_radius_m},
-    {"cruise_speed_mps", &RobotParams::cruise_speed_mps},
-    {"max_accel_mps2", &RobotParams::max_accel_mps2},
-};
+// An integer inside the descriptor's (inclusive) bounds, with ReadInteger's messages.
+MaybeError ReadBoundedInteger(const PlanParamDescriptor& d, const json& j,
+                              const std::string& pointer, std::int64_t* out) {
+  const std::int64_t min =
+      d.min ? static_cast<std::int64_t>(d.min->value) : std::numeric_limits<std::int64_t>::min();
+  const std::int64_t max = d.max ? static_cast<std::int64_t>(d.max->value) : kMaxSeed;
+  return ReadInteger(j, pointer, min, max, out);
+}
 
-// Top-level shorthands for robot members.
-struct RobotShorthand {
-  const char* key;
-  const char* robot_member;
-  double RobotParams::*field;
-};
-
-constexpr RobotShorthand kRobotShorthands[] = {
-    {"robot_width_m", "width_m", &RobotParams::width_m},
-    {"min_turn_radius_m", "min_turn_radius_m", &RobotParams::min_turn_radius_m},
-    {"cruise_speed_mps", "cruise_speed_mps", &RobotParams::cruise_speed_mps},
-};
+std::set<std::string> Names(const std::vector<PlanParamDescriptor>& descriptors) {
+  std::set<std::string> names;
+  for (const PlanParamDescriptor& d : descriptors) names.insert(d.name);
+  return names;
+}
 
 MaybeError ReadRobot(const json& j, const std::string& pointer, RobotParams* robot,
                      std::set<std::string>* set_members) {
   if (MaybeError e = RequireObject(j, pointer, "robot")) return e;
-  std::set<std::string> known;
-  for (const RobotMember& m : kRobotMembers) known.insert(m.name);
-  if (MaybeError e = RejectUnknown(j, pointer, known)) return e;
-  for (const RobotMember& m : kRobotMembers) {
-    auto it = j.find(m.name);
+  if (MaybeError e = RejectUnknown(j, pointer, Names(RobotParamDescriptors()))) return e;
+  for (const PlanParamDescriptor& d : RobotParamDescriptors()) {
+    auto it = j.find(d.name);
     if (it == j.end()) continue;
-    if (MaybeError e = ReadPositive(*it, Child(pointer, m.name), &(robot->*m.field))) return e;
-    set_members->insert(m.name);
+    const auto member = std::get<double RobotParams::*>(d.target);
+    if (MaybeError e = ReadBoundedNumber(d, *it, Child(pointer, d.name), &(robot->*member))) {
+      return e;
+    }
+    set_members->insert(d.name);
   }
   return std::nullopt;
+}
+
+// What decoding the parameters needs beside the parameters: the robot members that
+// robot {...} set (a shorthand must agree with them).
+struct PlanParamsRead {
+  PlanParams* params;
+  std::set<std::string> robot_set;
+};
+
+MaybeError ReadPlanParam(const PlanParamDescriptor& d, const json& j, PlanParamsRead* read) {
+  const std::string pointer = Child("", d.name);
+  PlanParams& params = *read->params;
+  return std::visit(
+      [&](auto member) -> MaybeError {
+        using Member = decltype(member);
+        if constexpr (std::is_same_v<Member, double PlanParams::*>) {
+          return ReadBoundedNumber(d, j, pointer, &(params.*member));
+        } else if constexpr (std::is_same_v<Member, int PlanParams::*>) {
+          std::int64_t value = 0;
+          if (MaybeError e = ReadBoundedInteger(d, j, pointer, &value)) return e;
+          params.*member = static_cast<int>(value);
+        } else if constexpr (std::is_same_v<Member, std::uint64_t PlanParams::*>) {
+          std::int64_t value = 0;
+          if (MaybeError e = ReadBoundedInteger(d, j, pointer, &value)) return e;
+          params.*member = static_cast<std::uint64_t>(value);
+        } else if constexpr (std::is_same_v<Member, bool PlanParams::*>) {
+          return ReadBool(j, pointer, &(params.*member));
+        } else if constexpr (std::is_same_v<Member, CellOrderMethod PlanParams::*>) {
+          for (CellOrderMethod order : {CellOrderMethod::kPaper, CellOrderMethod::kGa}) {
+            if (j == CellOrderName(order)) {
+              params.*member = order;
+              return std::nullopt;
+            }
+          }
+          return Error(pointer, "must be \"paper\" or \"ga\"");
+        } else if constexpr (std::is_same_v<Member, std::optional<double> PlanParams::*>) {
+          if (j.is_string()) {
+            if (j != "auto") return Error(pointer, "must be a number or \"auto\"");
+            params.*member = std::nullopt;
+          } else if (j.is_number()) {
+            double angle = 0;
+            if (MaybeError e = ReadNumber(j, pointer, &angle)) return e;
+            params.*member = angle;
+          } else {
+            return Error(pointer, "must be a number or \"auto\", not " + Describe(j));
+          }
+        } else if constexpr (std::is_same_v<Member, RobotParams PlanParams::*>) {
+          return ReadRobot(j, pointer, &(params.*member), &read->robot_set);
+        } else {  // a top-level shorthand for a robot member
+          double value = 0;
+          if (MaybeError e = ReadBoundedNumber(d, j, pointer, &value)) return e;
+          if (read->robot_set.count(d.robot_member) != 0 && value != params.robot.*member) {
+            return Error(pointer, std::string("contradicts /robot/") + d.robot_member);
+          }
+          params.robot.*member = value;
+        }
+        return std::nullopt;
+      },
+      d.target);
 }
 
 // ---- segments, stats, cells ------------------------------------------------------------------
@@ -653,125 +716,34 @@ json FieldToJson(const Field& field) {
 
 static ApiResult<PlanParams> PlanParamsFromJsonImpl(const json& j, const PlanParams& defaults) {
   if (MaybeError e = RequireObject(j, "", "plan parameters")) return *e;
-  if (MaybeError e =
-          RejectUnknown(j, "",
-                        {"swath_width_m", "sweep_angle_deg", "order", "seed", "robot",
-                         "robot_width_m", "min_turn_radius_m", "cruise_speed_mps", "headlands",
-                         "sample_step_m", "ga_population", "ga_generations", "measure_coverage"})) {
-    return *e;
-  }
+  if (MaybeError e = RejectUnknown(j, "", Names(PlanParamDescriptors()))) return *e;
   PlanParams params = defaults;
-  if (auto it = j.find("swath_width_m"); it != j.end()) {
-    if (MaybeError e = ReadPositive(*it, "/swath_width_m", &params.swath_width_m)) return *e;
-  }
-  if (auto it = j.find("sweep_angle_deg"); it != j.end()) {
-    if (it->is_string()) {
-      if (*it != "auto") return Error("/sweep_angle_deg", "must be a number or \"auto\"");
-      params.sweep_angle_deg = std::nullopt;
-    } else if (it->is_number()) {
-      double angle = 0;
-      if (MaybeError e = ReadNumber(*it, "/sweep_angle_deg", &angle)) return *e;
-      params.sweep_angle_deg = angle;
-    } else {
-      return Error("/sweep_angle_deg", "must be a number or \"auto\", not " + Describe(*it));
-    }
-  }
-  if (auto it = j.find("order"); it != j.end()) {
-    if (*it == "paper") {
-      params.order = CellOrderMethod::kPaper;
-    } else if (*it == "ga") {
-      params.order = CellOrderMethod::kGa;
-    } else {
-      return Error("/order", "must be \"paper\" or \"ga\"");
-    }
-  }
-  if (auto it = j.find("seed"); it != j.end()) {
-    std::int64_t seed = 0;
-    if (MaybeError e =
-            ReadInteger(*it, "/seed", 0, std::numeric_limits<std::int64_t>::max(), &seed)) {
-      return *e;
-    }
-    params.seed = static_cast<std::uint64_t>(seed);
-  }
-  std::set<std::string> robot_set;
-  if (auto it = j.find("robot"); it != j.end()) {
-    if (MaybeError e = ReadRobot(*it, "/robot", &params.robot, &robot_set)) return *e;
-  }
-  for (const RobotShorthand& s : kRobotShorthands) {
-    auto it = j.find(s.key);
+  PlanParamsRead read{&params, {}};
+  for (const PlanParamDescriptor& d : PlanParamDescriptors()) {
+    auto it = j.find(d.name);
     if (it == j.end()) continue;
-    const std::string pointer = std::string("/") + s.key;
-    double value = 0;
-    if (MaybeError e = ReadPositive(*it, pointer, &value)) return *e;
-    if (robot_set.count(s.robot_member) != 0 && value != params.robot.*s.field) {
-      return Error(pointer, std::string("contradicts /robot/") + s.robot_member);
-    }
-    params.robot.*s.field = value;
+    if (MaybeError e = ReadPlanParam(d, *it, &read)) return *e;
   }
-  if (auto it = j.find("headlands"); it != j.end()) {
-    if (MaybeError e = ReadBool(*it, "/headlands", &params.headlands)) return *e;
-  }
-  if (auto it = j.find("measure_coverage"); it != j.end()) {
-    if (MaybeError e = ReadBool(*it, "/measure_coverage", &params.measure_coverage)) return *e;
-  }
-  if (auto it = j.find("sample_step_m"); it != j.end()) {
-    double step = 0;
-    if (MaybeError e = ReadPositive(*it, "/sample_step_m", &step)) return *e;
-    if (step < kMinSampleStepM || step > kMaxSampleStepM) {
-      return Error("/sample_step_m", "must be between 0.001 and 0.1", StatusCode::kOutOfRange);
-    }
-    params.sample_step_m = step;
-  }
-  if (auto it = j.find("ga_population"); it != j.end()) {
-    if (MaybeError e = ReadInt(*it, "/ga_population", kMinGaPopulation, kMaxGaPopulation,
-                               &params.ga_population)) {
-      return *e;
-    }
-  }
-  if (auto it = j.find("ga_generations"); it != j.end()) {
-    if (MaybeError e =
-            ReadInt(*it, "/ga_generations", 0, kMaxGaGenerations, &params.ga_generations)) {
-      return *e;
-    }
-  }
-  if (Status s = params.robot.Validate(); !s.ok()) {
-    // Messages read "robot <member> ..."; point at the member, or at the shorthand that set it.
-    std::string pointer = "/robot";
-    const std::string& m = s.message();
-    if (m.rfind("robot ", 0) == 0) {
-      const std::size_t end = m.find(' ', 6);
-      const std::string member =
-          m.substr(6, end == std::string::npos ? std::string::npos : end - 6);
-      pointer += "/" + member;
-      for (const RobotShorthand& shorthand : kRobotShorthands) {
-        if (member == shorthand.robot_member && robot_set.count(member) == 0 &&
-            j.contains(shorthand.key)) {
-          pointer = std::string("/") + shorthand.key;
-        }
+  // The robot's own rules, over the members given and the defaults: point at the member, or at
+  // the shorthand that set it.
+  if (RobotParams::Issue issue = params.robot.Check(); !issue.status.ok()) {
+    std::string pointer = Child("/robot", issue.member);
+    for (const PlanParamDescriptor& d : PlanParamDescriptors()) {
+      if (d.robot_member != nullptr && std::string(d.robot_member) == issue.member &&
+          read.robot_set.count(issue.member) == 0 && j.contains(d.name)) {
+        pointer = Child("", d.name);
       }
     }
-    return ApiError{s.code(), pointer, OneLine(m)};
+    return ApiError{issue.status.code(), pointer, OneLine(issue.status.message())};
   }
   return params;
 }
 
 json PlanParamsToJson(const PlanParams& params) {
-  json robot = json::object();
-  for (const RobotMember& m : kRobotMembers) robot[m.name] = params.robot.*m.field;
   json out = json::object();
-  out["swath_width_m"] = params.swath_width_m;
-  out["robot_width_m"] = params.robot.width_m;
-  out["min_turn_radius_m"] = params.robot.min_turn_radius_m;
-  out["cruise_speed_mps"] = params.robot.cruise_speed_mps;
-  out["sweep_angle_deg"] = params.sweep_angle_deg ? json(*params.sweep_angle_deg) : json("auto");
-  out["order"] = CellOrderName(params.order);
-  out["seed"] = params.seed;
-  out["ga_population"] = params.ga_population;
-  out["ga_generations"] = params.ga_generations;
-  out["headlands"] = params.headlands;
-  out["sample_step_m"] = params.sample_step_m;
-  out["measure_coverage"] = params.measure_coverage;
-  out["robot"] = std::move(robot);
+  for (const PlanParamDescriptor& d : PlanParamDescriptors()) {
+    out[d.name] = PlanParamValue(d, params);
+  }
   return out;
 }
 

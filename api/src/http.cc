@@ -105,10 +105,70 @@ const char* ReasonPhrase(int status) {
   }
 }
 
+const std::vector<ProblemType>& ProblemTypes() {
+  static const auto* types = new std::vector<ProblemType>{
+      {400,
+       "The request is malformed: a path or query parameter that is not valid, a body that is "
+       "not JSON, a bad Idempotency-Key, or bytes that are not HTTP/1.1. Fix the request; "
+       "`detail` names what is wrong."},
+      {401,
+       "The route needs a credential and the request has none, or one that is not valid (an "
+       "unknown or revoked token, an ended session). Send `Authorization: Bearer <token>`."},
+      {403,
+       "The credential is valid but its role is too low for the route (viewer < operator < "
+       "admin), or a browser request came from another site (Origin, Sec-Fetch-Site)."},
+      {404,
+       "No route has this path, or the resource it names (a field, mission, token or robot) "
+       "does not exist."},
+      {405, "The path exists, but not with this method: the Allow header lists the methods."},
+      {406,
+       "The Accept header asks for no representation the route serves (missions: "
+       "application/json, application/geo+json, text/csv)."},
+      {408, "The request did not arrive in time; furrowd closed the connection."},
+      {409,
+       "The resource's state forbids the change: a field that missions use, a robot that is "
+       "busy or offline, a mission that is no longer planned or active."},
+      {411, "A request with a body must say its length (Content-Length)."},
+      {413,
+       "The body or a value in it exceeds a limit (the body size, a field's vertices); `detail` "
+       "states the limit."},
+      {415, "The Content-Type is not one the route reads; `detail` lists those it does."},
+      {422,
+       "The body is JSON but a member is not acceptable: a wrong type, a value out of its "
+       "bounds, a field that cannot be planned. `pointer` (RFC 6901) names the member."},
+      {429,
+       "A limit per token or per client address is reached (event streams, heavy requests). "
+       "Retry after the Retry-After header's seconds."},
+      {431, "The request's header exceeds furrowd's limit."},
+      {499,
+       "The client went away before the answer: the work stopped and nothing was stored. "
+       "Logged only; no client receives it."},
+      {500,
+       "furrowd failed (a bug, or a stored record it cannot read). The log has the details; "
+       "the request changed nothing."},
+      {503,
+       "furrowd cannot take the request now: its heavy-request queue is full (retry after "
+       "Retry-After), it is shutting down, or it runs without a fleet link."},
+      {507, "The disk is full: nothing was written. Free space and retry."},
+  };
+  return *types;
+}
+
+std::string ProblemTypeSlug(int status) {
+  return Slug(ReasonPhrase(status));
+}
+
+std::string ProblemTypeUri(int status) {
+  for (const ProblemType& type : ProblemTypes()) {
+    if (type.status == status) return "/docs/problems/" + ProblemTypeSlug(status);
+  }
+  return "about:blank";
+}
+
 HttpResponse ProblemResponse(int status, std::string_view detail, std::string_view instance,
                              std::string_view pointer) {
   const std::string title = ReasonPhrase(status);
-  nlohmann::json problem = {{"type", "https://furrow.dev/problems/" + Slug(title)},
+  nlohmann::json problem = {{"type", ProblemTypeUri(status)},
                             {"title", title},
                             {"status", status},
                             {"detail", detail},

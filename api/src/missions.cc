@@ -388,7 +388,11 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                      "Mission",
                      {},
                      [context](const RoutedRequest& r) { return GetMission(context, r); },
-                     RendersMission});
+                     RendersMission,
+                     {{kGeoJson, "MissionFeatureCollection", ""},
+                      {kCsv, "",
+                       "the sampled path: header i,x_m,y_m,speed_mps,segment_type (and lon,lat "
+                       "for a field posted as GeoJSON), one row per sample"}}});
   routes->push_back(
       {"GET",
        "/v1/missions/{id}/telemetry",
@@ -400,7 +404,10 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
        "Telemetry",
        {"after_seq", "limit", "every", "downsample", "points"},
        [context](const RoutedRequest& r) { return GetTelemetry(context, r); },
-       AlwaysHeavy});
+       AlwaysHeavy,
+       {{kCsv, "",
+         "header seq,t_s,x_m,y_m,heading_rad,speed_mps,lateral_error_m,heading_error_rad,"
+         "segment, one row per sample"}}});
   routes->push_back({"GET",
                      "/v1/missions/{id}/report",
                      Role::kViewer,

@@ -2,7 +2,7 @@
 // that it cannot drift from the routes actually served; the schemas below describe the bodies.
 #include <nlohmann/json.hpp>
 
-#include "engine/robot.h"
+#include "api/plan_params.h"
 #include "routes.h"
 
 namespace furrow::api {
@@ -10,12 +10,18 @@ namespace {
 
 using nlohmann::json;
 
+// The bodies' schemas, each response object with its `required` members. MissionRequest and
+// PlanParams are added from the plan parameters' table (api/plan_params.h).
 constexpr const char* kSchemas = R"json({
   "Problem": {"type": "object", "description": "RFC 9457 problem details",
-    "properties": {"type": {"type": "string"}, "title": {"type": "string"},
-      "status": {"type": "integer"}, "detail": {"type": "string"}, "instance": {"type": "string"},
+    "required": ["type", "title", "status", "detail", "instance"],
+    "properties": {"type": {"type": "string", "format": "uri-reference",
+        "description": "the problem type: its page is served at this path (/docs/problems/<slug>)"},
+      "title": {"type": "string"}, "status": {"type": "integer", "minimum": 400, "maximum": 599},
+      "detail": {"type": "string"}, "instance": {"type": "string"},
       "pointer": {"type": "string", "description": "RFC 6901 pointer to the bad member"}}},
-  "Health": {"type": "object", "properties": {"status": {"type": "string", "enum": ["ok"]}}},
+  "Health": {"type": "object", "required": ["status"],
+    "properties": {"status": {"type": "string", "enum": ["ok"]}}},
   "Point": {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2,
     "description": "[x, y] in metres, local frame (X east, Y north)"},
   "Ring": {"type": "array", "items": {"$ref": "#/components/schemas/Point"}, "minItems": 3},
@@ -23,107 +29,220 @@ constexpr const char* kSchemas = R"json({
     "properties": {"name": {"type": "string", "maxLength": 200},
       "boundary": {"$ref": "#/components/schemas/Ring"},
       "obstacles": {"type": "array", "items": {"$ref": "#/components/schemas/Ring"}}}},
+  "StoredField": {"type": "object", "required": ["name", "boundary", "obstacles"],
+    "additionalProperties": false,
+    "properties": {"name": {"type": "string", "maxLength": 200},
+      "boundary": {"$ref": "#/components/schemas/Ring"},
+      "obstacles": {"type": "array", "items": {"$ref": "#/components/schemas/Ring"}}}},
   "GeoJsonFieldFeature": {"type": "object", "required": ["type", "geometry"],
     "description": "RFC 7946 Feature with a WGS84 Polygon: first ring the boundary, further rings obstacles",
     "properties": {"type": {"type": "string", "enum": ["Feature"]},
-      "properties": {"type": "object", "properties": {"name": {"type": "string"}}},
-      "geometry": {"type": "object", "properties": {"type": {"type": "string", "enum": ["Polygon"]},
+      "properties": {"type": ["object", "null"], "properties": {"name": {"type": "string"}}},
+      "geometry": {"type": "object", "required": ["type", "coordinates"],
+        "properties": {"type": {"type": "string", "enum": ["Polygon"]},
         "coordinates": {"type": "array", "items": {"type": "array",
           "items": {"type": "array", "items": {"type": "number"}}}}}}}},
   "FieldInput": {"oneOf": [{"$ref": "#/components/schemas/NativeField"},
     {"$ref": "#/components/schemas/GeoJsonFieldFeature"}]},
-  "Field": {"type": "object", "properties": {"id": {"type": "integer"}, "name": {"type": "string"},
+  "Field": {"type": "object", "required": ["id", "name", "created_at", "source", "field"],
+    "properties": {"id": {"type": "integer"}, "name": {"type": "string"},
     "created_at": {"type": "string", "format": "date-time"},
     "source": {"type": "string", "enum": ["native", "geojson"]},
-    "field": {"$ref": "#/components/schemas/NativeField"},
+    "field": {"$ref": "#/components/schemas/StoredField"},
     "area_m2": {"type": "number", "description": "free area (boundary minus obstacles), m^2"},
     "geojson": {"$ref": "#/components/schemas/GeoJsonFieldFeature"},
     "projection": {"type": "string", "description": "how local metres map to WGS84"},
     "warnings": {"type": "array", "description": "GeoJSON fields: what to check although the field was accepted (a clockwise boundary: lat/lon swapped?)",
-      "items": {"type": "object", "properties": {"pointer": {"type": "string"}, "detail": {"type": "string"}}}}}},
-  "FieldList": {"type": "object", "properties": {
+      "items": {"type": "object", "required": ["pointer", "detail"],
+        "properties": {"pointer": {"type": "string"}, "detail": {"type": "string"}}}}}},
+  "FieldList": {"type": "object", "required": ["fields", "next_page_token"], "properties": {
     "fields": {"type": "array", "items": {"$ref": "#/components/schemas/Field"}},
     "next_page_token": {"type": ["string", "null"]}}},
-  "MissionRequest": {"type": "object", "required": ["field_id"],
-    "description": "field_id plus the plan parameters; all but field_id optional",
-    "properties": {"field_id": {"type": "integer", "minimum": 1},
-      "swath_width_m": {"type": "number", "exclusiveMinimum": 0, "default": 0.3},
-      "sweep_angle_deg": {"oneOf": [{"type": "number"}, {"type": "string", "enum": ["auto"]}]},
-      "order": {"type": "string", "enum": ["paper", "ga"], "default": "ga"},
-      "seed": {"type": "integer", "minimum": 0, "default": 1},
-      "robot": {"type": "object", "properties": {"width_m": {"type": "number"},
-        "length_m": {"type": "number"}, "wheelbase_m": {"type": "number"},
-        "max_speed_mps": {"type": "number"}, "max_angular_speed_radps": {"type": "number"},
-        "min_turn_radius_m": {"type": "number"}, "cruise_speed_mps": {"type": "number"},
-        "max_accel_mps2": {"type": "number"}}},
-      "cruise_speed_mps": {"type": "number", "exclusiveMinimum": 0},
-      "robot_width_m": {"type": "number", "exclusiveMinimum": 0},
-      "min_turn_radius_m": {"type": "number", "exclusiveMinimum": 0},
-      "headlands": {"type": "boolean", "default": true},
-      "sample_step_m": {"type": "number", "minimum": 0.001, "maximum": 0.1},
-      "ga_population": {"type": "integer", "minimum": 1, "maximum": 10000},
-      "ga_generations": {"type": "integer", "minimum": 1, "maximum": 100000},
-      "measure_coverage": {"type": "boolean", "default": true}}},
-  "MissionSummary": {"type": "object", "properties": {"id": {"type": "integer"},
+  "MissionSummary": {"type": "object",
+    "required": ["id", "field_id", "status", "robot_id", "created_at", "updated_at"],
+    "properties": {"id": {"type": "integer"},
     "field_id": {"type": "integer"},
     "status": {"type": "string", "enum": ["planned", "dispatched", "accepted", "running",
       "completed", "aborted", "cancelled"]},
     "robot_id": {"type": ["string", "null"]},
     "created_at": {"type": "string", "format": "date-time"},
     "updated_at": {"type": "string", "format": "date-time"}}},
+  "Segment": {"type": "object", "required": ["type", "kind", "start", "end", "length_m", "cell"],
+    "additionalProperties": false,
+    "description": "a piece of the path: a line, or an arc with center, radius_m and sweep_rad",
+    "properties": {"type": {"type": "string", "enum": ["swath", "turn", "transit", "headland"]},
+      "kind": {"type": "string", "enum": ["line", "arc"]},
+      "start": {"$ref": "#/components/schemas/Point"}, "end": {"$ref": "#/components/schemas/Point"},
+      "length_m": {"type": "number", "minimum": 0},
+      "cell": {"type": "integer", "minimum": 0, "description": "the cell it covers; 0: none"},
+      "center": {"$ref": "#/components/schemas/Point"},
+      "radius_m": {"type": "number", "exclusiveMinimum": 0},
+      "sweep_rad": {"type": "number", "description": "signed: positive counter-clockwise"}}},
+  "MissionStats": {"type": "object", "additionalProperties": false,
+    "required": ["path_length_m", "working_length_m", "turn_length_m", "transit_length_m",
+      "coverage_ratio", "overlap_ratio", "planned_duration_s", "planning_ms",
+      "non_working_paper_m", "non_working_ga_m", "turns", "cells"],
+    "properties": {"path_length_m": {"type": "number", "minimum": 0},
+      "working_length_m": {"type": "number", "minimum": 0, "description": "swaths and headland passes, m"},
+      "turn_length_m": {"type": "number", "minimum": 0},
+      "transit_length_m": {"type": "number", "minimum": 0},
+      "coverage_ratio": {"type": "number", "minimum": 0, "description": "covered share of the free area"},
+      "overlap_ratio": {"type": "number", "minimum": 0, "description": "area swept more than once, as a share of the covered area"},
+      "planned_duration_s": {"type": "number", "minimum": 0},
+      "planning_ms": {"type": "number", "minimum": 0},
+      "non_working_paper_m": {"type": "number", "minimum": 0, "description": "turns and transits with the paper's cell walk, m"},
+      "non_working_ga_m": {"type": "number", "minimum": 0, "description": "the same with the GA's order; 0 if it did not run"},
+      "turns": {"type": "integer", "minimum": 0}, "cells": {"type": "integer", "minimum": 0}}},
+  "Cell": {"type": "object", "required": ["number", "area_m2", "neighbours", "polygon"],
+    "additionalProperties": false,
+    "properties": {"number": {"type": "integer", "minimum": 1},
+      "area_m2": {"type": "number", "minimum": 0},
+      "neighbours": {"type": "array", "items": {"type": "integer", "minimum": 1}},
+      "polygon": {"type": "object", "required": ["outer", "holes"], "additionalProperties": false,
+        "properties": {"outer": {"type": "array", "items": {"$ref": "#/components/schemas/Point"}},
+          "holes": {"type": "array", "items": {"type": "array",
+            "items": {"$ref": "#/components/schemas/Point"}}}}}}},
   "Mission": {"allOf": [{"$ref": "#/components/schemas/MissionSummary"}, {"type": "object",
     "description": "the planner's mission document",
-    "properties": {"field_name": {"type": "string"}, "params": {"type": "object"},
-      "segments": {"type": "array", "items": {"type": "object"}},
-      "path": {"type": "array", "items": {"$ref": "#/components/schemas/Point"}},
-      "speeds_mps": {"type": "array", "items": {"type": "number"}},
-      "stats": {"type": "object"}, "cells": {"type": "array", "items": {"type": "object"}},
-      "order": {"type": "array", "items": {"type": "integer"}},
-      "field": {"$ref": "#/components/schemas/NativeField"}}}]},
-  "MissionList": {"type": "object", "properties": {
+    "required": ["field_name", "params", "segments", "path", "speeds_mps", "stats", "cells",
+      "order", "field"],
+    "properties": {"field_name": {"type": "string"},
+      "params": {"$ref": "#/components/schemas/PlanParams"},
+      "segments": {"type": "array", "items": {"$ref": "#/components/schemas/Segment"}},
+      "path": {"type": "array", "items": {"$ref": "#/components/schemas/Point"},
+        "description": "the sampled path, metres rounded to 0.1 mm"},
+      "speeds_mps": {"type": "array", "items": {"type": "number"},
+        "description": "the reference speed at each path sample, rounded to 0.1 mm/s"},
+      "stats": {"$ref": "#/components/schemas/MissionStats"},
+      "cells": {"type": "array", "items": {"$ref": "#/components/schemas/Cell"}},
+      "order": {"type": "array", "items": {"type": "integer", "minimum": 1},
+        "description": "cell numbers in visit order"},
+      "field": {"$ref": "#/components/schemas/StoredField"}}}]},
+  "MissionFeatureCollection": {"type": "object", "required": ["type", "features", "crs_note"],
+    "description": "RFC 7946 FeatureCollection: the field, the cells and the path's segments in driving order, each with properties.layer; [lon, lat] for a field posted as GeoJSON (with projection), else local [x, y] metres",
+    "properties": {"type": {"type": "string", "enum": ["FeatureCollection"]},
+      "projection": {"type": "string"}, "crs_note": {"type": "string"},
+      "features": {"type": "array", "items": {"type": "object",
+        "required": ["type", "geometry", "properties"],
+        "properties": {"type": {"type": "string", "enum": ["Feature"]},
+          "geometry": {"type": "object", "required": ["type", "coordinates"],
+            "properties": {"type": {"type": "string"}, "coordinates": {"type": "array"}}},
+          "properties": {"type": "object", "required": ["layer"],
+            "properties": {"layer": {"type": "string"}}}}}}}},
+  "MissionList": {"type": "object", "required": ["missions", "next_page_token"], "properties": {
     "missions": {"type": "array", "items": {"$ref": "#/components/schemas/MissionSummary"}},
     "next_page_token": {"type": ["string", "null"]}}},
-  "TelemetrySample": {"type": "object", "properties": {"seq": {"type": "integer"},
+  "TelemetrySample": {"type": "object",
+    "required": ["seq", "t_s", "x_m", "y_m", "heading_rad", "speed_mps", "lateral_error_m",
+      "heading_error_rad", "segment"],
+    "properties": {"seq": {"type": "integer"},
     "t_s": {"type": "number"}, "x_m": {"type": "number"}, "y_m": {"type": "number"},
     "heading_rad": {"type": "number"}, "speed_mps": {"type": "number"},
     "lateral_error_m": {"type": "number"}, "heading_error_rad": {"type": "number"},
     "segment": {"type": "integer"}}},
-  "Telemetry": {"type": "object", "properties": {"mission_id": {"type": "integer"},
+  "Telemetry": {"type": "object", "required": ["mission_id", "samples", "next_after_seq"],
+    "properties": {"mission_id": {"type": "integer"},
     "samples": {"type": "array", "items": {"$ref": "#/components/schemas/TelemetrySample"}},
-    "next_after_seq": {"type": ["integer", "null"]}}},
-  "Report": {"type": "object", "properties": {"mission_id": {"type": "integer"},
+    "next_after_seq": {"type": ["integer", "null"]},
+    "downsampled_from": {"type": "integer", "description": "downsample=lttb: the samples read before downsampling"}}},
+  "ErrorStats": {"type": "object", "required": ["rms", "p95", "max", "samples"],
+    "additionalProperties": false,
+    "properties": {"rms": {"type": "number"}, "p95": {"type": "number"}, "max": {"type": "number"},
+      "samples": {"type": "integer", "minimum": 0}}},
+  "RunMetrics": {"type": "object", "additionalProperties": false,
+    "required": ["outcome", "planned_length_m", "tracked_length_m", "run_time_s", "lateral_m",
+      "lateral_straights_m", "lateral_turns_m", "heading_rad", "heading_straights_rad",
+      "heading_turns_rad", "actuator_saturation_share", "law_saturation_share",
+      "settling_mean_m", "settling_max_m", "turns_left"],
+    "properties": {"outcome": {"type": "string", "enum": ["reached_end", "lateral_error", "timeout", "incomplete"]},
+      "planned_length_m": {"type": "number"}, "tracked_length_m": {"type": "number"},
+      "run_time_s": {"type": "number"},
+      "lateral_m": {"$ref": "#/components/schemas/ErrorStats"},
+      "lateral_straights_m": {"$ref": "#/components/schemas/ErrorStats"},
+      "lateral_turns_m": {"$ref": "#/components/schemas/ErrorStats"},
+      "heading_rad": {"$ref": "#/components/schemas/ErrorStats"},
+      "heading_straights_rad": {"$ref": "#/components/schemas/ErrorStats"},
+      "heading_turns_rad": {"$ref": "#/components/schemas/ErrorStats"},
+      "actuator_saturation_share": {"type": "number", "minimum": 0, "maximum": 1},
+      "law_saturation_share": {"type": "number", "minimum": 0, "maximum": 1},
+      "settling_mean_m": {"type": "number"}, "settling_max_m": {"type": "number"},
+      "turns_left": {"type": "integer", "minimum": 0, "description": "the number of settling distances"}}},
+  "Report": {"type": "object", "required": ["mission_id", "status", "sample_count", "seq", "metrics"],
+    "properties": {"mission_id": {"type": "integer"},
     "status": {"type": "string"}, "sample_count": {"type": "integer"},
-    "seq": {"type": "object", "properties": {"min": {"type": "integer"},
+    "seq": {"type": "object", "required": ["min", "max", "contiguous", "missing"],
+      "description": "-1 for min, max and contiguous when there are none",
+      "properties": {"min": {"type": "integer"},
       "max": {"type": "integer"}, "contiguous": {"type": "integer"},
       "missing": {"type": "integer"}}},
-    "metrics": {"type": "object", "description": "planned and tracked length (m), run time (s), lateral (m) and heading (rad) error statistics overall, on straights and on turns"}}},
+    "metrics": {"$ref": "#/components/schemas/RunMetrics"}}},
   "DispatchRequest": {"type": "object", "required": ["robot_id"], "additionalProperties": false,
     "properties": {"robot_id": {"type": "string", "minLength": 1}}},
-  "Robot": {"type": "object", "properties": {"id": {"type": "string"},
+  "Robot": {"type": "object",
+    "required": ["id", "status", "last_seen", "mission_id", "mode", "progress", "pose", "speed_mps"],
+    "properties": {"id": {"type": "string"},
     "status": {"type": "string", "enum": ["online", "busy", "offline"]},
     "last_seen": {"type": ["string", "null"], "format": "date-time"},
     "mission_id": {"type": ["integer", "null"]},
     "mode": {"type": "string", "description": "the robot's own report: idle, accepted, running, paused, completed, aborted, cancelled"},
     "progress": {"type": "number", "minimum": 0, "maximum": 1},
-    "pose": {"type": "object", "properties": {"x_m": {"type": "number"},
+    "pose": {"type": "object", "required": ["x_m", "y_m", "heading_rad"],
+      "properties": {"x_m": {"type": "number"},
       "y_m": {"type": "number"}, "heading_rad": {"type": "number"}}},
-    "speed_mps": {"type": "number"}}},
-  "RobotList": {"type": "object", "properties": {
+    "speed_mps": {"type": "number"},
+    "certificate": {"type": "object", "required": ["not_after"],
+      "description": "with DDS Security: the robot's certificate",
+      "properties": {"not_after": {"type": ["string", "null"]}}}}},
+  "RobotList": {"type": "object", "required": ["robots"], "properties": {
     "robots": {"type": "array", "items": {"$ref": "#/components/schemas/Robot"}}}},
   "TokenRequest": {"type": "object", "required": ["role"], "additionalProperties": false,
     "properties": {"role": {"type": "string", "enum": ["viewer", "operator", "admin"]},
       "name": {"type": "string", "maxLength": 200}}},
-  "Token": {"type": "object", "properties": {"id": {"type": "integer"},
-    "name": {"type": "string"}, "role": {"type": "string"},
+  "Token": {"type": "object", "required": ["id", "name", "role", "created_at"],
+    "properties": {"id": {"type": "integer"},
+    "name": {"type": "string"}, "role": {"type": "string", "enum": ["viewer", "operator", "admin"]},
     "created_at": {"type": "string", "format": "date-time"}}},
   "CreatedToken": {"allOf": [{"$ref": "#/components/schemas/Token"}, {"type": "object",
+    "required": ["token"],
     "properties": {"token": {"type": "string", "description": "the secret, shown once"}}}]},
-  "TokenList": {"type": "object", "properties": {
+  "TokenList": {"type": "object", "required": ["tokens"], "properties": {
     "tokens": {"type": "array", "items": {"$ref": "#/components/schemas/Token"}}}}
 })json";
 
 json Ref(const std::string& schema) {
   return {{"$ref", "#/components/schemas/" + schema}};
+}
+
+// The {name} expressions of a route's path, each with whether it is a last "{name...}" that
+// takes the rest of the path.
+std::vector<std::pair<std::string, bool>> PathParameters(const std::string& path) {
+  std::vector<std::pair<std::string, bool>> names;
+  for (std::size_t open = path.find('{'); open != std::string::npos;
+       open = path.find('{', open + 1)) {
+    const std::size_t close = path.find('}', open);
+    if (close == std::string::npos) break;
+    std::string name = path.substr(open + 1, close - open - 1);
+    const bool rest = name.size() > 3 && name.compare(name.size() - 3, 3, "...") == 0;
+    if (rest) name.resize(name.size() - 3);
+    names.emplace_back(name, rest);
+  }
+  return names;
+}
+
+// A success response's representations: application/json with the route's schema, then the
+// route's other media.
+json SuccessContent(const Route& route) {
+  json content = json::object();
+  if (!route.response_schema.empty()) {
+    content["application/json"] = {{"schema", Ref(route.response_schema)}};
+  }
+  for (const ResponseMedia& media : route.media) {
+    json schema = media.schema.empty()
+                      ? json{{"type", "string"}, {"description", media.description}}
+                      : Ref(media.schema);
+    content[media.media_type] = {{"schema", schema}};
+  }
+  return content;
 }
 
 json Operation(const Route& route) {
@@ -134,19 +253,12 @@ json Operation(const Route& route) {
     operation["x-furrow-role"] = storage::RoleName(*route.role);
   }
   json parameters = json::array();
-  if (route.path.find("{path...}") != std::string::npos) {
-    parameters.push_back({{"name", "path"},
-                          {"in", "path"},
-                          {"required", true},
-                          {"description", "the rest of the path: a file under the web dir"},
-                          {"schema", {{"type", "string"}}}});
-  }
-  if (route.path.find("{id}") != std::string::npos) {
+  for (const auto& [name, rest] : PathParameters(route.path)) {
+    json parameter = {{"name", name}, {"in", "path"}, {"required", true}};
+    if (rest) parameter["description"] = "the rest of the path, slashes included";
     const bool text_id = route.path.rfind("/v1/robots/", 0) == 0;  // robot ids are names
-    parameters.push_back({{"name", "id"},
-                          {"in", "path"},
-                          {"required", true},
-                          {"schema", {{"type", text_id ? "string" : "integer"}}}});
+    parameter["schema"] = {{"type", name == "id" && !text_id ? "integer" : "string"}};
+    parameters.push_back(parameter);
   }
   for (const std::string& name : route.query_params) {
     const bool is_text = name == "status" || name == "page_token" || name == "downsample";
@@ -174,8 +286,8 @@ json Operation(const Route& route) {
     json response = {{"description", ReasonPhrase(status)}};
     if (status >= 400) {
       response["content"] = {{"application/problem+json", {{"schema", Ref("Problem")}}}};
-    } else if (status / 100 == 2 && !route.response_schema.empty()) {
-      response["content"] = {{"application/json", {{"schema", Ref(route.response_schema)}}}};
+    } else if (status / 100 == 2 && (!route.response_schema.empty() || !route.media.empty())) {
+      response["content"] = SuccessContent(route);
     } else if (status == 200 && route.path == "/metrics") {
       response["content"] = {{"text/plain", {{"schema", {{"type", "string"}}}}}};
     } else if (status == 200 && route.path.size() > 7 &&
@@ -188,24 +300,16 @@ json Operation(const Route& route) {
   return operation;
 }
 
-// The schemas with the robot's plausible ranges (engine/robot.h) on its speed and acceleration
-// members, so that the document states the limits the decoder applies.
+// The schemas, with the plan parameters' from their table.
 json Schemas() {
   json schemas = json::parse(kSchemas);
-  json& request = schemas["MissionRequest"]["properties"];
-  auto bound = [](json* member, PlausibleRange range) {
-    (*member)["minimum"] = range.min;
-    (*member)["maximum"] = range.max;
-    member->erase("exclusiveMinimum");
-  };
-  const std::pair<const char*, PlausibleRange> ranges[] = {
-      {"max_speed_mps", RobotParams::kSpeedRangeMps},
-      {"cruise_speed_mps", RobotParams::kSpeedRangeMps},
-      {"max_angular_speed_radps", RobotParams::kAngularSpeedRangeRadps},
-      {"max_accel_mps2", RobotParams::kAccelRangeMps2},
-  };
-  for (const auto& [name, range] : ranges) bound(&request["robot"]["properties"][name], range);
-  bound(&request["cruise_speed_mps"], RobotParams::kSpeedRangeMps);
+  json request = PlanParamsSchema(PlanParamsForm::kRequest);
+  request["properties"]["field_id"] = {
+      {"type", "integer"}, {"minimum", 1}, {"description", "the stored field to plan on"}};
+  request["required"] = {"field_id"};
+  request["description"] = "field_id plus the plan parameters, each optional over its default";
+  schemas["MissionRequest"] = request;
+  schemas["PlanParams"] = PlanParamsSchema(PlanParamsForm::kMission);
   return schemas;
 }
 

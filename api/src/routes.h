@@ -28,6 +28,13 @@ struct RoutedRequest {
 
 using RouteHandler = std::function<HttpResponse(const RoutedRequest&)>;
 
+// A representation of a route's success body besides application/json and its schema.
+struct ResponseMedia {
+  std::string media_type;   // e.g. "text/csv"
+  std::string schema;       // components/schemas name; "" for a text body
+  std::string description;  // a text body: what it holds
+};
+
 struct Route {
   std::string method;
   // Template, e.g. "/v1/fields/{id}"; a last segment "{name...}" takes the rest of the path.
@@ -43,6 +50,9 @@ struct Route {
   // the server runs those on its worker pool, and the handler checks request.http.Cancelled()
   // where it can stop. Null: never heavy.
   bool (*heavy)(const HttpRequest& request) = nullptr;
+  // The success body's other representations (chosen by Accept), or its only ones when
+  // response_schema is "".
+  std::vector<ResponseMedia> media = {};
 };
 // Every request of the route is heavy.
 inline bool AlwaysHeavy(const HttpRequest&) {
@@ -61,6 +71,10 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
 void AddTokenRoutes(const ServiceContext& context, std::vector<Route>* routes);
 // Robots, dispatch, cancel and the mission event stream (over ServiceOptions::fleet).
 void AddFleetRoutes(const ServiceContext& context, std::vector<Route>* routes);
+
+// GET /docs/problems (the list) and /docs/problems/{slug}: a page per problem type
+// (ProblemTypes(), api/http.h), open, so that every problem's `type` resolves.
+void AddProblemRoutes(std::vector<Route>* routes);
 
 // What a request authenticates with: the Authorization: Bearer header's token, else (no
 // Authorization header at all) the furrow_session cookie's session id.

@@ -300,6 +300,7 @@ class ServiceImpl : public Service {
     AddMissionRoutes(context_, &routes_);
     AddTokenRoutes(context_, &routes_);
     AddFleetRoutes(context_, &routes_);
+    AddProblemRoutes(&routes_);
     first_web_route_ = routes_.size();
     AddWebRoutes(
         context_,

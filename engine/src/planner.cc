@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <sstream>
 #include <string>
 
 #include "clearance.h"
@@ -72,14 +73,20 @@ Status ValidatePlanParams(const PlanParams& params) {
     return Status::InvalidArgument("sweep_angle_deg must be finite");
   }
   if (!std::isfinite(params.sample_step_m) || params.sample_step_m <= 0 ||
-      params.sample_step_m > 0.1) {
-    return Status::InvalidArgument("sample_step_m must be in (0, 0.1] m");
+      params.sample_step_m > PlanParams::kMaxSampleStepM) {
+    std::ostringstream message;
+    message << "sample_step_m must be in (0, " << PlanParams::kMaxSampleStepM << "] m";
+    return Status::InvalidArgument(message.str());
   }
-  if (params.ga_population < 2 || params.ga_population > 10000) {
-    return Status::OutOfRange("ga_population must be between 2 and 10000");
+  if (params.ga_population < PlanParams::kMinGaPopulation ||
+      params.ga_population > PlanParams::kMaxGaPopulation) {
+    return Status::OutOfRange("ga_population must be between " +
+                              std::to_string(PlanParams::kMinGaPopulation) + " and " +
+                              std::to_string(PlanParams::kMaxGaPopulation));
   }
-  if (params.ga_generations < 0 || params.ga_generations > 100000) {
-    return Status::OutOfRange("ga_generations must be between 0 and 100000");
+  if (params.ga_generations < 0 || params.ga_generations > PlanParams::kMaxGaGenerations) {
+    return Status::OutOfRange("ga_generations must be between 0 and " +
+                              std::to_string(PlanParams::kMaxGaGenerations));
   }
   return Status::Ok();
 }

@@ -14,8 +14,7 @@ Status RequirePositive(const char* name, double value) {
   return Status::Ok();
 }
 
-// The plausible-range check: the message states the range (the pointer is derived from the
-// "robot <member>" prefix).
+// The plausible-range check: the message states the range.
 Status RequireWithin(const char* name, double value, PlausibleRange range, const char* unit) {
   if (value >= range.min && value <= range.max) return Status::Ok();
   std::ostringstream message;
@@ -25,7 +24,7 @@ Status RequireWithin(const char* name, double value, PlausibleRange range, const
 }
 }  // namespace
 
-Status RobotParams::Validate() const {
+RobotParams::Issue RobotParams::Check() const {
   const std::pair<const char*, double> params[] = {
       {"width_m", width_m},
       {"length_m", length_m},
@@ -37,7 +36,7 @@ Status RobotParams::Validate() const {
       {"max_accel_mps2", max_accel_mps2},
   };
   for (const auto& [name, value] : params) {
-    if (Status s = RequirePositive(name, value); !s.ok()) return s;
+    if (Status s = RequirePositive(name, value); !s.ok()) return {name, s};
   }
   struct Bounded {
     const char* name;
@@ -52,12 +51,13 @@ Status RobotParams::Validate() const {
       {"max_accel_mps2", max_accel_mps2, kAccelRangeMps2, "m/s^2"},
   };
   for (const Bounded& b : bounded) {
-    if (Status s = RequireWithin(b.name, b.value, b.range, b.unit); !s.ok()) return s;
+    if (Status s = RequireWithin(b.name, b.value, b.range, b.unit); !s.ok()) return {b.name, s};
   }
   if (cruise_speed_mps > max_speed_mps) {
-    return Status::InvalidArgument("robot cruise_speed_mps exceeds max_speed_mps");
+    return {"cruise_speed_mps",
+            Status::InvalidArgument("robot cruise_speed_mps exceeds max_speed_mps")};
   }
-  return Status::Ok();
+  return {};
 }
 
 }  // namespace furrow

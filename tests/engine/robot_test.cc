@@ -1,4 +1,5 @@
-// RobotParams::Validate(): positive, finite and plausible parameters.
+// RobotParams::Check() and Validate(): positive, finite and plausible parameters, and the
+// member at fault.
 #include "engine/robot.h"
 
 #include <gtest/gtest.h>
@@ -34,9 +35,11 @@ TEST(RobotParamsTest, SpeedsOutsideThePlausibleRangeAreOutOfRange) {
   for (const Case& c : cases) {
     RobotParams robot;
     robot.*c.member = c.value;
-    const Status status = robot.Validate();
+    const RobotParams::Issue issue = robot.Check();
+    const Status& status = issue.status;
     SCOPED_TRACE(c.name);
     ASSERT_FALSE(status.ok());
+    EXPECT_STREQ(issue.member, c.name);
     EXPECT_EQ(status.code(), StatusCode::kOutOfRange);
     const std::string& message = status.message();
     EXPECT_EQ(message.rfind(std::string("robot ") + c.name + " ", 0), 0u) << message;
@@ -63,9 +66,12 @@ TEST(RobotParamsTest, NonPositiveAndCruiseAboveMaxAreInvalid) {
   RobotParams robot;
   robot.max_accel_mps2 = NAN;
   EXPECT_EQ(robot.Validate().code(), StatusCode::kInvalidArgument);
+  EXPECT_STREQ(robot.Check().member, "max_accel_mps2");
   robot = RobotParams();
   robot.cruise_speed_mps = robot.max_speed_mps + 1;
   EXPECT_EQ(robot.Validate().code(), StatusCode::kInvalidArgument);
+  EXPECT_STREQ(robot.Check().member, "cruise_speed_mps");
+  EXPECT_EQ(RobotParams().Check().member, nullptr);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "api/http.h"
 #include "support/furrowd_process.h"
 #include "support/http_client.h"
 
@@ -108,7 +109,8 @@ class ApiTest : public ::testing::Test {
     EXPECT_EQ(problem.value("status", 0), status);
     EXPECT_FALSE(problem.value("title", "").empty());
     EXPECT_FALSE(problem.value("detail", "").empty());
-    EXPECT_EQ(problem.value("type", "").rfind("https://furrow.dev/problems/", 0), 0u);
+    EXPECT_EQ(problem.value("type", ""), api::ProblemTypeUri(status));
+    ExpectProblemTypeResolves(problem.value("type", ""));
     EXPECT_TRUE(problem.contains("instance"));
     if (!pointer.empty()) {
       EXPECT_EQ(problem.value("pointer", ""), pointer) << response.body;
@@ -118,6 +120,14 @@ class ApiTest : public ::testing::Test {
           << problem.value("detail", "");
     }
     ExpectStillServing();
+  }
+
+  // A problem's `type` is furrowd's own page (open to everyone), or about:blank.
+  void ExpectProblemTypeResolves(const std::string& type) {
+    if (type == "about:blank") return;
+    ClientResponse page = Call("GET", type, "");
+    EXPECT_EQ(page.status, 200) << type;
+    EXPECT_EQ(page.Header("Content-Type"), "text/html; charset=utf-8") << type;
   }
 
   void ExpectStillServing() {

@@ -34,9 +34,11 @@ std::vector<Operation> DocumentedOperations(const json& document) {
   return operations;
 }
 
+// The path with `id` for each of its parameters ({id}, {slug}).
 std::string Concrete(std::string path, const std::string& id) {
-  const std::size_t at = path.find("{id}");
-  if (at != std::string::npos) path.replace(at, 4, id);
+  for (std::size_t at = path.find('{'); at != std::string::npos; at = path.find('{', at)) {
+    path.replace(at, path.find('}', at) - at + 1, id);
+  }
   return path;
 }
 
@@ -60,7 +62,8 @@ TEST_F(AuthApiTest, EveryRouteEnforcesItsRole) {
       SCOPED_TRACE(op.method + " " + target + " as " + (role.empty() ? "anonymous" : role));
       ClientResponse response = Call(op.method, target, token, op.method == "POST" ? "{}" : "");
       if (op.role.empty()) {
-        EXPECT_EQ(response.status, 200);
+        // Open: served to anyone; a made-up path parameter names nothing.
+        EXPECT_EQ(response.status, op.path.find('{') == std::string::npos ? 200 : 404);
       } else if (token.empty()) {
         EXPECT_EQ(response.status, 401);
         EXPECT_EQ(response.Header("WWW-Authenticate").rfind("Bearer", 0), 0u);
@@ -122,6 +125,15 @@ TEST_F(AuthApiTest, TokenCreatedOnTheCommandLineWorks) {
   ASSERT_EQ(token.rfind("fw_", 0), 0u) << token;
   EXPECT_EQ(Call("POST", "/v1/fields", token, PaperFieldJson()).status, 201);
   EXPECT_EQ(Call("POST", "/v1/tokens", token, R"({"role":"viewer"})").status, 403);
+}
+
+// `furrowd openapi` (what the openapi_valid ctest validates) prints the served document.
+TEST_F(AuthApiTest, OpenApiCommandPrintsTheServedDocument) {
+  CommandResult printed = RunFurrowd({"openapi"});
+  ASSERT_EQ(printed.exit_code, 0) << printed.stderr_text;
+  const json served = Json(Call("GET", "/v1/openapi.json", viewer_));
+  EXPECT_EQ(json::parse(printed.stdout_text), served);
+  EXPECT_EQ(served["openapi"], "3.1.0");
 }
 
 TEST_F(AuthApiTest, OpenApiDocumentsExactlyTheRoutesServed) {

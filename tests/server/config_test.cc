@@ -364,5 +364,14 @@ TEST_F(ConfigTest, BackupSubcommand) {
   EXPECT_EQ(inv->config.DatabasePath(), "/var/lib/furrow/furrow.db");
 }
 
+// `furrowd openapi` takes the serving flags: --web-dir decides the dashboard's routes in it.
+TEST_F(ConfigTest, OpenApiSubcommandTakesTheServingFlags) {
+  auto inv = Parse({"--web-dir", "/srv/web", "openapi"});
+  ASSERT_TRUE(inv.ok()) << inv.status().ToString();
+  EXPECT_EQ(inv->command, Command::kOpenApi);
+  EXPECT_EQ(inv->config.web_dir, "/srv/web");
+  EXPECT_FALSE(Parse({"openapi", "extra"}).ok());
+}
+
 }  // namespace
 }  // namespace furrow::server

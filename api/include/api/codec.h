@@ -74,17 +74,14 @@ ApiResult<Field> FieldFromJson(const nlohmann::json& json, const FieldLimits& li
 ApiResult<Field> FieldFromJsonUnchecked(const nlohmann::json& json);
 nlohmann::json FieldToJson(const Field& field);
 
-// Decodes plan parameters over `defaults`. Keys (all optional): swath_width_m,
-// sweep_angle_deg (number or "auto"), order ("paper"|"ga"), seed (integer >= 0), robot {width_m,
-// length_m, wheelbase_m, max_speed_mps, max_angular_speed_radps, min_turn_radius_m,
-// cruise_speed_mps, max_accel_mps2}, the top-level shorthands robot_width_m, min_turn_radius_m
-// and cruise_speed_mps (mapping into robot; an error if they contradict the robot object),
-// headlands (bool), sample_step_m, ga_population (integer 2..10000), ga_generations (integer
-// 0..100000: the planner's own bounds, so that every decoded set plans and every plan decodes),
-// measure_coverage (bool). Numbers must be finite; lengths, speeds and the sample step positive;
-// the speeds, the angular speed and the acceleration inside RobotParams' plausible ranges
-// (engine/robot.h: kOutOfRange, the message states the range; the pointer names the shorthand
-// when one set the member).
+// Decodes plan parameters over `defaults`: the members of api/plan_params.h's table (all
+// optional; their types, bounds and order there), robot {...} among them, whose top-level
+// shorthands robot_width_m, min_turn_radius_m and cruise_speed_mps must agree with it. Numbers
+// must be finite; a value outside its bounds is kOutOfRange with a detail stating them ("must
+// be positive", kInvalidArgument, for the lengths). The robot's own rules (RobotParams::Check():
+// cruise_speed_mps at most max_speed_mps) follow, pointing at the member or at the shorthand
+// that set it. The GA bounds are the planner's own, so that every decoded set plans and every
+// plan decodes.
 ApiResult<PlanParams> PlanParamsFromJson(const nlohmann::json& json,
                                          const PlanParams& defaults = {});
 // The `params` object of a mission: every key PlanParamsFromJson() reads, robot in full.

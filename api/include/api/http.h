@@ -72,9 +72,23 @@ struct HttpResponse {
   std::string_view Header(std::string_view name) const;  // case-insensitive; "" when absent
 };
 
+// A problem type furrowd owns: one per status code it answers with a problem document, its
+// page served at /docs/problems/<slug> (the slug: the reason phrase lower-cased with dashes).
+struct ProblemType {
+  int status;
+  const char* when;  // when furrowd sends it and what to do, one paragraph
+};
+// Every problem type, in status order.
+const std::vector<ProblemType>& ProblemTypes();
+// "not-found" for 404.
+std::string ProblemTypeSlug(int status);
+// A problem's `type`: "/docs/problems/<slug>" (a path on furrowd itself, RFC 9457 allows a
+// relative reference) for a status in ProblemTypes(), else "about:blank".
+std::string ProblemTypeUri(int status);
+
 // A response carrying an RFC 9457 problem document (application/problem+json):
-// {"type", "title", "status", "detail", "instance", "pointer" (when not empty)}. `type` is
-// "https://furrow.dev/problems/<slug>" where slug is the title lower-cased with dashes.
+// {"type" (ProblemTypeUri), "title" (the reason phrase), "status", "detail", "instance",
+// "pointer" (when not empty)}.
 HttpResponse ProblemResponse(int status, std::string_view detail, std::string_view instance,
                              std::string_view pointer = "");
 

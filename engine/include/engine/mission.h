@@ -64,6 +64,12 @@ enum class CellOrderMethod { kPaper, kGa };
 const char* CellOrderName(CellOrderMethod order);  // "paper", "ga"
 
 struct PlanParams {
+  // ValidatePlanParams' bounds: the GA needs two parents; a path sample every 0.1 m at most.
+  static constexpr int kMinGaPopulation = 2;
+  static constexpr int kMaxGaPopulation = 10000;
+  static constexpr int kMaxGaGenerations = 100000;
+  static constexpr double kMaxSampleStepM = 0.1;
+
   RobotParams robot;
   double swath_width_m = 0.3;                 // working width; spacing of the swaths
   std::optional<double> sweep_angle_deg = 0;  // swath direction from +X; nullopt = "auto"

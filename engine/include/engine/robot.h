@@ -1,8 +1,9 @@
 // The robot as the planner and the controllers see it: one place for its parameters and units.
 //
-// Contract: defaults are the paper's seeding robot (section 3). Validate() names the first
-// parameter that is not positive and finite (kInvalidArgument), or that lies outside its
-// plausible range below (kOutOfRange), in a message "robot <member> ..." that states the range.
+// Contract: defaults are the paper's seeding robot (section 3). Check() names the first member
+// that is not positive and finite (kInvalidArgument), that lies outside its plausible range
+// below (kOutOfRange, the message states the range), or that breaks a rule between members
+// (cruise above max speed); the message reads "robot <member> ...". Validate() is its status.
 #pragma once
 
 #include "engine/status.h"
@@ -33,7 +34,13 @@ struct RobotParams {
   double cruise_speed_mps = 0.6;
   double max_accel_mps2 = 0.5;  // bounds the reference speed profile's ramps
 
-  Status Validate() const;
+  // What Check() found: the member at fault (nullptr when none) and why.
+  struct Issue {
+    const char* member = nullptr;
+    Status status;
+  };
+  Issue Check() const;
+  Status Validate() const { return Check().status; }
 };
 
 }  // namespace furrow
