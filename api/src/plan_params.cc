@@ -62,14 +62,6 @@ std::string Description(const PlanParamDescriptor& d, bool with_unit) {
   return text;
 }
 
-// The table's maximum, or the seed's type bound.
-std::optional<ParamBound> Maximum(const PlanParamDescriptor& d) {
-  if (Is<std::uint64_t PlanParams::*>(d.target)) {
-    return ParamBound{static_cast<double>(kMaxSeed), false};
-  }
-  return d.max;
-}
-
 json ParamSchema(const PlanParamDescriptor& d, PlanParamsForm form) {
   const PlanParamTarget& t = d.target;
   json schema = json::object();
@@ -111,9 +103,6 @@ json ParamSchema(const PlanParamDescriptor& d, PlanParamsForm form) {
 
 std::string BoundCell(const PlanParamDescriptor& d, const std::optional<ParamBound>& bound) {
   if (!bound) return "";
-  if (Is<std::uint64_t PlanParams::*>(d.target) && bound->value > 0) {
-    return std::to_string(kMaxSeed);
-  }
   const std::string value = IsInteger(d.target)
                                 ? std::to_string(static_cast<std::int64_t>(bound->value))
                                 : Number(bound->value);
@@ -137,9 +126,11 @@ void MarkdownRow(const std::string& name, const PlanParamDescriptor& d, std::str
   if (!Is<RobotParams PlanParams::*>(d.target)) {
     default_cell = DefaultCell(PlanParamValue(d, PlanParams{}));
   }
-  *out += "| `" + name + "` | " + Cell(TypeName(d.target)) + " | " + d.unit + " | " + default_cell +
-          " | " + BoundCell(d, d.min) + " | " + BoundCell(d, Maximum(d)) + " | " +
-          Cell(Description(d, false)) + " |\n";
+  *out +=
+      "| `" + name + "` | " + Cell(TypeName(d.target)) + " | " + d.unit + " | " + default_cell +
+      " | " + BoundCell(d, d.min) + " | " +
+      (Is<std::uint64_t PlanParams::*>(d.target) ? std::to_string(kMaxSeed) : BoundCell(d, d.max)) +
+      " | " + Cell(Description(d, false)) + " |\n";
 }
 
 // A top-level shorthand for a robot member: the member's type, unit and bounds.
