@@ -28,13 +28,14 @@ struct RoutedRequest {
 
 using RouteHandler = std::function<HttpResponse(const RoutedRequest&)>;
 
-// A body a route's response may have beside its JSON success body (response_schema) and its
-// problems: a representation chosen by Accept, or a page or file. `schema` names its
-// components/schemas entry; "" is any JSON value for a JSON type, else a string body.
-struct Representation {
-  int status;
-  std::string media_type;
-  std::string schema;
+// A representation of a route's success body besides application/json and its schema.
+struct ResponseMedia {
+  std::string media_type;   // e.g. "text/csv"
+  std::string schema;       // components/schemas name; "" for a text body (any JSON value for a
+                            // JSON type)
+  std::string description;  // a text body: what it holds
+  // Error statuses that answer this body too (the login form shown again on a 401).
+  std::vector<int> error_statuses = {};
 };
 
 struct Route {
@@ -52,7 +53,9 @@ struct Route {
   // the server runs those on its worker pool, and the handler checks request.http.Cancelled()
   // where it can stop. Null: never heavy.
   bool (*heavy)(const HttpRequest& request) = nullptr;
-  std::vector<Representation> representations = {};  // for the OpenAPI document
+  // The success body's other representations (chosen by Accept), or its only ones when
+  // response_schema is "".
+  std::vector<ResponseMedia> media = {};
 };
 // Every request of the route is heavy.
 inline bool AlwaysHeavy(const HttpRequest&) {
@@ -71,6 +74,10 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
 void AddTokenRoutes(const ServiceContext& context, std::vector<Route>* routes);
 // Robots, dispatch, cancel and the mission event stream (over ServiceOptions::fleet).
 void AddFleetRoutes(const ServiceContext& context, std::vector<Route>* routes);
+
+// GET /docs/problems (the list) and /docs/problems/{slug}: a page per problem type
+// (ProblemTypes(), api/http.h), open, so that every problem's `type` resolves.
+void AddProblemRoutes(std::vector<Route>* routes);
 
 // What a request authenticates with: the Authorization: Bearer header's token, else (no
 // Authorization header at all) the furrow_session cookie's session id.

@@ -50,18 +50,18 @@ std::string_view MediaTypeOf(const std::string& path) {
 
 // What the asset route may answer, for the OpenAPI document: each type of kMediaTypes once,
 // without its parameters, and the fallback.
-std::vector<Representation> AssetRepresentations() {
-  std::vector<Representation> representations;
+std::vector<ResponseMedia> AssetMedia() {
+  std::vector<ResponseMedia> media;
   auto add = [&](std::string_view type) {
     const std::string bare(type.substr(0, type.find(';')));
-    for (const Representation& known : representations) {
+    for (const ResponseMedia& known : media) {
       if (known.media_type == bare) return;
     }
-    representations.push_back({200, bare, ""});
+    media.push_back({bare, "", "a file under the web dir"});
   };
   for (const auto& entry : kMediaTypes) add(entry.second);
   add(MediaTypeOf(""));
-  return representations;
+  return media;
 }
 
 std::optional<std::string> ReadWholeFile(const fs::path& path) {
@@ -273,7 +273,7 @@ void AddWebRoutes(const ServiceContext& context, CallerRole caller_role,
                      {},
                      [web](const RoutedRequest& r) { return web->Page(r); },
                      nullptr,
-                     {{200, "text/html", ""}}});
+                     {{"text/html", "", "the dashboard page"}}});
   routes->push_back({"GET",
                      "/login",
                      std::nullopt,
@@ -285,7 +285,7 @@ void AddWebRoutes(const ServiceContext& context, CallerRole caller_role,
                      {},
                      [web](const RoutedRequest& r) { return web->LoginForm(r); },
                      nullptr,
-                     {{200, "text/html", ""}, {401, "text/html", ""}}});
+                     {{"text/html", "", "the login form", {401}}}});
   routes->push_back({"POST",
                      "/login",
                      std::nullopt,
@@ -298,7 +298,7 @@ void AddWebRoutes(const ServiceContext& context, CallerRole caller_role,
                      {},
                      [web](const RoutedRequest& r) { return web->LoginPost(r); },
                      nullptr,
-                     {{401, "text/html", ""}}});
+                     {{"text/html", "", "the login form, shown again", {401}}}});
   routes->push_back({"POST",
                      "/logout",
                      std::nullopt,
@@ -319,7 +319,7 @@ void AddWebRoutes(const ServiceContext& context, CallerRole caller_role,
                      {},
                      [web](const RoutedRequest& r) { return web->Asset(r); },
                      nullptr,
-                     AssetRepresentations()});
+                     AssetMedia()});
 }
 
 }  // namespace furrow::api
