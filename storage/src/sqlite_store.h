@@ -30,6 +30,8 @@ class SqliteStore final : public Store {
   Status Backup(const std::string& path) override;
 
   StatusOr<InsertOutcome> InsertField(FieldRecord record, const IdempotencyClaim* claim) override;
+  StatusOr<InsertOutcome> InsertFields(std::vector<FieldRecord> records,
+                                       const IdempotencyClaim* claim) override;
   StatusOr<FieldRecord> GetField(int64_t id) override;
   StatusOr<std::vector<FieldRecord>> ListFields(const ListQuery& query) override;
   Status DeleteField(int64_t id) override;

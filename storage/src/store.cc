@@ -40,7 +40,7 @@ std::string Etag(std::initializer_list<std::string_view> parts) {
 }
 
 std::string FieldEtag(const FieldRecord& f) {
-  return Etag({f.name, f.field_json, f.geojson, f.projection});
+  return Etag({f.name, f.field_json, f.geojson, f.projection, f.source});
 }
 
 // Covers everything a mission read serves that can change: the status and robot (and so the
@@ -55,7 +55,8 @@ Status CheckLimit(int limit) {
   return Status::Ok();
 }
 
-const char kFieldColumns[] = "id, name, field_json, geojson, projection, etag, created_unix_ms";
+const char kFieldColumns[] =
+    "id, name, field_json, geojson, projection, etag, created_unix_ms, source";
 FieldRecord FieldFromRow(const Statement& row) {
   FieldRecord f;
   f.id = row.Int(0);
@@ -65,6 +66,7 @@ FieldRecord FieldFromRow(const Statement& row) {
   f.projection = row.Text(4);
   f.etag = row.Text(5);
   f.created_unix_ms = row.Int(6);
+  f.source = row.Text(7);
   return f;
 }
 
@@ -370,6 +372,14 @@ Status SqliteStore::Backup(const std::string& path) {
 
 StatusOr<InsertOutcome> SqliteStore::InsertField(FieldRecord record,
                                                  const IdempotencyClaim* claim) {
+  std::vector<FieldRecord> records;
+  records.push_back(std::move(record));
+  return InsertFields(std::move(records), claim);
+}
+
+StatusOr<InsertOutcome> SqliteStore::InsertFields(std::vector<FieldRecord> records,
+                                                  const IdempotencyClaim* claim) {
+  if (records.empty()) return Status::InvalidArgument("no field to insert");
   return Write([&](Connection& c) -> StatusOr<InsertOutcome> {
     if (claim != nullptr) {
       StatusOr<std::optional<InsertOutcome>> stored = FindClaim(c, claim->scope, claim->key);
@@ -378,21 +388,33 @@ StatusOr<InsertOutcome> SqliteStore::InsertField(FieldRecord record,
     }
     const int64_t now = options_.now_unix_ms();
     StatusOr<Statement> stmt = c.Prepare(
-        "INSERT INTO fields (name, field_json, geojson, projection, etag, created_unix_ms) "
-        "VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
+        "INSERT INTO fields (name, field_json, geojson, projection, source, etag, "
+        "created_unix_ms) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
     if (!stmt.ok()) return stmt.status();
-    stmt->Bind(1, record.name)
-        .Bind(2, record.field_json)
-        .Bind(3, record.geojson)
-        .Bind(4, record.projection)
-        .Bind(5, FieldEtag(record))
-        .Bind(6, now);
-    if (Status s = stmt->Run(); !s.ok()) return s;
-    const int64_t id = sqlite3_last_insert_rowid(c.db());
-    if (claim != nullptr) {
-      if (Status s = StoreClaim(c, *claim, "field_id", id, now); !s.ok()) return s;
+    int64_t first_id = 0;
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      const FieldRecord& record = records[i];
+      stmt->Reset();
+      stmt->Bind(1, record.name)
+          .Bind(2, record.field_json)
+          .Bind(3, record.geojson)
+          .Bind(4, record.projection)
+          .Bind(5, record.source)
+          .Bind(6, FieldEtag(record))
+          .Bind(7, now);
+      if (Status s = stmt->Run(); !s.ok()) return s;
+      const int64_t id = sqlite3_last_insert_rowid(c.db());
+      if (i == 0) first_id = id;
+      // AUTOINCREMENT hands out max + 1 and the write lock keeps others out, so the ids follow
+      // each other; checked, since callers find the batch by its first id and its size.
+      if (id != first_id + static_cast<int64_t>(i)) {
+        return Status::Internal("field ids of one batch are not consecutive");
+      }
     }
-    return InsertOutcome{id, false, ""};
+    if (claim != nullptr) {
+      if (Status s = StoreClaim(c, *claim, "field_id", first_id, now); !s.ok()) return s;
+    }
+    return InsertOutcome{first_id, false, ""};
   });
 }
 

@@ -103,7 +103,7 @@ TEST(Migrations, VersionTwoFileGainsTheSessionsTableKeepingItsTokens) {
   options.path = path;
   StatusOr<std::unique_ptr<Store>> store = Store::Open(options);
   ASSERT_TRUE(store.ok()) << store.status().ToString();
-  EXPECT_EQ((*store)->SchemaVersion(), 3);
+  EXPECT_EQ((*store)->SchemaVersion(), kSchemaVersion);
   StatusOr<TokenRecord> token = (*store)->FindTokenByHash("cafe");
   ASSERT_TRUE(token.ok());
   ASSERT_TRUE((*store)->InsertSession({"beef", token->id, Role::kViewer, 1, 2}).ok());
@@ -135,6 +135,27 @@ TEST(Migrations, BadOptionsAreRefused) {
   options.read_connections = 1;
   options.path = dir.File("missing-dir/x.db");
   EXPECT_EQ(Store::Open(options).status().code(), StatusCode::kInternal);
+}
+
+TEST(Migrations, VersionThreeFieldsGainTheirSourceFromTheGeoJsonColumn) {
+  TempDir dir;
+  const std::string path = dir.File("v3.db");
+  {
+    StatusOr<std::unique_ptr<Connection>> connection =
+        Connection::Open({path, true, false, false, 1000});
+    ASSERT_TRUE(connection.ok());
+    ASSERT_TRUE(Migrate(**connection, 3).ok());
+  }
+  RawDb(path).Exec(
+      "INSERT INTO fields (name, field_json, geojson, etag, created_unix_ms) VALUES "
+      "('plain', '{}', '', 'e0', 1), ('geo', '{}', '{\"type\":\"Feature\"}', 'e1', 1)");
+  StoreOptions options;
+  options.path = path;
+  StatusOr<std::unique_ptr<Store>> store = Store::Open(options);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  EXPECT_EQ((*store)->GetField(1)->source, "native");
+  EXPECT_EQ((*store)->GetField(2)->source, "geojson");
+  EXPECT_EQ((*store)->GetField(2)->etag, "e1");
 }
 
 }  // namespace

@@ -40,6 +40,55 @@ TEST_F(StoreTest, InsertedFieldReadsBackWithPinnedTimestampAndEtag) {
   EXPECT_EQ(store_->GetField(outcome->id)->etag, read->etag);
 }
 
+TEST_F(StoreTest, SourceIsStoredAndPartOfTheEtag) {
+  FieldRecord field;
+  field.field_json = "{}";
+  field.source = "shapefile";
+  const int64_t first = store_->InsertField(field)->id;
+  field.source = "kml";
+  const int64_t second = store_->InsertField(field)->id;
+  EXPECT_EQ(store_->GetField(first)->source, "shapefile");
+  EXPECT_EQ(store_->GetField(second)->source, "kml");
+  EXPECT_NE(store_->GetField(first)->etag, store_->GetField(second)->etag);
+}
+
+TEST_F(StoreTest, InsertFieldsStoresABatchUnderConsecutiveIds) {
+  AddField("before");
+  std::vector<FieldRecord> batch(3);
+  for (int i = 0; i < 3; ++i) {
+    batch[i].name = "part-" + std::to_string(i);
+    batch[i].field_json = "{}";
+  }
+  const IdempotencyClaim claim{"POST /v1/fields", "batch", "hash"};
+  StatusOr<InsertOutcome> outcome = store_->InsertFields(batch, &claim);
+  ASSERT_TRUE(outcome.ok()) << outcome.status().ToString();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(store_->GetField(outcome->id + i)->name, "part-" + std::to_string(i));
+  }
+  StatusOr<InsertOutcome> replay = store_->InsertFields(batch, &claim);
+  ASSERT_TRUE(replay.ok());
+  EXPECT_TRUE(replay->replayed);
+  EXPECT_EQ(replay->id, outcome->id);
+  EXPECT_EQ(store_->ListFields({})->size(), 4u);
+  EXPECT_EQ(store_->InsertFields({}).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST_F(StoreTest, InsertFieldsStoresNothingWhenOneRowFails) {
+  // A trigger behind the store's back refuses the second row of the batch.
+  RawDb(options_.path)
+      .Exec(
+          "CREATE TRIGGER refuse_bad BEFORE INSERT ON fields WHEN NEW.name = 'bad' "
+          "BEGIN SELECT RAISE(ABORT, 'refused'); END");
+  std::vector<FieldRecord> batch(3);
+  for (FieldRecord& record : batch) record.field_json = "{}";
+  batch[0].name = "good";
+  batch[1].name = "bad";
+  const IdempotencyClaim claim{"POST /v1/fields", "failing", "hash"};
+  EXPECT_FALSE(store_->InsertFields(batch, &claim).ok());
+  EXPECT_TRUE(store_->ListFields({})->empty());
+  EXPECT_FALSE(store_->LookupIdempotency(claim.scope, claim.key)->has_value());
+}
+
 TEST_F(StoreTest, UnknownIdsAreNotFound) {
   EXPECT_EQ(store_->GetField(42).status().code(), StatusCode::kNotFound);
   EXPECT_EQ(store_->DeleteField(42).code(), StatusCode::kNotFound);

@@ -71,6 +71,7 @@ struct FieldRecord {
   std::string field_json;  // the field in the native format, local metres
   std::string geojson;     // the GeoJSON Feature as posted, "" when posted natively
   std::string projection;  // PROJ definition of the local frame, "" when posted natively
+  std::string source;      // the format it came in: "native", "geojson", "shapefile", ...
   std::string etag;        // opaque, changes whenever the stored representation changes
   int64_t created_unix_ms = 0;
 };
@@ -203,6 +204,10 @@ class Store {
   // Fields. InsertField assigns id, etag and created_unix_ms.
   virtual StatusOr<InsertOutcome> InsertField(FieldRecord record,
                                               const IdempotencyClaim* claim = nullptr) = 0;
+  // Several fields in one transaction: all are stored or none. They get consecutive ids, the
+  // outcome's id being the first (the claim names that one); an empty list is kInvalidArgument.
+  virtual StatusOr<InsertOutcome> InsertFields(std::vector<FieldRecord> records,
+                                               const IdempotencyClaim* claim = nullptr) = 0;
   virtual StatusOr<FieldRecord> GetField(int64_t id) = 0;
   virtual StatusOr<std::vector<FieldRecord>> ListFields(const ListQuery& query) = 0;
   // Deletes the field, its missions and their telemetry; kFailedPrecondition while one of its
