@@ -1,5 +1,7 @@
-// The /v1/fields routes: create (native JSON or GeoJSON), list, read, delete.
+// The /v1/fields routes: create (native JSON, GeoJSON and the formats of field_import.h), list,
+// read, delete.
 #include "api/codec.h"
+#include "api/field_import.h"
 #include "api/geojson.h"
 #include "routes.h"
 
@@ -12,7 +14,7 @@ json FieldResource(const storage::FieldRecord& record) {
   json resource = {{"id", record.id},
                    {"name", record.name},
                    {"created_at", IsoTime(record.created_unix_ms)},
-                   {"source", record.geojson.empty() ? "native" : "geojson"},
+                   {"source", record.source},
                    {"field", json::parse(record.field_json)}};
   ApiResult<Field> field = FieldFromJsonUnchecked(resource["field"]);
   if (field.ok()) {
@@ -36,45 +38,165 @@ HttpResponse FieldResponse(int status, const storage::FieldRecord& record) {
   return response;
 }
 
-HttpResponse CreateField(const ServiceContext& context, const RoutedRequest& request) {
-  auto create = [&](const storage::IdempotencyClaim* claim,
-                    HttpResponse* problem) -> std::optional<storage::InsertOutcome> {
-    std::optional<json> body =
-        ReadJsonBody(request, {"application/json", "application/geo+json"}, problem);
-    if (!body) return std::nullopt;
-    storage::FieldRecord record;
-    const bool is_geojson = body->is_object() && body->contains("type");
-    if (is_geojson) {
-      ApiResult<GeoField> geo = FieldFromGeoJson(*body, context.options.field_limits);
-      if (!geo.ok()) {
-        *problem = InvalidProblem(geo.error(), request);
-        return std::nullopt;
-      }
-      record.name = geo->field.name;
-      record.field_json = FieldToJson(geo->field).dump();
-      record.geojson = body->dump();
-      record.projection = geo->projection;
-    } else {
-      ApiResult<Field> field = FieldFromJson(*body, context.options.field_limits);
-      if (!field.ok()) {
-        *problem = InvalidProblem(field.error(), request);
-        return std::nullopt;
-      }
-      record.name = field->name;
-      record.field_json = FieldToJson(*field).dump();
+// What POST /v1/fields asks for in its query: one candidate (?feature=, optional) or all of them
+// (?all=true).
+struct FieldChoice {
+  std::optional<std::string> feature;
+  bool all = false;
+};
+
+std::optional<FieldChoice> ReadFieldChoice(const RoutedRequest& request, HttpResponse* problem) {
+  FieldChoice choice;
+  if (auto feature = request.query.find("feature"); feature != request.query.end()) {
+    choice.feature = feature->second;
+  }
+  if (auto all = request.query.find("all"); all != request.query.end()) {
+    if (all->second != "true" && all->second != "false") {
+      *problem = ProblemResponse(400, "all must be true or false, not \"" + all->second + "\"",
+                                 request.http.target);
+      return std::nullopt;
     }
-    StatusOr<storage::InsertOutcome> outcome =
-        context.store().InsertField(std::move(record), claim);
+    choice.all = all->second == "true";
+  }
+  if (choice.all && choice.feature) {
+    *problem = ProblemResponse(400,
+                               "feature and all=true cannot be combined: choose one polygon "
+                               "or take them all",
+                               request.http.target);
+    return std::nullopt;
+  }
+  return choice;
+}
+
+std::optional<storage::FieldRecord> NativeRecord(const ServiceContext& context,
+                                                 const RoutedRequest& request,
+                                                 const nlohmann::json& body,
+                                                 HttpResponse* problem) {
+  ApiResult<Field> field = FieldFromJson(body, context.options.field_limits);
+  if (!field.ok()) {
+    *problem = InvalidProblem(field.error(), request);
+    return std::nullopt;
+  }
+  storage::FieldRecord record;
+  record.name = field->name;
+  record.field_json = FieldToJson(*field).dump();
+  record.source = "native";
+  return record;
+}
+
+std::optional<storage::FieldRecord> CandidateRecord(const ServiceContext& context,
+                                                    const RoutedRequest& request,
+                                                    const FieldCandidate& candidate,
+                                                    HttpResponse* problem) {
+  ApiResult<GeoField> geo = CandidateField(candidate, context.options.field_limits);
+  if (!geo.ok()) {
+    *problem = InvalidProblem(geo.error(), request);
+    return std::nullopt;
+  }
+  storage::FieldRecord record;
+  record.name = geo->field.name;
+  record.field_json = FieldToJson(geo->field).dump();
+  record.geojson = candidate.feature.dump();
+  record.projection = geo->projection;
+  record.source = candidate.source;
+  return record;
+}
+
+// The fields a POST /v1/fields body makes, in order: read by the format its Content-Type names,
+// then chosen as the query asks. Nothing is stored here.
+std::optional<std::vector<storage::FieldRecord>> ReadFieldRecords(const ServiceContext& context,
+                                                                  const RoutedRequest& request,
+                                                                  const FieldChoice& choice,
+                                                                  HttpResponse* problem) {
+  std::vector<std::string> media_types;
+  for (const FieldFormat& format : FieldFormats()) media_types.emplace_back(format.media_type);
+  std::optional<std::string> media = RequireMediaType(request, media_types, problem);
+  if (!media) return std::nullopt;
+  ApiResult<FieldCandidates> found = FindFieldFormat(*media)->read(request.http.body);
+  if (!found.ok()) {
+    *problem = BodyProblem(found.error(), request);
+    return std::nullopt;
+  }
+  std::vector<storage::FieldRecord> records;
+  if (found->native) {
+    if (choice.feature) {
+      *problem = InvalidProblem({StatusCode::kInvalidArgument, "",
+                                 "?feature= chooses among the polygons of a file; this body is "
+                                 "native field JSON, one field"},
+                                request);
+      return std::nullopt;
+    }
+    std::optional<storage::FieldRecord> record =
+        NativeRecord(context, request, *found->native, problem);
+    if (!record) return std::nullopt;
+    records.push_back(std::move(*record));
+    return records;
+  }
+  std::vector<FieldCandidate> chosen;
+  if (choice.all) {
+    if (found->candidates.empty()) {
+      *problem = InvalidProblem(NoCandidateError(*found), request);
+      return std::nullopt;
+    }
+    chosen = std::move(found->candidates);
+  } else {
+    ApiResult<FieldCandidate> one = ChooseCandidate(*found, choice.feature);
+    if (!one.ok()) {
+      *problem = InvalidProblem(one.error(), request);
+      return std::nullopt;
+    }
+    chosen.push_back(std::move(one).value());
+  }
+  for (const FieldCandidate& candidate : chosen) {
+    std::optional<storage::FieldRecord> record =
+        CandidateRecord(context, request, candidate, problem);
+    if (!record) return std::nullopt;
+    records.push_back(std::move(*record));
+  }
+  return records;
+}
+
+HttpResponse CreateField(const ServiceContext& context, const RoutedRequest& request) {
+  HttpResponse problem;
+  std::optional<FieldChoice> choice = ReadFieldChoice(request, &problem);
+  if (!choice) return problem;
+  // Read once, by the insert or by a replay of ?all=true (which needs to know how many fields
+  // the first request made).
+  std::optional<std::vector<storage::FieldRecord>> records;
+  auto read = [&](HttpResponse* read_problem) {
+    if (!records) records = ReadFieldRecords(context, request, *choice, read_problem);
+    return records.has_value();
+  };
+  auto create = [&](const storage::IdempotencyClaim* claim,
+                    HttpResponse* create_problem) -> std::optional<storage::InsertOutcome> {
+    if (!read(create_problem)) return std::nullopt;
+    StatusOr<storage::InsertOutcome> outcome = context.store().InsertFields(*records, claim);
     if (!outcome.ok()) {
-      *problem = StoreProblem(outcome.status(), request);
+      *create_problem = StoreProblem(outcome.status(), request);
       return std::nullopt;
     }
     return *outcome;
   };
   auto respond = [&](int64_t id) {
-    StatusOr<storage::FieldRecord> stored = context.store().GetField(id);
-    if (!stored.ok()) return StoreProblem(stored.status(), request);
-    return FieldResponse(201, *stored);
+    if (!choice->all) {
+      StatusOr<storage::FieldRecord> stored = context.store().GetField(id);
+      if (!stored.ok()) return StoreProblem(stored.status(), request);
+      return FieldResponse(201, *stored);
+    }
+    HttpResponse read_problem;
+    if (!read(&read_problem)) return read_problem;
+    // The batch has consecutive ids from `id`; one deleted since is left out.
+    json fields = json::array();
+    for (std::size_t i = 0; i < records->size(); ++i) {
+      StatusOr<storage::FieldRecord> stored =
+          context.store().GetField(id + static_cast<int64_t>(i));
+      if (stored.ok()) {
+        fields.push_back(FieldResource(*stored));
+      } else if (stored.status().code() != StatusCode::kNotFound) {
+        return StoreProblem(stored.status(), request);
+      }
+    }
+    return JsonResponse(201, json{{"fields", std::move(fields)}}.dump());
   };
   return IdempotentCreate(context, request, create, respond);
 }
@@ -125,11 +247,14 @@ void AddFieldRoutes(const ServiceContext& context, std::vector<Route>* routes) {
   routes->push_back({"POST",
                      "/v1/fields",
                      Role::kOperator,
-                     "Create a field from native field JSON or a GeoJSON Polygon Feature (WGS84)",
+                     "Create a field from native field JSON or GeoJSON (WGS84): a Polygon or "
+                     "MultiPolygon Feature, or a FeatureCollection; ?feature= (a name or index) "
+                     "chooses one polygon, ?all=true makes one field per polygon in one "
+                     "transaction and answers {\"fields\": [...]}",
                      {201, 400, 401, 403, 413, 415, 422},
                      "FieldInput",
-                     "Field",
-                     {},
+                     "FieldCreated",
+                     {"feature", "all"},
                      [context](const RoutedRequest& r) { return CreateField(context, r); }});
   routes->push_back({"GET",
                      "/v1/fields",

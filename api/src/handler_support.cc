@@ -1,6 +1,7 @@
 // Helpers shared by the resource handlers: bodies, ids, pagination, ETags, negotiation.
 #include <strings.h>
 
+#include <algorithm>
 #include <charconv>
 #include <ctime>
 
@@ -71,31 +72,41 @@ HttpResponse InvalidProblem(const ApiError& error, const RoutedRequest& request)
   return ProblemResponse(422, error.detail, request.http.target, error.pointer);
 }
 
+std::optional<std::string> RequireMediaType(const RoutedRequest& request,
+                                            const std::vector<std::string>& allowed,
+                                            HttpResponse* problem) {
+  std::string type = MediaType(request.http.Header("content-type"));
+  if (std::find(allowed.begin(), allowed.end(), type) != allowed.end()) return type;
+  std::string list, header;
+  for (std::size_t i = 0; i < allowed.size(); ++i) {
+    const bool last = i + 1 == allowed.size();
+    list += (i == 0 ? "" : last ? " or " : ", ") + allowed[i];
+    header += (i == 0 ? "" : ", ") + allowed[i];
+  }
+  *problem = ProblemResponse(415,
+                             (type.empty() ? std::string("the request has no Content-Type")
+                                           : "Content-Type " + type + " is not accepted") +
+                                 "; send " + list,
+                             request.http.target);
+  problem->SetHeader("Accept-Post", header);
+  return std::nullopt;
+}
+
 std::optional<nlohmann::json> ReadJsonBody(const RoutedRequest& request,
                                            const std::vector<std::string>& allowed,
                                            HttpResponse* problem) {
-  const std::string type = MediaType(request.http.Header("content-type"));
-  bool accepted = false;
-  for (const std::string& media : allowed) accepted = accepted || media == type;
-  if (!accepted) {
-    std::string list;
-    for (const std::string& media : allowed) list += (list.empty() ? "" : " or ") + media;
-    *problem = ProblemResponse(415,
-                               (type.empty() ? std::string("the request has no Content-Type")
-                                             : "Content-Type " + type + " is not accepted") +
-                                   "; send " + list,
-                               request.http.target);
-    problem->SetHeader("Accept-Post", allowed.front());
-    return std::nullopt;
-  }
+  if (!RequireMediaType(request, allowed, problem)) return std::nullopt;
   ApiResult<nlohmann::json> json = ParseJson(request.http.body);
   if (!json.ok()) {
-    *problem = IsJsonSyntaxError(json.error())
-                   ? ProblemResponse(400, json.error().detail, request.http.target)
-                   : InvalidProblem(json.error(), request);
+    *problem = BodyProblem(json.error(), request);
     return std::nullopt;
   }
   return std::move(json).value();
+}
+
+HttpResponse BodyProblem(const ApiError& error, const RoutedRequest& request) {
+  return IsJsonSyntaxError(error) ? ProblemResponse(400, error.detail, request.http.target)
+                                  : InvalidProblem(error, request);
 }
 
 std::optional<int64_t> PathId(const RoutedRequest& request, HttpResponse* problem) {
@@ -237,8 +248,18 @@ bool ReadIdempotencyClaim(const RoutedRequest& request,
         ProblemResponse(400, "Idempotency-Key must be 1 to 200 characters", request.http.target);
     return false;
   }
+  // The query is part of the request (POST /v1/fields?feature=North): a key reused with another
+  // query is a different request. Without one the hash is the body's alone, as it always was.
+  std::string hash = Sha256Hex(request.http.body);
+  if (!request.query.empty()) {
+    std::string query;  // each key and value length-prefixed, in key order: unambiguous
+    for (const auto& [key, value] : request.query) {
+      query += std::to_string(key.size()) + ":" + key + std::to_string(value.size()) + ":" + value;
+    }
+    hash += Sha256Hex(query);
+  }
   *claim = storage::IdempotencyClaim{request.http.method + " " + request.path, it->second,
-                                     Sha256Hex(request.http.body)};
+                                     std::move(hash)};
   return true;
 }
 
@@ -251,10 +272,10 @@ HttpResponse IdempotentCreate(const ServiceContext& context, const RoutedRequest
   if (!ReadIdempotencyClaim(request, &claim, &problem)) return problem;
   auto replay = [&](const storage::InsertOutcome& stored) {
     if (stored.stored_request_hash != claim->request_hash) {
-      return ProblemResponse(
-          422,
-          "Idempotency-Key \"" + claim->key + "\" was already used with a different request body",
-          request.http.target);
+      return ProblemResponse(422,
+                             "Idempotency-Key \"" + claim->key +
+                                 "\" was already used with a different request body or query",
+                             request.http.target);
     }
     HttpResponse response = respond(stored.id);
     if (response.status == 201) response.SetHeader("Idempotent-Replayed", "true");

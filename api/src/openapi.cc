@@ -27,11 +27,18 @@ constexpr const char* kSchemas = R"json({
     "description": "RFC 7946 Feature with a WGS84 Polygon: first ring the boundary, further rings obstacles",
     "properties": {"type": {"type": "string", "enum": ["Feature"]},
       "properties": {"type": "object", "properties": {"name": {"type": "string"}}},
-      "geometry": {"type": "object", "properties": {"type": {"type": "string", "enum": ["Polygon"]},
+      "geometry": {"type": "object", "properties": {"type": {"type": "string", "enum": ["Polygon", "MultiPolygon"]},
         "coordinates": {"type": "array", "items": {"type": "array",
           "items": {"type": "array", "items": {"type": "number"}}}}}}}},
+  "GeoJsonFieldCollection": {"type": "object", "required": ["type", "features"],
+    "description": "RFC 7946 FeatureCollection: its Polygon features, and each polygon of its MultiPolygon features, are the candidates ?feature= chooses from",
+    "properties": {"type": {"type": "string", "enum": ["FeatureCollection"]},
+      "features": {"type": "array", "items": {"type": "object"}}}},
+  "GeoJsonFieldInput": {"oneOf": [{"$ref": "#/components/schemas/GeoJsonFieldFeature"},
+    {"$ref": "#/components/schemas/GeoJsonFieldCollection"}]},
   "FieldInput": {"oneOf": [{"$ref": "#/components/schemas/NativeField"},
-    {"$ref": "#/components/schemas/GeoJsonFieldFeature"}]},
+    {"$ref": "#/components/schemas/GeoJsonFieldFeature"},
+    {"$ref": "#/components/schemas/GeoJsonFieldCollection"}]},
   "Field": {"type": "object", "properties": {"id": {"type": "integer"}, "name": {"type": "string"},
     "created_at": {"type": "string", "format": "date-time"},
     "source": {"type": "string", "enum": ["native", "geojson"]},
@@ -41,6 +48,10 @@ constexpr const char* kSchemas = R"json({
     "projection": {"type": "string", "description": "how local metres map to WGS84"},
     "warnings": {"type": "array", "description": "GeoJSON fields: what to check although the field was accepted (a clockwise boundary: lat/lon swapped?)",
       "items": {"type": "object", "properties": {"pointer": {"type": "string"}, "detail": {"type": "string"}}}}}},
+  "FieldBatch": {"type": "object", "required": ["fields"], "properties": {
+    "fields": {"type": "array", "items": {"$ref": "#/components/schemas/Field"}}}},
+  "FieldCreated": {"anyOf": [{"$ref": "#/components/schemas/Field"},
+    {"$ref": "#/components/schemas/FieldBatch"}], "description": "a Field, or with ?all=true a FieldBatch"},
   "FieldList": {"type": "object", "properties": {
     "fields": {"type": "array", "items": {"$ref": "#/components/schemas/Field"}},
     "next_page_token": {"type": "string", "nullable": true}}},
@@ -142,11 +153,13 @@ json Operation(const Route& route) {
                           {"schema", {{"type", text_id ? "string" : "integer"}}}});
   }
   for (const std::string& name : route.query_params) {
-    const bool is_text = name == "status" || name == "page_token" || name == "downsample";
-    parameters.push_back({{"name", name},
-                          {"in", "query"},
-                          {"required", false},
-                          {"schema", {{"type", is_text ? "string" : "integer"}}}});
+    const bool is_text =
+        name == "status" || name == "page_token" || name == "downsample" || name == "feature";
+    parameters.push_back(
+        {{"name", name},
+         {"in", "query"},
+         {"required", false},
+         {"schema", {{"type", name == "all" ? "boolean" : is_text ? "string" : "integer"}}}});
   }
   if (route.method == "POST") {
     parameters.push_back({{"name", "Idempotency-Key"},
@@ -158,7 +171,7 @@ json Operation(const Route& route) {
   if (!route.request_schema.empty()) {
     json content = {{"application/json", {{"schema", Ref(route.request_schema)}}}};
     if (route.request_schema == "FieldInput") {
-      content["application/geo+json"] = {{"schema", Ref("GeoJsonFieldFeature")}};
+      content["application/geo+json"] = {{"schema", Ref("GeoJsonFieldInput")}};
     }
     operation["requestBody"] = {{"required", true}, {"content", content}};
   }

@@ -123,6 +123,13 @@ HttpResponse JsonResponse(int status, std::string body,
 HttpResponse StoreProblem(const Status& status, const RoutedRequest& request);
 // A problem for a decoding error: 422 with the pointer.
 HttpResponse InvalidProblem(const ApiError& error, const RoutedRequest& request);
+// The request's media type (Content-Type lower-cased, without parameters) when it is one of
+// `allowed`; nullopt with a 415 problem naming them (and Accept-Post) otherwise.
+std::optional<std::string> RequireMediaType(const RoutedRequest& request,
+                                            const std::vector<std::string>& allowed,
+                                            HttpResponse* problem);
+// A body that did not decode: 400 for a JSON syntax error, else 422 with the pointer.
+HttpResponse BodyProblem(const ApiError& error, const RoutedRequest& request);
 // Parses the body as JSON after checking Content-Type against `allowed` media types (415) and
 // the JSON syntax (400). On failure returns the problem in *problem.
 std::optional<nlohmann::json> ReadJsonBody(const RoutedRequest& request,
