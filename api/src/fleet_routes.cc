@@ -1,5 +1,7 @@
 // The fleet routes: robots, dispatch and cancel of missions, and a mission's live event stream
 // (Server-Sent Events), all over the Fleet interface (api/fleet.h).
+#include <map>
+
 #include "api/fleet.h"
 #include "routes.h"
 
@@ -12,7 +14,9 @@ HttpResponse NoFleet(const RoutedRequest& request) {
   return ProblemResponse(503, "this furrowd runs without a fleet link", request.http.target);
 }
 
-json RobotToJson(const RobotView& robot) {
+// The robot as served; `projection` is its mission's field's ("" for none or a native field),
+// which puts lon and lat beside the local pose.
+json RobotToJson(const RobotView& robot, std::string_view projection) {
   json out = {
       {"id", robot.id},
       {"status", robot.status},
@@ -22,6 +26,10 @@ json RobotToJson(const RobotView& robot) {
       {"progress", robot.progress},
       {"pose", {{"x_m", robot.x_m}, {"y_m", robot.y_m}, {"heading_rad", robot.heading_rad}}},
       {"speed_mps", robot.speed_mps}};
+  if (auto ll = RoundedLonLat(projection, robot.x_m, robot.y_m)) {
+    out["pose"]["lon"] = ll->first;
+    out["pose"]["lat"] = ll->second;
+  }
   if (robot.certificate_not_after) {
     const std::string& not_after = *robot.certificate_not_after;
     out["certificate"] = {{"not_after", not_after.empty() ? json() : json(not_after)}};
@@ -78,11 +86,24 @@ HttpResponse Cancel(const ServiceContext& context, const RoutedRequest& request)
   return Accepted(context, *id, request);
 }
 
+// The projection of the robot's mission's field; "" without a mission or when it is gone (a
+// pose without lon/lat is still a pose).
+std::string RobotProjection(const ServiceContext& context, const RobotView& robot) {
+  if (robot.mission_id <= 0) return "";
+  StatusOr<std::string> projection = MissionProjection(context, robot.mission_id);
+  return projection.ok() ? *projection : "";
+}
+
 HttpResponse ListRobots(const ServiceContext& context, const RoutedRequest& request) {
   if (!context.options.fleet) return NoFleet(request);
   json robots = json::array();
+  std::map<int64_t, std::string> projections;  // by mission: robots often share a few
   for (const RobotView& robot : context.options.fleet->ListRobots()) {
-    robots.push_back(RobotToJson(robot));
+    auto known = projections.find(robot.mission_id);
+    if (known == projections.end()) {
+      known = projections.emplace(robot.mission_id, RobotProjection(context, robot)).first;
+    }
+    robots.push_back(RobotToJson(robot, known->second));
   }
   return JsonResponse(200, json{{"robots", robots}}.dump());
 }
@@ -91,7 +112,7 @@ HttpResponse GetRobot(const ServiceContext& context, const RoutedRequest& reques
   if (!context.options.fleet) return NoFleet(request);
   StatusOr<RobotView> robot = context.options.fleet->GetRobot(request.path_params.at("id"));
   if (!robot.ok()) return StoreProblem(robot.status(), request);
-  return JsonResponse(200, RobotToJson(*robot).dump());
+  return JsonResponse(200, RobotToJson(*robot, RobotProjection(context, *robot)).dump());
 }
 
 // One SSE frame. data_json is a single-line JSON dump, so one data line suffices.

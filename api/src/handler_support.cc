@@ -3,9 +3,11 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <ctime>
 
 #include "api/codec.h"
+#include "api/geojson.h"
 #include "routes.h"
 #include "storage/errors.h"
 
@@ -223,6 +225,24 @@ std::optional<std::string> Negotiate(const HttpRequest& request,
     }
   }
   return std::nullopt;
+}
+
+StatusOr<std::string> MissionProjection(const ServiceContext& context, int64_t mission_id) {
+  StatusOr<storage::MissionRecord> mission = context.store().GetMission(mission_id);
+  if (!mission.ok()) return mission.status();
+  StatusOr<storage::FieldRecord> field = context.store().GetField(mission->field_id);
+  if (!field.ok()) return field.status();
+  return field->projection;
+}
+
+std::optional<std::pair<double, double>> RoundedLonLat(std::string_view projection, double x_m,
+                                                       double y_m) {
+  if (projection.empty()) return std::nullopt;
+  ApiResult<std::pair<double, double>> lon_lat = UnprojectToLonLat(projection, Vec2(x_m, y_m));
+  if (!lon_lat.ok()) return std::nullopt;
+  const double scale = std::pow(10.0, kLonLatDecimals);
+  return std::make_pair(std::round(lon_lat->first * scale) / scale,
+                        std::round(lon_lat->second * scale) / scale);
 }
 
 std::string IsoTime(int64_t unix_ms) {

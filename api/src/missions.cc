@@ -1,5 +1,6 @@
 // The /v1/missions routes: plan and store, list, read (JSON, GeoJSON, CSV), telemetry, report.
 #include <climits>
+#include <cstdio>
 #include <sstream>
 
 #include "api/codec.h"
@@ -230,14 +231,29 @@ json TelemetryRowToJson(const storage::TelemetryRow& row) {
           {"segment", row.segment}};
 }
 
-std::string TelemetryCsv(const std::vector<storage::TelemetryRow>& rows) {
+// The telemetry as CSV; with a projection (a geo-referenced field) each row also has the
+// position's lon and lat, like the mission's path CSV.
+std::string TelemetryCsv(const std::vector<storage::TelemetryRow>& rows,
+                         std::string_view projection) {
   std::ostringstream out;
   out.precision(10);
-  out << "seq,t_s,x_m,y_m,heading_rad,speed_mps,lateral_error_m,heading_error_rad,segment\n";
+  out << "seq,t_s,x_m,y_m,heading_rad,speed_mps,lateral_error_m,heading_error_rad,segment"
+      << (projection.empty() ? "\n" : ",lon,lat\n");
+  char lon_lat[64];
   for (const storage::TelemetryRow& row : rows) {
     out << row.seq << ',' << row.t_s << ',' << row.x_m << ',' << row.y_m << ',' << row.heading_rad
         << ',' << row.speed_mps << ',' << row.lateral_error_m << ',' << row.heading_error_rad << ','
-        << row.segment << '\n';
+        << row.segment;
+    if (!projection.empty()) {
+      // A position that does not project (far outside the frame) leaves both cells empty.
+      std::optional<std::pair<double, double>> ll = RoundedLonLat(projection, row.x_m, row.y_m);
+      if (ll) {
+        std::snprintf(lon_lat, sizeof lon_lat, ",%.*f,%.*f", kLonLatDecimals, ll->first,
+                      kLonLatDecimals, ll->second);
+      }
+      out << (ll ? lon_lat : ",,");
+    }
+    out << '\n';
   }
   return out.str();
 }
@@ -306,7 +322,11 @@ HttpResponse GetTelemetry(const ServiceContext& context, const RoutedRequest& re
       full ? std::optional<int64_t>(rows->back().seq) : std::nullopt;
   const std::size_t read_count = rows->size();
   if (points) *rows = DownsampleLttb(std::move(*rows), static_cast<std::size_t>(*points));
-  if (*media == kCsv) return JsonResponse(200, TelemetryCsv(*rows), "text/csv; charset=utf-8");
+  if (*media == kCsv) {
+    StatusOr<std::string> projection = MissionProjection(context, *id);
+    if (!projection.ok()) return StoreProblem(projection.status(), request);
+    return JsonResponse(200, TelemetryCsv(*rows, *projection), "text/csv; charset=utf-8");
+  }
   json samples = json::array();
   for (const storage::TelemetryRow& row : *rows) samples.push_back(TelemetryRowToJson(row));
   json out = {{"mission_id", *id},

@@ -117,7 +117,9 @@ constexpr const char* kSchemas = R"json({
     "mode": {"type": "string", "description": "the robot's own report: idle, accepted, running, paused, completed, aborted, cancelled"},
     "progress": {"type": "number", "minimum": 0, "maximum": 1},
     "pose": {"type": "object", "properties": {"x_m": {"type": "number"},
-      "y_m": {"type": "number"}, "heading_rad": {"type": "number"}}},
+      "y_m": {"type": "number"}, "heading_rad": {"type": "number"},
+      "lon": {"type": "number", "description": "WGS84, when the mission's field is geo-referenced"},
+      "lat": {"type": "number", "description": "WGS84, when the mission's field is geo-referenced"}}},
     "speed_mps": {"type": "number"}}},
   "RobotList": {"type": "object", "properties": {
     "robots": {"type": "array", "items": {"$ref": "#/components/schemas/Robot"}}}},

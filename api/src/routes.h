@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "api/codec.h"
@@ -153,6 +155,13 @@ void SetETag(HttpResponse* response, const std::string& etag);
 // Accept is absent or */*); nullopt when none is acceptable (406).
 std::optional<std::string> Negotiate(const HttpRequest& request,
                                      const std::vector<std::string>& offered);
+// The projection of the field mission `mission_id` was planned on: "" when the field was posted
+// natively (local metres only). Errors: the store's (kNotFound for an unknown mission).
+StatusOr<std::string> MissionProjection(const ServiceContext& context, int64_t mission_id);
+// WGS 84 (lon, lat) of local (x_m, y_m) in the frame of `projection` (UnprojectToLonLat),
+// rounded to kLonLatDecimals; nullopt when `projection` is "" or the point does not project.
+std::optional<std::pair<double, double>> RoundedLonLat(std::string_view projection, double x_m,
+                                                       double y_m);
 // A mission's summary: id, field_id, status, robot_id, created_at, updated_at.
 nlohmann::json MissionEnvelope(const storage::MissionRecord& record);
 // ISO 8601 UTC with milliseconds.

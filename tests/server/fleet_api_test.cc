@@ -5,6 +5,7 @@
 
 #include <thread>
 
+#include "api/geojson.h"
 #include "api_fixture.h"
 #include "fleet_support.h"
 #include "support/timeout_scale.h"
@@ -199,6 +200,50 @@ TEST_F(FleetApiTest, DispatchErrors) {
                      R"({"robot_id":"r1"})"),
                 409, "", "busy");
   ExpectProblem(Call("POST", dispatch, operator_, R"({"robot_id":"r1"})"), 409);
+}
+
+TEST_F(FleetApiTest, ARobotOnAGeoFieldHasLonLatBesideItsPose) {
+  ClientResponse geo = Call("POST", "/v1/fields", operator_, GeoFieldFeature().dump(),
+                            {{"Content-Type", "application/geo+json"}});
+  ASSERT_EQ(geo.status, 201) << geo.body;
+  const std::string projection = Json(geo)["projection"];
+  const int64_t geo_mission = CreateMission(Json(geo)["id"].get<int64_t>(),
+                                            {{"swath_width_m", 1.0}, {"measure_coverage", false}});
+  const int64_t native_mission = NewMission();
+  ScriptedRobot on_geo("geo-bot");
+  on_geo.Report([&](fleet::RobotState& s) {
+    s.mission_id = geo_mission;
+    s.x_m = 5.25;
+    s.y_m = 7.5;
+  });
+  ScriptedRobot on_native("plain-bot");
+  on_native.Report([&](fleet::RobotState& s) {
+    s.mission_id = native_mission;
+    s.x_m = 5.25;
+  });
+  // Seen once the robot's resource shows the reported pose (404 before).
+  auto reported = [&](const std::string& id) {
+    const json robot = Robot(id);
+    return robot.contains("pose") && robot["pose"].value("x_m", 0.0) == 5.25;
+  };
+  ASSERT_TRUE(WaitUntil([&] { return reported("geo-bot") && reported("plain-bot"); }, 10));
+  json listed = Json(Call("GET", "/v1/robots", viewer_));
+  ASSERT_EQ(listed["robots"].size(), 2u);
+  for (const json& robot : listed["robots"]) {
+    const json& pose = robot["pose"];
+    if (robot["id"] == "plain-bot") {
+      EXPECT_FALSE(pose.contains("lon")) << robot.dump();
+      EXPECT_FALSE(pose.contains("lat")) << robot.dump();
+      continue;
+    }
+    ASSERT_TRUE(pose.contains("lon")) << robot.dump();
+    api::ApiResult<Vec2> back =
+        api::ProjectLonLat(projection, pose["lon"].get<double>(), pose["lat"].get<double>());
+    ASSERT_TRUE(back.ok()) << back.error().ToString();
+    EXPECT_NEAR(back->x(), 5.25, 0.01);
+    EXPECT_NEAR(back->y(), 7.5, 0.01);
+    EXPECT_EQ(Robot("geo-bot")["pose"], pose);  // the single robot's resource agrees
+  }
 }
 
 TEST_F(FleetApiTest, RobotsSurviveARestartAsOffline) {

@@ -2,8 +2,10 @@
 // representations, idempotent POST, telemetry reads and the report computed from stored
 // samples.
 #include <cmath>
+#include <sstream>
 
 #include "api/codec.h"
+#include "api/geojson.h"
 #include "engine/metrics.h"
 #include "engine/simulation.h"
 #include "server/api_fixture.h"
@@ -218,9 +220,46 @@ TEST_F(MissionsApiTest, TelemetryPagesAndDownsamplesInSeqOrder) {
   ClientResponse csv = Call("GET", base + "?limit=10", viewer_, "", {{"Accept", "text/csv"}});
   ASSERT_EQ(csv.status, 200);
   EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'), 11);
+  // A native field has no geo-reference: no lon/lat columns at all.
+  EXPECT_EQ(csv.body.substr(0, csv.body.find('\n')),
+            "seq,t_s,x_m,y_m,heading_rad,speed_mps,lateral_error_m,heading_error_rad,segment");
   ExpectProblem(Call("GET", base + "?limit=0", viewer_), 400, "", "limit");
   ExpectProblem(Call("GET", base + "?every=-2", viewer_), 400, "", "every");
   ExpectProblem(Call("GET", "/v1/missions/999/telemetry", viewer_), 404);
+}
+
+TEST_F(MissionsApiTest, TelemetryCsvOfAGeoFieldHasLonLatThatProjectBackToXy) {
+  ClientResponse geo = Call("POST", "/v1/fields", operator_, GeoFieldFeature().dump(),
+                            {{"Content-Type", "application/geo+json"}});
+  ASSERT_EQ(geo.status, 201) << geo.body;
+  const std::string projection = Json(geo)["projection"];
+  const int64_t mission = CreateMission(Json(geo)["id"].get<int64_t>(), {{"swath_width_m", 1.0}});
+  const SimulationResult run = StoreSimulatedRun(mission);
+  ClientResponse csv =
+      Call("GET", "/v1/missions/" + std::to_string(mission) + "/telemetry?limit=100000", viewer_,
+           "", {{"Accept", "text/csv"}});
+  ASSERT_EQ(csv.status, 200) << csv.body;
+  std::istringstream lines(csv.body);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line,
+            "seq,t_s,x_m,y_m,heading_rad,speed_mps,lateral_error_m,heading_error_rad,segment,"
+            "lon,lat");
+  std::size_t rows = 0;
+  double worst_m = 0;
+  while (std::getline(lines, line)) {
+    std::vector<double> cells;
+    std::istringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(std::stod(cell));
+    ASSERT_EQ(cells.size(), 11u) << line;
+    api::ApiResult<Vec2> back = api::ProjectLonLat(projection, cells[9], cells[10]);
+    ASSERT_TRUE(back.ok()) << back.error().ToString();
+    worst_m = std::max(worst_m, std::hypot(back->x() - cells[2], back->y() - cells[3]));
+    ++rows;
+  }
+  EXPECT_EQ(rows, run.samples.size());
+  // Rounding to 1e-7 degrees moves a point by at most 0.7 cm here (half a step each way).
+  EXPECT_LT(worst_m, 0.01);
 }
 
 TEST_F(MissionsApiTest, ReportIsComputedFromTheStoredSamples) {

@@ -91,6 +91,9 @@ ApiResult<nlohmann::json> MissionToGeoJson(const nlohmann::json& mission_documen
 // projection does not parse; MissionToGeoJson() on the same input says why.
 std::string MissionPathCsv(const nlohmann::json& mission_document, std::string_view projection);
 
+// Decimal places of the longitudes and latitudes furrowd writes: 1e-7 degrees, about 1 cm.
+inline constexpr int kLonLatDecimals = 7;
+
 // WGS 84 (lon, lat) in degrees to the local frame of `projection`, and back. Errors:
 // kInvalidArgument for a projection that does not parse or a non-finite or out-of-range input.
 ApiResult<Vec2> ProjectLonLat(std::string_view projection, double lon, double lat);
