@@ -61,8 +61,8 @@ if(benchmark_FOUND)
   if(FURROW_BENCH_SOURCES)
     add_executable(furrow_bench ${FURROW_BENCH_SOURCES})
     target_include_directories(furrow_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    target_link_libraries(furrow_bench PRIVATE furrow_engine furrow_storage SQLite::SQLite3
-      benchmark::benchmark_main)
+    target_link_libraries(furrow_bench PRIVATE furrow_engine furrow_storage furrow_api
+      SQLite::SQLite3 benchmark::benchmark_main)
   endif()
 endif()
 
