@@ -1,3 +1,5 @@
+// Field candidates: the GeoJSON reader, the choice among candidates, and the table of the formats
+// POST /v1/fields reads (contract in field_import.h).
 #include "api/field_import.h"
 
 #include <algorithm>
