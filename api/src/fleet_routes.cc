@@ -162,7 +162,10 @@ void AddFleetRoutes(const ServiceContext& context, std::vector<Route>* routes) {
                      "",
                      "",
                      {"hz"},
-                     [context](const RoutedRequest& r) { return Events(context, r); }});
+                     [context](const RoutedRequest& r) { return Events(context, r); },
+                     nullptr,
+                     {{"text/event-stream", "",
+                       "events \"status\" and \"telemetry\", each a JSON object in data:"}}});
   routes->push_back({"GET",
                      "/v1/robots",
                      Role::kViewer,

@@ -288,11 +288,6 @@ json Operation(const Route& route) {
       response["content"] = {{"application/problem+json", {{"schema", Ref("Problem")}}}};
     } else if (status / 100 == 2 && (!route.response_schema.empty() || !route.media.empty())) {
       response["content"] = SuccessContent(route);
-    } else if (status == 200 && route.path == "/metrics") {
-      response["content"] = {{"text/plain", {{"schema", {{"type", "string"}}}}}};
-    } else if (status == 200 && route.path.size() > 7 &&
-               route.path.compare(route.path.size() - 7, 7, "/events") == 0) {
-      response["content"] = {{"text/event-stream", {{"schema", {{"type", "string"}}}}}};
     }
     responses[std::to_string(status)] = response;
   }

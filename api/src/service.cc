@@ -286,7 +286,9 @@ class ServiceImpl : public Service {
                          response.SetHeader("Content-Type", "text/plain; version=0.0.4");
                          response.body = MetricsText();
                          return response;
-                       }});
+                       },
+                       nullptr,
+                       {{"text/plain", "", "the Prometheus text exposition format 0.0.4"}}});
     routes_.push_back({"GET",
                        "/v1/openapi.json",
                        Role::kViewer,
