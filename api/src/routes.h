@@ -30,6 +30,13 @@ struct RoutedRequest {
 
 using RouteHandler = std::function<HttpResponse(const RoutedRequest&)>;
 
+// A representation of a route's success body besides application/json and its schema.
+struct ResponseMedia {
+  std::string media_type;   // e.g. "text/csv"
+  std::string schema;       // components/schemas name; "" for a text body
+  std::string description;  // a text body: what it holds
+};
+
 struct Route {
   std::string method;
   // Template, e.g. "/v1/fields/{id}"; a last segment "{name...}" takes the rest of the path.
@@ -45,6 +52,9 @@ struct Route {
   // the server runs those on its worker pool, and the handler checks request.http.Cancelled()
   // where it can stop. Null: never heavy.
   bool (*heavy)(const HttpRequest& request) = nullptr;
+  // The success body's other representations (chosen by Accept), or its only ones when
+  // response_schema is "".
+  std::vector<ResponseMedia> media = {};
 };
 // Every request of the route is heavy.
 inline bool AlwaysHeavy(const HttpRequest&) {
@@ -63,6 +73,10 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
 void AddTokenRoutes(const ServiceContext& context, std::vector<Route>* routes);
 // Robots, dispatch, cancel and the mission event stream (over ServiceOptions::fleet).
 void AddFleetRoutes(const ServiceContext& context, std::vector<Route>* routes);
+
+// GET /docs/problems (the list) and /docs/problems/{slug}: a page per problem type
+// (ProblemTypes(), api/http.h), open, so that every problem's `type` resolves.
+void AddProblemRoutes(std::vector<Route>* routes);
 
 // What a request authenticates with: the Authorization: Bearer header's token, else (no
 // Authorization header at all) the furrow_session cookie's session id.
@@ -115,8 +129,11 @@ StatusOr<std::string> RandomBase64Url(std::size_t bytes);
 // *fields, the last value of a repeated key winning; false on bad percent-encoding.
 bool ParseFormEncoded(std::string_view text, std::map<std::string, std::string>* fields);
 
-// The OpenAPI 3.0 document for `routes`.
+// The OpenAPI 3.1 document for `routes`.
 std::string BuildOpenApiDocument(const std::vector<Route>& routes);
+// A route's path as an OpenAPI path template: a last "{name...}" becomes "{name}" (OpenAPI has
+// no rest-of-path expression; the parameter's description says it takes the rest).
+std::string OpenApiPath(const std::string& route_path);
 
 // Helpers shared by the resource modules.
 HttpResponse JsonResponse(int status, std::string body,
