@@ -24,9 +24,10 @@ using MaybeError = std::optional<ApiError>;
 
 constexpr double kMaxUtmLatitudeDeg = 84;  // the UTM region: 80 S to 84 N
 constexpr double kMinUtmLatitudeDeg = -80;
-constexpr double kLonLatScale = 1e7;  // output lon/lat rounded to 1e-7 degrees (~1 cm)
-constexpr double kMetreScale = 1e4;   // output local metres rounded to 0.1 mm
-constexpr double kArcStepM = 0.1;     // arcs drawn as chords of at most this length
+constexpr double kLonLatScale = 1e7;       // output lon/lat rounded to 1e-7 degrees (~1 cm)
+constexpr double kMetreScale = 1e4;        // output local metres rounded to 0.1 mm
+constexpr double kArcStepM = 0.1;          // arcs drawn as chords of at most this length
+constexpr double kJointToleranceM = 1e-6;  // segments this close at a joint continue a run
 constexpr char kCoordinates[] = "/geometry/coordinates";
 
 ApiError Error(std::string pointer, std::string detail,
@@ -526,6 +527,48 @@ std::vector<Vec2> SegmentPoints(const Segment& segment) {
   return points;
 }
 
+// Whether `next` continues the run that `last` ends: same type, kind and cell, starting where
+// `last` ends (the planner's joints coincide exactly; the tolerance only absorbs an arc end's
+// rounding, far below the output's 1 cm).
+bool ContinuesRun(const Segment& last, const Segment& next) {
+  return next.type == last.type && next.kind == last.kind && next.cell == last.cell &&
+         (next.start - last.end).norm() <= kJointToleranceM;
+}
+
+// The mission's segments as LineString features, one per run of consecutive segments that
+// ContinuesRun() joins: the points of each segment in order, a joint drawn once.
+ApiResult<json> SegmentRunFeatures(const PositionWriter& writer,
+                                   const std::vector<Segment>& segments) {
+  json features = json::array();
+  for (std::size_t first = 0; first < segments.size();) {
+    std::vector<Vec2> points = SegmentPoints(segments[first]);
+    double length_m = segments[first].length_m;
+    std::size_t last = first;
+    while (last + 1 < segments.size() && ContinuesRun(segments[last], segments[last + 1])) {
+      ++last;
+      const std::vector<Vec2> more = SegmentPoints(segments[last]);
+      points.insert(points.end(), more.begin() + 1, more.end());
+      length_m += segments[last].length_m;
+    }
+    ApiResult<json> line = Positions(writer, points);
+    if (!line.ok()) return line;
+    const Segment& s = segments[first];
+    features.push_back({{"type", "Feature"},
+                        {"geometry", {{"type", "LineString"}, {"coordinates", std::move(*line)}}},
+                        {"properties",
+                         {{"layer", "segment"},
+                          {"type", SegmentTypeName(s.type)},
+                          {"kind", SegmentKindName(s.kind)},
+                          {"cell", s.cell},
+                          {"first_index", first},
+                          {"last_index", last},
+                          {"segments", last - first + 1},
+                          {"length_m", length_m}}}});
+    first = last + 1;
+  }
+  return features;
+}
+
 ApiResult<json> MissionToGeoJsonImpl(const json& document, std::string_view projection) {
   ApiResult<Mission> mission = MissionFromJson(document);
   if (!mission.ok()) return mission.error();
@@ -556,20 +599,9 @@ ApiResult<json> MissionToGeoJsonImpl(const json& document, std::string_view proj
     if (!f.ok()) return f;
     features.push_back(std::move(*f));
   }
-  for (std::size_t i = 0; i < mission->segments.size(); ++i) {
-    const Segment& s = mission->segments[i];
-    ApiResult<json> line = Positions(*writer, SegmentPoints(s));
-    if (!line.ok()) return line;
-    features.push_back({{"type", "Feature"},
-                        {"geometry", {{"type", "LineString"}, {"coordinates", std::move(*line)}}},
-                        {"properties",
-                         {{"layer", "segment"},
-                          {"index", i},
-                          {"type", SegmentTypeName(s.type)},
-                          {"kind", SegmentKindName(s.kind)},
-                          {"cell", s.cell},
-                          {"length_m", s.length_m}}}});
-  }
+  ApiResult<json> runs = SegmentRunFeatures(*writer, mission->segments);
+  if (!runs.ok()) return runs;
+  for (json& feature : *runs) features.push_back(std::move(feature));
   json out = {{"type", "FeatureCollection"},
               {"field_name", mission->field_name},
               {"features", std::move(features)}};

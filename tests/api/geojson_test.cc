@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -479,7 +481,72 @@ double SignedAreaOf(const json& ring) {
   return area2 / 2;
 }
 
-TEST(MissionToGeoJson, FieldCellsAndOneFeaturePerSegmentInLonLat) {
+// Whether segment b continues the run that segment a ends: the header's rule, restated.
+bool Continues(const Segment& a, const Segment& b) {
+  return a.type == b.type && a.kind == b.kind && a.cell == b.cell &&
+         (b.start - a.end).norm() < 1e-6;
+}
+
+// The points a segment contributes to its run's line: a line's two ends, an arc's samples at most
+// 0.1 m apart.
+std::size_t PointCount(const Segment& s) {
+  if (s.kind == SegmentKind::kLine) return 2;
+  return std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(s.length_m / 0.1))) + 1;
+}
+
+// The segment features (from features[offset] on) tile the mission's segments in driving order,
+// each a whole run, and each line is its segments' points with every joint once: checked point by
+// point against the segments' own ends (lon/lat to 1e-7 degree, local metres to 0.1 mm).
+void ExpectSegmentRuns(const json& features, std::size_t offset, const Mission& mission,
+                       const std::string& projection) {
+  const std::vector<Segment>& segments = mission.segments;
+  std::size_t next = 0;
+  for (std::size_t f = offset; f < features.size(); ++f) {
+    const json& props = features[f]["properties"];
+    const json& line = features[f]["geometry"]["coordinates"];
+    ASSERT_EQ(features[f]["geometry"]["type"], "LineString");
+    ASSERT_EQ(props["layer"], "segment");
+    const std::size_t first = props["first_index"], last = props["last_index"];
+    ASSERT_EQ(first, next) << "runs follow each other in driving order";
+    ASSERT_LE(first, last);
+    ASSERT_LT(last, segments.size());
+    EXPECT_EQ(props["segments"], last - first + 1);
+    EXPECT_EQ(props["type"], SegmentTypeName(segments[first].type));
+    EXPECT_EQ(props["kind"], SegmentKindName(segments[first].kind));
+    EXPECT_EQ(props["cell"], segments[first].cell);
+    double length_m = 0;
+    std::size_t points = 1, at = 0;
+    for (std::size_t i = first; i <= last; ++i) {
+      if (i > first) {
+        EXPECT_TRUE(Continues(segments[i - 1], segments[i])) << "segment " << i;
+      }
+      length_m += segments[i].length_m;
+      // The point where segment i starts (the joint, drawn once).
+      ASSERT_LT(at, line.size());
+      const Vec2 start = segments[i].start;
+      if (projection.empty()) {
+        EXPECT_NEAR(line[at][0].get<double>(), start.x(), 1e-4);
+        EXPECT_NEAR(line[at][1].get<double>(), start.y(), 1e-4);
+      } else {
+        auto ll = UnprojectToLonLat(projection, start);
+        ASSERT_TRUE(ll.ok());
+        EXPECT_NEAR(line[at][0].get<double>(), ll->first, 0.6e-7) << "segment " << i;
+        EXPECT_NEAR(line[at][1].get<double>(), ll->second, 0.6e-7) << "segment " << i;
+      }
+      at += PointCount(segments[i]) - 1;
+      points += PointCount(segments[i]) - 1;
+    }
+    EXPECT_EQ(line.size(), points) << "feature " << f;
+    EXPECT_NEAR(props["length_m"].get<double>(), length_m, 1e-9 * (1 + length_m));
+    if (last + 1 < segments.size()) {
+      EXPECT_FALSE(Continues(segments[last], segments[last + 1])) << "run " << f << " is whole";
+    }
+    next = last + 1;
+  }
+  EXPECT_EQ(next, segments.size()) << "the runs cover every segment";
+}
+
+TEST(MissionToGeoJson, FieldCellsAndOneFeaturePerRunInLonLat) {
   const Planned p = PlanPaper();
   ApiResult<json> r = MissionToGeoJson(p.document, p.geo.projection);
   ASSERT_TRUE(r.ok()) << r.error().ToString();
@@ -490,7 +557,8 @@ TEST(MissionToGeoJson, FieldCellsAndOneFeaturePerSegmentInLonLat) {
   const json& features = fc["features"];
   const std::size_t cells = p.mission.cells.size(), segments = p.mission.segments.size();
   ASSERT_GT(cells, 1u);
-  ASSERT_EQ(features.size(), 1 + cells + segments);
+  ASSERT_GT(features.size(), 1 + cells);
+  ASSERT_LT(features.size(), 1 + cells + segments) << "some consecutive pieces are merged";
 
   // The boundary's lon/lat box, from the posted feature.
   const json posted = PaperFeature()["geometry"]["coordinates"][0];
@@ -523,23 +591,10 @@ TEST(MissionToGeoJson, FieldCellsAndOneFeaturePerSegmentInLonLat) {
     EXPECT_EQ(cell["properties"]["cell"], p.mission.cells[c].number);
     EXPECT_GT(SignedAreaOf(cell["geometry"]["coordinates"][0]), 0);
   }
+  ExpectSegmentRuns(features, 1 + cells, p.mission, p.geo.projection);
   int outside = 0;
-  for (std::size_t i = 0; i < segments; ++i) {
-    const json& f = features[1 + cells + i];
-    const Segment& s = p.mission.segments[i];
-    ASSERT_EQ(f["geometry"]["type"], "LineString");
-    const json& props = f["properties"];
-    EXPECT_EQ(props["layer"], "segment");
-    EXPECT_EQ(props["index"], i);
-    EXPECT_EQ(props["type"], SegmentTypeName(s.type));
-    EXPECT_EQ(props["kind"], SegmentKindName(s.kind));
-    EXPECT_EQ(props["cell"], s.cell);
-    EXPECT_DOUBLE_EQ(props["length_m"].get<double>(), s.length_m);
-    const json& line = f["geometry"]["coordinates"];
-    if (s.kind == SegmentKind::kArc) {
-      EXPECT_GE(line.size(), static_cast<std::size_t>(std::ceil(s.length_m / 0.1)) + 1);
-    }
-    for (const json& q : line) outside += !inside(q);
+  for (std::size_t f = 1 + cells; f < features.size(); ++f) {
+    for (const json& q : features[f]["geometry"]["coordinates"]) outside += !inside(q);
   }
   EXPECT_EQ(outside, 0);
   // Back in local metres, the first segment starts where the mission does (lon/lat to 1e-7 deg
@@ -548,6 +603,50 @@ TEST(MissionToGeoJson, FieldCellsAndOneFeaturePerSegmentInLonLat) {
   ApiResult<Vec2> local = ProjectLonLat(p.geo.projection, start[0], start[1]);
   ASSERT_TRUE(local.ok());
   EXPECT_LT((*local - p.mission.segments[0].start).norm(), 0.01);
+}
+
+// The farm field (deploy/examples/farm-field.geojson, 6.9 ha with a pond and a mast): its
+// headland passes follow a curved boundary in many short pieces. None of them is a feature of
+// its own: a headland feature under 0.5 m is a whole run (a pass that short), never a piece.
+TEST(MissionToGeoJson, FarmFieldHasNoShortHeadlandPieces) {
+  std::ifstream in(std::string(FURROW_SOURCE_DIR) + "/deploy/examples/farm-field.geojson");
+  ASSERT_TRUE(in) << "deploy/examples/farm-field.geojson";
+  ApiResult<GeoField> geo = FieldFromGeoJson(json::parse(in));
+  ASSERT_TRUE(geo.ok()) << geo.error().ToString();
+  StatusOr<Mission> mission = Plan(geo->field, PlanParams{});
+  ASSERT_TRUE(mission.ok()) << mission.status().message();
+  MissionJsonOptions options;
+  options.field = &geo->field;
+  ApiResult<json> r = MissionToGeoJson(MissionToJson(*mission, options), geo->projection);
+  ASSERT_TRUE(r.ok()) << r.error().ToString();
+  const json& features = (*r)["features"];
+  const std::size_t offset = 1 + mission->cells.size();
+  ExpectSegmentRuns(features, offset, *mission, geo->projection);
+
+  const std::vector<Segment>& segments = mission->segments;
+  std::size_t headland_features = 0, short_headland_features = 0;
+  for (std::size_t f = offset; f < features.size(); ++f) {
+    const json& props = features[f]["properties"];
+    if (props["type"] != "headland") continue;
+    ++headland_features;
+    if (props["length_m"].get<double>() >= 0.5) continue;
+    ++short_headland_features;
+    const std::size_t first = props["first_index"], last = props["last_index"];
+    // A whole run: the segments either side are not headland pieces it could join.
+    if (first > 0) {
+      EXPECT_FALSE(Continues(segments[first - 1], segments[first])) << "feature " << f;
+    }
+    if (last + 1 < segments.size()) {
+      EXPECT_FALSE(Continues(segments[last], segments[last + 1])) << "feature " << f;
+    }
+  }
+  std::size_t headland_segments = 0;
+  for (const Segment& s : segments) headland_segments += s.type == SegmentType::kHeadland;
+  ASSERT_GT(headland_segments, 100u) << "the field's headland is drawn in many pieces";
+  EXPECT_LT(headland_features * 10, headland_segments) << "they are merged into passes";
+  std::cout << "farm field: " << segments.size() << " segments (" << headland_segments
+            << " headland) in " << features.size() - offset << " segment features ("
+            << headland_features << " headland, " << short_headland_features << " under 0.5 m)\n";
 }
 
 TEST(MissionToGeoJson, WithoutProjectionWritesLocalMetres) {
@@ -560,6 +659,7 @@ TEST(MissionToGeoJson, WithoutProjectionWritesLocalMetres) {
   const json& start = features[1 + p.mission.cells.size()]["geometry"]["coordinates"][0];
   EXPECT_NEAR(start[0].get<double>(), p.mission.segments[0].start.x(), 1e-4);
   EXPECT_NEAR(start[1].get<double>(), p.mission.segments[0].start.y(), 1e-4);
+  ExpectSegmentRuns(features, 1 + p.mission.cells.size(), p.mission, "");
 }
 
 TEST(MissionToGeoJson, WithoutFieldHasCellsAndSegmentsOnly) {
@@ -567,8 +667,8 @@ TEST(MissionToGeoJson, WithoutFieldHasCellsAndSegmentsOnly) {
   p.document.erase("field");
   ApiResult<json> r = MissionToGeoJson(p.document, p.geo.projection);
   ASSERT_TRUE(r.ok());
-  EXPECT_EQ((*r)["features"].size(), p.mission.cells.size() + p.mission.segments.size());
   EXPECT_EQ((*r)["features"][0]["properties"]["layer"], "cell");
+  ExpectSegmentRuns((*r)["features"], p.mission.cells.size(), p.mission, p.geo.projection);
 }
 
 TEST(MissionToGeoJson, BadInputIsAnError) {

@@ -145,8 +145,24 @@ TEST_F(MissionsApiTest, MissionAsGeoJsonIsInLonLatForAGeoJsonField) {
     EXPECT_NEAR(first[0].get<double>(), 11.0, 0.001) << feature.dump().substr(0, 200);
     EXPECT_NEAR(first[1].get<double>(), 48.0, 0.001);
   }
-  // Each representation has its own ETag.
+  // The segment features are runs that cover the document's segments in order, fewer features
+  // than segments (a turn's arcs are one run).
   ClientResponse plain = Call("GET", target, viewer_);
+  const json document = Json(plain);
+  const json& segments = document["segments"];
+  std::size_t next = 0, runs = 0;
+  for (const json& feature : collection["features"]) {
+    const json& props = feature["properties"];
+    if (props["layer"] != "segment") continue;
+    ++runs;
+    EXPECT_EQ(props["first_index"], next);
+    EXPECT_EQ(props["segments"].get<std::size_t>(),
+              props["last_index"].get<std::size_t>() - next + 1);
+    next = props["last_index"].get<std::size_t>() + 1;
+  }
+  EXPECT_EQ(next, segments.size());
+  EXPECT_LT(runs, segments.size());
+  // Each representation has its own ETag.
   EXPECT_NE(plain.Header("ETag"), geo.Header("ETag"));
   EXPECT_EQ(Call("GET", target, viewer_, "",
                  {{"Accept", "application/geo+json"}, {"If-None-Match", geo.Header("ETag")}})

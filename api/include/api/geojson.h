@@ -71,8 +71,13 @@ std::vector<GeoWarning> FieldGeoJsonWarnings(const nlohmann::json& feature);
 //  - the field, when the document has `field`: a Polygon, boundary then obstacles, properties
 //    {"layer": "field", "name"};
 //  - each cell: a Polygon, properties {"layer": "cell", "cell", "area_m2"};
-//  - each segment in driving order: a LineString (arcs sampled every at most 0.1 m), properties
-//    {"layer": "segment", "index", "type", "kind", "cell", "length_m"}.
+//  - the segments in driving order as LineStrings, one per run: consecutive segments of the same
+//    type, kind and cell, each starting where the one before ends (a headland pass of many short
+//    pieces, a turn's arcs), make one feature; properties {"layer": "segment", "type", "kind",
+//    "cell", "first_index", "last_index" (the run's segments, indices into the document's
+//    `segments`), "segments" (how many), "length_m" (their summed length)}. Its line is the
+//    run's segments' points in order (a line's two ends; an arc sampled every at most 0.1 m),
+//    each joint once. The runs cover every segment once, in order.
 // Rings are closed and oriented as RFC 7946 asks (outer counter-clockwise, holes clockwise).
 // With a projection the coordinates are [lon, lat] rounded to 1e-7 degrees, and the collection
 // has "projection" and "crs_note": "WGS 84 longitude/latitude (RFC 7946)". With projection ""
