@@ -51,6 +51,10 @@ find_package(OpenSSL REQUIRED)
 find_package(PROJ REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED CONFIG)
+# The ISOXML export zips TASKDATA/TASKDATA.XML. Through pkg-config: Debian 12's libzip CMake
+# package refuses to load without the zipcmp, zipmerge and ziptool programs.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip>=1.7)
 
 add_subdirectory(engine)
 add_subdirectory(storage)

@@ -19,6 +19,12 @@ else
   echo "run-tests: no npm, no /usr/bin/chromium or Node.js < 20; the web_dashboard test is" \
     "skipped" >&2
 fi
+# The isoxml package (pinned in tests/formats/package-lock.json) reads the ISOXML export back.
+if command -v npm >/dev/null 2>&1; then
+  npm ci --prefix tests/formats --no-audit --no-fund
+else
+  echo "run-tests: no npm; the ISOXML export's read-back by the isoxml package is skipped" >&2
+fi
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build_dir" -j"$(nproc)"
 ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)"

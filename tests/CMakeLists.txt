@@ -15,7 +15,8 @@ file(GLOB_RECURSE FURROW_API_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 if(FURROW_API_TESTS)
   add_executable(api_tests ${FURROW_API_TESTS})
   target_include_directories(api_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(api_tests PRIVATE furrow_api GTest::gtest_main)
+  # libzip: the ISOXML export test reads its archive back.
+  target_link_libraries(api_tests PRIVATE furrow_api PkgConfig::LIBZIP GTest::gtest_main)
   target_compile_definitions(api_tests PRIVATE
     FURROW_CLI="$<TARGET_FILE:furrow>"
     FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -52,6 +53,11 @@ if(FURROW_SERVER_TESTS)
   find_program(FURROW_PYTHON_PROGRAM python3 REQUIRED)
   target_compile_definitions(server_tests PRIVATE FURROW_OPENSSL="${FURROW_OPENSSL_PROGRAM}"
     FURROW_CURL="${FURROW_CURL_PROGRAM}" FURROW_PYTHON="${FURROW_PYTHON_PROGRAM}")
+  # The exports are read back by independent parsers in Node.js (tests/formats, installed by
+  # `npm ci --prefix tests/formats` in deploy/run-tests.sh; without them those tests skip).
+  find_program(FURROW_NODE node)
+  target_compile_definitions(server_tests PRIVATE FURROW_NODE="${FURROW_NODE}"
+    FURROW_FORMATS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/formats")
   gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server)
 endif()
 

@@ -1,10 +1,12 @@
-// The /v1/missions routes: plan and store, list, read (JSON, GeoJSON, CSV), telemetry, report.
+// The /v1/missions routes: plan and store, list, read (JSON, GeoJSON, CSV), ISOXML export,
+// telemetry, report.
 #include <climits>
 #include <sstream>
 
 #include "api/codec.h"
 #include "api/downsample.h"
 #include "api/geojson.h"
+#include "api/isoxml_export.h"
 #include "engine/metrics.h"
 #include "engine/planner.h"
 #include "routes.h"
@@ -17,6 +19,8 @@ using nlohmann::json;
 constexpr char kJson[] = "application/json";
 constexpr char kGeoJson[] = "application/geo+json";
 constexpr char kCsv[] = "text/csv";
+constexpr char kZip[] = "application/zip";
+constexpr char kXml[] = "application/xml";
 
 // The envelope's members followed by the planner document's, without re-parsing the (large)
 // document: both are JSON objects, so "{a}" + "{b}" becomes "{a,b}".
@@ -218,6 +222,47 @@ HttpResponse GetMission(const ServiceContext& context, const RoutedRequest& requ
   return response;
 }
 
+// ISOXML TASKDATA of a mission on a geo-referenced field: a zip of TASKDATA/TASKDATA.XML (the
+// default, what a terminal loads from a USB stick), or the bare TASKDATA.XML.
+HttpResponse GetMissionTaskData(const ServiceContext& context, const RoutedRequest& request) {
+  static const std::vector<std::string> media = {kZip, kXml};
+  std::optional<std::string> chosen = Negotiate(request.http, media);
+  if (!chosen) {
+    return ProblemResponse(406, "ISOXML TASKDATA is served as application/zip or application/xml",
+                           request.http.target);
+  }
+  HttpResponse problem;
+  std::optional<storage::MissionRecord> record = ReadMission(context, request, &problem);
+  if (!record) return problem;
+  const std::string etag = record->etag + (*chosen == kZip ? "-isoxml-zip" : "-isoxml-xml");
+  if (auto not_modified = NotModified(request, etag)) return *not_modified;
+  StatusOr<storage::FieldRecord> field = context.store().GetField(record->field_id);
+  if (!field.ok()) return StoreProblem(field.status(), request);
+  if (field->projection.empty()) {
+    return ProblemResponse(409,
+                           "mission " + std::to_string(record->id) + " is on field " +
+                               std::to_string(field->id) +
+                               ", posted in local metres without a geo-reference, and ISOXML "
+                               "positions are WGS 84 latitude and longitude: post the field as "
+                               "a GeoJSON Feature (longitude, latitude) and plan on it",
+                           request.http.target);
+  }
+  ApiResult<std::string> xml = MissionTaskDataXml(json::parse(record->document), field->projection);
+  if (!xml.ok()) return ProblemResponse(500, xml.error().detail, request.http.target);
+  const std::string name = "mission-" + std::to_string(record->id) + "-taskdata";
+  HttpResponse response;
+  if (*chosen == kZip) {
+    ApiResult<std::string> zip = TaskDataZip(*xml, record->created_unix_ms / 1000);
+    if (!zip.ok()) return ProblemResponse(500, zip.error().detail, request.http.target);
+    response = JsonResponse(200, std::move(*zip), kZip);
+    response.SetHeader("Content-Disposition", "attachment; filename=\"" + name + ".zip\"");
+  } else {
+    response = JsonResponse(200, std::move(*xml), "application/xml; charset=utf-8");
+  }
+  SetETag(&response, etag);
+  return response;
+}
+
 json TelemetryRowToJson(const storage::TelemetryRow& row) {
   return {{"seq", row.seq},
           {"t_s", row.t_s},
@@ -389,6 +434,18 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                      {},
                      [context](const RoutedRequest& r) { return GetMission(context, r); },
                      RendersMission});
+  routes->push_back({"GET",
+                     "/v1/missions/{id}/isoxml",
+                     Role::kViewer,
+                     "The mission as ISOXML TASKDATA for a tractor terminal: the field's "
+                     "boundary and obstacles and the rows as AB guidance lines, zipped as "
+                     "TASKDATA/TASKDATA.XML (or Accept: application/xml for the bare file)",
+                     {200, 304, 401, 403, 404, 406, 409, 429, 503},
+                     "",
+                     "",
+                     {},
+                     [context](const RoutedRequest& r) { return GetMissionTaskData(context, r); },
+                     AlwaysHeavy});
   routes->push_back(
       {"GET",
        "/v1/missions/{id}/telemetry",

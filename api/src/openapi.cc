@@ -169,6 +169,9 @@ json Operation(const Route& route) {
       response["content"] = {{"application/problem+json", {{"schema", Ref("Problem")}}}};
     } else if (status / 100 == 2 && !route.response_schema.empty()) {
       response["content"] = {{"application/json", {{"schema", Ref(route.response_schema)}}}};
+    } else if (status == 200 && route.path == "/v1/missions/{id}/isoxml") {
+      const json bytes = {{"schema", {{"type", "string"}, {"format", "binary"}}}};
+      response["content"] = {{"application/zip", bytes}, {"application/xml", bytes}};
     } else if (status == 200 && route.path == "/metrics") {
       response["content"] = {{"text/plain", {{"schema", {{"type", "string"}}}}}};
     } else if (status == 200 && route.path.size() > 7 &&
