@@ -126,10 +126,16 @@ std::string Degrees(double value) {
   return text;
 }
 
-// Point types (ISO 11783-10 PNT A).
+// ISO 11783-10 codes: PLN A, LSG A, PNT A, GPN C and E.
+constexpr char kPolygonBoundary[] = "1";
+constexpr char kPolygonObstacle[] = "6";
+constexpr char kLineExterior[] = "1";
+constexpr char kLineGuidance[] = "5";
 constexpr char kPointOther[] = "2";
 constexpr char kPointGuidanceA[] = "6";
 constexpr char kPointGuidanceB[] = "7";
+constexpr char kPatternAb[] = "1";
+constexpr char kPropagationNone[] = "4";
 
 class TaskDataBuilder {
  public:
@@ -151,7 +157,7 @@ class TaskDataBuilder {
     } else {
       xml_.Open("PLN", {{"A", type}, {"B", Designator(designator)}});
     }
-    xml_.Open("LSG", {{"A", "1"}});
+    xml_.Open("LSG", {{"A", kLineExterior}});
     for (std::size_t k = 0; k <= ring.size(); ++k) {
       ApiResult<bool> point = Point(ring[k % ring.size()], kPointOther);
       if (!point.ok()) return point;
@@ -179,9 +185,9 @@ class TaskDataBuilder {
       for (std::size_t r = 0; r < rows.size(); ++r) {
         xml_.Open("GPN", {{"A", "GPN" + std::to_string(++pattern_id)},
                           {"B", Designator(cell + " row " + std::to_string(r + 1))},
-                          {"C", "1"},
-                          {"E", "4"}});
-        xml_.Open("LSG", {{"A", "5"}});
+                          {"C", kPatternAb},
+                          {"E", kPropagationNone}});
+        xml_.Open("LSG", {{"A", kLineGuidance}});
         if (ApiResult<bool> a = Point(rows[r]->start, kPointGuidanceA); !a.ok()) return a;
         if (ApiResult<bool> b = Point(rows[r]->end, kPointGuidanceB); !b.ok()) return b;
         xml_.Close();
@@ -244,11 +250,12 @@ ApiResult<std::string> MissionTaskDataXmlImpl(const json& document, std::string_
                    {"D", std::to_string(static_cast<long long>(std::llround(area_m2)))},
                    {"E", "CTR1"},
                    {"F", "FRM1"}});
-  if (ApiResult<bool> b = builder.Polygon("1", "", field->boundary); !b.ok()) return b.error();
+  if (ApiResult<bool> b = builder.Polygon(kPolygonBoundary, "", field->boundary); !b.ok())
+    return b.error();
   for (std::size_t i = 0; i < field->obstacles.size(); ++i) {
     if (field->obstacles[i].empty()) continue;
     ApiResult<bool> o =
-        builder.Polygon("6", "obstacle " + std::to_string(i + 1), field->obstacles[i]);
+        builder.Polygon(kPolygonObstacle, "obstacle " + std::to_string(i + 1), field->obstacles[i]);
     if (!o.ok()) return o.error();
   }
   if (ApiResult<bool> g = builder.Guidance(mission->segments); !g.ok()) return g.error();
