@@ -605,7 +605,7 @@ TEST(MissionToGeoJson, FieldCellsAndOneFeaturePerRunInLonLat) {
   EXPECT_LT((*local - p.mission.segments[0].start).norm(), 0.01);
 }
 
-// The farm field (deploy/examples/farm-field.geojson, 6.9 ha with a pond and a mast): its
+// The farm field (deploy/examples/farm-field.geojson, 7.5 ha free of a pond and a mast): its
 // headland passes follow a curved boundary in many short pieces. None of them is a feature of
 // its own: a headland feature under 0.5 m is a whole run (a pass that short), never a piece.
 TEST(MissionToGeoJson, FarmFieldHasNoShortHeadlandPieces) {
