@@ -100,13 +100,17 @@ TEST_F(IsoxmlExportApiTest, FarmFieldTaskDataLoadsInTheIsoxmlParser) {
 }
 
 TEST_F(IsoxmlExportApiTest, BareTaskDataXmlOnRequestWithItsOwnETag) {
-  PlanFarmField();
+  ClientResponse field = Call("POST", "/v1/fields", operator_, GeoFieldFeature().dump());
+  ASSERT_EQ(field.status, 201) << field.body;
+  target_ =
+      "/v1/missions/" + std::to_string(CreateMission(Json(field)["id"].get<int64_t>())) + "/isoxml";
   ClientResponse xml = Call("GET", target_, viewer_, "", {{"Accept", "application/xml"}});
   ASSERT_EQ(xml.status, 200) << xml.body.substr(0, 300);
   EXPECT_EQ(xml.Header("Content-Type"), "application/xml; charset=utf-8");
   EXPECT_EQ(xml.body.rfind("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ISO11783_TaskData", 0),
             0u);
-  EXPECT_NE(xml.body.find("<PFD A=\"PFD1\" C=\"Feld 12 am Moosgraben\""), std::string::npos);
+  EXPECT_NE(xml.body.find("<PFD A=\"PFD1\" C=\"geo-field\""), std::string::npos);
+  EXPECT_NE(xml.body.find("<PLN A=\"6\" B=\"obstacle 1\">"), std::string::npos);
   EXPECT_NE(xml.body.find("<GGP A=\"GGP1\""), std::string::npos);
   EXPECT_NE(xml.body.find("<GPN A=\"GPN1\""), std::string::npos);
 
