@@ -12,6 +12,7 @@
 
 #include "api/codec.h"
 #include "api/geojson.h"
+#include "api/isoxml_export.h"
 #include "engine/planner.h"
 #include "fuzz/fuzz_check.h"
 
@@ -58,6 +59,12 @@ void CheckMissionDocument(const nlohmann::json& document) {
   api::ApiResult<nlohmann::json> local = api::MissionToGeoJson(document, "");
   Check(local.ok(), "MissionToGeoJson fails on a document MissionFromJson accepts: " +
                         (local.ok() ? "" : local.error().ToString()));
+  std::size_t covered = 0;
+  for (const nlohmann::json& feature : (*local)["features"]) {
+    const nlohmann::json& properties = feature["properties"];
+    if (properties["layer"] == "segment") covered += properties["segments"].get<std::size_t>();
+  }
+  Check(covered == mission->segments.size(), "MissionToGeoJson's runs miss segments");
   Check(!api::MissionPathCsv(document, "").empty(), "MissionPathCsv is empty on a valid document");
   // Far-away local coordinates may fall outside the UTM region: an error is fine, a crash not.
   if (api::ApiResult<nlohmann::json> wgs84 = api::MissionToGeoJson(document, kProjection);
@@ -65,6 +72,10 @@ void CheckMissionDocument(const nlohmann::json& document) {
     CheckApiError(wgs84.error(), "MissionToGeoJson");
   }
   (void)api::MissionPathCsv(document, kProjection);
+  if (api::ApiResult<std::string> taskdata = api::MissionTaskDataXml(document, kProjection);
+      !taskdata.ok()) {
+    CheckApiError(taskdata.error(), "MissionTaskDataXml");
+  }
 }
 
 }  // namespace
