@@ -1,10 +1,13 @@
 // Helpers shared by the resource handlers: bodies, ids, pagination, ETags, negotiation.
 #include <strings.h>
 
+#include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <ctime>
 
 #include "api/codec.h"
+#include "api/geojson.h"
 #include "routes.h"
 #include "storage/errors.h"
 
@@ -71,31 +74,41 @@ HttpResponse InvalidProblem(const ApiError& error, const RoutedRequest& request)
   return ProblemResponse(422, error.detail, request.http.target, error.pointer);
 }
 
+std::optional<std::string> RequireMediaType(const RoutedRequest& request,
+                                            const std::vector<std::string>& allowed,
+                                            HttpResponse* problem) {
+  std::string type = MediaType(request.http.Header("content-type"));
+  if (std::find(allowed.begin(), allowed.end(), type) != allowed.end()) return type;
+  std::string list, header;
+  for (std::size_t i = 0; i < allowed.size(); ++i) {
+    const bool last = i + 1 == allowed.size();
+    list += (i == 0 ? "" : last ? " or " : ", ") + allowed[i];
+    header += (i == 0 ? "" : ", ") + allowed[i];
+  }
+  *problem = ProblemResponse(415,
+                             (type.empty() ? std::string("the request has no Content-Type")
+                                           : "Content-Type " + type + " is not accepted") +
+                                 "; send " + list,
+                             request.http.target);
+  problem->SetHeader("Accept-Post", header);
+  return std::nullopt;
+}
+
 std::optional<nlohmann::json> ReadJsonBody(const RoutedRequest& request,
                                            const std::vector<std::string>& allowed,
                                            HttpResponse* problem) {
-  const std::string type = MediaType(request.http.Header("content-type"));
-  bool accepted = false;
-  for (const std::string& media : allowed) accepted = accepted || media == type;
-  if (!accepted) {
-    std::string list;
-    for (const std::string& media : allowed) list += (list.empty() ? "" : " or ") + media;
-    *problem = ProblemResponse(415,
-                               (type.empty() ? std::string("the request has no Content-Type")
-                                             : "Content-Type " + type + " is not accepted") +
-                                   "; send " + list,
-                               request.http.target);
-    problem->SetHeader("Accept-Post", allowed.front());
-    return std::nullopt;
-  }
+  if (!RequireMediaType(request, allowed, problem)) return std::nullopt;
   ApiResult<nlohmann::json> json = ParseJson(request.http.body);
   if (!json.ok()) {
-    *problem = IsJsonSyntaxError(json.error())
-                   ? ProblemResponse(400, json.error().detail, request.http.target)
-                   : InvalidProblem(json.error(), request);
+    *problem = BodyProblem(json.error(), request);
     return std::nullopt;
   }
   return std::move(json).value();
+}
+
+HttpResponse BodyProblem(const ApiError& error, const RoutedRequest& request) {
+  return IsJsonSyntaxError(error) ? ProblemResponse(400, error.detail, request.http.target)
+                                  : InvalidProblem(error, request);
 }
 
 std::optional<int64_t> PathId(const RoutedRequest& request, HttpResponse* problem) {
@@ -214,6 +227,24 @@ std::optional<std::string> Negotiate(const HttpRequest& request,
   return std::nullopt;
 }
 
+StatusOr<std::string> MissionProjection(const ServiceContext& context, int64_t mission_id) {
+  StatusOr<storage::MissionRecord> mission = context.store().GetMission(mission_id);
+  if (!mission.ok()) return mission.status();
+  StatusOr<storage::FieldRecord> field = context.store().GetField(mission->field_id);
+  if (!field.ok()) return field.status();
+  return field->projection;
+}
+
+std::optional<std::pair<double, double>> RoundedLonLat(std::string_view projection, double x_m,
+                                                       double y_m) {
+  if (projection.empty()) return std::nullopt;
+  ApiResult<std::pair<double, double>> lon_lat = UnprojectToLonLat(projection, Vec2(x_m, y_m));
+  if (!lon_lat.ok()) return std::nullopt;
+  const double scale = std::pow(10.0, kLonLatDecimals);
+  return std::make_pair(std::round(lon_lat->first * scale) / scale,
+                        std::round(lon_lat->second * scale) / scale);
+}
+
 std::string IsoTime(int64_t unix_ms) {
   const std::time_t seconds = static_cast<std::time_t>(unix_ms / 1000);
   std::tm utc{};
@@ -237,8 +268,18 @@ bool ReadIdempotencyClaim(const RoutedRequest& request,
         ProblemResponse(400, "Idempotency-Key must be 1 to 200 characters", request.http.target);
     return false;
   }
+  // The query is part of the request (POST /v1/fields?feature=North): a key reused with another
+  // query is a different request. Without one the hash is the body's alone, as it always was.
+  std::string hash = Sha256Hex(request.http.body);
+  if (!request.query.empty()) {
+    std::string query;  // each key and value length-prefixed, in key order: unambiguous
+    for (const auto& [key, value] : request.query) {
+      query += std::to_string(key.size()) + ":" + key + std::to_string(value.size()) + ":" + value;
+    }
+    hash += Sha256Hex(query);
+  }
   *claim = storage::IdempotencyClaim{request.http.method + " " + request.path, it->second,
-                                     Sha256Hex(request.http.body)};
+                                     std::move(hash)};
   return true;
 }
 
@@ -251,10 +292,10 @@ HttpResponse IdempotentCreate(const ServiceContext& context, const RoutedRequest
   if (!ReadIdempotencyClaim(request, &claim, &problem)) return problem;
   auto replay = [&](const storage::InsertOutcome& stored) {
     if (stored.stored_request_hash != claim->request_hash) {
-      return ProblemResponse(
-          422,
-          "Idempotency-Key \"" + claim->key + "\" was already used with a different request body",
-          request.http.target);
+      return ProblemResponse(422,
+                             "Idempotency-Key \"" + claim->key +
+                                 "\" was already used with a different request body or query",
+                             request.http.target);
     }
     HttpResponse response = respond(stored.id);
     if (response.status == 201) response.SetHeader("Idempotent-Replayed", "true");

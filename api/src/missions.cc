@@ -1,10 +1,13 @@
-// The /v1/missions routes: plan and store, list, read (JSON, GeoJSON, CSV), telemetry, report.
+// The /v1/missions routes: plan and store, list, read (JSON, GeoJSON, CSV), ISOXML export,
+// telemetry, report.
 #include <climits>
+#include <cstdio>
 #include <sstream>
 
 #include "api/codec.h"
 #include "api/downsample.h"
 #include "api/geojson.h"
+#include "api/isoxml_export.h"
 #include "engine/metrics.h"
 #include "engine/planner.h"
 #include "routes.h"
@@ -17,6 +20,8 @@ using nlohmann::json;
 constexpr char kJson[] = "application/json";
 constexpr char kGeoJson[] = "application/geo+json";
 constexpr char kCsv[] = "text/csv";
+constexpr char kZip[] = "application/zip";
+constexpr char kXml[] = "application/xml";
 
 // The envelope's members followed by the planner document's, without re-parsing the (large)
 // document: both are JSON objects, so "{a}" + "{b}" becomes "{a,b}".
@@ -218,6 +223,47 @@ HttpResponse GetMission(const ServiceContext& context, const RoutedRequest& requ
   return response;
 }
 
+// ISOXML TASKDATA of a mission on a geo-referenced field: a zip of TASKDATA/TASKDATA.XML (the
+// default, what a terminal loads from a USB stick), or the bare TASKDATA.XML.
+HttpResponse GetMissionTaskData(const ServiceContext& context, const RoutedRequest& request) {
+  static const std::vector<std::string> media = {kZip, kXml};
+  std::optional<std::string> chosen = Negotiate(request.http, media);
+  if (!chosen) {
+    return ProblemResponse(406, "ISOXML TASKDATA is served as application/zip or application/xml",
+                           request.http.target);
+  }
+  HttpResponse problem;
+  std::optional<storage::MissionRecord> record = ReadMission(context, request, &problem);
+  if (!record) return problem;
+  const std::string etag = record->etag + (*chosen == kZip ? "-isoxml-zip" : "-isoxml-xml");
+  if (auto not_modified = NotModified(request, etag)) return *not_modified;
+  StatusOr<storage::FieldRecord> field = context.store().GetField(record->field_id);
+  if (!field.ok()) return StoreProblem(field.status(), request);
+  if (field->projection.empty()) {
+    return ProblemResponse(409,
+                           "mission " + std::to_string(record->id) + " is on field " +
+                               std::to_string(field->id) +
+                               ", posted in local metres without a geo-reference, and ISOXML "
+                               "positions are WGS 84 latitude and longitude: post the field as "
+                               "a GeoJSON Feature (longitude, latitude) and plan on it",
+                           request.http.target);
+  }
+  ApiResult<std::string> xml = MissionTaskDataXml(json::parse(record->document), field->projection);
+  if (!xml.ok()) return ProblemResponse(500, xml.error().detail, request.http.target);
+  const std::string name = "mission-" + std::to_string(record->id) + "-taskdata";
+  HttpResponse response;
+  if (*chosen == kZip) {
+    ApiResult<std::string> zip = TaskDataZip(*xml, record->created_unix_ms / 1000);
+    if (!zip.ok()) return ProblemResponse(500, zip.error().detail, request.http.target);
+    response = JsonResponse(200, std::move(*zip), kZip);
+    response.SetHeader("Content-Disposition", "attachment; filename=\"" + name + ".zip\"");
+  } else {
+    response = JsonResponse(200, std::move(*xml), "application/xml; charset=utf-8");
+  }
+  SetETag(&response, etag);
+  return response;
+}
+
 json TelemetryRowToJson(const storage::TelemetryRow& row) {
   return {{"seq", row.seq},
           {"t_s", row.t_s},
@@ -230,14 +276,29 @@ json TelemetryRowToJson(const storage::TelemetryRow& row) {
           {"segment", row.segment}};
 }
 
-std::string TelemetryCsv(const std::vector<storage::TelemetryRow>& rows) {
+// The telemetry as CSV; with a projection (a geo-referenced field) each row also has the
+// position's lon and lat, like the mission's path CSV.
+std::string TelemetryCsv(const std::vector<storage::TelemetryRow>& rows,
+                         std::string_view projection) {
   std::ostringstream out;
   out.precision(10);
-  out << "seq,t_s,x_m,y_m,heading_rad,speed_mps,lateral_error_m,heading_error_rad,segment\n";
+  out << "seq,t_s,x_m,y_m,heading_rad,speed_mps,lateral_error_m,heading_error_rad,segment"
+      << (projection.empty() ? "\n" : ",lon,lat\n");
+  char lon_lat[64];
   for (const storage::TelemetryRow& row : rows) {
     out << row.seq << ',' << row.t_s << ',' << row.x_m << ',' << row.y_m << ',' << row.heading_rad
         << ',' << row.speed_mps << ',' << row.lateral_error_m << ',' << row.heading_error_rad << ','
-        << row.segment << '\n';
+        << row.segment;
+    if (!projection.empty()) {
+      // A position that does not project (far outside the frame) leaves both cells empty.
+      std::optional<std::pair<double, double>> ll = RoundedLonLat(projection, row.x_m, row.y_m);
+      if (ll) {
+        std::snprintf(lon_lat, sizeof lon_lat, ",%.*f,%.*f", kLonLatDecimals, ll->first,
+                      kLonLatDecimals, ll->second);
+      }
+      out << (ll ? lon_lat : ",,");
+    }
+    out << '\n';
   }
   return out.str();
 }
@@ -306,7 +367,11 @@ HttpResponse GetTelemetry(const ServiceContext& context, const RoutedRequest& re
       full ? std::optional<int64_t>(rows->back().seq) : std::nullopt;
   const std::size_t read_count = rows->size();
   if (points) *rows = DownsampleLttb(std::move(*rows), static_cast<std::size_t>(*points));
-  if (*media == kCsv) return JsonResponse(200, TelemetryCsv(*rows), "text/csv; charset=utf-8");
+  if (*media == kCsv) {
+    StatusOr<std::string> projection = MissionProjection(context, *id);
+    if (!projection.ok()) return StoreProblem(projection.status(), request);
+    return JsonResponse(200, TelemetryCsv(*rows, *projection), "text/csv; charset=utf-8");
+  }
   json samples = json::array();
   for (const storage::TelemetryRow& row : *rows) samples.push_back(TelemetryRowToJson(row));
   json out = {{"mission_id", *id},
@@ -393,6 +458,21 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                       {kCsv, "",
                        "the sampled path: header i,x_m,y_m,speed_mps,segment_type (and lon,lat "
                        "for a field posted as GeoJSON), one row per sample"}}});
+  routes->push_back(
+      {"GET",
+       "/v1/missions/{id}/isoxml",
+       Role::kViewer,
+       "The mission as ISOXML TASKDATA for a tractor terminal: the field's "
+       "boundary and obstacles and the rows as AB guidance lines, zipped as "
+       "TASKDATA/TASKDATA.XML (or Accept: application/xml for the bare file)",
+       {200, 304, 401, 403, 404, 406, 409, 429, 503},
+       "",
+       "",
+       {},
+       [context](const RoutedRequest& r) { return GetMissionTaskData(context, r); },
+       AlwaysHeavy,
+       {{"application/zip", "", "a zip holding TASKDATA/TASKDATA.XML (ISO 11783-10 version 4.3)"},
+        {"application/xml", "", "the TASKDATA.XML file alone"}}});
   routes->push_back(
       {"GET",
        "/v1/missions/{id}/telemetry",

@@ -40,11 +40,18 @@ constexpr const char* kSchemas = R"json({
     "properties": {"type": {"type": "string", "enum": ["Feature"]},
       "properties": {"type": ["object", "null"], "properties": {"name": {"type": "string"}}},
       "geometry": {"type": "object", "required": ["type", "coordinates"],
-        "properties": {"type": {"type": "string", "enum": ["Polygon"]},
+        "properties": {"type": {"type": "string", "enum": ["Polygon", "MultiPolygon"]},
         "coordinates": {"type": "array", "items": {"type": "array",
           "items": {"type": "array", "items": {"type": "number"}}}}}}}},
+  "GeoJsonFieldCollection": {"type": "object", "required": ["type", "features"],
+    "description": "RFC 7946 FeatureCollection: its Polygon features, and each polygon of its MultiPolygon features, are the candidates ?feature= chooses from",
+    "properties": {"type": {"type": "string", "enum": ["FeatureCollection"]},
+      "features": {"type": "array", "items": {"type": "object"}}}},
+  "GeoJsonFieldInput": {"oneOf": [{"$ref": "#/components/schemas/GeoJsonFieldFeature"},
+    {"$ref": "#/components/schemas/GeoJsonFieldCollection"}]},
   "FieldInput": {"oneOf": [{"$ref": "#/components/schemas/NativeField"},
-    {"$ref": "#/components/schemas/GeoJsonFieldFeature"}]},
+    {"$ref": "#/components/schemas/GeoJsonFieldFeature"},
+    {"$ref": "#/components/schemas/GeoJsonFieldCollection"}]},
   "Field": {"type": "object", "required": ["id", "name", "created_at", "source", "field"],
     "properties": {"id": {"type": "integer"}, "name": {"type": "string"},
     "created_at": {"type": "string", "format": "date-time"},
@@ -56,6 +63,10 @@ constexpr const char* kSchemas = R"json({
     "warnings": {"type": "array", "description": "GeoJSON fields: what to check although the field was accepted (a clockwise boundary: lat/lon swapped?)",
       "items": {"type": "object", "required": ["pointer", "detail"],
         "properties": {"pointer": {"type": "string"}, "detail": {"type": "string"}}}}}},
+  "FieldBatch": {"type": "object", "required": ["fields"], "properties": {
+    "fields": {"type": "array", "items": {"$ref": "#/components/schemas/Field"}}}},
+  "FieldCreated": {"anyOf": [{"$ref": "#/components/schemas/Field"},
+    {"$ref": "#/components/schemas/FieldBatch"}], "description": "a Field, or with ?all=true a FieldBatch"},
   "FieldList": {"type": "object", "required": ["fields", "next_page_token"], "properties": {
     "fields": {"type": "array", "items": {"$ref": "#/components/schemas/Field"}},
     "next_page_token": {"type": ["string", "null"]}}},
@@ -189,7 +200,9 @@ constexpr const char* kSchemas = R"json({
     "progress": {"type": "number", "minimum": 0, "maximum": 1},
     "pose": {"type": "object", "required": ["x_m", "y_m", "heading_rad"],
       "properties": {"x_m": {"type": "number"},
-      "y_m": {"type": "number"}, "heading_rad": {"type": "number"}}},
+      "y_m": {"type": "number"}, "heading_rad": {"type": "number"},
+      "lon": {"type": "number", "description": "WGS84, when the mission's field is geo-referenced"},
+      "lat": {"type": "number", "description": "WGS84, when the mission's field is geo-referenced"}}},
     "speed_mps": {"type": "number"},
     "certificate": {"type": "object", "required": ["not_after"],
       "description": "with DDS Security: the robot's certificate",
@@ -296,11 +309,13 @@ json Operation(const Route& route) {
     parameters.push_back(parameter);
   }
   for (const std::string& name : route.query_params) {
-    const bool is_text = name == "status" || name == "page_token" || name == "downsample";
-    parameters.push_back({{"name", name},
-                          {"in", "query"},
-                          {"required", false},
-                          {"schema", {{"type", is_text ? "string" : "integer"}}}});
+    const bool is_text =
+        name == "status" || name == "page_token" || name == "downsample" || name == "feature";
+    parameters.push_back(
+        {{"name", name},
+         {"in", "query"},
+         {"required", false},
+         {"schema", {{"type", name == "all" ? "boolean" : is_text ? "string" : "integer"}}}});
   }
   if (route.method == "POST") {
     parameters.push_back({{"name", "Idempotency-Key"},
@@ -312,7 +327,7 @@ json Operation(const Route& route) {
   if (!route.request_schema.empty()) {
     json content = {{"application/json", {{"schema", Ref(route.request_schema)}}}};
     if (route.request_schema == "FieldInput") {
-      content["application/geo+json"] = {{"schema", Ref("GeoJsonFieldFeature")}};
+      content["application/geo+json"] = {{"schema", Ref("GeoJsonFieldInput")}};
     }
     operation["requestBody"] = {{"required", true}, {"content", content}};
   }
@@ -323,11 +338,6 @@ json Operation(const Route& route) {
       response["content"] = {{"application/problem+json", {{"schema", Ref("Problem")}}}};
     } else if (status / 100 == 2 && (!route.response_schema.empty() || !route.media.empty())) {
       response["content"] = SuccessContent(route);
-    } else if (status == 200 && route.path == "/metrics") {
-      response["content"] = {{"text/plain", {{"schema", {{"type", "string"}}}}}};
-    } else if (status == 200 && route.path.size() > 7 &&
-               route.path.compare(route.path.size() - 7, 7, "/events") == 0) {
-      response["content"] = {{"text/event-stream", {{"schema", {{"type", "string"}}}}}};
     }
     AddErrorMedia(route, status, &response);
     responses[std::to_string(status)] = response;
