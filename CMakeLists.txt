@@ -49,6 +49,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(PROJ REQUIRED CONFIG)
+find_package(GDAL 3.6 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED CONFIG)
 

@@ -15,7 +15,8 @@ file(GLOB_RECURSE FURROW_API_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 if(FURROW_API_TESTS)
   add_executable(api_tests ${FURROW_API_TESTS})
   target_include_directories(api_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(api_tests PRIVATE furrow_api GTest::gtest_main)
+  # GDAL writes the field files the import tests read (support/field_file_writer.h).
+  target_link_libraries(api_tests PRIVATE furrow_api GDAL::GDAL GTest::gtest_main)
   target_compile_definitions(api_tests PRIVATE
     FURROW_CLI="$<TARGET_FILE:furrow>"
     FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -38,8 +39,9 @@ if(FURROW_SERVER_TESTS)
   file(GLOB FURROW_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cc)
   add_executable(server_tests ${FURROW_SERVER_TESTS} ${FURROW_TEST_SUPPORT})
   target_include_directories(server_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # GDAL writes the field files the import tests post (support/field_file_writer.h).
   target_link_libraries(server_tests PRIVATE furrow_server furrow_api furrow_storage
-    GTest::gtest_main Threads::Threads)
+    GDAL::GDAL GTest::gtest_main Threads::Threads)
   # The fleet integration tests also run furrow-agent processes.
   target_compile_definitions(server_tests PRIVATE
     FURROWD="$<TARGET_FILE:furrowd>"

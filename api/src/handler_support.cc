@@ -71,10 +71,14 @@ HttpResponse InvalidProblem(const ApiError& error, const RoutedRequest& request)
   return ProblemResponse(422, error.detail, request.http.target, error.pointer);
 }
 
+std::string RequestMediaType(const RoutedRequest& request) {
+  return MediaType(request.http.Header("content-type"));
+}
+
 std::optional<nlohmann::json> ReadJsonBody(const RoutedRequest& request,
                                            const std::vector<std::string>& allowed,
                                            HttpResponse* problem) {
-  const std::string type = MediaType(request.http.Header("content-type"));
+  const std::string type = RequestMediaType(request);
   bool accepted = false;
   for (const std::string& media : allowed) accepted = accepted || media == type;
   if (!accepted) {

@@ -34,7 +34,8 @@ constexpr const char* kSchemas = R"json({
     {"$ref": "#/components/schemas/GeoJsonFieldFeature"}]},
   "Field": {"type": "object", "properties": {"id": {"type": "integer"}, "name": {"type": "string"},
     "created_at": {"type": "string", "format": "date-time"},
-    "source": {"type": "string", "enum": ["native", "geojson"]},
+    "source": {"type": "string", "enum": ["native", "geojson", "shapefile", "kml", "kmz",
+      "geopackage", "isoxml"]},
     "field": {"$ref": "#/components/schemas/NativeField"},
     "area_m2": {"type": "number", "description": "free area (boundary minus obstacles), m^2"},
     "geojson": {"$ref": "#/components/schemas/GeoJsonFieldFeature"},
@@ -142,7 +143,8 @@ json Operation(const Route& route) {
                           {"schema", {{"type", text_id ? "string" : "integer"}}}});
   }
   for (const std::string& name : route.query_params) {
-    const bool is_text = name == "status" || name == "page_token" || name == "downsample";
+    const bool is_text = name == "status" || name == "page_token" || name == "downsample" ||
+                         name == "feature";
     parameters.push_back({{"name", name},
                           {"in", "query"},
                           {"required", false},
@@ -159,6 +161,9 @@ json Operation(const Route& route) {
     json content = {{"application/json", {{"schema", Ref(route.request_schema)}}}};
     if (route.request_schema == "FieldInput") {
       content["application/geo+json"] = {{"schema", Ref("GeoJsonFieldFeature")}};
+      for (const std::string& type : FieldFileMediaTypes()) {
+        content[type] = {{"schema", {{"type", "string"}, {"format", "binary"}}}};
+      }
     }
     operation["requestBody"] = {{"required", true}, {"content", content}};
   }

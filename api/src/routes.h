@@ -55,6 +55,9 @@ struct ServiceContext {
   storage::Store& store() const { return *options.store; }
 };
 
+// The media types of the field files POST /v1/fields reads besides JSON (field_import.h).
+std::vector<std::string> FieldFileMediaTypes();
+
 // Each resource module adds its routes.
 void AddFieldRoutes(const ServiceContext& context, std::vector<Route>* routes);
 void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes);
@@ -123,6 +126,8 @@ HttpResponse JsonResponse(int status, std::string body,
 HttpResponse StoreProblem(const Status& status, const RoutedRequest& request);
 // A problem for a decoding error: 422 with the pointer.
 HttpResponse InvalidProblem(const ApiError& error, const RoutedRequest& request);
+// The request's Content-Type media type, lower-cased, without parameters ("" when absent).
+std::string RequestMediaType(const RoutedRequest& request);
 // Parses the body as JSON after checking Content-Type against `allowed` media types (415) and
 // the JSON syntax (400). On failure returns the problem in *problem.
 std::optional<nlohmann::json> ReadJsonBody(const RoutedRequest& request,

@@ -90,6 +90,11 @@ CREATE TABLE sessions (
 CREATE INDEX sessions_by_token ON sessions(token_id);
 CREATE INDEX sessions_by_expiry ON sessions(expires_unix_ms);
 )sql",
+    // 4: the format a field was posted in, now that there are more than native and GeoJSON.
+    R"sql(
+ALTER TABLE fields ADD COLUMN source TEXT NOT NULL DEFAULT '';
+UPDATE fields SET source = CASE WHEN geojson = '' THEN 'native' ELSE 'geojson' END;
+)sql",
 };
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion);
 

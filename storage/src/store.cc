@@ -40,7 +40,7 @@ std::string Etag(std::initializer_list<std::string_view> parts) {
 }
 
 std::string FieldEtag(const FieldRecord& f) {
-  return Etag({f.name, f.field_json, f.geojson, f.projection});
+  return Etag({f.name, f.field_json, f.geojson, f.projection, f.source});
 }
 
 // Covers everything a mission read serves that can change: the status and robot (and so the
@@ -55,7 +55,8 @@ Status CheckLimit(int limit) {
   return Status::Ok();
 }
 
-const char kFieldColumns[] = "id, name, field_json, geojson, projection, etag, created_unix_ms";
+const char kFieldColumns[] =
+    "id, name, field_json, geojson, projection, etag, created_unix_ms, source";
 FieldRecord FieldFromRow(const Statement& row) {
   FieldRecord f;
   f.id = row.Int(0);
@@ -65,6 +66,7 @@ FieldRecord FieldFromRow(const Statement& row) {
   f.projection = row.Text(4);
   f.etag = row.Text(5);
   f.created_unix_ms = row.Int(6);
+  f.source = row.Text(7);
   return f;
 }
 
@@ -378,15 +380,16 @@ StatusOr<InsertOutcome> SqliteStore::InsertField(FieldRecord record,
     }
     const int64_t now = options_.now_unix_ms();
     StatusOr<Statement> stmt = c.Prepare(
-        "INSERT INTO fields (name, field_json, geojson, projection, etag, created_unix_ms) "
-        "VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
+        "INSERT INTO fields (name, field_json, geojson, projection, etag, created_unix_ms, "
+        "source) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
     if (!stmt.ok()) return stmt.status();
     stmt->Bind(1, record.name)
         .Bind(2, record.field_json)
         .Bind(3, record.geojson)
         .Bind(4, record.projection)
         .Bind(5, FieldEtag(record))
-        .Bind(6, now);
+        .Bind(6, now)
+        .Bind(7, record.source);
     if (Status s = stmt->Run(); !s.ok()) return s;
     const int64_t id = sqlite3_last_insert_rowid(c.db());
     if (claim != nullptr) {

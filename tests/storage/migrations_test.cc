@@ -1,5 +1,5 @@
 // Open and migrate: the pragmas each connection runs with, migration from an empty file and from
-// version-1 and version-2 files, idempotent reopen, a newer file refused.
+// version-1, -2 and -3 files, idempotent reopen, a newer file refused.
 #include "../../storage/src/schema.h"
 #include "../../storage/src/sqlite_store.h"
 #include "storage_fixture.h"
@@ -82,6 +82,27 @@ TEST(Migrations, VersionOneFileIsUpgradedKeepingItsRows) {
   EXPECT_EQ((*store)->SummarizeTelemetry(1)->count, 1);
 }
 
+TEST(Migrations, VersionThreeFieldsGainTheirSourceFromWhetherTheyHaveGeoJson) {
+  TempDir dir;
+  const std::string path = dir.File("v3.db");
+  {
+    StatusOr<std::unique_ptr<Connection>> connection =
+        Connection::Open({path, true, false, false, 1000});
+    ASSERT_TRUE(connection.ok());
+    StatusOr<int> version = Migrate(**connection, 3);
+    ASSERT_TRUE(version.ok()) << version.status().ToString();
+  }
+  RawDb(path).Exec(
+      "INSERT INTO fields (name, field_json, geojson, etag, created_unix_ms) "
+      "VALUES ('native', '{}', '', 'e0', 1), ('geo', '{}', '{\"type\":\"Feature\"}', 'e1', 1)");
+  StoreOptions options;
+  options.path = path;
+  StatusOr<std::unique_ptr<Store>> store = Store::Open(options);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  EXPECT_EQ((*store)->GetField(1)->source, "native");
+  EXPECT_EQ((*store)->GetField(2)->source, "geojson");
+}
+
 TEST(Migrations, VersionTwoFileGainsTheSessionsTableKeepingItsTokens) {
   TempDir dir;
   const std::string path = dir.File("v2.db");
@@ -103,7 +124,7 @@ TEST(Migrations, VersionTwoFileGainsTheSessionsTableKeepingItsTokens) {
   options.path = path;
   StatusOr<std::unique_ptr<Store>> store = Store::Open(options);
   ASSERT_TRUE(store.ok()) << store.status().ToString();
-  EXPECT_EQ((*store)->SchemaVersion(), 3);
+  EXPECT_EQ((*store)->SchemaVersion(), kSchemaVersion);
   StatusOr<TokenRecord> token = (*store)->FindTokenByHash("cafe");
   ASSERT_TRUE(token.ok());
   ASSERT_TRUE((*store)->InsertSession({"beef", token->id, Role::kViewer, 1, 2}).ok());

@@ -71,6 +71,9 @@ struct FieldRecord {
   std::string field_json;  // the field in the native format, local metres
   std::string geojson;     // the GeoJSON Feature as posted, "" when posted natively
   std::string projection;  // PROJ definition of the local frame, "" when posted natively
+  // The format posted: "native", "geojson" or a field file's (FieldCandidate::source: "kml"...);
+  // `geojson` then holds the polygon read from the file as a GeoJSON Feature.
+  std::string source;
   std::string etag;        // opaque, changes whenever the stored representation changes
   int64_t created_unix_ms = 0;
 };

@@ -1,0 +1,259 @@
+// Shapefile, KML/KMZ and GeoPackage fields through GDAL/OGR (field_import.h).
+#include <gdal_priv.h>
+#include <ogr_spatialref.h>
+#include <ogrsf_frmts.h>
+
+#include <memory>
+
+#include "api/field_import.h"
+#include "field_file_support.h"
+
+namespace furrow::api {
+namespace {
+
+using nlohmann::json;
+
+// How one format is opened and named in messages.
+struct OgrFormat {
+  const char* source;            // FieldCandidate::source
+  const char* title;             // in messages: "the Shapefile fields.shp ..."
+  const char* const* drivers;    // the only GDAL drivers allowed to open it
+  const char* missing_crs_hint;  // what to do about a layer without a CRS
+};
+
+constexpr const char* kShapefileDrivers[] = {"ESRI Shapefile", nullptr};
+constexpr const char* kKmlDrivers[] = {"LIBKML", "KML", nullptr};
+constexpr const char* kGeoPackageDrivers[] = {"GPKG", nullptr};
+
+constexpr OgrFormat kShapefile = {"shapefile", "Shapefile", kShapefileDrivers, "add the .prj"};
+constexpr OgrFormat kKml = {"kml", "KML", kKmlDrivers, "KML is WGS 84 by definition"};
+constexpr OgrFormat kKmz = {"kmz", "KMZ", kKmlDrivers, "KML is WGS 84 by definition"};
+constexpr OgrFormat kGeoPackage = {"geopackage", "GeoPackage", kGeoPackageDrivers,
+                                   "give the layer an srs_id from gpkg_spatial_ref_sys"};
+
+struct DatasetCloser {
+  void operator()(GDALDataset* dataset) const { GDALClose(dataset); }
+};
+
+// What a file's layers hold so far, over every layer read.
+struct Reading {
+  std::vector<FileFeature> features;
+  std::size_t feature_index = 0;  // features seen, with or without polygons
+  std::size_t vertices = 0;
+};
+
+// The polygons of a geometry (a Polygon, the parts of a MultiPolygon or a collection).
+void CollectPolygons(const OGRGeometry& geometry, std::vector<const OGRPolygon*>* polygons) {
+  const OGRwkbGeometryType type = wkbFlatten(geometry.getGeometryType());
+  if (type == wkbPolygon) {
+    if (!geometry.IsEmpty()) polygons->push_back(geometry.toPolygon());
+  } else if (OGR_GT_IsSubClassOf(type, wkbGeometryCollection)) {
+    for (const OGRGeometry* member : *geometry.toGeometryCollection()) {
+      CollectPolygons(*member, polygons);
+    }
+  }
+}
+
+LonLatRing RingPositions(const OGRLinearRing& ring) {
+  LonLatRing positions;
+  for (int i = 0; i < ring.getNumPoints(); ++i) positions.push_back({ring.getX(i), ring.getY(i)});
+  return positions;
+}
+
+json PolygonCoordinates(const OGRPolygon& polygon, std::size_t* vertices) {
+  json rings = json::array();
+  for (int i = 0; i <= polygon.getNumInteriorRings(); ++i) {
+    const OGRLinearRing& ring =
+        i == 0 ? *polygon.getExteriorRing() : *polygon.getInteriorRing(i - 1);
+    *vertices += static_cast<std::size_t>(ring.getNumPoints());
+    rings.push_back(OrientedRing(RingPositions(ring), i == 0));
+  }
+  return rings;
+}
+
+std::string NameAttribute(const OGRFeature& feature) {
+  const OGRFeatureDefn& definition = *feature.GetDefnRef();
+  for (int i = 0; i < definition.GetFieldCount(); ++i) {
+    if (EQUAL(definition.GetFieldDefn(i)->GetNameRef(), "name") &&
+        feature.IsFieldSetAndNotNull(i)) {
+      return feature.GetFieldAsString(i);
+    }
+  }
+  return "";
+}
+
+// The transformation from the layer's CRS to WGS 84 lon/lat (x = lon).
+ApiResult<std::unique_ptr<OGRCoordinateTransformation>> ToLonLat(OGRLayer& layer,
+                                                                 const OgrFormat& format,
+                                                                 const std::string& what) {
+  const OGRSpatialReference* layer_crs = layer.GetSpatialRef();
+  if (layer_crs == nullptr) {
+    return FileError("the file's CRS is unknown: " + std::string(format.missing_crs_hint) + " (" +
+                     what + ", layer \"" + layer.GetName() + "\", has none)");
+  }
+  OGRSpatialReference source(*layer_crs);
+  source.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  OGRSpatialReference wgs84;
+  wgs84.SetWellKnownGeogCS("WGS84");
+  wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  QuietGdalErrors errors;
+  std::unique_ptr<OGRCoordinateTransformation> transform(
+      OGRCreateCoordinateTransformation(&source, &wgs84));
+  if (!transform) {
+    return FileError("layer \"" + std::string(layer.GetName()) + "\" of " + what + ": its CRS \"" +
+                     (source.GetName() ? source.GetName() : "?") +
+                     "\" does not transform to WGS 84: " + errors.Last("PROJ gave no reason"));
+  }
+  return transform;
+}
+
+// Adds the polygons of every layer of the dataset at `path` to *reading.
+std::optional<ApiError> ReadDataset(const MemoryFile& file, const std::string& path,
+                                    const std::string& what, const OgrFormat& format,
+                                    Reading* reading) {
+  GdalOnce();
+  QuietGdalErrors errors;
+  std::unique_ptr<GDALDataset, DatasetCloser> dataset(
+      GDALDataset::Open(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, format.drivers));
+  if (!dataset) {
+    return FileError(what + " cannot be read as " + format.title + ": " +
+                     file.Scrub(errors.Last("GDAL does not recognise it")));
+  }
+  CPLErrorReset();  // what the open noted but survived is no reason to refuse the file
+  for (OGRLayer* layer : dataset->GetLayers()) {
+    std::unique_ptr<OGRCoordinateTransformation> transform;
+    for (const OGRFeatureUniquePtr& feature : *layer) {
+      const std::size_t index = reading->feature_index++;
+      const OGRGeometry* geometry = feature->GetGeometryRef();
+      if (geometry == nullptr || geometry->IsEmpty()) continue;
+      std::unique_ptr<OGRGeometry> linear(
+          geometry->hasCurveGeometry() ? geometry->getLinearGeometry() : geometry->clone());
+      std::vector<const OGRPolygon*> polygons;
+      CollectPolygons(*linear, &polygons);
+      if (polygons.empty()) continue;
+      if (!transform) {
+        ApiResult<std::unique_ptr<OGRCoordinateTransformation>> made =
+            ToLonLat(*layer, format, what);
+        if (!made.ok()) return made.error();
+        transform = std::move(made).value();
+      }
+      if (linear->transform(transform.get()) != OGRERR_NONE) {
+        return FileError("feature " + std::to_string(index) + " of " + what +
+                         " does not transform to WGS 84: " +
+                         file.Scrub(errors.Last("its coordinates are outside the CRS's area")));
+      }
+      FileFeature read{NameAttribute(*feature),
+                       std::to_string(index),
+                       std::string(layer->GetName()) + " " + std::to_string(index),
+                       {}};
+      for (const OGRPolygon* polygon : polygons) {
+        read.polygons.push_back(PolygonCoordinates(*polygon, &reading->vertices));
+      }
+      if (reading->vertices > kMaxImportVertices) {
+        return FileError(what + " holds more than " + std::to_string(kMaxImportVertices) +
+                         " polygon vertices; send a file with the field alone");
+      }
+      reading->features.push_back(std::move(read));
+    }
+  }
+  // A driver may stop a layer on a bad record without failing the open.
+  if (CPLGetLastErrorType() >= CE_Failure) {
+    return FileError(what + " is damaged: " + file.Scrub(errors.Last("")));
+  }
+  return std::nullopt;
+}
+
+ApiResult<std::vector<FieldCandidate>> Candidates(Reading reading, const OgrFormat& format,
+                                                  const std::string& what) {
+  if (reading.features.empty()) {
+    return FileError(what + " holds no polygon (" + std::to_string(reading.feature_index) +
+                     " features read; points, lines and empty geometries are skipped)");
+  }
+  return LabelCandidates(std::move(reading.features), format.source);
+}
+
+// A whole file in one dataset: KML, GeoPackage.
+ApiResult<std::vector<FieldCandidate>> ReadWholeFile(std::string_view bytes, const char* extension,
+                                                     const OgrFormat& format) {
+  MemoryFile file(bytes, extension);
+  const std::string what = std::string("the ") + format.title + " file";
+  Reading reading;
+  if (auto error = ReadDataset(file, file.path(), what, format, &reading)) return *error;
+  return Candidates(std::move(reading), format, what);
+}
+
+bool HasEntry(const std::vector<ZipEntry>& entries, const std::string& name) {
+  for (const ZipEntry& entry : entries) {
+    if (EQUAL(entry.name.c_str(), name.c_str())) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+ApiResult<std::vector<FieldCandidate>> CandidatesFromShapefileZip(std::string_view bytes) {
+  MemoryFile zip(bytes, ".zip");
+  ApiResult<std::vector<ZipEntry>> entries = ListZip(zip);
+  if (!entries.ok()) return entries.error();
+  Reading reading;
+  std::size_t shapefiles = 0;
+  for (const ZipEntry& entry : *entries) {
+    if (LowerExtension(entry.name) != ".shp") continue;
+    ++shapefiles;
+    const std::string stem = entry.name.substr(0, entry.name.size() - 4);
+    const std::string what = "the Shapefile " + entry.name;
+    if (!HasEntry(*entries, stem + ".prj")) {
+      return FileError("the file's CRS is unknown: add the .prj (" + entry.name + " has no " +
+                       BaseName(stem) + ".prj beside it)");
+    }
+    if (auto error =
+            ReadDataset(zip, zip.ZipRoot() + "/" + entry.name, what, kShapefile, &reading)) {
+      return *error;
+    }
+  }
+  if (shapefiles == 0) {
+    std::string names;
+    for (const ZipEntry& entry : *entries) names += (names.empty() ? "" : ", ") + entry.name;
+    return FileError("the zip holds no Shapefile (.shp) nor ISOXML TASKDATA.XML; its files: " +
+                     names);
+  }
+  return Candidates(std::move(reading), kShapefile, "the zipped Shapefile");
+}
+
+ApiResult<std::vector<FieldCandidate>> CandidatesFromKml(std::string_view bytes) {
+  return ReadWholeFile(bytes, ".kml", kKml);
+}
+
+ApiResult<std::vector<FieldCandidate>> CandidatesFromKmz(std::string_view bytes) {
+  MemoryFile kmz(bytes, ".kmz");
+  ApiResult<std::vector<ZipEntry>> entries = ListZip(kmz);
+  if (!entries.ok()) return entries.error();
+  const ZipEntry* document = nullptr;
+  for (const ZipEntry& entry : *entries) {
+    if (LowerExtension(entry.name) != ".kml") continue;
+    if (document == nullptr || EQUAL(entry.name.c_str(), "doc.kml")) document = &entry;
+  }
+  if (document == nullptr) return FileError("the KMZ holds no .kml file");
+  const std::string what = "the KMZ's " + document->name;
+  Reading reading;
+  if (auto error = ReadDataset(kmz, kmz.ZipRoot() + "/" + document->name, what, kKmz, &reading)) {
+    return *error;
+  }
+  return Candidates(std::move(reading), kKmz, what);
+}
+
+ApiResult<std::vector<FieldCandidate>> CandidatesFromGeoPackage(std::string_view bytes) {
+  return ReadWholeFile(bytes, ".gpkg", kGeoPackage);
+}
+
+ApiResult<std::vector<FieldCandidate>> CandidatesFromZip(std::string_view bytes) {
+  MemoryFile zip(bytes, ".zip");
+  ApiResult<std::vector<ZipEntry>> entries = ListZip(zip);
+  if (!entries.ok()) return entries.error();
+  for (const ZipEntry& entry : *entries) {
+    if (EQUAL(BaseName(entry.name).c_str(), "TASKDATA.XML")) return CandidatesFromIsoxmlZip(bytes);
+  }
+  return CandidatesFromShapefileZip(bytes);
+}
+
+}  // namespace furrow::api
