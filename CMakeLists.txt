@@ -50,6 +50,9 @@ find_package(SQLite3 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(PROJ REQUIRED CONFIG)
 find_package(GDAL 3.6 REQUIRED CONFIG)
+# Debian's libzip CMake package wants its command-line tools too: pkg-config needs only the library.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip>=1.7)
 find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED CONFIG)
 

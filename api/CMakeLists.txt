@@ -3,7 +3,7 @@ file(GLOB_RECURSE FURROW_API_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DI
 add_library(furrow_api ${FURROW_API_SOURCES})
 target_include_directories(furrow_api PUBLIC include PRIVATE src)
 target_link_libraries(furrow_api PUBLIC furrow_engine furrow_storage nlohmann_json::nlohmann_json
-  PRIVATE PROJ::proj OpenSSL::Crypto GDAL::GDAL)
+  PRIVATE PROJ::proj OpenSSL::Crypto GDAL::GDAL PkgConfig::LIBZIP)
 
 # The offline `furrow` command: a thin main over the api and engine libraries.
 file(GLOB FURROW_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)

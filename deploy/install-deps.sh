@@ -7,7 +7,7 @@ packages=(
   build-essential cmake ninja-build ccache clang-format pkg-config
   libboost-all-dev nlohmann-json3-dev libeigen3-dev
   libsqlite3-dev sqlite3 libproj-dev proj-data
-  libgdal-dev      # field files: Shapefile, KML/KMZ, GeoPackage (api/src/field_files.cc)
+  libgdal-dev libzip-dev  # field files: Shapefile, KML/KMZ, GeoPackage, zipped TASKDATA
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libcli11-dev libssl-dev curl python3

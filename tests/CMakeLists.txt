@@ -68,6 +68,11 @@ if(benchmark_FOUND)
   endif()
 endif()
 
+# Field-file reading: time per read and memory growth per read (tests/bench/field_import_bench.cc).
+add_executable(field_import_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/field_import_bench.cc)
+target_include_directories(field_import_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(field_import_bench PRIVATE furrow_api GDAL::GDAL)
+
 # The DDS layer: real participants on the loopback profile, each test process on its own domain
 # (tests/support/dds_domain.h). Tests reach dds/src for the participant internals.
 file(GLOB FURROW_DDS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dds/*_test.cc)

@@ -6,12 +6,15 @@
 #include <cpl_vsi.h>
 #include <gdal.h>
 #include <ogr_srs_api.h>
+#include <zip.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <regex>
 
 namespace furrow::api {
 namespace {
@@ -27,15 +30,15 @@ CPLHTTPResult* RefuseFetch(const char*, CSLConstList, GDALProgressFunc, void*,
   return result;
 }
 
+// A /vsimem/ path no other call uses.
+std::string UniqueMemoryPath() {
+  static std::atomic<std::uint64_t> next_id{0};
+  return "/vsimem/furrow-import-" + std::to_string(next_id++);
+}
+
 std::string Lower(std::string text) {
   for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return text;
-}
-
-void ReplaceAll(std::string* text, const std::string& from) {
-  for (std::size_t at = text->find(from); at != std::string::npos; at = text->find(from, at)) {
-    text->erase(at, from.size());
-  }
 }
 
 }  // namespace
@@ -51,9 +54,8 @@ void GdalOnce() {
   });
 }
 
-MemoryFile::MemoryFile(std::string_view bytes, std::string_view extension) : bytes_(bytes) {
-  static std::atomic<std::uint64_t> next_id{0};
-  path_ = "/vsimem/furrow-import-" + std::to_string(next_id++) + std::string(extension);
+MemoryFile::MemoryFile(std::string_view bytes, std::string_view extension)
+    : bytes_(bytes), path_(UniqueMemoryPath() + std::string(extension)) {
   VSILFILE* file = VSIFileFromMemBuffer(path_.c_str(), reinterpret_cast<GByte*>(bytes_.data()),
                                         bytes_.size(), FALSE);
   if (file != nullptr) VSIFCloseL(file);
@@ -63,11 +65,25 @@ MemoryFile::~MemoryFile() {
   VSIUnlink(path_.c_str());
 }
 
-std::string MemoryFile::Scrub(std::string text) const {
-  ReplaceAll(&text, ZipRoot() + "/");
-  ReplaceAll(&text, ZipRoot());
-  ReplaceAll(&text, path_);
-  return text;
+MemoryFolder::MemoryFolder(const std::vector<ZipEntry>& entries) : path_(UniqueMemoryPath()) {
+  VSIMkdir(path_.c_str(), 0755);
+  for (const ZipEntry& entry : entries) {
+    const std::string path = Path(entry.name);
+    VSIMkdirRecursive(CPLGetPath(path.c_str()), 0755);
+    VSILFILE* file = VSIFOpenL(path.c_str(), "wb");
+    if (file == nullptr) continue;  // the driver then says what it misses
+    VSIFWriteL(entry.bytes.data(), 1, entry.bytes.size(), file);
+    VSIFCloseL(file);
+  }
+}
+
+MemoryFolder::~MemoryFolder() {
+  VSIRmdirRecursive(path_.c_str());
+}
+
+std::string ScrubMemoryPaths(const std::string& text) {
+  static const std::regex kMemoryPath(R"(/vsimem/furrow-import-[0-9]+(/|\.[A-Za-z]+)?)");
+  return std::regex_replace(text, kMemoryPath, "");
 }
 
 std::string LowerExtension(std::string_view name) {
@@ -81,50 +97,59 @@ std::string BaseName(std::string_view name) {
   return std::string(slash == std::string_view::npos ? name : name.substr(slash + 1));
 }
 
-ApiResult<std::vector<ZipEntry>> ListZip(const MemoryFile& zip) {
-  GdalOnce();
-  QuietGdalErrors errors;
-  const std::string root = zip.ZipRoot();
-  char** names = VSIReadDirRecursive(root.c_str());
+ApiResult<std::vector<ZipEntry>> UnpackZip(std::string_view bytes) {
+  zip_error_t error;
+  zip_error_init(&error);
+  zip_source_t* source = zip_source_buffer_create(bytes.data(), bytes.size(), 0, &error);
+  zip_t* archive = source == nullptr
+                       ? nullptr
+                       : zip_open_from_source(source, ZIP_RDONLY | ZIP_CHECKCONS, &error);
+  if (archive == nullptr) {
+    const std::string reason = zip_error_strerror(&error);
+    if (source != nullptr) zip_source_free(source);
+    zip_error_fini(&error);
+    return FileError("the body is not a zip archive that can be read (truncated or corrupt): " +
+                     reason);
+  }
+  zip_error_fini(&error);
+  std::unique_ptr<zip_t, void (*)(zip_t*)> closer(archive, zip_discard);
   std::vector<ZipEntry> entries;
   std::size_t total_bytes = 0;
-  for (char** name = names; name != nullptr && *name != nullptr; ++name) {
-    const std::string entry = *name;
-    VSIStatBufL stat;
-    if (VSIStatL((root + "/" + entry).c_str(), &stat) != 0 || VSI_ISDIR(stat.st_mode)) continue;
-    if (("/" + entry + "/").find("/../") != std::string::npos) {
-      CSLDestroy(names);
-      return FileError("the zip entry \"" + entry + "\" leaves the archive (\"..\")");
+  const zip_int64_t count = zip_get_num_entries(archive, 0);
+  for (zip_int64_t i = 0; i < count; ++i) {
+    zip_stat_t stat;
+    if (zip_stat_index(archive, static_cast<zip_uint64_t>(i), 0, &stat) != 0) continue;
+    const std::string name = stat.name;
+    if (name.empty() || name.back() == '/') continue;  // a directory
+    if (name.front() == '/' || ("/" + name + "/").find("/../") != std::string::npos) {
+      return FileError("the zip entry \"" + name + "\" leaves the archive");
     }
-    total_bytes += static_cast<std::size_t>(stat.st_size);
-    entries.push_back({entry, static_cast<std::size_t>(stat.st_size)});
+    std::unique_ptr<zip_file_t, int (*)(zip_file_t*)> file(
+        zip_fopen_index(archive, static_cast<zip_uint64_t>(i), 0), zip_fclose);
+    if (!file) {
+      return FileError("the zip entry \"" + name +
+                       "\" cannot be unpacked: " + zip_strerror(archive));
+    }
+    ZipEntry entry{name, ""};
+    char buffer[64 * 1024];
+    for (;;) {
+      const zip_int64_t read = zip_fread(file.get(), buffer, sizeof buffer);
+      if (read < 0) {
+        return FileError("the zip entry \"" + name +
+                         "\" cannot be unpacked: " + zip_file_strerror(file.get()));
+      }
+      if (read == 0) break;
+      total_bytes += static_cast<std::size_t>(read);
+      if (total_bytes > kMaxImportExpandedBytes) {
+        return FileError("the zip's files expand to more than the limit of " +
+                         std::to_string(kMaxImportExpandedBytes) + " bytes");
+      }
+      entry.bytes.append(buffer, static_cast<std::size_t>(read));
+    }
+    entries.push_back(std::move(entry));
   }
-  CSLDestroy(names);
-  if (entries.empty()) {
-    return FileError(
-        "the body is not a zip archive that can be read (truncated, corrupt or empty)");
-  }
-  if (total_bytes > kMaxImportExpandedBytes) {
-    return FileError("the zip's files expand to " + std::to_string(total_bytes) +
-                     " bytes, more than the limit of " + std::to_string(kMaxImportExpandedBytes));
-  }
+  if (entries.empty()) return FileError("the zip holds no file");
   return entries;
-}
-
-ApiResult<std::string> ReadZipEntry(const MemoryFile& zip, const std::string& name) {
-  QuietGdalErrors errors;
-  GByte* data = nullptr;
-  vsi_l_offset size = 0;
-  const std::string path = zip.ZipRoot() + "/" + name;
-  if (!VSIIngestFile(nullptr, path.c_str(), &data, &size,
-                     static_cast<GIntBig>(kMaxImportExpandedBytes))) {
-    VSIFree(data);
-    return FileError("the zip entry \"" + name +
-                     "\" cannot be read: " + zip.Scrub(errors.Last("its data is cut or corrupt")));
-  }
-  std::string bytes(reinterpret_cast<const char*>(data), static_cast<std::size_t>(size));
-  VSIFree(data);
-  return bytes;
 }
 
 QuietGdalErrors::QuietGdalErrors() {

@@ -1,11 +1,13 @@
 // What the field-file readers share (field_files.cc, isoxml_import.cc); private to the api library.
 //
-// GDAL over request bytes held in memory, never a path a client controls: a MemoryFile names the
-// bytes under /vsimem/ with a name no other call uses (calls run on many threads) and removes the
-// name when it goes; zip entries are read through /vsizip/ over it. GDAL's errors go to the calling
-// thread's QuietGdalErrors, not to stderr. GdalOnce() sets the process-wide options first: every
-// driver registered (the readers name the few they allow), no network for GDAL's HTTP client or
-// PROJ.
+// Request bytes stay in memory, never at a path a client controls: zips are unpacked with libzip
+// (their entries' true sizes counted), and GDAL reads files under /vsimem/ with names no other
+// call uses (calls run on many threads), removed when the MemoryFile or MemoryFolder goes. Not
+// GDAL's /vsizip/: it caches each archive's listing by name for the life of the process, about
+// 1.2 kB per request with unique names. GDAL's errors go to the calling thread's
+// QuietGdalErrors, not to stderr. GdalOnce() sets the process-wide options first: every driver
+// registered (the readers name the few they allow), no network for GDAL's HTTP client, its
+// /vsicurl/ file systems or PROJ.
 #pragma once
 
 #include <array>
@@ -24,35 +26,54 @@ void GdalOnce();
 
 class MemoryFile {
  public:
-  // `extension` with its dot, e.g. ".zip": some drivers and /vsizip/ go by it.
+  // `extension` with its dot, e.g. ".kml": some drivers go by it.
   MemoryFile(std::string_view bytes, std::string_view extension);
   ~MemoryFile();
   MemoryFile(const MemoryFile&) = delete;
   MemoryFile& operator=(const MemoryFile&) = delete;
 
   const std::string& path() const { return path_; }
-  // The /vsizip/ path of the archive's root, "/vsizip//vsimem/...zip".
-  std::string ZipRoot() const { return "/vsizip/" + path_; }
-  // `text` with this file's GDAL paths cut out, so that messages name entries only.
-  std::string Scrub(std::string text) const;
 
  private:
   std::string bytes_;  // GDAL reads this copy: it wants a mutable buffer
   std::string path_;
 };
 
-// One file in a zip: its path inside the archive ("TASKDATA/TASKDATA.XML") and size unpacked.
+// One file of a zip: its path inside the archive ("TASKDATA/TASKDATA.XML") and its bytes.
 struct ZipEntry {
   std::string name;
-  std::size_t size_bytes = 0;
+  std::string bytes;
 };
 
-// The files of a zip (no directories). Errors: a body that is not a readable zip (truncated,
-// corrupt, or not a zip at all), an entry whose name leaves the archive (".."), entries that
-// expand beyond kMaxImportExpandedBytes in all.
-ApiResult<std::vector<ZipEntry>> ListZip(const MemoryFile& zip);
-// The bytes of one entry. Errors: the entry cannot be read (its compressed data is cut).
-ApiResult<std::string> ReadZipEntry(const MemoryFile& zip, const std::string& name);
+// The files of a zip (no directories), unpacked. Errors: a body that is not a readable zip
+// (truncated, corrupt, or not a zip at all), an entry that cannot be unpacked, an entry whose
+// name leaves the archive (absolute or with ".."), entries that expand beyond
+// kMaxImportExpandedBytes in all.
+ApiResult<std::vector<ZipEntry>> UnpackZip(std::string_view bytes);
+
+// The entries of a zip as files in a fresh /vsimem/ folder, for drivers that read several files.
+class MemoryFolder {
+ public:
+  explicit MemoryFolder(const std::vector<ZipEntry>& entries);
+  ~MemoryFolder();
+  MemoryFolder(const MemoryFolder&) = delete;
+  MemoryFolder& operator=(const MemoryFolder&) = delete;
+
+  // The GDAL path of entry `name`.
+  std::string Path(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  std::string path_;
+};
+
+// `text` (a GDAL message) without the /vsimem/ names of MemoryFile and MemoryFolder: messages
+// name the entries the client sent, nothing of the server.
+std::string ScrubMemoryPaths(const std::string& text);
+
+// The candidates of an unpacked zip: a Shapefile's (field_files.cc), a TASKDATA's
+// (isoxml_import.cc); as CandidatesFromShapefileZip and CandidatesFromIsoxmlZip say.
+ApiResult<std::vector<FieldCandidate>> ShapefileCandidates(const std::vector<ZipEntry>& entries);
+ApiResult<std::vector<FieldCandidate>> IsoxmlZipCandidates(const std::vector<ZipEntry>& entries);
 
 // A file name's extension, lower-cased, with its dot ("" when it has none).
 std::string LowerExtension(std::string_view name);

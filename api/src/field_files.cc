@@ -18,14 +18,17 @@ struct OgrFormat {
   const char* source;            // FieldCandidate::source
   const char* title;             // in messages: "the Shapefile fields.shp ..."
   const char* const* drivers;    // the only GDAL drivers allowed to open it
-  const char* missing_crs_hint;  // what to do about a layer without a CRS
+  const char* missing_crs_hint;  // the detail for a layer without a CRS: why, what to do
 };
 
 constexpr const char* kShapefileDrivers[] = {"ESRI Shapefile", nullptr};
 constexpr const char* kKmlDrivers[] = {"LIBKML", "KML", nullptr};
 constexpr const char* kGeoPackageDrivers[] = {"GPKG", nullptr};
 
-constexpr OgrFormat kShapefile = {"shapefile", "Shapefile", kShapefileDrivers, "add the .prj"};
+// A missing .prj is refused before GDAL opens the file: a layer without a CRS has one GDAL cannot
+// read.
+constexpr OgrFormat kShapefile = {"shapefile", "Shapefile", kShapefileDrivers,
+                                  "its .prj does not describe a CRS that GDAL reads"};
 constexpr OgrFormat kKml = {"kml", "KML", kKmlDrivers, "KML is WGS 84 by definition"};
 constexpr OgrFormat kKmz = {"kmz", "KMZ", kKmlDrivers, "KML is WGS 84 by definition"};
 constexpr OgrFormat kGeoPackage = {"geopackage", "GeoPackage", kGeoPackageDrivers,
@@ -108,16 +111,15 @@ ApiResult<std::unique_ptr<OGRCoordinateTransformation>> ToLonLat(OGRLayer& layer
 }
 
 // Adds the polygons of every layer of the dataset at `path` to *reading.
-std::optional<ApiError> ReadDataset(const MemoryFile& file, const std::string& path,
-                                    const std::string& what, const OgrFormat& format,
-                                    Reading* reading) {
+std::optional<ApiError> ReadDataset(const std::string& path, const std::string& what,
+                                    const OgrFormat& format, Reading* reading) {
   GdalOnce();
   QuietGdalErrors errors;
   std::unique_ptr<GDALDataset, DatasetCloser> dataset(
       GDALDataset::Open(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, format.drivers));
   if (!dataset) {
     return FileError(what + " cannot be read as " + format.title + ": " +
-                     file.Scrub(errors.Last("GDAL does not recognise it")));
+                     ScrubMemoryPaths(errors.Last("GDAL does not recognise it")));
   }
   CPLErrorReset();  // what the open noted but survived is no reason to refuse the file
   for (OGRLayer* layer : dataset->GetLayers()) {
@@ -138,9 +140,9 @@ std::optional<ApiError> ReadDataset(const MemoryFile& file, const std::string& p
         transform = std::move(made).value();
       }
       if (linear->transform(transform.get()) != OGRERR_NONE) {
-        return FileError("feature " + std::to_string(index) + " of " + what +
-                         " does not transform to WGS 84: " +
-                         file.Scrub(errors.Last("its coordinates are outside the CRS's area")));
+        return FileError(
+            "feature " + std::to_string(index) + " of " + what + " does not transform to WGS 84: " +
+            ScrubMemoryPaths(errors.Last("its coordinates are outside the CRS's area")));
       }
       FileFeature read{NameAttribute(*feature),
                        std::to_string(index),
@@ -158,7 +160,7 @@ std::optional<ApiError> ReadDataset(const MemoryFile& file, const std::string& p
   }
   // A driver may stop a layer on a bad record without failing the open.
   if (CPLGetLastErrorType() >= CE_Failure) {
-    return FileError(what + " is damaged: " + file.Scrub(errors.Last("")));
+    return FileError(what + " is damaged: " + ScrubMemoryPaths(errors.Last("")));
   }
   return std::nullopt;
 }
@@ -178,7 +180,7 @@ ApiResult<std::vector<FieldCandidate>> ReadWholeFile(std::string_view bytes, con
   MemoryFile file(bytes, extension);
   const std::string what = std::string("the ") + format.title + " file";
   Reading reading;
-  if (auto error = ReadDataset(file, file.path(), what, format, &reading)) return *error;
+  if (auto error = ReadDataset(file.path(), what, format, &reading)) return *error;
   return Candidates(std::move(reading), format, what);
 }
 
@@ -191,33 +193,36 @@ bool HasEntry(const std::vector<ZipEntry>& entries, const std::string& name) {
 
 }  // namespace
 
-ApiResult<std::vector<FieldCandidate>> CandidatesFromShapefileZip(std::string_view bytes) {
-  MemoryFile zip(bytes, ".zip");
-  ApiResult<std::vector<ZipEntry>> entries = ListZip(zip);
-  if (!entries.ok()) return entries.error();
+ApiResult<std::vector<FieldCandidate>> ShapefileCandidates(const std::vector<ZipEntry>& entries) {
+  MemoryFolder folder(entries);
   Reading reading;
   std::size_t shapefiles = 0;
-  for (const ZipEntry& entry : *entries) {
+  for (const ZipEntry& entry : entries) {
     if (LowerExtension(entry.name) != ".shp") continue;
     ++shapefiles;
     const std::string stem = entry.name.substr(0, entry.name.size() - 4);
-    const std::string what = "the Shapefile " + entry.name;
-    if (!HasEntry(*entries, stem + ".prj")) {
+    if (!HasEntry(entries, stem + ".prj")) {
       return FileError("the file's CRS is unknown: add the .prj (" + entry.name + " has no " +
                        BaseName(stem) + ".prj beside it)");
     }
-    if (auto error =
-            ReadDataset(zip, zip.ZipRoot() + "/" + entry.name, what, kShapefile, &reading)) {
+    if (auto error = ReadDataset(folder.Path(entry.name), "the Shapefile " + entry.name, kShapefile,
+                                 &reading)) {
       return *error;
     }
   }
   if (shapefiles == 0) {
     std::string names;
-    for (const ZipEntry& entry : *entries) names += (names.empty() ? "" : ", ") + entry.name;
+    for (const ZipEntry& entry : entries) names += (names.empty() ? "" : ", ") + entry.name;
     return FileError("the zip holds no Shapefile (.shp) nor ISOXML TASKDATA.XML; its files: " +
                      names);
   }
   return Candidates(std::move(reading), kShapefile, "the zipped Shapefile");
+}
+
+ApiResult<std::vector<FieldCandidate>> CandidatesFromShapefileZip(std::string_view bytes) {
+  ApiResult<std::vector<ZipEntry>> entries = UnpackZip(bytes);
+  if (!entries.ok()) return entries.error();
+  return ShapefileCandidates(*entries);
 }
 
 ApiResult<std::vector<FieldCandidate>> CandidatesFromKml(std::string_view bytes) {
@@ -225,8 +230,7 @@ ApiResult<std::vector<FieldCandidate>> CandidatesFromKml(std::string_view bytes)
 }
 
 ApiResult<std::vector<FieldCandidate>> CandidatesFromKmz(std::string_view bytes) {
-  MemoryFile kmz(bytes, ".kmz");
-  ApiResult<std::vector<ZipEntry>> entries = ListZip(kmz);
+  ApiResult<std::vector<ZipEntry>> entries = UnpackZip(bytes);
   if (!entries.ok()) return entries.error();
   const ZipEntry* document = nullptr;
   for (const ZipEntry& entry : *entries) {
@@ -234,12 +238,7 @@ ApiResult<std::vector<FieldCandidate>> CandidatesFromKmz(std::string_view bytes)
     if (document == nullptr || EQUAL(entry.name.c_str(), "doc.kml")) document = &entry;
   }
   if (document == nullptr) return FileError("the KMZ holds no .kml file");
-  const std::string what = "the KMZ's " + document->name;
-  Reading reading;
-  if (auto error = ReadDataset(kmz, kmz.ZipRoot() + "/" + document->name, what, kKmz, &reading)) {
-    return *error;
-  }
-  return Candidates(std::move(reading), kKmz, what);
+  return ReadWholeFile(document->bytes, ".kml", kKmz);
 }
 
 ApiResult<std::vector<FieldCandidate>> CandidatesFromGeoPackage(std::string_view bytes) {
@@ -247,13 +246,12 @@ ApiResult<std::vector<FieldCandidate>> CandidatesFromGeoPackage(std::string_view
 }
 
 ApiResult<std::vector<FieldCandidate>> CandidatesFromZip(std::string_view bytes) {
-  MemoryFile zip(bytes, ".zip");
-  ApiResult<std::vector<ZipEntry>> entries = ListZip(zip);
+  ApiResult<std::vector<ZipEntry>> entries = UnpackZip(bytes);
   if (!entries.ok()) return entries.error();
   for (const ZipEntry& entry : *entries) {
-    if (EQUAL(BaseName(entry.name).c_str(), "TASKDATA.XML")) return CandidatesFromIsoxmlZip(bytes);
+    if (EQUAL(BaseName(entry.name).c_str(), "TASKDATA.XML")) return IsoxmlZipCandidates(*entries);
   }
-  return CandidatesFromShapefileZip(bytes);
+  return ShapefileCandidates(*entries);
 }
 
 }  // namespace furrow::api

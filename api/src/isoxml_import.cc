@@ -261,12 +261,9 @@ ApiResult<std::vector<FieldCandidate>> CandidatesFromIsoxml(std::string_view xml
   return ReadPartfields(std::string(xml), nullptr);
 }
 
-ApiResult<std::vector<FieldCandidate>> CandidatesFromIsoxmlZip(std::string_view bytes) {
-  MemoryFile zip(bytes, ".zip");
-  ApiResult<std::vector<ZipEntry>> entries = ListZip(zip);
-  if (!entries.ok()) return entries.error();
+ApiResult<std::vector<FieldCandidate>> IsoxmlZipCandidates(const std::vector<ZipEntry>& entries) {
   const ZipEntry* taskdata = nullptr;
-  for (const ZipEntry& entry : *entries) {
+  for (const ZipEntry& entry : entries) {
     if (taskdata == nullptr && EQUAL(BaseName(entry.name).c_str(), "TASKDATA.XML")) {
       taskdata = &entry;
     }
@@ -274,15 +271,19 @@ ApiResult<std::vector<FieldCandidate>> CandidatesFromIsoxmlZip(std::string_view 
   if (taskdata == nullptr) return FileError("the zip holds no TASKDATA.XML");
   const std::string folder = taskdata->name.substr(0, taskdata->name.size() - 12);
   auto read_external = [&](const std::string& name) -> ApiResult<std::string> {
-    for (const ZipEntry& entry : *entries) {
-      if (EQUAL(entry.name.c_str(), (folder + name).c_str())) return ReadZipEntry(zip, entry.name);
+    for (const ZipEntry& entry : entries) {
+      if (EQUAL(entry.name.c_str(), (folder + name).c_str())) return entry.bytes;
     }
     return FileError("TASKDATA.XML refers to the external file " + name +
                      " (XFR), which the zip does not hold beside it");
   };
-  ApiResult<std::string> xml = ReadZipEntry(zip, taskdata->name);
-  if (!xml.ok()) return xml.error();
-  return ReadPartfields(*xml, read_external);
+  return ReadPartfields(taskdata->bytes, read_external);
+}
+
+ApiResult<std::vector<FieldCandidate>> CandidatesFromIsoxmlZip(std::string_view bytes) {
+  ApiResult<std::vector<ZipEntry>> entries = UnpackZip(bytes);
+  if (!entries.ok()) return entries.error();
+  return IsoxmlZipCandidates(*entries);
 }
 
 }  // namespace furrow::api

@@ -33,8 +33,9 @@ struct FieldCandidate {
 // the feature's "name" attribute (any case), else "<layer> <index>"; the label is that name when
 // no other candidate of the file has it, else the feature's index in the file (0-based, counting
 // over the layers in order; "3.1" for part 1 of a multi-part feature 3).
-// The bytes are read from memory (GDAL's /vsimem/ and /vsizip/, unique names per call, removed
-// on return) with only the format's drivers; GDAL never touches the network or another file.
+// The bytes are read from memory (zips unpacked with libzip, files under GDAL's /vsimem/ with
+// unique names per call, removed on return) with only the format's drivers; GDAL never touches
+// the network or another file.
 // Every call may run on many threads at once.
 // Errors (kInvalidArgument, pointer ""): a body GDAL cannot read as the format (its reason
 // quoted), a zip whose entries expand beyond kMaxImportExpandedBytes, a layer without a CRS ("the
