@@ -179,27 +179,22 @@ json OrientedRing(LonLatRing ring, bool outer) {
   return positions;
 }
 
-std::vector<FieldCandidate> LabelCandidates(std::vector<FileFeature> features,
-                                            const std::string& source) {
-  std::map<std::string, int> name_counts;
-  for (const FileFeature& feature : features) ++name_counts[feature.name];
-  std::vector<FieldCandidate> candidates;
-  for (FileFeature& feature : features) {
-    const bool unique_name = !feature.name.empty() && name_counts[feature.name] == 1;
-    const std::string label = unique_name ? feature.name : feature.fallback;
-    const std::string name = feature.name.empty() ? feature.default_name : feature.name;
-    for (std::size_t part = 0; part < feature.polygons.size(); ++part) {
-      FieldCandidate candidate;
-      candidate.label = feature.polygons.size() == 1 ? label : label + "." + std::to_string(part);
-      candidate.feature = {
-          {"type", "Feature"},
-          {"properties", {{"name", name}}},
-          {"geometry", {{"type", "Polygon"}, {"coordinates", std::move(feature.polygons[part])}}}};
-      candidate.source = source;
-      candidates.push_back(std::move(candidate));
-    }
+void AddCandidates(FileFeature feature, const std::string& source, FieldCandidates* found) {
+  const std::string label = feature.name.empty() ? feature.index : feature.name;
+  const bool one_part = feature.polygons.size() == 1;
+  for (std::size_t part = 0; part < feature.polygons.size(); ++part) {
+    const std::string suffix = one_part ? "" : "." + std::to_string(part);
+    FieldCandidate candidate;
+    candidate.label = label + suffix;
+    candidate.index = feature.index + suffix;
+    const std::string name = feature.name.empty() ? feature.default_name : candidate.label;
+    candidate.feature = {
+        {"type", "Feature"},
+        {"properties", {{"name", name}}},
+        {"geometry", {{"type", "Polygon"}, {"coordinates", std::move(feature.polygons[part])}}}};
+    candidate.source = source;
+    found->candidates.push_back(std::move(candidate));
   }
-  return candidates;
 }
 
 }  // namespace furrow::api

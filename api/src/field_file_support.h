@@ -72,8 +72,8 @@ std::string ScrubMemoryPaths(const std::string& text);
 
 // The candidates of an unpacked zip: a Shapefile's (field_files.cc), a TASKDATA's
 // (isoxml_import.cc); as CandidatesFromShapefileZip and CandidatesFromIsoxmlZip say.
-ApiResult<std::vector<FieldCandidate>> ShapefileCandidates(const std::vector<ZipEntry>& entries);
-ApiResult<std::vector<FieldCandidate>> IsoxmlZipCandidates(const std::vector<ZipEntry>& entries);
+ApiResult<FieldCandidates> ShapefileCandidates(const std::vector<ZipEntry>& entries);
+ApiResult<FieldCandidates> IsoxmlZipCandidates(const std::vector<ZipEntry>& entries);
 
 // A file name's extension, lower-cased, with its dot ("" when it has none).
 std::string LowerExtension(std::string_view name);
@@ -102,13 +102,12 @@ nlohmann::json OrientedRing(LonLatRing ring, bool outer);
 // A feature of a file before labelling: one or more polygons (GeoJSON Polygon coordinates).
 struct FileFeature {
   std::string name;          // the file's own name for it, "" when it has none
-  std::string fallback;      // the label when the name is "" or not unique: index, id
+  std::string index;         // its position in the file ("3"), or its id (ISOXML "PFD1")
   std::string default_name;  // properties.name when `name` is ""
   std::vector<nlohmann::json> polygons;
 };
-// One candidate per polygon, labelled as field_import.h says: the name when no other feature has
-// it, else the fallback; ".<part>" appended for each part of a multi-part feature.
-std::vector<FieldCandidate> LabelCandidates(std::vector<FileFeature> features,
-                                            const std::string& source);
+// One candidate per polygon (field_import.h): index the feature's, label its name or else the
+// index, ".<part>" appended to both for each part of a multi-part feature.
+void AddCandidates(FileFeature feature, const std::string& source, FieldCandidates* found);
 
 }  // namespace furrow::api

@@ -17,6 +17,7 @@ using nlohmann::json;
 struct OgrFormat {
   const char* source;            // FieldCandidate::source
   const char* title;             // in messages: "the Shapefile fields.shp ..."
+  const char* container;         // FieldCandidates::container: "... in the KML file"
   const char* const* drivers;    // the only GDAL drivers allowed to open it
   const char* missing_crs_hint;  // the detail for a layer without a CRS: why, what to do
 };
@@ -27,11 +28,11 @@ constexpr const char* kGeoPackageDrivers[] = {"GPKG", nullptr};
 
 // A missing .prj is refused before GDAL opens the file: a layer without a CRS has one GDAL cannot
 // read.
-constexpr OgrFormat kShapefile = {"shapefile", "Shapefile", kShapefileDrivers,
+constexpr OgrFormat kShapefile = {"shapefile", "Shapefile", "zipped Shapefile", kShapefileDrivers,
                                   "its .prj does not describe a CRS that GDAL reads"};
-constexpr OgrFormat kKml = {"kml", "KML", kKmlDrivers, "KML is WGS 84 by definition"};
-constexpr OgrFormat kKmz = {"kmz", "KMZ", kKmlDrivers, "KML is WGS 84 by definition"};
-constexpr OgrFormat kGeoPackage = {"geopackage", "GeoPackage", kGeoPackageDrivers,
+constexpr OgrFormat kKml = {"kml", "KML", "KML file", kKmlDrivers, "KML is WGS 84 by definition"};
+constexpr OgrFormat kKmz = {"kmz", "KML", "KMZ", kKmlDrivers, "KML is WGS 84 by definition"};
+constexpr OgrFormat kGeoPackage = {"geopackage", "GeoPackage", "GeoPackage", kGeoPackageDrivers,
                                    "give the layer an srs_id from gpkg_spatial_ref_sys"};
 
 struct DatasetCloser {
@@ -40,8 +41,7 @@ struct DatasetCloser {
 
 // What a file's layers hold so far, over every layer read.
 struct Reading {
-  std::vector<FileFeature> features;
-  std::size_t feature_index = 0;  // features seen, with or without polygons
+  FieldCandidates found;  // feature_count: the features seen, with or without polygons
   std::size_t vertices = 0;
 };
 
@@ -125,14 +125,20 @@ std::optional<ApiError> ReadDataset(const std::string& path, const std::string& 
   for (OGRLayer* layer : dataset->GetLayers()) {
     std::unique_ptr<OGRCoordinateTransformation> transform;
     for (const OGRFeatureUniquePtr& feature : *layer) {
-      const std::size_t index = reading->feature_index++;
+      const std::size_t index = reading->found.feature_count++;
       const OGRGeometry* geometry = feature->GetGeometryRef();
-      if (geometry == nullptr || geometry->IsEmpty()) continue;
+      if (geometry == nullptr || geometry->IsEmpty()) {
+        ++reading->found.skipped["no geometry"];
+        continue;
+      }
       std::unique_ptr<OGRGeometry> linear(
           geometry->hasCurveGeometry() ? geometry->getLinearGeometry() : geometry->clone());
       std::vector<const OGRPolygon*> polygons;
       CollectPolygons(*linear, &polygons);
-      if (polygons.empty()) continue;
+      if (polygons.empty()) {
+        ++reading->found.skipped[OGRGeometryTypeToName(wkbFlatten(geometry->getGeometryType()))];
+        continue;
+      }
       if (!transform) {
         ApiResult<std::unique_ptr<OGRCoordinateTransformation>> made =
             ToLonLat(*layer, format, what);
@@ -155,7 +161,7 @@ std::optional<ApiError> ReadDataset(const std::string& path, const std::string& 
         return FileError(what + " holds more than " + std::to_string(kMaxImportVertices) +
                          " polygon vertices; send a file with the field alone");
       }
-      reading->features.push_back(std::move(read));
+      AddCandidates(std::move(read), format.source, &reading->found);
     }
   }
   // A driver may stop a layer on a bad record without failing the open.
@@ -165,23 +171,16 @@ std::optional<ApiError> ReadDataset(const std::string& path, const std::string& 
   return std::nullopt;
 }
 
-ApiResult<std::vector<FieldCandidate>> Candidates(Reading reading, const OgrFormat& format,
-                                                  const std::string& what) {
-  if (reading.features.empty()) {
-    return FileError(what + " holds no polygon (" + std::to_string(reading.feature_index) +
-                     " features read; points, lines and empty geometries are skipped)");
-  }
-  return LabelCandidates(std::move(reading.features), format.source);
-}
-
 // A whole file in one dataset: KML, GeoPackage.
-ApiResult<std::vector<FieldCandidate>> ReadWholeFile(std::string_view bytes, const char* extension,
-                                                     const OgrFormat& format) {
+ApiResult<FieldCandidates> ReadWholeFile(std::string_view bytes, const char* extension,
+                                         const OgrFormat& format) {
   MemoryFile file(bytes, extension);
-  const std::string what = std::string("the ") + format.title + " file";
   Reading reading;
-  if (auto error = ReadDataset(file.path(), what, format, &reading)) return *error;
-  return Candidates(std::move(reading), format, what);
+  reading.found.container = format.container;
+  if (auto error = ReadDataset(file.path(), "the " + reading.found.container, format, &reading)) {
+    return *error;
+  }
+  return std::move(reading.found);
 }
 
 bool HasEntry(const std::vector<ZipEntry>& entries, const std::string& name) {
@@ -193,9 +192,10 @@ bool HasEntry(const std::vector<ZipEntry>& entries, const std::string& name) {
 
 }  // namespace
 
-ApiResult<std::vector<FieldCandidate>> ShapefileCandidates(const std::vector<ZipEntry>& entries) {
+ApiResult<FieldCandidates> ShapefileCandidates(const std::vector<ZipEntry>& entries) {
   MemoryFolder folder(entries);
   Reading reading;
+  reading.found.container = kShapefile.container;
   std::size_t shapefiles = 0;
   for (const ZipEntry& entry : entries) {
     if (LowerExtension(entry.name) != ".shp") continue;
@@ -216,20 +216,20 @@ ApiResult<std::vector<FieldCandidate>> ShapefileCandidates(const std::vector<Zip
     return FileError("the zip holds no Shapefile (.shp) nor ISOXML TASKDATA.XML; its files: " +
                      names);
   }
-  return Candidates(std::move(reading), kShapefile, "the zipped Shapefile");
+  return std::move(reading.found);
 }
 
-ApiResult<std::vector<FieldCandidate>> CandidatesFromShapefileZip(std::string_view bytes) {
+ApiResult<FieldCandidates> CandidatesFromShapefileZip(std::string_view bytes) {
   ApiResult<std::vector<ZipEntry>> entries = UnpackZip(bytes);
   if (!entries.ok()) return entries.error();
   return ShapefileCandidates(*entries);
 }
 
-ApiResult<std::vector<FieldCandidate>> CandidatesFromKml(std::string_view bytes) {
+ApiResult<FieldCandidates> CandidatesFromKml(std::string_view bytes) {
   return ReadWholeFile(bytes, ".kml", kKml);
 }
 
-ApiResult<std::vector<FieldCandidate>> CandidatesFromKmz(std::string_view bytes) {
+ApiResult<FieldCandidates> CandidatesFromKmz(std::string_view bytes) {
   ApiResult<std::vector<ZipEntry>> entries = UnpackZip(bytes);
   if (!entries.ok()) return entries.error();
   const ZipEntry* document = nullptr;
@@ -241,11 +241,11 @@ ApiResult<std::vector<FieldCandidate>> CandidatesFromKmz(std::string_view bytes)
   return ReadWholeFile(document->bytes, ".kml", kKmz);
 }
 
-ApiResult<std::vector<FieldCandidate>> CandidatesFromGeoPackage(std::string_view bytes) {
+ApiResult<FieldCandidates> CandidatesFromGeoPackage(std::string_view bytes) {
   return ReadWholeFile(bytes, ".gpkg", kGeoPackage);
 }
 
-ApiResult<std::vector<FieldCandidate>> CandidatesFromZip(std::string_view bytes) {
+ApiResult<FieldCandidates> CandidatesFromZip(std::string_view bytes) {
   ApiResult<std::vector<ZipEntry>> entries = UnpackZip(bytes);
   if (!entries.ok()) return entries.error();
   for (const ZipEntry& entry : *entries) {

@@ -234,8 +234,8 @@ ApiResult<FileFeature> ReadPartfield(const CPLXMLNode* partfield) {
   return feature;
 }
 
-ApiResult<std::vector<FieldCandidate>> ReadPartfields(const std::string& xml,
-                                                      const ExternalFileReader& read_external) {
+ApiResult<FieldCandidates> ReadPartfields(const std::string& xml,
+                                          const ExternalFileReader& read_external) {
   ApiResult<TaskData> data = ReadTaskData(xml, read_external);
   if (!data.ok()) return data.error();
   const std::vector<const CPLXMLNode*> partfields = Elements(*data, "PFD");
@@ -246,22 +246,24 @@ ApiResult<std::vector<FieldCandidate>> ReadPartfields(const std::string& xml,
     }
   }
   if (auto error = CheckReferences(*data)) return *error;
-  std::vector<FileFeature> features;
+  FieldCandidates found;
+  found.container = "task data";
+  found.feature_count = partfields.size();
   for (const CPLXMLNode* partfield : partfields) {
     ApiResult<FileFeature> feature = ReadPartfield(partfield);
     if (!feature.ok()) return feature.error();
-    features.push_back(std::move(feature).value());
+    AddCandidates(std::move(feature).value(), "isoxml", &found);
   }
-  return LabelCandidates(std::move(features), "isoxml");
+  return found;
 }
 
 }  // namespace
 
-ApiResult<std::vector<FieldCandidate>> CandidatesFromIsoxml(std::string_view xml) {
+ApiResult<FieldCandidates> CandidatesFromIsoxml(std::string_view xml) {
   return ReadPartfields(std::string(xml), nullptr);
 }
 
-ApiResult<std::vector<FieldCandidate>> IsoxmlZipCandidates(const std::vector<ZipEntry>& entries) {
+ApiResult<FieldCandidates> IsoxmlZipCandidates(const std::vector<ZipEntry>& entries) {
   const ZipEntry* taskdata = nullptr;
   for (const ZipEntry& entry : entries) {
     if (taskdata == nullptr && EQUAL(BaseName(entry.name).c_str(), "TASKDATA.XML")) {
@@ -280,7 +282,7 @@ ApiResult<std::vector<FieldCandidate>> IsoxmlZipCandidates(const std::vector<Zip
   return ReadPartfields(taskdata->bytes, read_external);
 }
 
-ApiResult<std::vector<FieldCandidate>> CandidatesFromIsoxmlZip(std::string_view bytes) {
+ApiResult<FieldCandidates> CandidatesFromIsoxmlZip(std::string_view bytes) {
   ApiResult<std::vector<ZipEntry>> entries = UnpackZip(bytes);
   if (!entries.ok()) return entries.error();
   return IsoxmlZipCandidates(*entries);

@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "api/codec.h"
@@ -54,9 +56,6 @@ struct ServiceContext {
   ServiceOptions options;
   storage::Store& store() const { return *options.store; }
 };
-
-// The media types of the field files POST /v1/fields reads besides JSON (field_import.h).
-std::vector<std::string> FieldFileMediaTypes();
 
 // Each resource module adds its routes.
 void AddFieldRoutes(const ServiceContext& context, std::vector<Route>* routes);
@@ -126,8 +125,13 @@ HttpResponse JsonResponse(int status, std::string body,
 HttpResponse StoreProblem(const Status& status, const RoutedRequest& request);
 // A problem for a decoding error: 422 with the pointer.
 HttpResponse InvalidProblem(const ApiError& error, const RoutedRequest& request);
-// The request's Content-Type media type, lower-cased, without parameters ("" when absent).
-std::string RequestMediaType(const RoutedRequest& request);
+// The request's media type (Content-Type lower-cased, without parameters) when it is one of
+// `allowed`; nullopt with a 415 problem naming them (and Accept-Post) otherwise.
+std::optional<std::string> RequireMediaType(const RoutedRequest& request,
+                                            const std::vector<std::string>& allowed,
+                                            HttpResponse* problem);
+// A body that did not decode: 400 for a JSON syntax error, else 422 with the pointer.
+HttpResponse BodyProblem(const ApiError& error, const RoutedRequest& request);
 // Parses the body as JSON after checking Content-Type against `allowed` media types (415) and
 // the JSON syntax (400). On failure returns the problem in *problem.
 std::optional<nlohmann::json> ReadJsonBody(const RoutedRequest& request,
@@ -151,6 +155,13 @@ void SetETag(HttpResponse* response, const std::string& etag);
 // Accept is absent or */*); nullopt when none is acceptable (406).
 std::optional<std::string> Negotiate(const HttpRequest& request,
                                      const std::vector<std::string>& offered);
+// The projection of the field mission `mission_id` was planned on: "" when the field was posted
+// natively (local metres only). Errors: the store's (kNotFound for an unknown mission).
+StatusOr<std::string> MissionProjection(const ServiceContext& context, int64_t mission_id);
+// WGS 84 (lon, lat) of local (x_m, y_m) in the frame of `projection` (UnprojectToLonLat),
+// rounded to kLonLatDecimals; nullopt when `projection` is "" or the point does not project.
+std::optional<std::pair<double, double>> RoundedLonLat(std::string_view projection, double x_m,
+                                                       double y_m);
 // A mission's summary: id, field_id, status, robot_id, created_at, updated_at.
 nlohmann::json MissionEnvelope(const storage::MissionRecord& record);
 // ISO 8601 UTC with milliseconds.

@@ -372,6 +372,14 @@ Status SqliteStore::Backup(const std::string& path) {
 
 StatusOr<InsertOutcome> SqliteStore::InsertField(FieldRecord record,
                                                  const IdempotencyClaim* claim) {
+  std::vector<FieldRecord> records;
+  records.push_back(std::move(record));
+  return InsertFields(std::move(records), claim);
+}
+
+StatusOr<InsertOutcome> SqliteStore::InsertFields(std::vector<FieldRecord> records,
+                                                  const IdempotencyClaim* claim) {
+  if (records.empty()) return Status::InvalidArgument("no field to insert");
   return Write([&](Connection& c) -> StatusOr<InsertOutcome> {
     if (claim != nullptr) {
       StatusOr<std::optional<InsertOutcome>> stored = FindClaim(c, claim->scope, claim->key);
@@ -380,22 +388,33 @@ StatusOr<InsertOutcome> SqliteStore::InsertField(FieldRecord record,
     }
     const int64_t now = options_.now_unix_ms();
     StatusOr<Statement> stmt = c.Prepare(
-        "INSERT INTO fields (name, field_json, geojson, projection, etag, created_unix_ms, "
-        "source) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
+        "INSERT INTO fields (name, field_json, geojson, projection, source, etag, "
+        "created_unix_ms) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
     if (!stmt.ok()) return stmt.status();
-    stmt->Bind(1, record.name)
-        .Bind(2, record.field_json)
-        .Bind(3, record.geojson)
-        .Bind(4, record.projection)
-        .Bind(5, FieldEtag(record))
-        .Bind(6, now)
-        .Bind(7, record.source);
-    if (Status s = stmt->Run(); !s.ok()) return s;
-    const int64_t id = sqlite3_last_insert_rowid(c.db());
-    if (claim != nullptr) {
-      if (Status s = StoreClaim(c, *claim, "field_id", id, now); !s.ok()) return s;
+    int64_t first_id = 0;
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      const FieldRecord& record = records[i];
+      stmt->Reset();
+      stmt->Bind(1, record.name)
+          .Bind(2, record.field_json)
+          .Bind(3, record.geojson)
+          .Bind(4, record.projection)
+          .Bind(5, record.source)
+          .Bind(6, FieldEtag(record))
+          .Bind(7, now);
+      if (Status s = stmt->Run(); !s.ok()) return s;
+      const int64_t id = sqlite3_last_insert_rowid(c.db());
+      if (i == 0) first_id = id;
+      // AUTOINCREMENT hands out max + 1 and the write lock keeps others out, so the ids follow
+      // each other; checked, since callers find the batch by its first id and its size.
+      if (id != first_id + static_cast<int64_t>(i)) {
+        return Status::Internal("field ids of one batch are not consecutive");
+      }
     }
-    return InsertOutcome{id, false, ""};
+    if (claim != nullptr) {
+      if (Status s = StoreClaim(c, *claim, "field_id", first_id, now); !s.ok()) return s;
+    }
+    return InsertOutcome{first_id, false, ""};
   });
 }
 

@@ -10,6 +10,8 @@
 namespace furrow::api {
 namespace {
 
+using furrow::testing::IsoxmlLineString;
+using furrow::testing::IsoxmlTaskData;
 using furrow::testing::TestLayer;
 using furrow::testing::TestPolygon;
 using furrow::testing::TestRing;
@@ -42,44 +44,79 @@ std::vector<std::string> MemoryFileNames() {
   return names;
 }
 
-TEST(FieldFiles, LabelIsTheUniqueNameElseTheIndexCountedOverTheLayers) {
+TEST(FieldFiles, LabelIsTheNameElseTheIndexCountedOverTheLayers) {
   const std::string gpkg =
       WriteOgrFile("GPKG", "farm.gpkg",
                    {{"north", {Square("A", 11.0, 48.0), Square("twin", 11.01, 48.0)}},
                     {"south", {Square("twin", 11.02, 48.0), Square("", 11.03, 48.0)}}});
-  ApiResult<std::vector<FieldCandidate>> candidates = CandidatesFromGeoPackage(gpkg);
-  ASSERT_TRUE(candidates.ok()) << candidates.error().ToString();
-  EXPECT_EQ(Labels(*candidates), (std::vector<std::string>{"A", "1", "2", "3"}));
-  EXPECT_EQ((*candidates)[1].feature["properties"]["name"], "twin");
-  EXPECT_EQ((*candidates)[3].feature["properties"]["name"], "south 3");
-  for (const FieldCandidate& candidate : *candidates) EXPECT_EQ(candidate.source, "geopackage");
+  ApiResult<FieldCandidates> found = CandidatesFromGeoPackage(gpkg);
+  ASSERT_TRUE(found.ok()) << found.error().ToString();
+  EXPECT_EQ(Labels(found->candidates), (std::vector<std::string>{"A", "twin", "twin", "3"}));
+  EXPECT_EQ(found->candidates[2].index, "2");
+  EXPECT_EQ(found->candidates[3].feature["properties"]["name"], "south 3");
+  EXPECT_EQ(found->container, "GeoPackage");
+  for (const FieldCandidate& candidate : found->candidates) {
+    EXPECT_EQ(candidate.source, "geopackage");
+  }
+  // A shared name is chosen by index.
+  EXPECT_EQ(ChooseCandidate(*found, std::string("2"))->feature["geometry"]["coordinates"][0][0][0],
+            11.02);
+  const ApiResult<FieldCandidate> shared = ChooseCandidate(*found, std::string("twin"));
+  ASSERT_FALSE(shared.ok());
+  EXPECT_EQ(shared.error().detail,
+            "2 polygons are named \"twin\": choose by index, ?feature=1 or ?feature=2");
 }
 
-TEST(FieldFiles, ChoiceTakesTheOnlyCandidateOrTheLabelledOne) {
-  const std::string gpkg =
-      WriteOgrFile("GPKG", "farm.gpkg", {{"f", {Square("A", 11.0, 48.0), Square("B", 11.1, 48)}}});
-  ApiResult<std::vector<FieldCandidate>> candidates = CandidatesFromGeoPackage(gpkg);
-  ASSERT_TRUE(candidates.ok()) << candidates.error().ToString();
-  EXPECT_EQ(ChooseFieldCandidate(*candidates, std::string("B"))->label, "B");
-  const ApiResult<FieldCandidate> none = ChooseFieldCandidate(*candidates, std::nullopt);
-  ASSERT_FALSE(none.ok());
-  EXPECT_EQ(none.error().detail,
-            "the file holds 2 polygons: choose one with ?feature=<label>, one of \"A\", \"B\"");
-  EXPECT_EQ(ChooseFieldCandidate({candidates->front()}, std::nullopt)->label, "A");
+TEST(FieldFiles, MultiGeometryPartsAreCandidatesOfTheirOwn) {
+  const std::string kml =
+      "<kml xmlns=\"http://www.opengis.net/kml/2.2\"><Document><Placemark><name>farm</name>"
+      "<MultiGeometry>"
+      "<Polygon><outerBoundaryIs><LinearRing><coordinates>11,48 11.001,48 11.001,48.001 11,48"
+      "</coordinates></LinearRing></outerBoundaryIs></Polygon>"
+      "<Polygon><outerBoundaryIs><LinearRing><coordinates>11.01,48 11.011,48 11.011,48.001 "
+      "11.01,48</coordinates></LinearRing></outerBoundaryIs></Polygon>"
+      "<Point><coordinates>11,48</coordinates></Point>"
+      "</MultiGeometry></Placemark>"
+      "<Placemark><name>gate</name><Point><coordinates>11,48</coordinates></Point></Placemark>"
+      "</Document></kml>";
+  ApiResult<FieldCandidates> found = CandidatesFromKml(kml);
+  ASSERT_TRUE(found.ok()) << found.error().ToString();
+  EXPECT_EQ(Labels(found->candidates), (std::vector<std::string>{"farm.0", "farm.1"}));
+  EXPECT_EQ(found->candidates[1].index, "0.1");
+  EXPECT_EQ(found->feature_count, 2u);
+  EXPECT_EQ(found->skipped, (std::map<std::string, int>{{"Point", 1}}));
+}
+
+TEST(FieldFiles, PartfieldWithTwoBoundariesGivesTwoCandidatesEachWithItsObstacle) {
+  auto square = [](double lon, double lat, double size) {
+    return TestRing{{lon, lat}, {lon + size, lat}, {lon + size, lat + size}, {lon, lat + size}};
+  };
+  const std::string obstacle_in_second =
+      "<PLN A=\"6\">" + IsoxmlLineString(square(11.0102, 48.0002, 0.0002), 1) + "</PLN>";
+  const std::string xml = IsoxmlTaskData(
+      "<PFD A=\"PFD7\" C=\"split\" D=\"1\"><PLN A=\"1\">" +
+      IsoxmlLineString(square(11.0, 48, 0.001), 1) + "</PLN>" + obstacle_in_second +
+      "<PLN A=\"1\">" + IsoxmlLineString(square(11.01, 48, 0.001), 1) + "</PLN><PLN A=\"2\">" +
+      IsoxmlLineString(square(11.02, 48, 0.001), 1) + "</PLN></PFD>");
+  ApiResult<FieldCandidates> found = CandidatesFromIsoxml(xml);
+  ASSERT_TRUE(found.ok()) << found.error().ToString();
+  EXPECT_EQ(Labels(found->candidates), (std::vector<std::string>{"split.0", "split.1"}));
+  EXPECT_EQ(found->candidates[1].index, "PFD7.1");
+  EXPECT_EQ(found->candidates[0].feature["geometry"]["coordinates"].size(), 1u);
+  EXPECT_EQ(found->candidates[1].feature["geometry"]["coordinates"].size(), 2u);  // + obstacle
 }
 
 TEST(FieldFiles, ZipExpandingBeyondTheLimitIsRefused) {
   const std::string zip = ZipFiles({{"fields.shp", std::string(kMaxImportExpandedBytes + 1, 0)}});
   EXPECT_LT(zip.size(), 1u << 20);  // zeros deflate well: the body limit alone would not catch it
-  ApiResult<std::vector<FieldCandidate>> candidates = CandidatesFromZip(zip);
+  ApiResult<FieldCandidates> candidates = CandidatesFromZip(zip);
   ASSERT_FALSE(candidates.ok());
   EXPECT_NE(candidates.error().detail.find("more than the limit of"), std::string::npos)
       << candidates.error().detail;
 }
 
 TEST(FieldFiles, ZipEntryLeavingTheArchiveIsRefused) {
-  ApiResult<std::vector<FieldCandidate>> candidates =
-      CandidatesFromZip(ZipFiles({{"../fields.shp", "x"}}));
+  ApiResult<FieldCandidates> candidates = CandidatesFromZip(ZipFiles({{"../fields.shp", "x"}}));
   ASSERT_FALSE(candidates.ok());
   EXPECT_NE(candidates.error().detail.find("leaves the archive"), std::string::npos)
       << candidates.error().detail;
@@ -110,10 +147,10 @@ TEST(FieldFiles, ReadersRunOnManyThreadsAtOnce) {
   for (int i = 0; i < kThreads; ++i) {
     threads.emplace_back([&, i] {
       for (int round = 0; round < 5; ++round) {
-        ApiResult<std::vector<FieldCandidate>> shp = CandidatesFromZip(zips[i]);
-        ApiResult<std::vector<FieldCandidate>> kml = CandidatesFromKml(kmls[i]);
-        read[2 * i] = shp.ok() ? shp->front().label : shp.error().detail;
-        read[2 * i + 1] = kml.ok() ? kml->front().label : kml.error().detail;
+        ApiResult<FieldCandidates> shp = CandidatesFromZip(zips[i]);
+        ApiResult<FieldCandidates> kml = CandidatesFromKml(kmls[i]);
+        read[2 * i] = shp.ok() ? shp->candidates.at(0).label : shp.error().detail;
+        read[2 * i + 1] = kml.ok() ? kml->candidates.at(0).label : kml.error().detail;
       }
     });
   }

@@ -17,8 +17,8 @@
 namespace {
 
 using furrow::api::ApiResult;
-using furrow::api::FieldCandidate;
-using Reader = std::function<ApiResult<std::vector<FieldCandidate>>(std::string_view)>;
+using furrow::api::FieldCandidates;
+using Reader = std::function<ApiResult<FieldCandidates>(std::string_view)>;
 
 long ResidentKiB() {
   std::ifstream status("/proc/self/status");
@@ -33,7 +33,7 @@ bool Measure(const std::string& format, const std::string& file, const Reader& r
   const long before_kib = ResidentKiB();
   const auto start = std::chrono::steady_clock::now();
   for (int i = 0; i < reads; ++i) {
-    ApiResult<std::vector<FieldCandidate>> candidates = read(file);
+    ApiResult<FieldCandidates> candidates = read(file);
     if (!candidates.ok()) {
       std::cerr << format << ": " << candidates.error().detail << "\n";
       return false;

@@ -140,9 +140,27 @@ TEST_F(FieldFilesApiTest, TwoPolygonsNeedAChoiceByFeatureLabel) {
   other.rings.pop_back();
   const std::string gpkg =
       WriteOgrFile("GPKG", "farm.gpkg", {{"north", {GeoFieldPolygon()}}, {"south", {other}}});
-  ExpectRefused(Post(gpkg, kGeoPackage), "2 polygons: choose one with ?feature=");
-  ExpectRefused(Post(gpkg, kGeoPackage, "?feature=nothing"), "no polygon of the file is labelled");
+  ExpectRefused(Post(gpkg, kGeoPackage),
+                "the GeoPackage has 2 polygons: \"geo-field\" (0), \"other\" (1); choose one");
+  ExpectRefused(Post(gpkg, kGeoPackage, "?feature=nothing"),
+                "?feature=\"nothing\" matches no polygon of the GeoPackage");
   ExpectTheGeoField(gpkg, kGeoPackage, "geopackage", "?feature=geo-field");
+}
+
+TEST_F(FieldFilesApiTest, AllTrueMakesOneFieldPerPolygonOfTheFile) {
+  TestPolygon other = GeoFieldPolygon();
+  other.name = "other";
+  other.rings.pop_back();
+  ClientResponse created =
+      Post(WriteOgrFile("GPKG", "farm.gpkg", {{"north", {GeoFieldPolygon()}}, {"south", {other}}}),
+           kGeoPackage, "?all=true");
+  ASSERT_EQ(created.status, 201) << created.body;
+  const json fields = Json(created)["fields"];
+  ASSERT_EQ(fields.size(), 2u);
+  EXPECT_EQ(fields[0]["name"], "geo-field");
+  EXPECT_EQ(fields[1]["name"], "other");
+  EXPECT_EQ(fields[1]["field"]["obstacles"].size(), 0u);
+  EXPECT_EQ(Count("fields"), 2u);
 }
 
 TEST_F(FieldFilesApiTest, TruncatedZipIsRefused) {
@@ -165,12 +183,12 @@ TEST_F(FieldFilesApiTest, KmlWithoutPolygonIsRefused) {
       "<?xml version=\"1.0\"?><kml xmlns=\"http://www.opengis.net/kml/2.2\"><Document>"
       "<Placemark><name>gate</name><Point><coordinates>11,48</coordinates></Point></Placemark>"
       "</Document></kml>";
-  ExpectRefused(Post(kml, kKml), "holds no polygon");
+  ExpectRefused(Post(kml, kKml), "no Polygon feature in the KML file (1 feature: 1 Point)");
 }
 
 TEST_F(FieldFilesApiTest, InvalidPolygonInAFileNamesTheCandidate) {
   TestPolygon bow_tie{"bow", {{{11.0, 48.0}, {11.001, 48.001}, {11.001, 48.0}, {11.0, 48.001}}}};
-  ExpectRefused(Post(KmlFile({bow_tie}), kKml), "kml polygon \"bow\" as GeoJSON, ");
+  ExpectRefused(Post(KmlFile({bow_tie}), kKml), "bow: ");
 }
 
 TEST_F(FieldFilesApiTest, IsoxmlWithoutPartfieldIsRefused) {
@@ -220,7 +238,7 @@ TEST_F(FieldFilesApiTest, MalformedXmlIsRefused) {
 
 TEST_F(FieldFilesApiTest, UnknownMediaTypeIs415ListingTheFormats) {
   ExpectProblem(Post(ShapefileZip({"fields", {GeoFieldPolygon()}}), "application/x-shapefile"), 415,
-                "", "application/zip or application/vnd.google-earth.kml+xml");
+                "", "application/zip, application/vnd.google-earth.kml+xml");
   EXPECT_EQ(Count("fields"), 0u);
 }
 
