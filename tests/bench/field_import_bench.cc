@@ -1,8 +1,10 @@
 // Field-file reading: time per read of each format and the daemon's memory growth over many
 // reads (no /vsimem/ file or archive listing may stay behind), in-process through the readers.
 //
-// Run: build/tests/field_import_bench [reads]   (default 5000 per format)
+// Run: build/tests/field_import_bench [reads]   (default 5000 per format, a hundredth of that for
+// the files at the vertex limit)
 // Prints one line per format: microseconds per read and resident-set growth per read in bytes.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -75,6 +77,20 @@ int main(int argc, char** argv) {
   ok = Measure("isoxml", taskdata, furrow::api::CandidatesFromIsoxml, reads) && ok;
   ok = Measure("isoxml zip", ZipFiles({{"TASKDATA/TASKDATA.XML", taskdata}}),
                furrow::api::CandidatesFromZip, reads) &&
+       ok;
+  // A boundary at the vertex limit (FieldLimits::max_vertices, 20,000), fewer reads.
+  TestRing big;
+  for (int i = 0; i < 19999; ++i) {
+    const double angle = 2 * 3.14159265358979 * i / 19999;
+    big.push_back({11.0 + 0.01 * std::cos(angle), 48.0 + 0.007 * std::sin(angle)});
+  }
+  const std::vector<TestLayer> big_layers = {{"fields", {{"big", {big}}}}};
+  ok = Measure("shapefile zip, 20000 vertices",
+               ZipFiles(WriteOgrFiles("ESRI Shapefile", "f.shp", big_layers)),
+               furrow::api::CandidatesFromZip, std::max(10, reads / 100)) &&
+       ok;
+  ok = Measure("geopackage, 20000 vertices", WriteOgrFile("GPKG", "f.gpkg", big_layers),
+               furrow::api::CandidatesFromGeoPackage, std::max(10, reads / 100)) &&
        ok;
   return ok ? 0 : 1;
 }
