@@ -286,7 +286,9 @@ class ServiceImpl : public Service {
                          response.SetHeader("Content-Type", "text/plain; version=0.0.4");
                          response.body = MetricsText();
                          return response;
-                       }});
+                       },
+                       nullptr,
+                       {{"text/plain", "", "the Prometheus text exposition format 0.0.4"}}});
     routes_.push_back({"GET",
                        "/v1/openapi.json",
                        Role::kViewer,
@@ -300,6 +302,7 @@ class ServiceImpl : public Service {
     AddMissionRoutes(context_, &routes_);
     AddTokenRoutes(context_, &routes_);
     AddFleetRoutes(context_, &routes_);
+    AddProblemRoutes(&routes_);
     first_web_route_ = routes_.size();
     AddWebRoutes(
         context_,
@@ -511,7 +514,7 @@ class ServiceImpl : public Service {
     for (std::size_t i = first_web_route_; i < routes_.size(); ++i) {
       std::string method = routes_[i].method;
       for (char& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-      parsed["paths"][routes_[i].path][method]["x-furrow-internal"] = true;
+      parsed["paths"][OpenApiPath(routes_[i].path)][method]["x-furrow-internal"] = true;
     }
     return parsed.dump(2);
   }
