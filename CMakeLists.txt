@@ -49,12 +49,15 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(PROJ REQUIRED CONFIG)
+# Field files in (Shapefile, KML/KMZ, GeoPackage: api/src/field_files.cc).
 find_package(GDAL 3.6 REQUIRED CONFIG)
-# Debian's libzip CMake package wants its command-line tools too: pkg-config needs only the library.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip>=1.7)
 find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED CONFIG)
+# Zips in (field files) and out (the ISOXML export's TASKDATA/TASKDATA.XML). Through pkg-config:
+# Debian 12's libzip CMake package refuses to load without the zipcmp, zipmerge and ziptool
+# programs.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip>=1.7)
 
 add_subdirectory(engine)
 add_subdirectory(storage)
