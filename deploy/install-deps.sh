@@ -7,7 +7,8 @@ packages=(
   build-essential cmake ninja-build ccache clang-format pkg-config
   libboost-all-dev nlohmann-json3-dev libeigen3-dev
   libsqlite3-dev sqlite3 libproj-dev proj-data
-  libzip-dev       # the ISOXML export's TASKDATA zip
+  libgdal-dev      # field files in: Shapefile, KML/KMZ, GeoPackage (api/src/field_files.cc)
+  libzip-dev       # zips in (field files) and out (the ISOXML export's TASKDATA zip)
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libcli11-dev libssl-dev curl python3

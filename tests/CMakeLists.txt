@@ -15,8 +15,10 @@ file(GLOB_RECURSE FURROW_API_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 if(FURROW_API_TESTS)
   add_executable(api_tests ${FURROW_API_TESTS})
   target_include_directories(api_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  # libzip: the ISOXML export test reads its archive back.
-  target_link_libraries(api_tests PRIVATE furrow_api PkgConfig::LIBZIP GTest::gtest_main)
+  # GDAL writes the field files the import tests read (support/field_file_writer.h); libzip: the
+  # ISOXML export test reads its archive back.
+  target_link_libraries(api_tests PRIVATE furrow_api GDAL::GDAL PkgConfig::LIBZIP
+    GTest::gtest_main)
   target_compile_definitions(api_tests PRIVATE
     FURROW_CLI="$<TARGET_FILE:furrow>"
     FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -55,8 +57,9 @@ if(FURROW_SERVER_TESTS)
   file(GLOB FURROW_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cc)
   add_executable(server_tests ${FURROW_SERVER_TESTS} ${FURROW_TEST_SUPPORT})
   target_include_directories(server_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # GDAL writes the field files the import tests post (support/field_file_writer.h).
   target_link_libraries(server_tests PRIVATE furrow_server furrow_api furrow_storage
-    GTest::gtest_main Threads::Threads)
+    GDAL::GDAL GTest::gtest_main Threads::Threads)
   # The fleet integration tests also run furrow-agent processes.
   target_compile_definitions(server_tests PRIVATE
     FURROWD="$<TARGET_FILE:furrowd>"
@@ -102,6 +105,11 @@ if(benchmark_FOUND)
       SQLite::SQLite3 benchmark::benchmark_main)
   endif()
 endif()
+
+# Field-file reading: time per read and memory growth per read (tests/bench/field_import_bench.cc).
+add_executable(field_import_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/field_import_bench.cc)
+target_include_directories(field_import_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(field_import_bench PRIVATE furrow_api GDAL::GDAL)
 
 # The DDS layer: real participants on the loopback profile, each test process on its own domain
 # (tests/support/dds_domain.h). Tests reach dds/src for the participant internals.

@@ -245,8 +245,14 @@ ApiResult<GeoField> CandidateField(const FieldCandidate& candidate, const FieldL
 
 const std::vector<FieldFormat>& FieldFormats() {
   static const std::vector<FieldFormat> formats = {
-      {"application/json", ReadGeoJsonBody},
-      {"application/geo+json", ReadGeoJsonBody},
+      {"application/json", ReadGeoJsonBody, true},
+      {"application/geo+json", ReadGeoJsonBody, true},
+      {"application/zip", CandidatesFromZip},  // a Shapefile or a TASKDATA directory
+      {"application/vnd.google-earth.kml+xml", CandidatesFromKml},
+      {"application/vnd.google-earth.kmz", CandidatesFromKmz},
+      {"application/geopackage+sqlite3", CandidatesFromGeoPackage},
+      {"application/xml", CandidatesFromIsoxml},  // ISOXML TASKDATA.XML
+      {"text/xml", CandidatesFromIsoxml},
   };
   return formats;
 }

@@ -112,9 +112,11 @@ std::optional<std::vector<storage::FieldRecord>> ReadFieldRecords(const ServiceC
   for (const FieldFormat& format : FieldFormats()) media_types.emplace_back(format.media_type);
   std::optional<std::string> media = RequireMediaType(request, media_types, problem);
   if (!media) return std::nullopt;
-  ApiResult<FieldCandidates> found = FindFieldFormat(*media)->read(request.http.body);
+  const FieldFormat& format = *FindFieldFormat(*media);
+  ApiResult<FieldCandidates> found = format.read(request.http.body);
   if (!found.ok()) {
-    *problem = BodyProblem(found.error(), request);
+    *problem =
+        format.json ? BodyProblem(found.error(), request) : InvalidProblem(found.error(), request);
     return std::nullopt;
   }
   std::vector<storage::FieldRecord> records;
@@ -247,8 +249,10 @@ void AddFieldRoutes(const ServiceContext& context, std::vector<Route>* routes) {
   routes->push_back({"POST",
                      "/v1/fields",
                      Role::kOperator,
-                     "Create a field from native field JSON or GeoJSON (WGS84): a Polygon or "
-                     "MultiPolygon Feature, or a FeatureCollection; ?feature= (a name or index) "
+                     "Create a field from native field JSON, GeoJSON (WGS84: a Polygon or "
+                     "MultiPolygon Feature, or a FeatureCollection) or a field file (zipped "
+                     "Shapefile, KML, KMZ, GeoPackage, ISOXML TASKDATA); ?feature= (a name or "
+                     "index) "
                      "chooses one polygon, ?all=true makes one field per polygon in one "
                      "transaction and answers {\"fields\": [...]}",
                      {201, 400, 401, 403, 413, 415, 422},

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "api/field_import.h"
 #include "api/plan_params.h"
 #include "routes.h"
 
@@ -55,7 +56,8 @@ constexpr const char* kSchemas = R"json({
   "Field": {"type": "object", "required": ["id", "name", "created_at", "source", "field"],
     "properties": {"id": {"type": "integer"}, "name": {"type": "string"},
     "created_at": {"type": "string", "format": "date-time"},
-    "source": {"type": "string", "enum": ["native", "geojson"]},
+    "source": {"type": "string", "enum": ["native", "geojson", "shapefile", "kml", "kmz",
+      "geopackage", "isoxml"]},
     "field": {"$ref": "#/components/schemas/StoredField"},
     "area_m2": {"type": "number", "description": "free area (boundary minus obstacles), m^2"},
     "geojson": {"$ref": "#/components/schemas/GeoJsonFieldFeature"},
@@ -328,6 +330,11 @@ json Operation(const Route& route) {
     json content = {{"application/json", {{"schema", Ref(route.request_schema)}}}};
     if (route.request_schema == "FieldInput") {
       content["application/geo+json"] = {{"schema", Ref("GeoJsonFieldInput")}};
+      // The field files: bytes, which OpenAPI 3.1 describes by the media type alone.
+      for (const FieldFormat& format : FieldFormats()) {
+        const std::string type(format.media_type);
+        if (!content.contains(type)) content[type] = json::object();
+      }
     }
     operation["requestBody"] = {{"required", true}, {"content", content}};
   }

@@ -81,13 +81,58 @@ ApiError NoCandidateError(const FieldCandidates& found);
 // /geometry/coordinates); other formats get pointer "" and "<label>: " before the detail.
 ApiResult<GeoField> CandidateField(const FieldCandidate& candidate, const FieldLimits& limits = {});
 
+// ---- GIS files through GDAL/OGR (field_files.cc) -----------------------------------------------
+// Each reader returns every polygon of the file, in reading order (container "file", feature_count
+// and skipped as GeoJsonCandidates() counts them), reprojected from the file's own CRS to WGS 84
+// lon/lat: a MultiPolygon or a KML MultiGeometry gives one candidate per polygon ("N.K"); curves
+// are linearised. Rings are closed and oriented as RFC 7946 asks (outer counter-clockwise). The
+// index is the feature's position in the file (0-based, counting over the layers in order); the
+// label and properties.name its "name" attribute (any case) when it has one ("<name>.K" for a
+// part), else the index.
+// The bytes stay in memory (zips unpacked with libzip, files under GDAL's /vsimem/ with unique
+// names per call, removed on return) and are opened with the format's drivers only; GDAL never
+// touches the network or another file. Every call may run on many threads at once.
+// Errors (kInvalidArgument, pointer ""): a body GDAL cannot read as the format (its reason
+// quoted), a zip that cannot be unpacked or whose files expand beyond kMaxImportExpandedBytes, a
+// layer without a CRS ("the file's CRS is unknown: add the .prj" for a Shapefile without one), a
+// CRS PROJ cannot transform, more than kMaxImportVertices vertices over the candidates.
+inline constexpr std::size_t kMaxImportExpandedBytes = 32u << 20;
+inline constexpr std::size_t kMaxImportVertices = 10 * 20000;  // ten fields at FieldLimits' max
+
+// application/zip: a zipped Shapefile (every .shp in the zip, with its .shx, .dbf and .prj) or a
+// zipped ISOXML TASKDATA directory (an entry named TASKDATA.XML in any folder, in any case).
+ApiResult<FieldCandidates> CandidatesFromZip(std::string_view bytes);
+ApiResult<FieldCandidates> CandidatesFromShapefileZip(std::string_view bytes);
+ApiResult<FieldCandidates> CandidatesFromKml(std::string_view bytes);
+// A KMZ: a zip holding doc.kml (else the first .kml entry).
+ApiResult<FieldCandidates> CandidatesFromKmz(std::string_view bytes);
+ApiResult<FieldCandidates> CandidatesFromGeoPackage(std::string_view bytes);
+
+// ---- ISOXML partfields (isoxml_import.cc) ------------------------------------------------------
+// ISO 11783-10 TASKDATA.XML (root ISO11783_TaskData, versions 3 and 4): one candidate per
+// partfield PFD (index: its id A; label and name: its designator C, else the id) and boundary
+// polygon PLN of type A="1" in it ("PFD1.1" for the second of a partfield with two). The
+// boundary's exterior LSG A="1" is the outer ring, its interior LSGs A="2" holes; polygons of
+// type 6 (obstacle), 3 (water surface) and 4 (building) in the partfield become holes of the
+// boundary that holds their first point. Points are PNT C (north, latitude) and D (east,
+// longitude). Errors (kInvalidArgument, pointer "", the detail names the element): not
+// well-formed XML, no ISO11783_TaskData root, no PFD, a PFD without id, a partfield without a
+// boundary polygon, a polygon without exactly one exterior ring, a line string without points, a
+// point without numeric C and D, a reference (TSK C, D, E; PFD E, F, I) to an element the file
+// does not define, an external file reference (XFR) that a lone TASKDATA.XML cannot resolve.
+ApiResult<FieldCandidates> CandidatesFromIsoxml(std::string_view xml);
+// A zipped TASKDATA directory: its TASKDATA.XML, with external files (XFR) read from beside it.
+ApiResult<FieldCandidates> CandidatesFromIsoxmlZip(std::string_view bytes);
+
 // The formats POST /v1/fields reads, by media type (Content-Type without parameters): one row
 // per format, each a reader from the body's bytes. The JSON readers fail with ParseJson()'s
-// errors (IsJsonSyntaxError() tells a syntax error, a 400, from a bad value).
+// errors (IsJsonSyntaxError() tells a syntax error, a 400, from a bad value); a field file that
+// does not read is a 422 whatever its error (its detail says what is wrong with the file).
 using FieldReader = ApiResult<FieldCandidates> (*)(std::string_view body);
 struct FieldFormat {
   std::string_view media_type;
   FieldReader read;
+  bool json = false;  // whether the body is JSON text (ParseJson()'s errors)
 };
 const std::vector<FieldFormat>& FieldFormats();
 // The row for `media_type` (lower-case, without parameters), nullptr when none reads it.
