@@ -332,7 +332,8 @@ HttpResponse GetReport(const ServiceContext& context, const RoutedRequest& reque
   std::vector<TrackedPose> track;
   track.reserve(rows->size());
   for (const storage::TelemetryRow& row : *rows) {
-    track.push_back({row.t_s, Pose2D{row.x_m, row.y_m, row.heading_rad}, row.speed_mps});
+    track.push_back(
+        {row.t_s, Pose2D{row.x_m, row.y_m, row.heading_rad}, row.speed_mps, std::nullopt});
   }
   json out = {{"mission_id", record->id},
               {"status", storage::MissionStatusName(record->status)},

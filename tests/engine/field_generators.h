@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "engine/field.h"
+#include "engine/mission.h"
 
 namespace furrow::testing {
 
@@ -20,6 +21,35 @@ inline Ring Rect(double x0, double y0, double x1, double y1) {
 inline Field PaperField() {
   return {
       "paper", Rect(0, 0, 24, 15), {Rect(6, 3, 9, 9), Rect(0, 13.5, 6, 15), Rect(6, 9, 12, 15)}};
+}
+
+// The farm field of deploy/examples/farm-field.geojson in its local metres (x east, y north of
+// its first corner): about 7.5 ha with a pond and a pole.
+inline Field FarmField() {
+  return {"farm",
+          {{0, 0},
+           {180, -12},
+           {330, 8},
+           {352, 120},
+           {300, 228.1},
+           {150, 246.1},
+           {40, 214.1},
+           {-14, 120}},
+          {{{120, 90}, {150, 80}, {178, 96}, {182, 124}, {160, 142}, {128, 138}, {112, 116}},
+           {{250, 60}, {252, 60}, {252, 62}, {250, 62}}}};
+}
+
+// A 3 m seed drill for FarmField(): 1.5 m turning radius, 1.5 m/s, swaths at any angle.
+inline PlanParams DrillParams() {
+  PlanParams params;
+  params.robot.width_m = 3;
+  params.robot.length_m = 3;
+  params.robot.wheelbase_m = 0.5;
+  params.robot.min_turn_radius_m = 1.5;
+  params.robot.cruise_speed_mps = 1.5;
+  params.swath_width_m = 3;
+  params.sweep_angle_deg = std::nullopt;
+  return params;
 }
 
 // Uniform draw in [a, b) from raw 64-bit output, identical on every standard library.

@@ -27,6 +27,14 @@ StopInterval StopsAround(const std::vector<double>& stops_s, double s_m) {
   return interval;
 }
 
+int ReferenceSample(const std::vector<PathSample>& path, double s_m) {
+  const auto after =
+      std::upper_bound(path.begin(), path.end(), s_m + kStopMargin_m,
+                       [](double s, const PathSample& sample) { return s < sample.s_m; });
+  const int last_piece = static_cast<int>(path.size()) - 2;
+  return std::clamp(static_cast<int>(after - path.begin()) - 1, 0, last_piece);
+}
+
 PathError ErrorBetweenStops(const PathCursor& cursor, const std::vector<double>& stops_s, int index,
                             const Pose2D& pose, double window_m) {
   const double s = cursor.path()[index].s_m;

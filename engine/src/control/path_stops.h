@@ -14,6 +14,10 @@
 
 namespace furrow {
 
+// A pose's errors are taken against the closest path point within this arc length of its
+// tracker's reference (MissionTracker, and so Simulate() and furrow-agent; MetricsFromTrack).
+inline constexpr double kTruthWindow_m = 0.5;
+
 // Arc lengths of the stops inside `path` (not its first sample), then of its end, ascending.
 std::vector<double> PathStops(const std::vector<PathSample>& path);
 
@@ -22,6 +26,11 @@ struct StopInterval {
   double ahead_s_m = 0;   // the first stop after s (the path's end if none)
 };
 StopInterval StopsAround(const std::vector<double>& stops_s, double s_m);
+
+// The sample at or before arc length s_m (clamped to the path's pieces) from which a tracker
+// whose reference lies at s_m searches: on a stop, the stop's own sample, since a reference
+// reaches a stop only by passing it (ReachedStop).
+int ReferenceSample(const std::vector<PathSample>& path, double s_m);
 
 // The tracking error of a pose against one path point.
 struct PathError {

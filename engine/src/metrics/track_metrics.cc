@@ -1,5 +1,6 @@
 // MetricsFromTrack(): the reported poses become the samples of a SimulationResult with the
 // errors recomputed as Simulate() does, and ComputeMetrics() takes it from there.
+#include <algorithm>
 #include <cmath>
 
 #include "control/path_stops.h"
@@ -9,8 +10,6 @@ namespace furrow {
 
 namespace {
 
-// Closest-point window around the previous pose's closest point, as Simulate()'s.
-constexpr double kWindow_m = 0.5;
 // Around a stop, poses turning in place count as aligning even before they pass it: a robot
 // passes a stop by its own measured position (ProgressParams::stop_capture_m), which sensor
 // noise puts a few centimetres from its true position.
@@ -31,16 +30,85 @@ bool PathUsable(const Mission& mission) {
   return true;
 }
 
-// The stop sample that ends the stop interval of sample `index`; -1 in the last interval.
-int NextStopSample(const PathCursor& cursor, const std::vector<double>& stops_s, int index) {
-  const double stop_s = StopsAround(stops_s, cursor.path()[index].s_m).ahead_s_m;
-  if (stop_s >= stops_s.back()) return -1;
-  return cursor.At(stop_s, index).index + 1;
+// For each path sample, the stop sample that ends its stop interval (the first sample at the
+// first stop after it); -1 in the last interval.
+std::vector<int> NextStopSamples(const std::vector<PathSample>& path,
+                                 const std::vector<double>& stops_s) {
+  std::vector<int> next(path.size(), -1);
+  size_t stop = 0;  // into stops_s, whose last entry is the path's end
+  int stop_sample = 0;
+  for (size_t i = 0; i < path.size(); ++i) {
+    while (stop + 1 < stops_s.size() && stops_s[stop] <= path[i].s_m) ++stop;
+    if (stop + 1 >= stops_s.size()) break;
+    while (path[stop_sample].s_m < stops_s[stop]) ++stop_sample;
+    next[i] = stop_sample;
+  }
+  return next;
 }
 
 double Distance(const PathError& error, const Pose2D& pose) {
   return (error.closest.position - pose.position()).norm();
 }
+
+// The closest-point search of one track, pose after pose.
+class TrackProjector {
+ public:
+  explicit TrackProjector(const std::vector<PathSample>& path)
+      : path_(path),
+        cursor_(path),
+        stops_s_(PathStops(path)),
+        next_stop_(NextStopSamples(path, stops_s_)) {}
+
+  // The error of `p`, `moved_m` from the previous pose; sets *aligning while the robot turns
+  // toward the next piece after a stop.
+  PathError Next(const TrackedPose& p, double moved_m, bool* aligning) {
+    const double previous_behind_s = StopsAround(stops_s_, path_[index_].s_m).behind_s_m;
+    const bool positioned = p.path_s_m && std::isfinite(*p.path_s_m);
+    bool at_stop = false;
+    PathError error = positioned ? AtReference(p, *p.path_s_m) : Searched(p, moved_m, &at_stop);
+    index_ = error.closest.index;
+    // A stop passed since the previous pose starts the turn toward the next piece.
+    const bool passed = StopsAround(stops_s_, path_[index_].s_m).behind_s_m > previous_behind_s;
+    *aligning = (*aligning || passed || at_stop) &&
+                std::abs(error.heading_rad) > progress_.stop_align_tolerance_rad;
+    return error;
+  }
+
+  double length_m() const { return cursor_.length_m(); }
+
+ private:
+  // Around the reported reference, as the tracker measured the pose.
+  PathError AtReference(const TrackedPose& p, double s_m) const {
+    return ErrorBetweenStops(cursor_, stops_s_, ReferenceSample(path_, s_m), p.pose,
+                             kTruthWindow_m);
+  }
+
+  // Without a reference: within the window and the distance moved of the previous pose's
+  // closest point, never crossing a stop until the pose reaches it. *at_stop: the pose is at
+  // the next stop without having passed it (turning there, short of it by its noisy position).
+  PathError Searched(const TrackedPose& p, double moved_m, bool* at_stop) const {
+    const double window_m = kTruthWindow_m + moved_m;
+    PathError error = ErrorBetweenStops(cursor_, stops_s_, index_, p.pose, window_m);
+    int stop = ReachedStop(path_, error.closest, p.pose.position(), progress_.stop_capture_m);
+    const int next = next_stop_[index_];
+    if (stop < 0 && next >= 0 && path_[next].s_m - path_[index_].s_m <= window_m) {
+      // A robot whose own (noisy) position reached the stop may have turned a little short
+      // of it: it has passed once it is nearer the pieces after the stop than those before.
+      const PathError after = ErrorBetweenStops(cursor_, stops_s_, next, p.pose, window_m);
+      if (Distance(after, p.pose) < Distance(error, p.pose)) stop = next;
+    }
+    if (stop >= 0) return ErrorBetweenStops(cursor_, stops_s_, stop, p.pose, window_m);
+    *at_stop = next >= 0 && (p.pose.position() - path_[next].position).norm() < kStopZone_m;
+    return error;
+  }
+
+  const std::vector<PathSample>& path_;
+  const PathCursor cursor_;
+  const std::vector<double> stops_s_;
+  const std::vector<int> next_stop_;
+  const ProgressParams progress_;
+  int index_ = 0;  // the previous pose's closest sample
+};
 
 }  // namespace
 
@@ -50,38 +118,16 @@ RunMetrics MetricsFromTrack(const Mission& mission, const std::vector<TrackedPos
   run.outcome = RunOutcome::kIncomplete;
   if (PathUsable(mission)) {
     const std::vector<PathSample>& path = mission.path;
-    const PathCursor cursor(path);
-    const std::vector<double> stops_s = PathStops(path);
-    const ProgressParams progress;
-    int index = 0;
+    TrackProjector projector(path);
     bool aligning = false;
     const TrackedPose* previous = nullptr;
     PathError last;
+    run.samples.reserve(track.size());
     for (const TrackedPose& p : track) {
       if (!Finite(p)) continue;
       const double moved_m =
           previous == nullptr ? 0.0 : (p.pose.position() - previous->pose.position()).norm();
-      const double window_m = kWindow_m + moved_m;
-      PathError error = ErrorBetweenStops(cursor, stops_s, index, p.pose, window_m);
-      int stop = ReachedStop(path, error.closest, p.pose.position(), progress.stop_capture_m);
-      const int next = NextStopSample(cursor, stops_s, index);
-      if (stop < 0 && next >= 0 && path[next].s_m - path[index].s_m <= window_m) {
-        // A robot whose own (noisy) position reached the stop may have turned a little short
-        // of it: it has passed once it is nearer the pieces after the stop than those before.
-        const PathError after = ErrorBetweenStops(cursor, stops_s, next, p.pose, window_m);
-        if (Distance(after, p.pose) < Distance(error, p.pose)) stop = next;
-      }
-      if (stop >= 0) {
-        error = ErrorBetweenStops(cursor, stops_s, stop, p.pose, window_m);
-        aligning = true;
-      }
-      index = error.closest.index;
-      // The path's heading is undefined at a stop: a robot turning there before it counts as
-      // passed (short of it, by its own noisy position) is aligning too.
-      const bool at_stop =
-          stop < 0 && next >= 0 && (p.pose.position() - path[next].position).norm() < kStopZone_m;
-      aligning =
-          (aligning || at_stop) && std::abs(error.heading_rad) > progress.stop_align_tolerance_rad;
+      const PathError error = projector.Next(p, moved_m, &aligning);
 
       SimSample sample;
       sample.t_s = p.t_s;
@@ -99,7 +145,7 @@ RunMetrics MetricsFromTrack(const Mission& mission, const std::vector<TrackedPos
     }
     if (!run.samples.empty()) {
       run.run_time_s = run.samples.back().t_s - run.samples.front().t_s;
-      const bool at_end = cursor.length_m() - last.closest.s_m <= kEndReach_m &&
+      const bool at_end = projector.length_m() - last.closest.s_m <= kEndReach_m &&
                           (previous->pose.position() - path.back().position).norm() <= kEndReach_m;
       if (at_end) run.outcome = RunOutcome::kReachedEnd;
     }

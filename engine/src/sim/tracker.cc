@@ -9,14 +9,6 @@
 
 namespace furrow {
 
-namespace {
-
-// The true errors are taken against the closest path point within this arc length of the
-// reference.
-constexpr double kTruthWindow_m = 0.5;
-
-}  // namespace
-
 SimulationConfig ConfigForRobot(SimulationConfig base, const RobotParams& robot) {
   base.law.max_speed_mps = robot.max_speed_mps;
   base.law.max_angular_speed_radps = robot.max_angular_speed_radps;
