@@ -830,7 +830,7 @@ class Manager : public FleetManager {
     rows.reserve(batch.samples.size());
     for (const fleet::TelemetrySample& s : batch.samples) {
       rows.push_back({batch.mission_id, s.seq, s.t_s, s.x_m, s.y_m, s.heading_rad, s.speed_mps,
-                      s.lateral_error_m, s.heading_error_rad, s.segment});
+                      s.lateral_error_m, s.heading_error_rad, s.segment, s.path_s_m});
     }
     store_.telemetry_writer().Enqueue(std::move(rows));
 
@@ -850,7 +850,8 @@ class Manager : public FleetManager {
                      {"speed_mps", s.speed_mps},
                      {"lateral_error_m", s.lateral_error_m},
                      {"heading_error_rad", s.heading_error_rad},
-                     {"segment", s.segment}};
+                     {"segment", s.segment},
+                     {"path_s_m", s.path_s_m}};
         subscriber.on_event({"telemetry", data.dump(), false});
       }
     }

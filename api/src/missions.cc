@@ -227,17 +227,21 @@ json TelemetryRowToJson(const storage::TelemetryRow& row) {
           {"speed_mps", row.speed_mps},
           {"lateral_error_m", row.lateral_error_m},
           {"heading_error_rad", row.heading_error_rad},
-          {"segment", row.segment}};
+          {"segment", row.segment},
+          {"path_s_m", row.path_s_m ? json(*row.path_s_m) : json()}};
 }
 
 std::string TelemetryCsv(const std::vector<storage::TelemetryRow>& rows) {
   std::ostringstream out;
   out.precision(10);
-  out << "seq,t_s,x_m,y_m,heading_rad,speed_mps,lateral_error_m,heading_error_rad,segment\n";
+  out << "seq,t_s,x_m,y_m,heading_rad,speed_mps,lateral_error_m,heading_error_rad,segment,"
+         "path_s_m\n";
   for (const storage::TelemetryRow& row : rows) {
     out << row.seq << ',' << row.t_s << ',' << row.x_m << ',' << row.y_m << ',' << row.heading_rad
         << ',' << row.speed_mps << ',' << row.lateral_error_m << ',' << row.heading_error_rad << ','
-        << row.segment << '\n';
+        << row.segment << ',';
+    if (row.path_s_m) out << *row.path_s_m;  // empty in rows stored before robots reported it
+    out << '\n';
   }
   return out.str();
 }
@@ -331,13 +335,16 @@ HttpResponse GetReport(const ServiceContext& context, const RoutedRequest& reque
   if (!summary.ok()) return StoreProblem(summary.status(), request);
   std::vector<TrackedPose> track;
   track.reserve(rows->size());
+  int64_t path_positions = 0;
   for (const storage::TelemetryRow& row : *rows) {
     track.push_back(
-        {row.t_s, Pose2D{row.x_m, row.y_m, row.heading_rad}, row.speed_mps, std::nullopt});
+        {row.t_s, Pose2D{row.x_m, row.y_m, row.heading_rad}, row.speed_mps, row.path_s_m});
+    path_positions += row.path_s_m.has_value();
   }
   json out = {{"mission_id", record->id},
               {"status", storage::MissionStatusName(record->status)},
               {"sample_count", summary->count},
+              {"path_position_count", path_positions},
               {"seq",
                {{"min", summary->min_seq},
                 {"max", summary->max_seq},

@@ -228,6 +228,7 @@ void Agent::TakeSample(const TrackStep& step, const PoseReading& reading) {
   sample.lateral_error_m = step.lateral_error_m;
   sample.heading_error_rad = step.heading_error_rad;
   sample.segment = step.segment;
+  sample.path_s_m = step.reference.s_m;
   pending_.push_back(sample);
 }
 

@@ -156,6 +156,7 @@ msg::TelemetrySample ToMsg(const TelemetrySample& sample) {
   m.lateral_error_m(sample.lateral_error_m);
   m.heading_error_rad(sample.heading_error_rad);
   m.segment(sample.segment);
+  m.path_s_m(sample.path_s_m);
   return m;
 }
 
@@ -184,6 +185,7 @@ Status FromMsg(const msg::TelemetryBatch& in, TelemetryBatch* out) {
     s.lateral_error_m = m.lateral_error_m();
     s.heading_error_rad = m.heading_error_rad();
     s.segment = m.segment();
+    s.path_s_m = m.path_s_m();
     out->samples.push_back(s);
   }
   return Status::Ok();

@@ -90,6 +90,11 @@ CREATE TABLE sessions (
 CREATE INDEX sessions_by_token ON sessions(token_id);
 CREATE INDEX sessions_by_expiry ON sessions(expires_unix_ms);
 )sql",
+    // 4: the robot's path position (its tracker's reference arc length) per telemetry sample,
+    // which the report measures each pose at. NULL in the rows stored before.
+    R"sql(
+ALTER TABLE telemetry ADD COLUMN path_s_m REAL;
+)sql",
 };
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion);
 

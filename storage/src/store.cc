@@ -688,7 +688,7 @@ StatusOr<std::vector<TelemetryRow>> SqliteStore::ReadTelemetry(int64_t mission_i
     if (Status s = RequireMission(c, mission_id); !s.ok()) return s;
     StatusOr<Statement> stmt = c.Prepare(
         "SELECT mission_id, seq, t_s, x_m, y_m, heading_rad, speed_mps, lateral_error_m, "
-        "heading_error_rad, segment FROM telemetry WHERE mission_id = ?1 AND seq > ?2 "
+        "heading_error_rad, segment, path_s_m FROM telemetry WHERE mission_id = ?1 AND seq > ?2 "
         "AND seq % ?3 = 0 ORDER BY seq LIMIT ?4");
     if (!stmt.ok()) return stmt.status();
     stmt->Bind(1, mission_id).Bind(2, query.after_seq).Bind(3, query.every).Bind(4, query.limit);
@@ -704,6 +704,7 @@ StatusOr<std::vector<TelemetryRow>> SqliteStore::ReadTelemetry(int64_t mission_i
       r.lateral_error_m = row.Double(7);
       r.heading_error_rad = row.Double(8);
       r.segment = static_cast<int>(row.Int(9));
+      if (!row.IsNull(10)) r.path_s_m = row.Double(10);
       return r;
     });
   });

@@ -1,6 +1,7 @@
 #include "telemetry_writer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <unordered_map>
 #include <utility>
 
@@ -131,8 +132,8 @@ Status SqliteTelemetryWriter::WriteBatch(const std::vector<const TelemetryRow*>&
   if (!exists.ok()) return exists.status();
   StatusOr<Statement> insert = connection_->Prepare(
       "INSERT OR IGNORE INTO telemetry (mission_id, seq, t_s, x_m, y_m, heading_rad, speed_mps, "
-      "lateral_error_m, heading_error_rad, segment) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, "
-      "?10)");
+      "lateral_error_m, heading_error_rad, segment, path_s_m) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, "
+      "?8, ?9, ?10, ?11)");
   if (!insert.ok()) return insert.status();
 
   // Missions cannot vanish during the batch: we hold the write lock. Checking each mission
@@ -164,6 +165,13 @@ Status SqliteTelemetryWriter::WriteBatch(const std::vector<const TelemetryRow*>&
         .Bind(8, row->lateral_error_m)
         .Bind(9, row->heading_error_rad)
         .Bind(10, row->segment);
+    // NULL also for a non-finite value, which SQLite would store as NULL (NaN) or as a number no
+    // path has (infinity).
+    if (row->path_s_m && std::isfinite(*row->path_s_m)) {
+      insert->Bind(11, *row->path_s_m);
+    } else {
+      insert->BindNull(11);
+    }
     Status s = insert->Run();
     insert->Reset();
     if (!s.ok()) return s;

@@ -174,6 +174,7 @@ TEST(AgentLoopTest, SimMissionReproducesFurrowSimulateSampleForSample) {
     ASSERT_EQ(samples[i].y_m, want.pose.y_m) << i;
     ASSERT_EQ(samples[i].lateral_error_m, want.lateral_error_m) << i;
     ASSERT_EQ(samples[i].segment, want.segment) << i;
+    ASSERT_EQ(samples[i].path_s_m, want.ref_s_m) << i;
   }
   EXPECT_EQ(h.agent.state().mode, RobotMode::kCompleted);
   EXPECT_EQ(h.agent.state().progress, 1);

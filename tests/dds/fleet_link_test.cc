@@ -153,6 +153,7 @@ std::vector<TelemetrySample> Samples(int64_t first, int64_t last) {
     s.lateral_error_m = 1e-17 * static_cast<double>(seq);
     s.heading_error_rad = -0.0;
     s.segment = static_cast<int>(seq / 10);
+    s.path_s_m = 0.012 * static_cast<double>(seq);
     out.push_back(s);
   }
   return out;
@@ -415,6 +416,7 @@ TEST(FleetLink, TelemetryArrivesAndAcksTrimTheRobotsBuffer) {
       EXPECT_EQ(got.samples[i].x_m, sent[i].x_m);
       EXPECT_EQ(got.samples[i].lateral_error_m, sent[i].lateral_error_m);
       EXPECT_EQ(got.samples[i].segment, sent[i].segment);
+      EXPECT_EQ(got.samples[i].path_s_m, sent[i].path_s_m);
     }
   }
   // An ack for another mission trims nothing.

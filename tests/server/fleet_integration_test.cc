@@ -1,7 +1,9 @@
 // The whole fleet as real processes on loopback: furrowd plus simulated furrow-agent robots on
 // a DDS domain of this test process's own. Missions are planned and dispatched over HTTP,
 // tracked by the agents, and their telemetry reported back and stored.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 #include "server/api_fixture.h"
@@ -117,6 +119,40 @@ TEST_F(FleetIntegrationTest, ThreeRobotsEachCompleteAMission) {
   for (int64_t mission : missions) ExpectCompleteTelemetry(mission);
   for (const std::string& id : robots)
     EXPECT_TRUE(WaitFor([&] { return RobotIs(id, "online"); }, 5));
+}
+
+// Each stored sample carries the agent's path position (its tracker's reference arc length),
+// from the path's start to its end; the report measures every pose there, as the agent measured
+// its own errors, so its lateral statistics are those of the agent's reported errors.
+TEST_F(FleetIntegrationTest, StoredTelemetryCarriesThePathPositionTheReportMeasuresAt) {
+  auto agent = StartAgent("r1");
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
+  const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
+  ASSERT_EQ(Dispatch(mission, "r1").status, 202);
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(mission) == "completed"; }, 60))
+      << MissionStatus(mission);
+  ExpectCompleteTelemetry(mission);
+  const json report = Report(mission);
+  const json samples =
+      Json(Call("GET", "/v1/missions/" + std::to_string(mission) + "/telemetry?limit=100000",
+                viewer_))["samples"];
+  ASSERT_EQ(samples.size(), report["sample_count"].get<size_t>());
+  EXPECT_EQ(report["path_position_count"], report["sample_count"]);
+  double sum2 = 0, max_m = 0, last_s_m = 0;
+  for (const json& sample : samples) {
+    ASSERT_TRUE(sample["path_s_m"].is_number()) << sample.dump();
+    // The reference may step back a little within a piece as the projection follows the robot.
+    EXPECT_GT(sample["path_s_m"].get<double>(), last_s_m - 0.05) << sample.dump();
+    last_s_m = sample["path_s_m"].get<double>();
+    const double lateral_m = sample["lateral_error_m"].get<double>();
+    sum2 += lateral_m * lateral_m;
+    max_m = std::max(max_m, std::abs(lateral_m));
+  }
+  EXPECT_LT(samples.front()["path_s_m"].get<double>(), 0.05);
+  EXPECT_NEAR(last_s_m, report["metrics"]["planned_length_m"].get<double>(), 0.05);
+  const json& lateral = report["metrics"]["lateral_m"];
+  EXPECT_NEAR(lateral["rms"].get<double>(), std::sqrt(sum2 / samples.size()), 1e-6);
+  EXPECT_NEAR(lateral["max"].get<double>(), max_m, 1e-6);
 }
 
 TEST_F(FleetIntegrationTest, MissionCompletesAcrossAFurrowdCrash) {

@@ -39,7 +39,7 @@ class MissionsApiTest : public ApiTest {
       const SimSample& s = run->samples[i];
       rows.push_back({mission_id, static_cast<int64_t>(i), s.t_s, s.pose.x_m, s.pose.y_m,
                       s.pose.theta_rad, s.speed_mps, s.lateral_error_m, s.heading_error_rad,
-                      s.segment});
+                      s.segment, s.ref_s_m});
     }
     store->telemetry_writer().Enqueue(std::move(rows));
     EXPECT_TRUE(store->telemetry_writer().Flush().ok());
@@ -209,6 +209,7 @@ TEST_F(MissionsApiTest, TelemetryPagesAndDownsamplesInSeqOrder) {
   EXPECT_EQ(page["samples"][0]["seq"], 0);
   EXPECT_EQ(page["next_after_seq"], 99);
   EXPECT_NEAR(page["samples"][5]["x_m"].get<double>(), run.samples[5].pose.x_m, 1e-9);
+  EXPECT_EQ(page["samples"][5]["path_s_m"].get<double>(), run.samples[5].ref_s_m);
   json next = Json(Call("GET", base + "?limit=100&after_seq=99", viewer_));
   EXPECT_EQ(next["samples"][0]["seq"], 100);
   json sparse = Json(Call("GET", base + "?every=50&limit=100000", viewer_));
@@ -218,6 +219,9 @@ TEST_F(MissionsApiTest, TelemetryPagesAndDownsamplesInSeqOrder) {
   ClientResponse csv = Call("GET", base + "?limit=10", viewer_, "", {{"Accept", "text/csv"}});
   ASSERT_EQ(csv.status, 200);
   EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'), 11);
+  EXPECT_EQ(csv.body.substr(0, csv.body.find('\n')),
+            "seq,t_s,x_m,y_m,heading_rad,speed_mps,lateral_error_m,heading_error_rad,segment,"
+            "path_s_m");
   ExpectProblem(Call("GET", base + "?limit=0", viewer_), 400, "", "limit");
   ExpectProblem(Call("GET", base + "?every=-2", viewer_), 400, "", "every");
   ExpectProblem(Call("GET", "/v1/missions/999/telemetry", viewer_), 404);
@@ -231,6 +235,7 @@ TEST_F(MissionsApiTest, ReportIsComputedFromTheStoredSamples) {
   ASSERT_EQ(response.status, 200) << response.body;
   const json report = Json(response);
   EXPECT_EQ(report["sample_count"], run.samples.size());
+  EXPECT_EQ(report["path_position_count"], run.samples.size());
   EXPECT_EQ(report["seq"]["missing"], 0);
   EXPECT_EQ(report["seq"]["contiguous"], run.samples.size() - 1);
   const json& metrics = report["metrics"];
@@ -246,6 +251,22 @@ TEST_F(MissionsApiTest, ReportIsComputedFromTheStoredSamples) {
   EXPECT_NEAR(metrics["lateral_turns_m"]["rms"].get<double>(), expected.lateral_turns.rms, 1e-3);
   EXPECT_NEAR(metrics["lateral_m"]["max"].get<double>(), expected.lateral.max, 1e-3);
   EXPECT_GT(metrics["lateral_turns_m"]["samples"].get<int>(), 0);
+}
+
+// Rows stored before robots reported their path position: null in the JSON, an empty last
+// column in the CSV, none counted by the report.
+TEST_F(MissionsApiTest, SamplesWithoutPathPositionReadBackWithout) {
+  const int64_t mission = CreateMission(CreateField(PaperFieldJson()));
+  {
+    std::unique_ptr<storage::Store> store = OpenStore();
+    store->telemetry_writer().Enqueue({{mission, 0, 0, 1, 2, 0, 0.5, 0, 0, 0, std::nullopt}});
+    ASSERT_TRUE(store->telemetry_writer().Flush().ok());
+  }
+  const std::string base = "/v1/missions/" + std::to_string(mission);
+  EXPECT_TRUE(Json(Call("GET", base + "/telemetry", viewer_))["samples"][0]["path_s_m"].is_null());
+  ClientResponse csv = Call("GET", base + "/telemetry", viewer_, "", {{"Accept", "text/csv"}});
+  EXPECT_EQ(csv.body.substr(csv.body.find('\n') + 1), "0,0,1,2,0,0.5,0,0,0,\n");
+  EXPECT_EQ(Json(Call("GET", base + "/report", viewer_))["path_position_count"], 0);
 }
 
 TEST_F(MissionsApiTest, ReportCountsGapsInSeq) {

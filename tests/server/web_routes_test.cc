@@ -246,7 +246,7 @@ TEST_F(WebRoutesTest, ChartTelemetryIsDownsampledWithLttbKeepingTheEndsAndPeaks)
     std::vector<storage::TelemetryRow> rows;
     for (int64_t seq = 0; seq < 5000; ++seq) {
       const double lateral_m = seq == 3333 ? 0.25 : 0.001 * std::sin(0.01 * seq);
-      rows.push_back({mission, seq, 0.05 * seq, 0, 0, 0, 0.5, lateral_m, 0, 0});
+      rows.push_back({mission, seq, 0.05 * seq, 0, 0, 0, 0.5, lateral_m, 0, 0, std::nullopt});
     }
     (*store)->telemetry_writer().Enqueue(std::move(rows));
     ASSERT_TRUE((*store)->telemetry_writer().Flush().ok());

@@ -103,11 +103,54 @@ TEST(Migrations, VersionTwoFileGainsTheSessionsTableKeepingItsTokens) {
   options.path = path;
   StatusOr<std::unique_ptr<Store>> store = Store::Open(options);
   ASSERT_TRUE(store.ok()) << store.status().ToString();
-  EXPECT_EQ((*store)->SchemaVersion(), 3);
+  EXPECT_EQ((*store)->SchemaVersion(), kSchemaVersion);
   StatusOr<TokenRecord> token = (*store)->FindTokenByHash("cafe");
   ASSERT_TRUE(token.ok());
   ASSERT_TRUE((*store)->InsertSession({"beef", token->id, Role::kViewer, 1, 2}).ok());
   EXPECT_EQ((*store)->FindSessionByHash("beef")->role, Role::kOperator);
+}
+
+// A file of the schema before robots reported their path position: its telemetry rows read
+// back without one (NULL), and new rows keep theirs.
+TEST(Migrations, VersionThreeFileGainsThePathPositionColumnWithOldRowsWithout) {
+  TempDir dir;
+  const std::string path = dir.File("v3.db");
+  {
+    StatusOr<std::unique_ptr<Connection>> connection =
+        Connection::Open({path, true, false, false, 1000});
+    ASSERT_TRUE(connection.ok());
+    StatusOr<int> version = Migrate(**connection, 3);
+    ASSERT_TRUE(version.ok()) << version.status().ToString();
+  }
+  {
+    RawDb raw(path);
+    raw.Exec(
+        "INSERT INTO fields (name, field_json, etag, created_unix_ms) "
+        "VALUES ('old', '{}', 'e0', 1)");
+    raw.Exec(
+        "INSERT INTO missions (field_id, status, request_json, document, etag, "
+        "created_unix_ms, updated_unix_ms) VALUES (1, 'completed', '{}', '{}', 'e1', 1, 1)");
+    raw.Exec(
+        "INSERT INTO telemetry (mission_id, seq, t_s, x_m, y_m, heading_rad, speed_mps, "
+        "lateral_error_m, heading_error_rad, segment) VALUES (1, 0, 0.5, 1, 2, 0.1, 0.6, 0.01, "
+        "0.02, 3)");
+  }
+  StoreOptions options;
+  options.path = path;
+  StatusOr<std::unique_ptr<Store>> store = Store::Open(options);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  EXPECT_EQ((*store)->SchemaVersion(), kSchemaVersion);
+  TelemetryRow added{1, 1, 0.6, 1.1, 2, 0.1, 0.6, 0.01, 0.02, 3, 12.5};
+  (*store)->telemetry_writer().Enqueue({added});
+  ASSERT_TRUE((*store)->telemetry_writer().Flush().ok());
+  StatusOr<std::vector<TelemetryRow>> rows = (*store)->ReadTelemetry(1, {});
+  ASSERT_TRUE(rows.ok()) << rows.status().ToString();
+  ASSERT_EQ(rows->size(), 2u);
+  EXPECT_EQ((*rows)[0].segment, 3);
+  EXPECT_EQ((*rows)[0].path_s_m, std::nullopt);
+  EXPECT_EQ((*rows)[1].path_s_m, std::optional<double>(12.5));
+  store->reset();
+  EXPECT_EQ(RawDb(path).Int("SELECT count(*) FROM telemetry WHERE path_s_m IS NULL"), 1);
 }
 
 TEST(Migrations, NewerFileIsRefusedAndLeftAlone) {

@@ -117,6 +117,7 @@ class StoreTest : public ::testing::Test {
     row.lateral_error_m = 0.01;
     row.heading_error_rad = -0.002;
     row.segment = static_cast<int>(seq / 10);
+    row.path_s_m = 0.012 * static_cast<double>(seq);
     return row;
   }
 

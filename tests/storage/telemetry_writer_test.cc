@@ -1,5 +1,6 @@
 // The telemetry writer and telemetry reads: duplicates, unknown missions, batching triggers,
 // Flush and destructor semantics, the commit callback, queries and summaries.
+#include <cmath>
 #include <condition_variable>
 #include <mutex>
 #include <set>
@@ -82,6 +83,23 @@ TEST_F(TelemetryTest, RowsReadBackWithEveryValue) {
   EXPECT_EQ(got.lateral_error_m, row.lateral_error_m);
   EXPECT_EQ(got.heading_error_rad, row.heading_error_rad);
   EXPECT_EQ(got.segment, row.segment);
+  EXPECT_EQ(got.path_s_m, row.path_s_m);
+}
+
+// A sample without a path position, or with a non-finite one, reads back without one.
+TEST_F(TelemetryTest, MissingOrNonFinitePathPositionsReadBackAsNone) {
+  std::vector<TelemetryRow> rows = {Row(mission_, 0), Row(mission_, 1), Row(mission_, 2),
+                                    Row(mission_, 3)};
+  rows[0].path_s_m = std::nullopt;
+  rows[1].path_s_m = std::nan("");
+  rows[2].path_s_m = HUGE_VAL;
+  writer().Enqueue(rows);
+  ASSERT_TRUE(writer().Flush().ok());
+  StatusOr<std::vector<TelemetryRow>> got = store_->ReadTelemetry(mission_, {});
+  ASSERT_TRUE(got.ok());
+  ASSERT_EQ(got->size(), 4u);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ((*got)[i].path_s_m, std::nullopt) << i;
+  EXPECT_EQ((*got)[3].path_s_m, rows[3].path_s_m);
 }
 
 TEST_F(TelemetryTest, RedeliveredSamplesAreStoredOnceKeepingTheFirst) {

@@ -60,6 +60,7 @@ struct TelemetrySample {
   double x_m = 0, y_m = 0, heading_rad = 0, speed_mps = 0;
   double lateral_error_m = 0, heading_error_rad = 0;
   int segment = 0;
+  double path_s_m = 0;  // arc length of the tracker's reference along the mission path
 };
 
 struct TelemetryBatch {

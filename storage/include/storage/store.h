@@ -140,6 +140,9 @@ struct TelemetryRow {
   double lateral_error_m = 0;    // as the robot estimated it
   double heading_error_rad = 0;  // as the robot estimated it
   int segment = 0;               // index of the segment being tracked
+  // Arc length of the robot tracker's reference along the mission path; none in rows stored
+  // before robots reported it.
+  std::optional<double> path_s_m = std::nullopt;
 };
 
 struct TelemetryQuery {
