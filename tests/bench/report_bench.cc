@@ -1,5 +1,5 @@
 // The report's metrics from stored telemetry (MetricsFromTrack) on long tracks: the first N
-// samples of a simulated run over the farm field with a 3 m drill (about 7 h at 1.2 m/s,
+// samples of a simulated run over the farm field with a 3 m drill (6.6 h at 1.2 m/s,
 // 50 Hz), with the tracker's reference arc length per sample as furrow-agent reports it, and
 // without it as rows stored before it was reported.
 //
