@@ -81,7 +81,7 @@ struct TrackedPose {
   double speed_mps = 0;
   // Arc length along the mission path of the reference point the robot's tracker used
   // (TrackStep::reference), when the robot reported it.
-  std::optional<double> path_s_m;
+  std::optional<double> path_s_m = std::nullopt;
 };
 
 RunMetrics MetricsFromTrack(const Mission& mission, const std::vector<TrackedPose>& track,
