@@ -251,6 +251,11 @@ class ServiceImpl : public Service {
            "# TYPE furrow_telemetry_rows_written_total counter\n"
            "furrow_telemetry_rows_written_total "
         << context_.store().telemetry_writer().RowsWritten() << "\n";
+    out << "# HELP furrow_telemetry_busy_retries_total Telemetry batches tried again because "
+           "the database was locked.\n"
+           "# TYPE furrow_telemetry_busy_retries_total counter\n"
+           "furrow_telemetry_busy_retries_total "
+        << context_.store().telemetry_writer().BusyRetries() << "\n";
     out << "# HELP furrow_database_size_bytes Database file plus write-ahead log.\n"
            "# TYPE furrow_database_size_bytes gauge\n"
            "furrow_database_size_bytes "

@@ -7,6 +7,13 @@
 
 namespace furrow::storage {
 
+namespace {
+// A locked database is another connection's write transaction, which ends soon: the batch is
+// tried again after a backoff that doubles from kFirstBusyBackoff, rather than dropped.
+constexpr int kBusyRetries = 4;
+constexpr std::chrono::milliseconds kFirstBusyBackoff{50};
+}  // namespace
+
 SqliteTelemetryWriter::SqliteTelemetryWriter(std::unique_ptr<Connection> connection, int batch_rows,
                                              int flush_interval_ms)
     : connection_(std::move(connection)),
@@ -60,6 +67,11 @@ int64_t SqliteTelemetryWriter::RowsDropped() const {
   return rows_dropped_;
 }
 
+int64_t SqliteTelemetryWriter::BusyRetries() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return busy_retries_;
+}
+
 void SqliteTelemetryWriter::SetCommitCallback(CommitCallback callback) {
   std::lock_guard<std::mutex> lock(mu_);
   callback_ = std::move(callback);
@@ -101,7 +113,7 @@ Status SqliteTelemetryWriter::WriteAll(const std::vector<std::vector<TelemetryRo
   std::vector<const TelemetryRow*> batch;
   batch.reserve(batch_rows_);
   auto write = [&] {
-    Status s = WriteBatch(batch);
+    Status s = WriteBatchRetryingBusy(batch);
     if (!s.ok()) {
       const auto rows = static_cast<int64_t>(batch.size());
       FailureCallback callback;
@@ -123,6 +135,25 @@ Status SqliteTelemetryWriter::WriteAll(const std::vector<std::vector<TelemetryRo
   }
   if (!batch.empty()) write();
   return first_error;
+}
+
+Status SqliteTelemetryWriter::WriteBatchRetryingBusy(
+    const std::vector<const TelemetryRow*>& batch) {
+  Status s = WriteBatch(batch);
+  std::chrono::milliseconds backoff = kFirstBusyBackoff;
+  for (int retry = 0; retry < kBusyRetries && !s.ok(); ++retry, backoff *= 2) {
+    // The failed call's own code: BEGIN IMMEDIATE is where a WAL writer meets the lock, and
+    // a failed BEGIN leaves nothing to roll back that would overwrite it.
+    const int code = sqlite3_errcode(connection_->db()) & 0xff;
+    if (code != SQLITE_BUSY && code != SQLITE_LOCKED) break;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      ++busy_retries_;
+    }
+    std::this_thread::sleep_for(backoff);
+    s = WriteBatch(batch);
+  }
+  return s;
 }
 
 Status SqliteTelemetryWriter::WriteBatch(const std::vector<const TelemetryRow*>& batch) {

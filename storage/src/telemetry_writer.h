@@ -4,10 +4,12 @@
 // Contract: a batch is committed when the queue holds `batch_rows` rows, when its oldest row has
 // waited `flush_interval_ms`, on Flush() and on destruction (which writes everything queued and
 // joins the thread). Rows of unknown missions and rows with a negative seq are dropped and
-// counted; a duplicate (mission_id, seq) keeps the first row stored. A batch that fails (disk
-// full, ...) is rolled back and its rows are lost; the next Flush() reports the error, and the
-// commit callback does not hear of it (furrowd acknowledges none of it, so the robot re-sends).
-// The thread goes on with the next batch.
+// counted; a duplicate (mission_id, seq) keeps the first row stored. A batch that meets a locked
+// database (SQLITE_BUSY after the connection's busy timeout) is tried again after 50, 100, 200
+// and 400 ms, each retry counted (BusyRetries). A batch that fails otherwise (disk full, ...),
+// or is still locked out, is rolled back and its rows are lost; the next Flush() reports the error,
+// and the commit callback does not hear of it (furrowd acknowledges none of it, so the robot
+// re-sends). The thread goes on with the next batch.
 #pragma once
 
 #include <chrono>
@@ -34,6 +36,7 @@ class SqliteTelemetryWriter final : public TelemetryWriter {
   Status Flush() override;
   int64_t RowsWritten() const override;
   int64_t RowsDropped() const override;
+  int64_t BusyRetries() const override;
   void SetCommitCallback(CommitCallback callback) override;
   void SetFailureCallback(FailureCallback callback) override;
 
@@ -45,6 +48,8 @@ class SqliteTelemetryWriter final : public TelemetryWriter {
   // Writes the rows in transactions of at most batch_rows_ rows; returns the first failure.
   Status WriteAll(const std::vector<std::vector<TelemetryRow>>& chunks);
   Status WriteBatch(const std::vector<const TelemetryRow*>& batch);
+  // WriteBatch(), tried again while the database is locked, up to kBusyRetries times.
+  Status WriteBatchRetryingBusy(const std::vector<const TelemetryRow*>& batch);
 
   std::mutex connection_mu_;  // held while a batch is written
   const std::unique_ptr<Connection> connection_;
@@ -64,6 +69,7 @@ class SqliteTelemetryWriter final : public TelemetryWriter {
   Status unreported_error_;
   int64_t rows_written_ = 0;
   int64_t rows_dropped_ = 0;
+  int64_t busy_retries_ = 0;
   CommitCallback callback_;
   FailureCallback failure_callback_;
 

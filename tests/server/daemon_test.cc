@@ -88,6 +88,7 @@ TEST_F(DaemonTest, MetricsCountRequestsByRouteAndStatus) {
       text.find("furrow_http_request_duration_seconds_bucket{route=\"/v1/fields\",le=\"+Inf\"}"),
       std::string::npos);
   EXPECT_NE(text.find("furrow_telemetry_rows_written_total 0"), std::string::npos);
+  EXPECT_NE(text.find("furrow_telemetry_busy_retries_total 0"), std::string::npos);
   EXPECT_NE(text.find("furrow_database_size_bytes "), std::string::npos);
   ExpectProblem(Call("GET", "/metrics", ""), 401);
 }

@@ -86,6 +86,27 @@ TEST_F(TelemetryTest, RowsReadBackWithEveryValue) {
   EXPECT_EQ(got.path_s_m, row.path_s_m);
 }
 
+// A second connection holds the write lock for longer than the busy timeout: the batch is
+// tried again once the lock is gone, not dropped.
+TEST_F(TelemetryTest, ABatchThatMeetsALockedDatabaseIsRetriedNotDropped) {
+  options_.busy_timeout_ms = 20;
+  Reopen();
+  RawDb holder(options_.path);
+  holder.Exec("BEGIN IMMEDIATE");
+  writer().Enqueue({Row(mission_, 0), Row(mission_, 1)});
+  std::thread release([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(120));
+    holder.Exec("COMMIT");
+  });
+  const Status flushed = writer().Flush();
+  release.join();
+  EXPECT_TRUE(flushed.ok()) << flushed.ToString();
+  EXPECT_EQ(writer().RowsWritten(), 2);
+  EXPECT_EQ(writer().RowsDropped(), 0);
+  EXPECT_GE(writer().BusyRetries(), 1);
+  EXPECT_EQ(Seqs(store_->ReadTelemetry(mission_, {})), (std::vector<int64_t>{0, 1}));
+}
+
 // A sample without a path position, or with a non-finite one, reads back without one.
 TEST_F(TelemetryTest, MissingOrNonFinitePathPositionsReadBackAsNone) {
   std::vector<TelemetryRow> rows = {Row(mission_, 0), Row(mission_, 1), Row(mission_, 2),

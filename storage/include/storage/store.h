@@ -180,6 +180,9 @@ class TelemetryWriter {
   virtual int64_t RowsWritten() const = 0;
   // Rows not stored and never to be: unknown mission, negative seq, or lost with a failed batch.
   virtual int64_t RowsDropped() const = 0;
+  // Times a batch met a locked database (another connection held the write lock beyond the
+  // busy timeout) and was tried again after a short backoff instead of being dropped.
+  virtual int64_t BusyRetries() const = 0;
   // Called on the writer thread after each commit, with each mission in the batch. It must not
   // call Flush() (the writer would wait for itself).
   using CommitCallback = std::function<void(int64_t mission_id)>;
