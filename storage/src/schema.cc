@@ -96,6 +96,11 @@ CREATE INDEX sessions_by_expiry ON sessions(expires_unix_ms);
 ALTER TABLE fields ADD COLUMN source TEXT NOT NULL DEFAULT '';
 UPDATE fields SET source = CASE WHEN geojson = '' THEN 'native' ELSE 'geojson' END;
 )sql",
+    // 5: the robot's path position (its tracker's reference arc length) per telemetry sample,
+    // which the report measures each pose at. NULL in the rows stored before.
+    R"sql(
+ALTER TABLE telemetry ADD COLUMN path_s_m REAL;
+)sql",
 };
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion);
 

@@ -1,10 +1,18 @@
 #include "telemetry_writer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <unordered_map>
 #include <utility>
 
 namespace furrow::storage {
+
+namespace {
+// A locked database is another connection's write transaction, which ends soon: the batch is
+// tried again after a backoff that doubles from kFirstBusyBackoff, rather than dropped.
+constexpr int kBusyRetries = 4;
+constexpr std::chrono::milliseconds kFirstBusyBackoff{50};
+}  // namespace
 
 SqliteTelemetryWriter::SqliteTelemetryWriter(std::unique_ptr<Connection> connection, int batch_rows,
                                              int flush_interval_ms)
@@ -59,6 +67,11 @@ int64_t SqliteTelemetryWriter::RowsDropped() const {
   return rows_dropped_;
 }
 
+int64_t SqliteTelemetryWriter::BusyRetries() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return busy_retries_;
+}
+
 void SqliteTelemetryWriter::SetCommitCallback(CommitCallback callback) {
   std::lock_guard<std::mutex> lock(mu_);
   callback_ = std::move(callback);
@@ -100,7 +113,7 @@ Status SqliteTelemetryWriter::WriteAll(const std::vector<std::vector<TelemetryRo
   std::vector<const TelemetryRow*> batch;
   batch.reserve(batch_rows_);
   auto write = [&] {
-    Status s = WriteBatch(batch);
+    Status s = WriteBatchRetryingBusy(batch);
     if (!s.ok()) {
       const auto rows = static_cast<int64_t>(batch.size());
       FailureCallback callback;
@@ -124,6 +137,25 @@ Status SqliteTelemetryWriter::WriteAll(const std::vector<std::vector<TelemetryRo
   return first_error;
 }
 
+Status SqliteTelemetryWriter::WriteBatchRetryingBusy(
+    const std::vector<const TelemetryRow*>& batch) {
+  Status s = WriteBatch(batch);
+  std::chrono::milliseconds backoff = kFirstBusyBackoff;
+  for (int retry = 0; retry < kBusyRetries && !s.ok(); ++retry, backoff *= 2) {
+    // The failed call's own code: BEGIN IMMEDIATE is where a WAL writer meets the lock, and
+    // a failed BEGIN leaves nothing to roll back that would overwrite it.
+    const int code = sqlite3_errcode(connection_->db()) & 0xff;
+    if (code != SQLITE_BUSY && code != SQLITE_LOCKED) break;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      ++busy_retries_;
+    }
+    std::this_thread::sleep_for(backoff);
+    s = WriteBatch(batch);
+  }
+  return s;
+}
+
 Status SqliteTelemetryWriter::WriteBatch(const std::vector<const TelemetryRow*>& batch) {
   Transaction tx(*connection_);
   if (Status s = tx.Begin(Transaction::Kind::kWrite); !s.ok()) return s;
@@ -131,8 +163,8 @@ Status SqliteTelemetryWriter::WriteBatch(const std::vector<const TelemetryRow*>&
   if (!exists.ok()) return exists.status();
   StatusOr<Statement> insert = connection_->Prepare(
       "INSERT OR IGNORE INTO telemetry (mission_id, seq, t_s, x_m, y_m, heading_rad, speed_mps, "
-      "lateral_error_m, heading_error_rad, segment) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, "
-      "?10)");
+      "lateral_error_m, heading_error_rad, segment, path_s_m) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, "
+      "?8, ?9, ?10, ?11)");
   if (!insert.ok()) return insert.status();
 
   // Missions cannot vanish during the batch: we hold the write lock. Checking each mission
@@ -164,6 +196,13 @@ Status SqliteTelemetryWriter::WriteBatch(const std::vector<const TelemetryRow*>&
         .Bind(8, row->lateral_error_m)
         .Bind(9, row->heading_error_rad)
         .Bind(10, row->segment);
+    // NULL also for a non-finite value, which SQLite would store as NULL (NaN) or as a number no
+    // path has (infinity).
+    if (row->path_s_m && std::isfinite(*row->path_s_m)) {
+      insert->Bind(11, *row->path_s_m);
+    } else {
+      insert->BindNull(11);
+    }
     Status s = insert->Run();
     insert->Reset();
     if (!s.ok()) return s;
