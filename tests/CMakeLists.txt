@@ -98,6 +98,8 @@ endif()
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   file(GLOB FURROW_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cc)
+  # The field-file bench is a program of its own (below), timing reads and memory per read.
+  list(FILTER FURROW_BENCH_SOURCES EXCLUDE REGEX "field_import_bench\\.cc$")
   if(FURROW_BENCH_SOURCES)
     add_executable(furrow_bench ${FURROW_BENCH_SOURCES})
     target_include_directories(furrow_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
