@@ -24,7 +24,7 @@ using MaybeError = std::optional<ApiError>;
 
 constexpr double kMaxUtmLatitudeDeg = 84;  // the UTM region: 80 S to 84 N
 constexpr double kMinUtmLatitudeDeg = -80;
-constexpr double kLonLatScale = 1e7;       // output lon/lat rounded to 1e-7 degrees (~1 cm)
+constexpr double kLonLatScale = 1e7;  // output lon/lat rounded to 1e-7 degrees (~1 cm)
 static_assert(kLonLatDecimals == 7, "kLonLatScale is 10^kLonLatDecimals");
 constexpr double kMetreScale = 1e4;        // output local metres rounded to 0.1 mm
 constexpr double kArcStepM = 0.1;          // arcs drawn as chords of at most this length

@@ -315,11 +315,13 @@ json Operation(const Route& route) {
   for (const std::string& name : route.query_params) {
     const bool is_text =
         name == "status" || name == "page_token" || name == "downsample" || name == "feature";
-    parameters.push_back(
-        {{"name", name},
-         {"in", "query"},
-         {"required", false},
-         {"schema", {{"type", name == "all" ? "boolean" : is_text ? "string" : "integer"}}}});
+    parameters.push_back({{"name", name},
+                          {"in", "query"},
+                          {"required", false},
+                          {"schema",
+                           {{"type", name == "all" ? "boolean"
+                                     : is_text     ? "string"
+                                                   : "integer"}}}});
   }
   if (route.method == "POST") {
     parameters.push_back({{"name", "Idempotency-Key"},

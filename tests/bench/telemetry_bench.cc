@@ -3,7 +3,7 @@
 // schema with the same pragmas, in the same run, both on a file in a temporary directory.
 //
 // Run: furrow_bench --benchmark_filter=Telemetry
-// Goal (issue 4): the store at least 100,000 samples/s and at least a third of the bare rate.
+// Goal: the store at least 100,000 samples/s and at least a third of the bare rate.
 #include <benchmark/benchmark.h>
 #include <sqlite3.h>
 

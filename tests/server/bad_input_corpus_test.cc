@@ -1,4 +1,4 @@
-// A corpus of malformed requests against a real furrowd (issue 7's bad-input list): broken
+// A corpus of malformed requests against a real furrowd: broken
 // JSON, wrong types, huge numbers, deep nesting, huge strings, bad geometry, wrong GeoJSON
 // geometry types, bad queries and headers. Each gets its documented 4xx problem+json, the
 // daemon serves the next request, and nothing is stored.

@@ -96,7 +96,7 @@ struct MissionJsonOptions {
   const Field* field = nullptr;  // when set, the field is embedded under `field`
 };
 
-// The mission document of issue 2 item 7: field_name, params, segments, path, speeds_mps,
+// The mission document: field_name, params, segments, path, speeds_mps,
 // stats, cells, order (and `field` when options.field is set).
 nlohmann::json MissionToJson(const Mission& mission, const MissionJsonOptions& options = {});
 
