@@ -13,6 +13,7 @@
 #include "api/geojson.h"
 #include "engine/mission.h"
 #include "guard.h"
+#include "markup.h"
 
 namespace furrow::api {
 
@@ -34,46 +35,6 @@ std::string Designator(const std::string& text) {
     if (starts_char && ++chars > kMaxDesignatorChars) return text.substr(0, i);
   }
   return text;
-}
-
-// `text` as an attribute value: markup and quotes as entities; tab, newline and carriage return as
-// character references (an XML reader would otherwise turn them into spaces); the control
-// characters XML 1.0 cannot carry become U+FFFD.
-std::string EscapeAttribute(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\t':
-        out += "&#9;";
-        break;
-      case '\n':
-        out += "&#10;";
-        break;
-      case '\r':
-        out += "&#13;";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          out += "\xEF\xBF\xBD";
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out;
 }
 
 using Attributes = std::initializer_list<std::pair<const char*, std::string>>;
@@ -111,7 +72,7 @@ class XmlWriter {
       out_ += ' ';
       out_ += name;
       out_ += "=\"";
-      out_ += EscapeAttribute(value);
+      out_ += EscapeMarkup(value);
       out_ += '"';
     }
   }

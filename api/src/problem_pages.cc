@@ -2,33 +2,11 @@
 // sends each and what to do. Both are built from ProblemTypes(), as the problems' `type` is.
 #include <string>
 
+#include "markup.h"
 #include "routes.h"
 
 namespace furrow::api {
 namespace {
-
-std::string EscapeHtml(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 // `code` spans of the table's text as <code>.
 std::string WithCode(const std::string& text) {
@@ -50,7 +28,7 @@ HttpResponse Page(const std::string& title, const std::string& body) {
   response.status = 200;
   response.SetHeader("Content-Type", "text/html; charset=utf-8");
   response.body = "<!doctype html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\"><title>" +
-                  EscapeHtml(title) + "</title></head>\n<body>\n" + body + "</body>\n</html>\n";
+                  EscapeMarkup(title) + "</title></head>\n<body>\n" + body + "</body>\n</html>\n";
   return response;
 }
 
@@ -75,7 +53,7 @@ HttpResponse ProblemPage(const RoutedRequest& request) {
     if (ProblemTypeSlug(type.status) != slug) continue;
     const std::string title = std::to_string(type.status) + " " + ReasonPhrase(type.status);
     return Page(title + " (furrowd problem type)",
-                "<h1>" + EscapeHtml(title) + "</h1>\n<p>" + WithCode(EscapeHtml(type.when)) +
+                "<h1>" + EscapeMarkup(title) + "</h1>\n<p>" + WithCode(EscapeMarkup(type.when)) +
                     "</p>\n" + kAbout +
                     "<p><a href=\"/docs/problems\">All problem types</a></p>\n");
   }

@@ -7,6 +7,8 @@
 #include <limits>
 #include <sstream>
 
+#include "markup.h"
+
 namespace furrow::api {
 
 namespace {
@@ -23,33 +25,6 @@ std::string Num(double value) {
   }
   if (s == "-0") s = "0";
   return s;
-}
-
-std::string Escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        // Control characters are not allowed in XML 1.0 text.
-        out += (static_cast<unsigned char>(c) < 0x20 && c != '\t') ? ' ' : c;
-    }
-  }
-  return out;
 }
 
 // World point to SVG user coordinates (metres, y flipped).
@@ -171,7 +146,7 @@ std::string RenderMissionSvg(const Mission& mission, const Field& field,
   svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << Num(width_px) << "\" height=\""
       << Num(height_px) << "\" viewBox=\"" << Num(vb_x) << " " << Num(vb_y) << " " << Num(vb_w)
       << " " << Num(vb_h) << "\">\n";
-  svg << "<title>" << Escape(mission.field_name.empty() ? field.name : mission.field_name)
+  svg << "<title>" << EscapeMarkup(mission.field_name.empty() ? field.name : mission.field_name)
       << "</title>\n";
   const std::string dash1 = Num(4 * line_m), dash2 = Num(3 * line_m);
   svg << "<defs>\n<pattern id=\"hatch\" patternUnits=\"userSpaceOnUse\" width=\""
