@@ -16,6 +16,7 @@
 #include "api/plan_params.h"
 #include "engine/path.h"
 #include "engine/planner.h"
+#include "guard.h"
 
 namespace furrow::api {
 
@@ -54,18 +55,6 @@ std::string OneLine(std::string text) {
     if (std::iscntrl(static_cast<unsigned char>(c))) c = ' ';
   }
   return text;
-}
-
-// Runs a decoder, turning any stray exception (e.g. bad_alloc on a huge document, or one from
-// Boost.Geometry) into an error so that none escapes the library.
-template <typename F>
-auto Guard(F&& f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const std::exception& e) {
-    return Error("", std::string("internal error while decoding: ") + OneLine(e.what()),
-                 StatusCode::kInternal);
-  }
 }
 
 // Hex-escapes bytes outside printable ASCII: parse errors quote raw input, which may not even be
@@ -697,7 +686,7 @@ static ApiResult<Field> FieldFromJsonUncheckedImpl(const json& j) {
 ApiResult<Field> FieldFromJson(const json& j, const FieldLimits& limits) {
   ApiResult<Field> field = FieldFromJsonUnchecked(j);
   if (!field.ok()) return field;
-  return Guard([&]() -> ApiResult<Field> {
+  return GuardExceptions("internal error while decoding", [&]() -> ApiResult<Field> {
     StatusOr<ValidField> valid = ValidateField(*field, limits);
     if (!valid.ok()) return FieldErrorFromStatus(valid.status());
     return field;
@@ -916,15 +905,17 @@ static ApiResult<Mission> MissionFromJsonImpl(const json& j) {
 }
 
 ApiResult<Field> FieldFromJsonUnchecked(const json& j) {
-  return Guard([&] { return FieldFromJsonUncheckedImpl(j); });
+  return GuardExceptions("internal error while decoding",
+                         [&] { return FieldFromJsonUncheckedImpl(j); });
 }
 
 ApiResult<PlanParams> PlanParamsFromJson(const json& j, const PlanParams& defaults) {
-  return Guard([&] { return PlanParamsFromJsonImpl(j, defaults); });
+  return GuardExceptions("internal error while decoding",
+                         [&] { return PlanParamsFromJsonImpl(j, defaults); });
 }
 
 ApiResult<Mission> MissionFromJson(const json& j) {
-  return Guard([&] { return MissionFromJsonImpl(j); });
+  return GuardExceptions("internal error while decoding", [&] { return MissionFromJsonImpl(j); });
 }
 
 }  // namespace furrow::api

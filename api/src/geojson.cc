@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "engine/mission.h"
+#include "guard.h"
 
 namespace furrow::api {
 
@@ -48,16 +49,6 @@ std::string Quoted(const json& j) {
 double Round(double value, double scale) {
   const double r = std::round(value * scale) / scale;
   return r == 0 ? 0.0 : r;  // no "-0"
-}
-
-// Turns a stray exception (bad_alloc, Boost.Geometry) into an error: none leaves the library.
-template <typename F>
-auto Guard(F&& f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const std::exception& e) {
-    return Error("", std::string("internal error: ") + e.what(), StatusCode::kInternal);
-  }
 }
 
 // ---- projection ------------------------------------------------------------------------------
@@ -658,7 +649,7 @@ std::string MissionPathCsvImpl(const json& document, std::string_view projection
 }  // namespace
 
 ApiResult<GeoField> FieldFromGeoJson(const json& feature, const FieldLimits& limits) {
-  return Guard([&] { return FieldFromGeoJsonImpl(feature, limits); });
+  return GuardExceptions("internal error", [&] { return FieldFromGeoJsonImpl(feature, limits); });
 }
 
 std::vector<GeoWarning> FieldGeoJsonWarnings(const json& feature) {
@@ -690,7 +681,8 @@ std::vector<GeoWarning> FieldGeoJsonWarnings(const json& feature) {
 }
 
 ApiResult<json> MissionToGeoJson(const json& mission_document, std::string_view projection) {
-  return Guard([&] { return MissionToGeoJsonImpl(mission_document, projection); });
+  return GuardExceptions("internal error",
+                         [&] { return MissionToGeoJsonImpl(mission_document, projection); });
 }
 
 std::string MissionPathCsv(const json& mission_document, std::string_view projection) {
@@ -702,7 +694,7 @@ std::string MissionPathCsv(const json& mission_document, std::string_view projec
 }
 
 ApiResult<Vec2> ProjectLonLat(std::string_view projection, double lon, double lat) {
-  return Guard([&]() -> ApiResult<Vec2> {
+  return GuardExceptions("internal error", [&]() -> ApiResult<Vec2> {
     ApiResult<UtmFrame> frame = ParseProjection(projection);
     if (!frame.ok()) return frame.error();
     if (!std::isfinite(lon) || !std::isfinite(lat) || lon < -180 || lon > 180 || lat < -90 ||
@@ -718,7 +710,7 @@ ApiResult<Vec2> ProjectLonLat(std::string_view projection, double lon, double la
 }
 
 ApiResult<std::pair<double, double>> UnprojectToLonLat(std::string_view projection, Vec2 local) {
-  return Guard([&]() -> ApiResult<std::pair<double, double>> {
+  return GuardExceptions("internal error", [&]() -> ApiResult<std::pair<double, double>> {
     ApiResult<UtmFrame> frame = ParseProjection(projection);
     if (!frame.ok()) return frame.error();
     if (!std::isfinite(local.x()) || !std::isfinite(local.y())) {

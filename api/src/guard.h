@@ -16,7 +16,11 @@ auto GuardExceptions(const char* what, F&& f) -> decltype(f()) {
   try {
     return f();
   } catch (const std::exception& e) {
-    return ApiError{StatusCode::kInternal, "", std::string(what) + ": " + e.what()};
+    std::string detail = std::string(what) + ": " + e.what();
+    for (char& c : detail) {
+      if (c == '\n' || c == '\r') c = ' ';  // a detail is one line
+    }
+    return ApiError{StatusCode::kInternal, "", detail};
   }
 }
 
