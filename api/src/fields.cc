@@ -242,6 +242,13 @@ HttpResponse DeleteField(const ServiceContext& context, const RoutedRequest& req
   return response;
 }
 
+// Field files (GDAL formats, ISOXML) take up to tens of milliseconds at the vertex limit, so the
+// worker pool reads them; JSON bodies are read on the I/O thread.
+bool ReadsFieldFile(const HttpRequest& request) {
+  const FieldFormat* format = FindFieldFormat(MediaType(request.Header("content-type")));
+  return format != nullptr && !format->json;
+}
+
 }  // namespace
 
 void AddFieldRoutes(const ServiceContext& context, std::vector<Route>* routes) {
@@ -259,7 +266,8 @@ void AddFieldRoutes(const ServiceContext& context, std::vector<Route>* routes) {
                      "FieldInput",
                      "FieldCreated",
                      {"feature", "all"},
-                     [context](const RoutedRequest& r) { return CreateField(context, r); }});
+                     [context](const RoutedRequest& r) { return CreateField(context, r); },
+                     ReadsFieldFile});
   routes->push_back({"GET",
                      "/v1/fields",
                      Role::kViewer,

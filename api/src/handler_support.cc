@@ -22,7 +22,13 @@ std::optional<int64_t> ParseInt64(std::string_view text) {
   return value;
 }
 
-// The media type of a Content-Type or Accept element, lower-cased, without parameters.
+constexpr std::string_view kPageTokenPrefix = "after:";
+
+// A locked or failing database usually recovers within a busy_timeout (5 s) or two.
+constexpr int kStoreRetryAfterS = 2;
+
+}  // namespace
+
 std::string MediaType(std::string_view value) {
   value = value.substr(0, value.find(';'));
   while (!value.empty() && value.front() == ' ') value.remove_prefix(1);
@@ -31,13 +37,6 @@ std::string MediaType(std::string_view value) {
   for (char& c : type) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return type;
 }
-
-constexpr std::string_view kPageTokenPrefix = "after:";
-
-// A locked or failing database usually recovers within a busy_timeout (5 s) or two.
-constexpr int kStoreRetryAfterS = 2;
-
-}  // namespace
 
 HttpResponse JsonResponse(int status, std::string body, std::string_view content_type) {
   HttpResponse response;

@@ -145,6 +145,8 @@ HttpResponse JsonResponse(int status, std::string body,
 HttpResponse StoreProblem(const Status& status, const RoutedRequest& request);
 // A problem for a decoding error: 422 with the pointer.
 HttpResponse InvalidProblem(const ApiError& error, const RoutedRequest& request);
+// The media type of a Content-Type or Accept element, lower-cased, without parameters.
+std::string MediaType(std::string_view value);
 // The request's media type (Content-Type lower-cased, without parameters) when it is one of
 // `allowed`; nullopt with a 415 problem naming them (and Accept-Post) otherwise.
 std::optional<std::string> RequireMediaType(const RoutedRequest& request,

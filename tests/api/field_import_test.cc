@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 namespace furrow::api {
 namespace {
@@ -36,8 +37,10 @@ json Line() {
   return {{"type", "LineString"}, {"coordinates", {{11.0, 48.0}, {11.001, 48.0}}}};
 }
 
-json Collection(json features) {
-  return {{"type", "FeatureCollection"}, {"features", std::move(features)}};
+// A vector, not a json: a one-element braced list would be a copy under some compilers, an
+// array under others.
+json Collection(std::vector<json> features) {
+  return {{"type", "FeatureCollection"}, {"features", json(std::move(features))}};
 }
 
 FieldCandidates Read(const json& document) {

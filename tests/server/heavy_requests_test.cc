@@ -148,6 +148,23 @@ TEST_F(HeavyQueueTest, AMissionsJsonReadIsLightAndItsRendersAreHeavy) {
   }
 }
 
+// Field JSON is read on the I/O thread; a field file (here ISOXML) goes to the worker pool, so
+// with the worker and the queue full it is refused before its body is read.
+TEST_F(HeavyQueueTest, AFieldFileIsHeavyAndFieldJsonIsLight) {
+  const int64_t field = CreateField(SlowFieldJson());
+  const std::string second_operator = NewToken("operator");
+  auto running = StartPlan(field, operator_);
+  auto waiting = StartPlan(field, operator_);
+  WaitForPool(1, 1);
+  EXPECT_EQ(Call("POST", "/v1/fields", second_operator,
+                 R"({"name":"plot","boundary":[[0,0],[12,0],[12,6],[0,6]]})")
+                .status,
+            201);
+  ExpectBusyProblem(Call("POST", "/v1/fields", second_operator, "<ISO11783_TaskData/>",
+                         {{"Content-Type", "application/xml"}}),
+                    503);
+}
+
 class HeavyCancelTest : public HeavyRequestsTest {
  protected:
   FurrowdOptions Options() const override {
