@@ -101,15 +101,22 @@ class HeavyQueueTest : public HeavyRequestsTest {
   FurrowdOptions Options() const override {
     return WithArgs({"--worker-threads", "1", "--heavy-queue", "1", "--heavy-per-token", "2"});
   }
+
+  // Fills the worker and the queue with two plans of operator_ (at its share of 2) on `field`
+  // (a slow one); the clients must stay open while the test runs.
+  std::vector<std::unique_ptr<HttpClient>> FillPool(int64_t field) {
+    std::vector<std::unique_ptr<HttpClient>> plans;
+    plans.push_back(StartPlan(field, operator_));  // runs
+    plans.push_back(StartPlan(field, operator_));  // waits
+    WaitForPool(1, 1);
+    return plans;
+  }
 };
 
 TEST_F(HeavyQueueTest, AFullQueueAnswers503WithRetryAfter) {
-  const int64_t field = CreateField(SlowFieldJson());
   const std::string second_operator = NewToken("operator");
-  // One plan runs, one waits: the worker and the queue are full.
-  auto running = StartPlan(field, operator_);
-  auto waiting = StartPlan(field, operator_);
-  WaitForPool(1, 1);
+  const int64_t field = CreateField(SlowFieldJson());
+  const auto plans = FillPool(field);  // the worker and the queue are full
   ClientResponse refused =
       Call("POST", "/v1/missions", second_operator, json{{"field_id", field}}.dump());
   ExpectBusyProblem(refused, 503);
@@ -119,9 +126,7 @@ TEST_F(HeavyQueueTest, AFullQueueAnswers503WithRetryAfter) {
 
 TEST_F(HeavyQueueTest, ATokenOverItsShareAnswers429WithRetryAfter) {
   const int64_t field = CreateField(SlowFieldJson());
-  auto running = StartPlan(field, operator_);
-  auto waiting = StartPlan(field, operator_);
-  WaitForPool(1, 1);
+  const auto plans = FillPool(field);  // the worker and the queue are full
   ClientResponse refused =
       Call("POST", "/v1/missions", operator_, json{{"field_id", field}}.dump());
   ExpectBusyProblem(refused, 429);
@@ -137,11 +142,9 @@ TEST_F(HeavyQueueTest, ATokenOverItsShareAnswers429WithRetryAfter) {
 TEST_F(HeavyQueueTest, AMissionsJsonReadIsLightAndItsRendersAreHeavy) {
   const int64_t small = CreateField(R"({"name":"plot","boundary":[[0,0],[12,0],[12,6],[0,6]]})");
   const std::string mission = "/v1/missions/" + std::to_string(CreateMission(small));
-  const int64_t field = CreateField(SlowFieldJson());
   const std::string second_viewer = NewToken("viewer");
-  auto running = StartPlan(field, operator_);
-  auto waiting = StartPlan(field, operator_);
-  WaitForPool(1, 1);
+  const int64_t field = CreateField(SlowFieldJson());
+  const auto plans = FillPool(field);  // the worker and the queue are full
   EXPECT_EQ(Call("GET", mission, second_viewer).status, 200);
   for (const char* media : {"application/geo+json", "text/csv"}) {
     ExpectBusyProblem(Call("GET", mission, second_viewer, "", {{"Accept", media}}), 503);
@@ -151,11 +154,9 @@ TEST_F(HeavyQueueTest, AMissionsJsonReadIsLightAndItsRendersAreHeavy) {
 // Field JSON is read on the I/O thread; a field file (here ISOXML) goes to the worker pool, so
 // with the worker and the queue full it is refused before its body is read.
 TEST_F(HeavyQueueTest, AFieldFileIsHeavyAndFieldJsonIsLight) {
-  const int64_t field = CreateField(SlowFieldJson());
   const std::string second_operator = NewToken("operator");
-  auto running = StartPlan(field, operator_);
-  auto waiting = StartPlan(field, operator_);
-  WaitForPool(1, 1);
+  const int64_t field = CreateField(SlowFieldJson());
+  const auto plans = FillPool(field);  // the worker and the queue are full
   EXPECT_EQ(Call("POST", "/v1/fields", second_operator,
                  R"({"name":"plot","boundary":[[0,0],[12,0],[12,6],[0,6]]})")
                 .status,
