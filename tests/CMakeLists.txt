@@ -147,6 +147,12 @@ if(FURROW_AGENT_TESTS AND TARGET furrow_agent_core)
   gtest_discover_tests(agent_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS agent)
 endif()
 
+# The dashboard's formatters (server/web/format.js) in node alone: no browser, no daemon.
+if(FURROW_NODE)
+  add_test(NAME web_format COMMAND ${FURROW_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/format.test.mjs)
+  set_tests_properties(web_format PROPERTIES LABELS browser TIMEOUT 60)
+endif()
+
 # The dashboard in headless Debian Chromium (playwright-core from tests/web/package-lock.json,
 # installed by `npm ci --prefix tests/web` in deploy/run-tests.sh) against a real furrowd and a
 # simulated furrow-agent. Screenshots and the daemons' logs go to web-screenshots/.

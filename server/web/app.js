@@ -2,7 +2,10 @@
 // #/missions/ID, #/compare?a=ID&b=ID) over furrowd's v1 API. Plain ES module, no build step.
 // Auth is the HttpOnly cookie furrowd sets at /login: every request goes same-origin with
 // credentials, and a 401 sends the browser to /login. Charts use the vendored uPlot (global
-// `uPlot`); maps are SVG in metres with y up (the SVG y axis is negated).
+// `uPlot`); maps are SVG in metres with y up (the SVG y axis is negated). Areas, durations and
+// distances are written by the formatters of format.js.
+
+import {formatArea, formatDistance, formatDuration} from './format.js';
 
 const TERMINAL = new Set(['completed', 'aborted', 'cancelled']);
 const SEGMENT_TYPES = ['swath', 'headland', 'transit', 'turn'];
@@ -120,13 +123,6 @@ function num(value, digits) { return Number.isFinite(value) ? value.toFixed(digi
 
 function withUnit(value, digits, unit) {
   return Number.isFinite(value) ? `${value.toFixed(digits)} ${unit}` : '—';
-}
-
-function duration(seconds) {
-  if (!Number.isFinite(seconds)) return '—';
-  if (seconds < 60) return `${seconds.toFixed(1)} s`;
-  const m = Math.floor(seconds / 60);
-  return `${seconds.toFixed(1)} s (${m} min ${Math.round(seconds - 60 * m)} s)`;
 }
 
 function ago(iso) {
@@ -364,7 +360,7 @@ async function fieldsView(root, ctx) {
                     h('tr', {'data-testid': 'field-row', 'data-field-id': f.id},
                       h('td', {}, String(f.id)),
                       h('td', {}, h('a', {href: `#/fields/${f.id}`}, f.name || `field ${f.id}`)),
-                      h('td', {class: 'num'}, withUnit(f.area_m2, 1, 'm²')), h('td', {}, f.source),
+                      h('td', {class: 'num', 'data-testid': 'field-area'}, formatArea(f.area_m2)), h('td', {}, f.source),
                       h('td', {}, when(f.created_at))))))));
 }
 
@@ -392,10 +388,10 @@ async function fieldView(root, ctx, parts) {
   const side =
       h('section', {class: 'panel'}, h('h2', {}, 'Field'),
         h('dl', {class: 'facts'}, h('dt', {}, 'Free area'),
-          h('dd', {}, withUnit(field.area_m2, 1, 'm²')), h('dt', {}, 'Size (bounding box)'),
+          h('dd', {}, formatArea(field.area_m2)), h('dt', {}, 'Size (bounding box)'),
           h('dd', {},
-            `${withUnit(bounds.maxX - bounds.minX, 1, 'm')} × ` +
-                `${withUnit(bounds.maxY - bounds.minY, 1, 'm')}`),
+            `${formatDistance(bounds.maxX - bounds.minX)} × ` +
+                `${formatDistance(bounds.maxY - bounds.minY)}`),
           h('dt', {}, 'Obstacles'), h('dd', {}, String((field.field.obstacles || []).length)),
           h('dt', {}, 'Source'), h('dd', {}, field.source),
           field.projection ? [h('dt', {}, 'Projection'), h('dd', {}, field.projection)] : null,
@@ -891,13 +887,12 @@ function summaryValues(report) {
 function displayValue(key, value, compact = false) {
   if (!Number.isFinite(value)) return '—';
   if (compact && key.startsWith('heading_')) return `${(value * RAD_TO_DEG).toFixed(2)}°`;
-  if (compact && key === 'run_time_s') return `${value.toFixed(1)} s`;
   if (key === 'sample_count') return `${value} samples`;
-  if (key === 'run_time_s') return duration(value);
+  if (key === 'run_time_s') return formatDuration(value);
   if (key.startsWith('lateral_')) return `${(value * 100).toFixed(2)} cm`;
   if (key.startsWith('heading_'))
     return `${(value * RAD_TO_DEG).toFixed(2)}° (${value.toFixed(4)} rad)`;
-  return `${value.toFixed(2)} m`;
+  return formatDistance(value);
 }
 
 function valueCell(tag, key, value, compact = false) {
@@ -1121,10 +1116,10 @@ async function missionView(root, ctx, parts) {
                 ...ERROR_BINS.map((b, i) => ({cls: `bin-${i}`, label: `tracked, |e| ${b.label}`})),
                 {cls: 'legend-robot', label: 'robot'}
               ],
-              `x, y in metres (local frame). Planned ${withUnit(stats.path_length_m, 1, 'm')}, ` +
+              `x, y in metres (local frame). Planned ${formatDistance(stats.path_length_m)}, ` +
                   `${stats.turns ?? '—'} turns, coverage ` +
                   `${withUnit((stats.coverage_ratio ?? NaN) * 100, 2, '%')}; planned duration ` +
-                  `${duration(stats.planned_duration_s)}.`)),
+                  `${formatDuration(stats.planned_duration_s)}.`)),
         h('section', {class: 'panel charts'}, h('h2', {}, 'Deviation'), lateralBox, headingBox,
           h('p', {class: 'muted small', 'data-testid': 'chart-note'}))),
       h('div', {class: 'grid-2'}, summaryBox,

@@ -18,6 +18,8 @@ import { after, before, test } from 'node:test';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 
+import { formatArea, formatDistance, formatDuration } from '../../server/web/format.js';
+
 const here = path.dirname(fileURLToPath(import.meta.url));
 const env = {
   furrowd: required('FURROWD'),
@@ -299,6 +301,11 @@ test('the fields list and the field view with its cells and coverage order', asy
   await page.goto(`${state.base}/#/fields`);
   await page.locator('[data-testid=field-row]').first().waitFor();
   assert.ok(await page.locator('[data-testid=field-row]').count() >= 1);
+  // The area as the formatters write it (the plot is under 0.5 ha: m²).
+  const field = await api('GET', `/v1/fields/${state.fieldId}`);
+  const area = page.locator(`[data-testid=field-row][data-field-id="${state.fieldId}"] [data-testid=field-area]`);
+  assert.equal((await area.textContent()).trim(), formatArea(field.area_m2));
+  assert.match(formatArea(field.area_m2), / m²$/);
   await shoot(page, 'fields');
   assertNoErrors(page);
   await page.goto(`${state.base}/#/fields/${state.fieldId}`);
@@ -339,6 +346,11 @@ test('the mission view draws both paths, the charts and the report\'s numbers', 
     assert.ok(Math.abs(shown - expected) <= 1e-9 * Math.max(1, Math.abs(expected)),
       `summary-${key}: shown ${shown}, report ${expected}`);
   }
+  // Durations and distances as the formatters write them.
+  const shown = async (key) => (await summary.locator(`[data-testid=summary-${key}]`).textContent()).trim();
+  assert.equal(await shown('run_time_s'), formatDuration(state.report.metrics.run_time_s));
+  assert.match(await shown('run_time_s'), /^\d+:\d\d min$/);
+  assert.equal(await shown('planned_length_m'), formatDistance(state.report.metrics.planned_length_m));
   assert.equal((await page.locator('[data-testid=live-status]').textContent()).trim(), 'completed');
   // The downloads: buttons that fetch with the cookie and save the API's representation.
   const formats = {
