@@ -151,6 +151,22 @@ function errorBox(error) {
 
 function note(text, attrs = {}) { return h('p', {class: 'note', ...attrs}, text); }
 
+// Shows a loading indicator (role=status; the region aria-busy) in `region` until `promise`
+// settles, and returns or throws what it does: the caller shows the result or the error.
+async function loading(region, text, promise, extraClass = '') {
+  const indicator = h('p', {class: `loading ${extraClass}`, role: 'status', 'data-testid': 'loading'},
+    h('span', {class: 'spinner', 'aria-hidden': 'true'}), text);
+  region.setAttribute('aria-busy', 'true');
+  region.append(indicator);
+  try {
+    return await promise;
+  } finally {
+    indicator.remove();
+    // A region that a new view reuses may hold that view's indicator already.
+    if (!region.querySelector(':scope > .loading')) region.removeAttribute('aria-busy');
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Router: each view renders into #view and registers its cleanup (timers, streams, charts).
 
@@ -218,7 +234,7 @@ function route() {
     return;
   }
   const ctx = current;
-  found.view(root, ctx, parts, query).catch((error) => {
+  loading(root, 'Loading…', found.view(root, ctx, parts, query), 'view-loading').catch((error) => {
     if (isQuiet(error) || !ctx.alive) return;
     root.append(errorBox(error));
   });
@@ -1094,10 +1110,12 @@ async function missionView(root, ctx, parts) {
       statusBadge(mission.status, {'data-testid': 'live-status', 'aria-live': 'polite'});
   const progress = h('span', {'data-testid': 'live-progress', class: 'muted'});
   const liveNote = h('span', {class: 'muted small', 'data-testid': 'live-note'});
-  const summaryBox =
-      h('section', {class: 'panel summary-panel'}, h('h2', {}, 'Run summary'),
-        h('p', {class: 'muted'}, 'Computing the report…'));
+  const summaryBox = h('section', {class: 'panel summary-panel', 'data-testid': 'summary-panel'},
+    h('h2', {}, 'Run summary'));
   const missionsForCompare = h('div');
+  const chartsPanel = h('section', {class: 'panel charts', 'data-testid': 'charts-panel'},
+    h('h2', {}, 'Deviation'), lateralBox, headingBox,
+    h('p', {class: 'muted small', 'data-testid': 'chart-note'}));
 
   const stats = mission.stats || {};
   root.append(
@@ -1120,8 +1138,7 @@ async function missionView(root, ctx, parts) {
                   `${stats.turns ?? '—'} turns, coverage ` +
                   `${withUnit((stats.coverage_ratio ?? NaN) * 100, 2, '%')}; planned duration ` +
                   `${formatDuration(stats.planned_duration_s)}.`)),
-        h('section', {class: 'panel charts'}, h('h2', {}, 'Deviation'), lateralBox, headingBox,
-          h('p', {class: 'muted small', 'data-testid': 'chart-note'}))),
+        chartsPanel),
       h('div', {class: 'grid-2'}, summaryBox,
         h('section', {class: 'panel'}, h('h2', {}, 'Downloads'), downloadButtons(id),
           h('h2', {}, 'Compare'), missionsForCompare)));
@@ -1176,7 +1193,7 @@ async function missionView(root, ctx, parts) {
 
   const showReport = async (promise) => {
     try {
-      const report = await promise;
+      const report = await loading(summaryBox, 'Computing the report…', promise);
       if (!ctx.alive) return;
       summaryBox.replaceChildren(h('h2', {}, 'Run summary'), summaryTable(report));
     } catch (error) {
@@ -1214,8 +1231,7 @@ async function missionView(root, ctx, parts) {
     });
     if (!ctx.alive) return;
     try {
-      const fresh =
-          await loadTelemetry(id, signal);
+      const fresh = await loading(chartsPanel, 'Loading the stored telemetry…', loadTelemetry(id, signal));
       if (!ctx.alive) return;
       telemetry.method = fresh.method;
       samples = fresh.samples;
@@ -1389,8 +1405,13 @@ async function compareView(root, ctx, parts, query) {
         h('tr', {}, col('Mission', {class: ''}), col('Planned length'), col('Tracked length'),
           col('Running time'), col('RMS'), col('P95'), col('max'), col('RMS'), col('P95'),
           col('max'), col('straights'), col('turns'), col('Samples')));
-  const summaryBody =
-      h('tbody', {}, h('tr', {}, h('td', {colspan: 13, class: 'muted'}, 'Computing the reports…')));
+  const summaryBody = h('tbody');
+  const summarySection = h('section', {class: 'panel'}, h('h2', {}, 'Run summary'),
+    h('div', {class: 'table-wrap'},
+      h('table', {class: 'data compare-summary', 'data-testid': 'summary'}, head, summaryBody)),
+    h('p', {class: 'muted small'},
+      'Lateral errors in cm, heading errors in degrees; ' +
+          'each cell\'s data-value is the report\'s raw number (m, s, rad).'));
   root.append(
       h('p', {class: 'subtitle'}, 'A: ', missionLink(a), ` on ${ma.field_name} · B: `,
         missionLink(b), ` on ${mb.field_name}`,
@@ -1407,12 +1428,7 @@ async function compareView(root, ctx, parts, query) {
               ],
               'x, y in metres (local frame)')),
         h('section', {class: 'panel charts'}, h('h2', {}, 'Deviation'), chartBoxEl)),
-      h('section', {class: 'panel'}, h('h2', {}, 'Run summary'),
-        h('div', {class: 'table-wrap'},
-          h('table', {class: 'data compare-summary', 'data-testid': 'summary'}, head, summaryBody)),
-        h('p', {class: 'muted small'},
-          'Lateral errors in cm, heading errors in degrees; ' +
-              'each cell\'s data-value is the report\'s raw number (m, s, rad).')));
+      summarySection);
 
   makeChart(ctx, chartBoxEl, {
     series: [
@@ -1425,11 +1441,18 @@ async function compareView(root, ctx, parts, query) {
   chartBoxEl.setAttribute('data-samples', ta.samples.length + tb.samples.length);
 
   // The reports last: they recompute the metrics and would hold up the map and chart.
-  const [ra, rb] = await Promise.all(
-      [api(`/v1/missions/${a}/report`, {signal}), api(`/v1/missions/${b}/report`, {signal})]);
-  if (!ctx.alive) return;
-  summaryBody.replaceChildren(
-      compareRow('summary-row-a', 'A', ma, ra), compareRow('summary-row-b', 'B', mb, rb));
+  // Not awaited: the view is shown, the summary follows.
+  loading(summarySection, 'Computing the reports…', Promise.all(
+      [api(`/v1/missions/${a}/report`, {signal}), api(`/v1/missions/${b}/report`, {signal})]))
+      .then(([ra, rb]) => {
+        if (ctx.alive) {
+          summaryBody.replaceChildren(
+              compareRow('summary-row-a', 'A', ma, ra), compareRow('summary-row-b', 'B', mb, rb));
+        }
+      })
+      .catch((error) => {
+        if (!isQuiet(error) && ctx.alive) summarySection.append(errorBox(error));
+      });
 }
 
 // ---------------------------------------------------------------------------------------------

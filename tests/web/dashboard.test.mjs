@@ -320,6 +320,80 @@ test('the fields list and the field view with its cells and coverage order', asy
   await page.close();
 });
 
+// Holds the requests `matches` picks until the returned release() is called.
+async function holdRequests(page, matches) {
+  let release;
+  const released = new Promise((resolve) => { release = resolve; });
+  await page.route((url) => matches(url), async (route) => {
+    await released;
+    await route.continue();
+  });
+  return release;
+}
+
+test('long views show a loading indicator while their request is in flight', async () => {
+  const page = await newPage();
+  // The view: the mission and its telemetry held.
+  const releaseView = await holdRequests(page, (url) =>
+    url.pathname === `/v1/missions/${state.done}` || url.pathname === `/v1/missions/${state.done}/telemetry`);
+  // The report: held separately, after the view is drawn.
+  const releaseReport = await holdRequests(page, (url) => url.pathname === `/v1/missions/${state.done}/report`);
+  await page.goto(`${state.base}/#/missions/${state.done}`);
+  const view = page.locator('#view');
+  const viewIndicator = page.locator('#view > [data-testid=loading]');
+  await viewIndicator.waitFor({ state: 'visible' });
+  assert.equal(await viewIndicator.getAttribute('role'), 'status');
+  assert.equal(await view.getAttribute('aria-busy'), 'true');
+  assert.equal(await page.locator('[data-testid=mission-map]').count(), 0);
+  releaseView();
+  await page.locator('[data-testid=mission-map]').waitFor();
+  await viewIndicator.waitFor({ state: 'detached' });
+  assert.equal(await view.getAttribute('aria-busy'), null);
+  const panel = page.locator('[data-testid=summary-panel]');
+  const reportIndicator = panel.locator('[data-testid=loading]');
+  await reportIndicator.waitFor({ state: 'visible' });
+  assert.match(await reportIndicator.textContent(), /Computing the report/);
+  assert.equal(await reportIndicator.getAttribute('role'), 'status');
+  assert.equal(await panel.getAttribute('aria-busy'), 'true');
+  releaseReport();
+  await panel.locator('[data-testid=summary]').waitFor();
+  assert.equal(await reportIndicator.count(), 0);
+  assert.equal(await panel.getAttribute('aria-busy'), null);
+  await page.unrouteAll();
+  assertNoErrors(page);
+
+  // A failed request: the indicator goes, the error is shown.
+  await page.route((url) => url.pathname === `/v1/missions/${state.done}/report`, (route) => route.fulfill({
+    status: 503,
+    contentType: 'application/problem+json',
+    body: JSON.stringify({ type: 'about:blank', title: 'Service Unavailable', status: 503,
+      detail: 'the report could not be computed now', instance: '/' }),
+  }));
+  await page.goto(`${state.base}/#/fleet`);
+  await page.goto(`${state.base}/#/missions/${state.done}`);
+  const alert = panel.locator('[role=alert]');
+  await alert.waitFor();
+  assert.match(await alert.textContent(), /503: the report could not be computed now/);
+  assert.equal(await panel.locator('[data-testid=loading]').count(), 0);
+  assert.equal(await panel.getAttribute('aria-busy'), null);
+  await page.unrouteAll();
+  // The same for the view's own request.
+  await page.route((url) => url.pathname === `/v1/missions/${state.done}`, (route) => route.fulfill({
+    status: 500, contentType: 'application/problem+json',
+    body: JSON.stringify({ type: 'about:blank', title: 'Internal Server Error', status: 500,
+      detail: 'the store failed', instance: '/' }),
+  }));
+  await page.goto(`${state.base}/#/fleet`);
+  await page.goto(`${state.base}/#/missions/${state.done}`);
+  await view.locator('[role=alert]').waitFor();
+  assert.match(await view.locator('[role=alert]').textContent(), /500: the store failed/);
+  assert.equal(await viewIndicator.count(), 0);
+  assert.equal(await view.getAttribute('aria-busy'), null);
+  await page.unrouteAll();
+  assertNoErrors(page, [/status of 50[03]/]);
+  await page.close();
+});
+
 test('the mission view draws both paths, the charts and the report\'s numbers', async () => {
   const page = await newPage();
   await page.goto(`${state.base}/#/missions/${state.done}`);
