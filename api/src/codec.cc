@@ -3,6 +3,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <exception>
 #include <limits>
 #include <map>
@@ -499,6 +500,38 @@ json ErrorStatsToJson(const ErrorStats& s) {
 
 // ---- public ------------------------------------------------------------------------------------
 
+ApiResult<std::string> NameFromJson(const json& value, const std::string& pointer,
+                                    const NameRule& rule) {
+  if (!value.is_string()) return Error(pointer, "must be a string, not " + Describe(value));
+  const std::string& name = value.get_ref<const std::string&>();
+  std::size_t chars = 0;  // code points: bytes that do not continue a UTF-8 sequence
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    const auto byte = static_cast<unsigned char>(name[i]);
+    if ((byte & 0xC0) == 0x80) continue;
+    ++chars;
+    if (rule.control_characters_allowed) continue;
+    // C0 and DEL are single bytes; C1 (U+0080-U+009F) is 0xC2 0x80-0x9F.
+    unsigned code = byte;
+    if (byte == 0xC2 && i + 1 < name.size()) code = static_cast<unsigned char>(name[i + 1]);
+    if (byte < 0x20 || byte == 0x7F || (byte == 0xC2 && code >= 0x80 && code <= 0x9F)) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "U+%04X", code);
+      return Error(pointer, std::string("must not hold control characters: ") + hex +
+                                " is character " + std::to_string(chars));
+    }
+  }
+  if (chars < rule.min_chars) {
+    return Error(pointer, rule.min_chars == 1 ? std::string("must not be empty")
+                                              : "must have at least " +
+                                                    std::to_string(rule.min_chars) + " characters");
+  }
+  if (chars > rule.max_chars) {
+    return Error(pointer, "is longer than " + std::to_string(rule.max_chars) + " characters",
+                 StatusCode::kOutOfRange);
+  }
+  return name;
+}
+
 std::string ApiError::ToString() const {
   return pointer.empty() ? detail : pointer + ": " + detail;
 }
@@ -660,12 +693,9 @@ static ApiResult<Field> FieldFromJsonUncheckedImpl(const json& j) {
   if (MaybeError e = RejectUnknown(j, "", {"name", "boundary", "obstacles"})) return *e;
   Field field;
   if (auto it = j.find("name"); it != j.end()) {
-    if (!it->is_string()) return Error("/name", "must be a string, not " + Describe(*it));
-    field.name = it->get<std::string>();
-    if (field.name.size() > kMaxFieldNameLength) {
-      return Error("/name", "is longer than " + std::to_string(kMaxFieldNameLength) + " characters",
-                   StatusCode::kOutOfRange);
-    }
+    ApiResult<std::string> name = NameFromJson(*it, "/name", kFieldNameRule);
+    if (!name.ok()) return name.error();
+    field.name = *name;
   }
   auto boundary = j.find("boundary");
   if (boundary == j.end()) return Error("/boundary", "missing required member");
@@ -822,13 +852,9 @@ static ApiResult<Mission> MissionFromJsonImpl(const json& j) {
   if (MaybeError e = RequireObject(j, "", "a mission")) return *e;
   Mission mission;
   if (auto it = j.find("field_name"); it != j.end()) {
-    if (!it->is_string()) return Error("/field_name", "must be a string, not " + Describe(*it));
-    mission.field_name = it->get<std::string>();
-    if (mission.field_name.size() > kMaxFieldNameLength) {
-      return Error("/field_name",
-                   "is longer than " + std::to_string(kMaxFieldNameLength) + " characters",
-                   StatusCode::kOutOfRange);
-    }
+    ApiResult<std::string> name = NameFromJson(*it, "/field_name", kFieldNameRule);
+    if (!name.ok()) return name.error();
+    mission.field_name = *name;
   }
   auto params_it = j.find("params");
   if (params_it == j.end()) return Error("/params", "missing required member");

@@ -350,14 +350,9 @@ ApiResult<GeoField> FieldFromGeoJsonImpl(const json& j, const FieldLimits& limit
       return Error("/properties", "must be an object or null, not " + Quoted(*properties));
     }
     if (auto name = properties->find("name"); name != properties->end()) {
-      if (!name->is_string())
-        return Error("/properties/name", "must be a string, not " + std::string(name->type_name()));
-      out.field.name = name->get<std::string>();
-      if (out.field.name.size() > kMaxFieldNameLength) {
-        return Error("/properties/name",
-                     "is longer than " + std::to_string(kMaxFieldNameLength) + " characters",
-                     StatusCode::kOutOfRange);
-      }
+      ApiResult<std::string> valid = NameFromJson(*name, "/properties/name", kFieldNameRule);
+      if (!valid.ok()) return valid.error();
+      out.field.name = *valid;
     }
   }
   auto geometry = j.find("geometry");

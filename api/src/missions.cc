@@ -2,6 +2,7 @@
 // telemetry, report.
 #include <climits>
 #include <cstdio>
+#include <set>
 #include <sstream>
 
 #include "api/codec.h"
@@ -22,6 +23,33 @@ constexpr char kGeoJson[] = "application/geo+json";
 constexpr char kCsv[] = "text/csv";
 constexpr char kZip[] = "application/zip";
 constexpr char kXml[] = "application/xml";
+
+// The name the planning request gave (checked when it was posted), or null.
+json MissionName(const storage::MissionRecord& record) {
+  const json request = json::parse(record.request_json, nullptr, /*allow_exceptions=*/false);
+  auto name = request.is_object() ? request.find("name") : request.end();
+  return name != request.end() && name->is_string() ? *name : json();
+}
+
+// The members of the mission document a list shows (field_name, params, stats), read without
+// building the heavy ones (path, segments, cells, field) in memory.
+json ListedDocumentMembers(const std::string& document) {
+  static const std::set<std::string> kListed = {"field_name", "params", "stats"};
+  const json::parser_callback_t keep_listed = [](int depth, json::parse_event_t event,
+                                                 json& parsed) {
+    return depth != 1 || event != json::parse_event_t::key ||
+           kListed.count(parsed.get_ref<const std::string&>()) > 0;
+  };
+  json members = json::parse(document, keep_listed, /*allow_exceptions=*/false);
+  return members.is_object() ? members : json::object();
+}
+
+// A mission in a list: its envelope and the document's listed members.
+json MissionListItem(const storage::MissionRecord& record) {
+  json item = ListedDocumentMembers(record.document);
+  item.update(MissionEnvelope(record));
+  return item;
+}
 
 // The envelope's members followed by the planner document's, without re-parsing the (large)
 // document: both are JSON objects, so "{a}" + "{b}" becomes "{a,b}".
@@ -73,8 +101,13 @@ std::optional<storage::MissionRecord> PlanRequestedMission(const ServiceContext&
         request));
   }
   const int64_t field_id_value = field_id->get<int64_t>();
+  if (auto name = body->find("name"); name != body->end()) {
+    ApiResult<std::string> valid = NameFromJson(*name, "/name", kMissionNameRule);
+    if (!valid.ok()) return fail(InvalidProblem(valid.error(), request));
+  }
   json params_json = *body;
   params_json.erase("field_id");
+  params_json.erase("name");
   ApiResult<PlanParams> params = PlanParamsFromJson(params_json);
   if (!params.ok()) return fail(InvalidProblem(params.error(), request));
 
@@ -154,7 +187,7 @@ HttpResponse ListMissions(const ServiceContext& context, const RoutedRequest& re
       context.store().ListMissions(filter, *page);
   if (!missions.ok()) return StoreProblem(missions.status(), request);
   json items = json::array();
-  for (const storage::MissionRecord& record : *missions) items.push_back(MissionEnvelope(record));
+  for (const storage::MissionRecord& record : *missions) items.push_back(MissionListItem(record));
   const std::string next =
       NextPageToken(missions->empty() ? 0 : missions->back().id, missions->size(), page->limit);
   json out = {{"missions", items}, {"next_page_token", next.empty() ? json() : json(next)}};
@@ -421,6 +454,7 @@ HttpResponse GetReport(const ServiceContext& context, const RoutedRequest& reque
 
 json MissionEnvelope(const storage::MissionRecord& record) {
   return {{"id", record.id},
+          {"name", MissionName(record)},
           {"field_id", record.field_id},
           {"status", storage::MissionStatusName(record.status)},
           {"robot_id", record.robot_id.empty() ? json() : json(record.robot_id)},

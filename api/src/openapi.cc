@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "api/codec.h"
 #include "api/field_import.h"
 #include "api/plan_params.h"
 #include "routes.h"
@@ -73,8 +74,9 @@ constexpr const char* kSchemas = R"json({
     "fields": {"type": "array", "items": {"$ref": "#/components/schemas/Field"}},
     "next_page_token": {"type": ["string", "null"]}}},
   "MissionSummary": {"type": "object",
-    "required": ["id", "field_id", "status", "robot_id", "created_at", "updated_at"],
+    "required": ["id", "name", "field_id", "status", "robot_id", "created_at", "updated_at"],
     "properties": {"id": {"type": "integer"},
+    "name": {"type": ["string", "null"], "description": "the name the planning request gave; null for none"},
     "field_id": {"type": "integer"},
     "status": {"type": "string", "enum": ["planned", "dispatched", "accepted", "running",
       "completed", "aborted", "cancelled"]},
@@ -143,8 +145,14 @@ constexpr const char* kSchemas = R"json({
             "properties": {"type": {"type": "string"}, "coordinates": {"type": "array"}}},
           "properties": {"type": "object", "required": ["layer"],
             "properties": {"layer": {"type": "string"}}}}}}}},
+  "MissionListItem": {"allOf": [{"$ref": "#/components/schemas/MissionSummary"}, {"type": "object",
+    "description": "the summary with the mission document's field_name, params and stats",
+    "required": ["field_name", "params", "stats"],
+    "properties": {"field_name": {"type": "string"},
+      "params": {"$ref": "#/components/schemas/PlanParams"},
+      "stats": {"$ref": "#/components/schemas/MissionStats"}}}]},
   "MissionList": {"type": "object", "required": ["missions", "next_page_token"], "properties": {
-    "missions": {"type": "array", "items": {"$ref": "#/components/schemas/MissionSummary"}},
+    "missions": {"type": "array", "items": {"$ref": "#/components/schemas/MissionListItem"}},
     "next_page_token": {"type": ["string", "null"]}}},
   "TelemetrySample": {"type": "object",
     "required": ["seq", "t_s", "x_m", "y_m", "heading_rad", "speed_mps", "lateral_error_m",
@@ -357,16 +365,28 @@ json Operation(const Route& route) {
   return operation;
 }
 
+// A name by its rule (api/codec.h). The control-character rule is the pattern.
+json NameSchema(const NameRule& rule, const std::string& description) {
+  json schema = {{"type", "string"},
+                 {"minLength", rule.min_chars},
+                 {"maxLength", rule.max_chars},
+                 {"description", description}};
+  if (!rule.control_characters_allowed) schema["pattern"] = "^[^\\u0000-\\u001F\\u007F-\\u009F]*$";
+  return schema;
+}
+
 // The schemas, with the plan parameters' from their table.
 json Schemas() {
   json schemas = json::parse(kSchemas);
   json request = PlanParamsSchema(PlanParamsForm::kRequest);
   request["properties"]["field_id"] = {
       {"type", "integer"}, {"minimum", 1}, {"description", "the stored field to plan on"}};
+  request["properties"]["name"] = NameSchema(kMissionNameRule, "the mission's name, one line");
   request["required"] = {"field_id"};
   request["description"] = "field_id plus the plan parameters, each optional over its default";
   schemas["MissionRequest"] = request;
   schemas["PlanParams"] = PlanParamsSchema(PlanParamsForm::kMission);
+  schemas["MissionSummary"]["properties"]["name"]["maxLength"] = kMissionNameRule.max_chars;
   return schemas;
 }
 

@@ -184,7 +184,8 @@ StatusOr<std::string> MissionProjection(const ServiceContext& context, int64_t m
 // rounded to kLonLatDecimals; nullopt when `projection` is "" or the point does not project.
 std::optional<std::pair<double, double>> RoundedLonLat(std::string_view projection, double x_m,
                                                        double y_m);
-// A mission's summary: id, field_id, status, robot_id, created_at, updated_at.
+// A mission's summary: id, name (null when the request gave none), field_id, status, robot_id,
+// created_at, updated_at.
 nlohmann::json MissionEnvelope(const storage::MissionRecord& record);
 // ISO 8601 UTC with milliseconds.
 std::string IsoTime(int64_t unix_ms);

@@ -444,37 +444,45 @@ async function fieldView(root, ctx, parts) {
 // ---------------------------------------------------------------------------------------------
 // Missions list
 
-function missionTable(missions, fieldNames = null) {
+// "name (mission 7)", or "mission 7" for a mission without a name.
+function missionTitle(mission) {
+  return mission.name ? `${mission.name} (mission ${mission.id})` : `mission ${mission.id}`;
+}
+
+// The list items of GET /v1/missions: each with its name, field name, parameters and stats.
+function missionTable(missions) {
+  const col = (text, cls = '') => h('th', {scope: 'col', class: cls || null}, text);
+  const cell = (testid, text, cls = '') => h('td', {'data-testid': testid, class: cls || null}, text);
   return h(
       'div', {class: 'table-wrap'},
       h('table', {class: 'data'},
         h('thead', {},
-          h('tr', {}, h('th', {scope: 'col'}, 'Mission'), h('th', {scope: 'col'}, 'Field'),
-            h('th', {scope: 'col'}, 'Status'), h('th', {scope: 'col'}, 'Robot'),
-            h('th', {scope: 'col'}, 'Created'), h('th', {scope: 'col'}, 'Updated'))),
+          h('tr', {}, col('Mission'), col('Field'), col('Status'), col('Robot'),
+            col('Length', 'num'), col('Estimated time', 'num'), col('Tool width', 'num'),
+            col('Created'))),
         h('tbody', {},
           missions.map(
               (m) =>
                   h('tr', {'data-testid': 'mission-row', 'data-mission-id': m.id},
-                    h('td', {}, missionLink(m.id)),
+                    h('td', {'data-testid': 'mission-name'},
+                      h('a', {href: `#/missions/${m.id}`}, m.name || `mission ${m.id}`),
+                      m.name ? h('span', {class: 'muted small'}, ` mission ${m.id}`) : null),
                     h('td', {},
-                      h('a', {href: `#/fields/${m.field_id}`},
-                        fieldNames?.get(m.field_id) || `field ${m.field_id}`)),
+                      h('a', {href: `#/fields/${m.field_id}`}, m.field_name || `field ${m.field_id}`)),
                     h('td', {}, statusBadge(m.status)), h('td', {}, m.robot_id || '—'),
-                    h('td', {}, when(m.created_at)), h('td', {}, when(m.updated_at)))))));
+                    cell('mission-length', formatDistance(m.stats?.path_length_m), 'num'),
+                    cell('mission-duration', formatDuration(m.stats?.planned_duration_s), 'num'),
+                    cell('mission-tool-width', withUnit(m.params?.swath_width_m, 2, 'm'), 'num'),
+                    h('td', {}, when(m.created_at)))))));
 }
 
 async function missionsView(root, ctx) {
   document.title = 'Missions · Furrow';
   root.append(h('h1', {}, 'Missions'));
-  const [missions, fields] = await Promise.all([
-    apiList('/v1/missions', 'missions', ctx.signal),
-    apiList('/v1/fields', 'fields', ctx.signal),
-  ]);
+  const missions = await apiList('/v1/missions', 'missions', ctx.signal);
   if (!ctx.alive) return;
-  const names = new Map(fields.map((f) => [f.id, f.name]));
   root.append(
-      missions.length ? missionTable(missions.slice().reverse(), names) :
+      missions.length ? missionTable(missions.slice().reverse()) :
                         note('No mission yet. Plan one with POST /v1/missions.'));
 }
 
@@ -1050,7 +1058,7 @@ function compareForm(id, missions) {
   const select = h(
       'select', {id: 'compare-with', name: 'b', 'data-testid': 'compare-select', required: true},
       others.slice().reverse().map(
-          (m) => h('option', {value: m.id}, `mission ${m.id} (field ${m.field_id}, ${m.status})`)));
+          (m) => h('option', {value: m.id}, `${missionTitle(m)} (field ${m.field_id}, ${m.status})`)));
   const form =
       h('form', {
         class: 'compare-form',
@@ -1118,8 +1126,11 @@ async function missionView(root, ctx, parts) {
     h('p', {class: 'muted small', 'data-testid': 'chart-note'}));
 
   const stats = mission.stats || {};
+  if (mission.name) document.title = `${mission.name} · Furrow`;
   root.append(
-      h('div', {class: 'title-row'}, h('h1', {}, `Mission ${id}`),
+      h('div', {class: 'title-row'},
+        h('h1', {'data-testid': 'mission-title'}, mission.name ? `${mission.name}` : `Mission ${id}`,
+          mission.name ? h('span', {class: 'muted small'}, ` mission ${id}`) : null),
         h('p', {class: 'subtitle'}, 'on ',
           h('a', {href: `#/fields/${mission.field_id}`},
             mission.field_name || `field ${mission.field_id}`),
@@ -1355,7 +1366,7 @@ async function compareView(root, ctx, parts, query) {
            missions.map(
                (m) =>
                    h('option', {value: m.id},
-                     `mission ${m.id} (field ${m.field_id}, ${m.status})`)))];
+                     `${missionTitle(m)} (field ${m.field_id}, ${m.status})`)))];
     root.append(
         note('Pick two missions.'),
         h('form', {

@@ -205,6 +205,38 @@ TEST(FieldCodec, NameTooLong) {
   ExpectFieldError(j, "/name", StatusCode::kOutOfRange);
 }
 
+// The bound counts characters, as the OpenAPI maxLength does: 200 two-byte ones fit. A field's
+// name keeps what an imported file brings (an empty name, a line break).
+TEST(FieldCodec, NameBoundIsInCharactersAndKeepsControlCharacters) {
+  json j = J(kSquare);
+  std::string name;
+  for (std::size_t i = 0; i < kMaxFieldNameLength; ++i) name += "\xc3\xbc";  // ü
+  j["name"] = name;
+  EXPECT_TRUE(FieldFromJson(j).ok());
+  j["name"] = name + "u";
+  ExpectFieldError(j, "/name", StatusCode::kOutOfRange);
+  for (const char* kept : {"", "north\nfield"}) {
+    j["name"] = kept;
+    EXPECT_TRUE(FieldFromJson(j).ok()) << kept;
+  }
+}
+
+TEST(NameCodec, TheMissionRuleRefusesEmptyLongAndControlCharacters) {
+  const auto error = [](const json& value) {
+    ApiResult<std::string> name = NameFromJson(value, "/name", kMissionNameRule);
+    return name.ok() ? std::string("ok") : name.error().ToString();
+  };
+  EXPECT_EQ(error("Weizen Süd"), "ok");
+  EXPECT_EQ(error(7), "/name: must be a string, not number");
+  EXPECT_EQ(error(""), "/name: must not be empty");
+  EXPECT_EQ(error(std::string(121, 'n')), "/name: is longer than 120 characters");
+  EXPECT_EQ(error(std::string(120, 'n')), "ok");
+  EXPECT_EQ(error("a\x1f"), "/name: must not hold control characters: U+001F is character 2");
+  EXPECT_EQ(error("über\x7f"), "/name: must not hold control characters: U+007F is character 5");
+  EXPECT_EQ(error("\xc2\x9f"), "/name: must not hold control characters: U+009F is character 1");
+  EXPECT_EQ(error("\xc2\xa0"), "ok");  // U+00A0, no-break space, is not a control character
+}
+
 TEST(FieldCodec, UnknownMember) {
   json j = J(kSquare);
   j["obstacle"] = json::array();

@@ -129,6 +129,58 @@ TEST_F(MissionsApiTest, ListFiltersByFieldAndStatus) {
   ExpectProblem(Call("GET", "/v1/missions?field_id=abc", viewer_), 400, "", "field_id");
 }
 
+TEST_F(MissionsApiTest, ANamedMissionShowsItsNameInTheResourceAndTheList) {
+  const int64_t field = CreateField(PaperFieldJson());
+  const std::string name = "Weizen Süd – Drillen 2026";  // 24 characters, 28 bytes
+  ClientResponse created =
+      Call("POST", "/v1/missions", operator_,
+           json{{"field_id", field}, {"name", name}, {"swath_width_m", 0.5}}.dump());
+  ASSERT_EQ(created.status, 201) << created.body;
+  const json mission = Json(created);
+  EXPECT_EQ(mission["name"], name);
+  EXPECT_EQ(Json(Call("GET", "/v1/missions/" + mission["id"].dump(), viewer_))["name"], name);
+  // The name is the request's, not a plan parameter.
+  EXPECT_FALSE(mission["params"].contains("name"));
+  const int64_t unnamed = CreateMission(field);
+  const json list = Json(Call("GET", "/v1/missions", viewer_));
+  ASSERT_EQ(list["missions"].size(), 2u);
+  const json& item = list["missions"][0];
+  EXPECT_EQ(item["name"], name);
+  EXPECT_TRUE(list["missions"][1]["name"].is_null());
+  EXPECT_EQ(list["missions"][1]["id"], unnamed);
+  // The list's key parameters are the mission document's, without its heavy members.
+  EXPECT_EQ(item["field_name"], "paper-field");
+  EXPECT_EQ(item["params"], mission["params"]);
+  EXPECT_EQ(item["stats"], mission["stats"]);
+  EXPECT_EQ(item["params"]["swath_width_m"], 0.5);
+  for (const char* heavy : {"path", "speeds_mps", "segments", "cells", "field", "order"}) {
+    EXPECT_FALSE(item.contains(heavy)) << heavy;
+  }
+}
+
+TEST_F(MissionsApiTest, ABadMissionNameIs422AtNameAndStoresNothing) {
+  const int64_t field = CreateField(PaperFieldJson());
+  const auto post = [&](const json& name) {
+    return Call("POST", "/v1/missions", operator_,
+                json{{"field_id", field}, {"name", name}}.dump());
+  };
+  ExpectProblem(post(7), 422, "/name", "must be a string");
+  ExpectProblem(post(nullptr), 422, "/name", "must be a string");
+  ExpectProblem(post(""), 422, "/name", "must not be empty");
+  ExpectProblem(post(std::string(api::kMissionNameRule.max_chars + 1, 'n')), 422, "/name",
+                "longer than 120 characters");
+  ExpectProblem(post("north\nfield"), 422, "/name", "U+000A is character 6");
+  ExpectProblem(post("tab\there"), 422, "/name", "U+0009");
+  ExpectProblem(post("del\x7f"), 422, "/name", "U+007F");
+  ExpectProblem(post("c1 \u0085"), 422, "/name", "U+0085");
+  EXPECT_EQ(Count("missions"), 0u);
+  // The bounds are characters, not bytes: 120 two-byte characters are a good name.
+  std::string longest;
+  for (std::size_t i = 0; i < api::kMissionNameRule.max_chars; ++i) longest += "ü";
+  EXPECT_EQ(post(longest).status, 201);
+  EXPECT_EQ(post("x").status, 201);
+}
+
 TEST_F(MissionsApiTest, MissionAsGeoJsonIsInLonLatForAGeoJsonField) {
   ClientResponse field = Call("POST", "/v1/fields", operator_, GeoFieldFeature().dump());
   ASSERT_EQ(field.status, 201) << field.body;

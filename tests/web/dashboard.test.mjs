@@ -36,6 +36,7 @@ const FIELD = {
   obstacles: [[[4, 2.5], [6, 2.5], [6, 3.5], [4, 3.5]]],
 };
 const TIME_SCALE = '20';
+const MISSION_NAME = 'Plot A – drilling';
 // Two simulated robots with different controllers, so that the compare view compares: r1 runs
 // the finished mission, r2 the live one.
 const ROBOTS = { r1: 'tuned-law+ff-pi', r2: 'improved-pid' };
@@ -207,7 +208,7 @@ before(async () => {
 
   state.fieldId = (await api('POST', '/v1/fields', FIELD)).id;
   const plan = { field_id: state.fieldId, swath_width_m: 0.5, order: 'paper' };
-  state.done = (await api('POST', '/v1/missions', plan)).id;
+  state.done = (await api('POST', '/v1/missions', { ...plan, name: MISSION_NAME })).id;
   state.live = (await api('POST', '/v1/missions', plan)).id;
   state.mission = await api('GET', `/v1/missions/${state.done}`);
   await runToCompletion(state.done, 'r1');
@@ -320,6 +321,37 @@ test('the fields list and the field view with its cells and coverage order', asy
   await page.close();
 });
 
+test('the mission list shows each mission\'s name and key parameters', async () => {
+  const page = await newPage();
+  await page.goto(`${state.base}/#/missions`);
+  const row = (id) => page.locator(`[data-testid=mission-row][data-mission-id="${id}"]`);
+  await row(state.done).waitFor();
+  const text = async (id, testid) => (await row(id).locator(`[data-testid=${testid}]`).textContent()).trim();
+  const { stats, params } = state.mission;
+  assert.equal(await text(state.done, 'mission-name'), `${MISSION_NAME} mission ${state.done}`);
+  assert.equal(await text(state.live, 'mission-name'), `mission ${state.live}`);
+  assert.equal(await text(state.done, 'mission-length'), formatDistance(stats.path_length_m));
+  assert.equal(await text(state.done, 'mission-duration'), formatDuration(stats.planned_duration_s));
+  assert.equal(await text(state.done, 'mission-tool-width'), `${params.swath_width_m.toFixed(2)} m`);
+  const cells = (await row(state.done).locator('td').allTextContents()).map((t) => t.trim());
+  assert.equal(cells[1], FIELD.name);
+  assert.equal(cells[2], 'completed');
+  assert.equal(cells[3], 'r1');
+  // Newest first.
+  const ids = await page.locator('[data-testid=mission-row]').evaluateAll(
+    (rows) => rows.map((r) => Number(r.dataset.missionId)));
+  assert.deepEqual(ids, [...ids].sort((a, b) => b - a));
+  await shoot(page, 'missions');
+  // The mission page carries the name as its title.
+  await page.goto(`${state.base}/#/missions/${state.done}`);
+  await page.locator('[data-testid=mission-title]').waitFor();
+  assert.equal((await page.locator('[data-testid=mission-title]').textContent()).trim(),
+    `${MISSION_NAME} mission ${state.done}`);
+  assert.equal(await page.title(), `${MISSION_NAME} · Furrow`);
+  assertNoErrors(page);
+  await page.close();
+});
+
 // Holds the requests `matches` picks until the returned release() is called.
 async function holdRequests(page, matches) {
   let release;
@@ -345,6 +377,7 @@ test('long views show a loading indicator while their request is in flight', asy
   assert.equal(await viewIndicator.getAttribute('role'), 'status');
   assert.equal(await view.getAttribute('aria-busy'), 'true');
   assert.equal(await page.locator('[data-testid=mission-map]').count(), 0);
+  await shoot(page, 'loading');
   releaseView();
   await page.locator('[data-testid=mission-map]').waitFor();
   await viewIndicator.waitFor({ state: 'detached' });

@@ -30,6 +30,19 @@ namespace furrow::api {
 
 inline constexpr std::size_t kMaxFieldNameLength = 200;
 
+// What a name a person gives (a field's, a mission's) may be: a JSON string of min_chars to
+// max_chars characters (Unicode code points), and, unless allowed, without control characters
+// (U+0000-U+001F, U+007F-U+009F).
+struct NameRule {
+  std::size_t min_chars = 0;
+  std::size_t max_chars = 0;
+  bool control_characters_allowed = true;
+};
+// A field's name may be empty and keeps what an imported file's name holds.
+inline constexpr NameRule kFieldNameRule{0, kMaxFieldNameLength, true};
+// A mission's name is shown in lists and titles: one line of 1-120 characters.
+inline constexpr NameRule kMissionNameRule{1, 120, false};
+
 struct ApiError {
   StatusCode code = StatusCode::kInvalidArgument;
   std::string pointer;  // RFC 6901 pointer to the bad member, e.g. "/obstacles/1/3"; "" = root
@@ -47,6 +60,12 @@ class ApiResult : public ValueOr<T, ApiError> {
   using ValueOr<T, ApiError>::ValueOr;
   const ApiError& error() const { return this->error_value(); }
 };
+
+// The name in `value` if it follows `rule`; else the error at `pointer`: kInvalidArgument for
+// a value that is not a string, an empty one or a control character, kOutOfRange for one that
+// is too long.
+ApiResult<std::string> NameFromJson(const nlohmann::json& value, const std::string& pointer,
+                                    const NameRule& rule);
 
 // Escapes one reference token for a JSON pointer ("~" -> "~0", "/" -> "~1").
 std::string EscapePointerToken(std::string_view token);
