@@ -1,5 +1,7 @@
 // The /v1/missions routes: plan and store, list, read (JSON, GeoJSON, CSV), ISOXML export,
 // telemetry, report.
+#include <algorithm>
+#include <cctype>
 #include <climits>
 #include <cstdio>
 #include <set>
@@ -31,17 +33,65 @@ json MissionName(const storage::MissionRecord& record) {
   return name != request.end() && name->is_string() ? *name : json();
 }
 
-// The members of the mission document a list shows (field_name, params, stats), read without
-// building the heavy ones (path, segments, cells, field) in memory.
-json ListedDocumentMembers(const std::string& document) {
-  static const std::set<std::string> kListed = {"field_name", "params", "stats"};
-  const json::parser_callback_t keep_listed = [](int depth, json::parse_event_t event,
-                                                 json& parsed) {
-    return depth != 1 || event != json::parse_event_t::key ||
-           kListed.count(parsed.get_ref<const std::string&>()) > 0;
+// The end of the JSON string that starts at text[i] (a quote): the index after its closing quote.
+std::size_t StringEnd(std::string_view text, std::size_t i) {
+  for (++i; i < text.size() && text[i] != '"'; ++i) {
+    if (text[i] == '\\') ++i;
+  }
+  return std::min(i + 1, text.size());
+}
+
+// The end of the JSON value that starts at text[i]: only strings and nesting are tracked, so a
+// path of a million samples is skipped over, not parsed.
+std::size_t ValueEnd(std::string_view text, std::size_t i) {
+  int depth = 0;
+  for (; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '"') {
+      const std::size_t end = StringEnd(text, i);
+      if (depth == 0) return end;
+      i = end - 1;
+    } else if (c == '{' || c == '[') {
+      ++depth;
+    } else if (c == '}' || c == ']') {
+      if (depth == 0) return i;  // the end of the enclosing object: a scalar ended
+      if (--depth == 0) return i + 1;
+    } else if (c == ',' && depth == 0) {
+      return i;
+    }
+  }
+  return text.size();
+}
+
+// The members of the mission document a list shows (field_name, params, stats): each parsed
+// alone, the heavy ones (path, segments, cells, field) skipped. The document is furrowd's own
+// JSON object; anything unexpected ends the scan with the members found so far.
+json ListedDocumentMembers(std::string_view document) {
+  static const std::set<std::string, std::less<>> kListed = {"field_name", "params", "stats"};
+  json members = json::object();
+  const auto skip_space = [&](std::size_t i) {
+    while (i < document.size() && std::isspace(static_cast<unsigned char>(document[i]))) ++i;
+    return i;
   };
-  json members = json::parse(document, keep_listed, /*allow_exceptions=*/false);
-  return members.is_object() ? members : json::object();
+  std::size_t i = skip_space(0);
+  if (i >= document.size() || document[i] != '{') return members;
+  for (i = skip_space(i + 1); i < document.size() && document[i] == '"';) {
+    const std::size_t key_end = StringEnd(document, i);
+    const std::string_view key = document.substr(i + 1, key_end - i - 2);
+    i = skip_space(key_end);
+    if (i >= document.size() || document[i] != ':') break;
+    const std::size_t value_start = skip_space(i + 1);
+    const std::size_t value_end = ValueEnd(document, value_start);
+    if (kListed.count(key) > 0) {
+      json value = json::parse(document.substr(value_start, value_end - value_start), nullptr,
+                               /*allow_exceptions=*/false);
+      if (!value.is_discarded()) members[std::string(key)] = std::move(value);
+    }
+    i = skip_space(value_end);
+    if (i >= document.size() || document[i] != ',') break;
+    i = skip_space(i + 1);
+  }
+  return members;
 }
 
 // A mission in a list: its envelope and the document's listed members.
