@@ -101,7 +101,7 @@ TEST(PlanParamsTable, TheDocumentsBoundsAreTheDecodersFromBothSides) {
   const json request = ServedSchemas()["MissionRequest"];
   int checked = 0;
   for (const auto& [name, schema] : request["properties"].items()) {
-    if (name == "field_id") continue;  // the missions handler's, not a plan parameter
+    if (name == "field_id" || name == "name") continue;  // the handler's, not plan parameters
     if (name == "robot") {
       for (const auto& [member, member_schema] : schema["properties"].items()) {
         checked += CheckBounds("robot/" + member, member_schema);
@@ -121,7 +121,7 @@ TEST(PlanParamsTable, TheDocumentsDefaultsAreTheDecodersAndUnknownMembersAreRefu
   const json request = ServedSchemas()["MissionRequest"];
   const json decoded = PlanParamsToJson(*PlanParamsFromJson(json::object()));
   for (const auto& [name, schema] : request["properties"].items()) {
-    if (name == "field_id" || name == "robot") continue;
+    if (name == "field_id" || name == "name" || name == "robot") continue;
     EXPECT_EQ(schema["default"], decoded[name]) << name;
   }
   for (const auto& [member, schema] : request["properties"]["robot"]["properties"].items()) {
