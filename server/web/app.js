@@ -154,8 +154,9 @@ function note(text, attrs = {}) { return h('p', {class: 'note', ...attrs}, text)
 // Shows a loading indicator (role=status; the region aria-busy) in `region` until `promise`
 // settles, and returns or throws what it does: the caller shows the result or the error.
 async function loading(region, text, promise, extraClass = '') {
-  const indicator = h('p', {class: `loading ${extraClass}`, role: 'status', 'data-testid': 'loading'},
-    h('span', {class: 'spinner', 'aria-hidden': 'true'}), text);
+  const indicator =
+      h('p', {class: `loading ${extraClass}`, role: 'status', 'data-testid': 'loading'},
+        h('span', {class: 'spinner', 'aria-hidden': 'true'}), text);
   region.setAttribute('aria-busy', 'true');
   region.append(indicator);
   try {
@@ -234,7 +235,8 @@ function route() {
     return;
   }
   const ctx = current;
-  loading(root, 'Loading…', found.view(root, ctx, parts, query), 'view-loading').catch((error) => {
+  const shown = found.view(root, ctx, parts, query);
+  loading(root, 'Loading…', shown, 'view-loading').catch((error) => {
     if (isQuiet(error) || !ctx.alive) return;
     root.append(errorBox(error));
   });
@@ -376,7 +378,8 @@ async function fieldsView(root, ctx) {
                     h('tr', {'data-testid': 'field-row', 'data-field-id': f.id},
                       h('td', {}, String(f.id)),
                       h('td', {}, h('a', {href: `#/fields/${f.id}`}, f.name || `field ${f.id}`)),
-                      h('td', {class: 'num', 'data-testid': 'field-area'}, formatArea(f.area_m2)), h('td', {}, f.source),
+                      h('td', {class: 'num', 'data-testid': 'field-area'}, formatArea(f.area_m2)),
+                      h('td', {}, f.source),
                       h('td', {}, when(f.created_at))))))));
 }
 
@@ -452,7 +455,8 @@ function missionTitle(mission) {
 // The list items of GET /v1/missions: each with its name, field name, parameters and stats.
 function missionTable(missions) {
   const col = (text, cls = '') => h('th', {scope: 'col', class: cls || null}, text);
-  const cell = (testid, text, cls = '') => h('td', {'data-testid': testid, class: cls || null}, text);
+  const cell = (testid, text, cls = '') =>
+      h('td', {'data-testid': testid, class: cls || null}, text);
   return h(
       'div', {class: 'table-wrap'},
       h('table', {class: 'data'},
@@ -468,7 +472,8 @@ function missionTable(missions) {
                       h('a', {href: `#/missions/${m.id}`}, m.name || `mission ${m.id}`),
                       m.name ? h('span', {class: 'muted small'}, ` mission ${m.id}`) : null),
                     h('td', {},
-                      h('a', {href: `#/fields/${m.field_id}`}, m.field_name || `field ${m.field_id}`)),
+                      h('a', {href: `#/fields/${m.field_id}`},
+                        m.field_name || `field ${m.field_id}`)),
                     h('td', {}, statusBadge(m.status)), h('td', {}, m.robot_id || '—'),
                     cell('mission-length', formatDistance(m.stats?.path_length_m), 'num'),
                     cell('mission-duration', formatDuration(m.stats?.planned_duration_s), 'num'),
@@ -1129,7 +1134,7 @@ async function missionView(root, ctx, parts) {
   if (mission.name) document.title = `${mission.name} · Furrow`;
   root.append(
       h('div', {class: 'title-row'},
-        h('h1', {'data-testid': 'mission-title'}, mission.name ? `${mission.name}` : `Mission ${id}`,
+        h('h1', {'data-testid': 'mission-title'}, mission.name || `Mission ${id}`,
           mission.name ? h('span', {class: 'muted small'}, ` mission ${id}`) : null),
         h('p', {class: 'subtitle'}, 'on ',
           h('a', {href: `#/fields/${mission.field_id}`},
@@ -1242,7 +1247,8 @@ async function missionView(root, ctx, parts) {
     });
     if (!ctx.alive) return;
     try {
-      const fresh = await loading(chartsPanel, 'Loading the stored telemetry…', loadTelemetry(id, signal));
+      const fresh = await loading(
+          chartsPanel, 'Loading the stored telemetry…', loadTelemetry(id, signal));
       if (!ctx.alive) return;
       telemetry.method = fresh.method;
       samples = fresh.samples;
