@@ -16,6 +16,7 @@
 #include <cerrno>
 #include <chrono>
 #include <condition_variable>
+#include <cstdio>
 #include <cstring>
 #include <exception>
 #include <functional>
@@ -41,6 +42,10 @@ namespace ssl = asio::ssl;
 using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
 using ErrorCode = beast::error_code;
+
+// A produced body goes out in writes of about this size: large enough to keep the socket busy,
+// small enough that other connections on the I/O thread are not kept waiting.
+constexpr std::size_t kProducedWriteBytes = 64 * 1024;
 
 Clock::duration Seconds(double s) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
@@ -828,6 +833,9 @@ class Session : public std::enable_shared_from_this<Session> {
     request_ = std::move(request);
     response_ = std::move(response);
     if (response_.start_stream) return WriteStreamHeader(version);
+    const int status_class = response_.status / 100;
+    const bool has_body = status_class != 1 && response_.status != 204 && response_.status != 304;
+    if (response_.body_producer && has_body) return WriteProducedHeader(version);
     keep_alive_ = !response_.close_connection && !core_.stopping;
 
     reply_ = {};
@@ -836,8 +844,7 @@ class Session : public std::enable_shared_from_this<Session> {
     reply_.reason(api::ReasonPhrase(response_.status));
     SetResponseHeaders(response_, reply_);
     reply_.keep_alive(keep_alive_);
-    const int status_class = response_.status / 100;
-    if (status_class != 1 && response_.status != 204 && response_.status != 304) {
+    if (has_body) {
       // A HEAD response announces the body's length but carries no body.
       reply_.content_length(response_.body.size());
       if (request_.method != "HEAD") {
@@ -863,6 +870,67 @@ class Session : public std::enable_shared_from_this<Session> {
             ? core_.options.idle_timeout_s
             : std::min(core_.options.idle_timeout_s, core_.options.unauthenticated_idle_timeout_s);
     WaitForRequest(Clock::now() + Seconds(idle_timeout_s));
+  }
+
+  // The header of a response whose body a producer makes as it is written: chunked in
+  // HTTP/1.1 (the connection stays open), delimited by the close in HTTP/1.0.
+  void WriteProducedHeader(unsigned version) {
+    chunked_ = version >= 11;
+    keep_alive_ = chunked_ && !response_.close_connection && !core_.stopping;
+    http::response<http::empty_body> head;
+    head.version(version);
+    head.result(static_cast<unsigned>(response_.status));
+    head.reason(api::ReasonPhrase(response_.status));
+    SetResponseHeaders(response_, head);
+    head.keep_alive(keep_alive_);
+    if (chunked_) head.chunked(true);
+    std::ostringstream text;
+    text << head.base();
+    in_flight_ = text.str();
+    producer_ = std::move(response_.body_producer);
+    if (request_.method == "HEAD") producer_ = nullptr;
+    WriteProduced();
+  }
+
+  // Writes in_flight_ topped up with the producer's next pieces (about kProducedWriteBytes at a
+  // time, so that other connections' work interleaves), each written under the write deadline.
+  void WriteProduced() {
+    api::BodyStep step = producer_ ? api::BodyStep::kMore : api::BodyStep::kDone;
+    while (step == api::BodyStep::kMore && in_flight_.size() < kProducedWriteBytes) {
+      produced_.clear();
+      step = producer_(produced_);
+      if (step == api::BodyStep::kFailed) break;
+      if (!produced_.empty()) AppendProduced(produced_);
+    }
+    if (step == api::BodyStep::kDone) {
+      producer_ = nullptr;
+      if (chunked_ && request_.method != "HEAD") in_flight_ += "0\r\n\r\n";
+    }
+    const bool failed = step == api::BodyStep::kFailed;
+    if (failed) producer_ = nullptr;
+    stream_.expires_after(Seconds(core_.options.body_timeout_s));
+    asio::async_write(stream_, asio::buffer(in_flight_),
+                      [self = shared_from_this(), step, failed](ErrorCode ec, std::size_t) {
+                        self->in_flight_.clear();
+                        // A cut body must not look complete: no last chunk, and the connection
+                        // closes.
+                        if (failed) self->keep_alive_ = false;
+                        if (ec || step != api::BodyStep::kMore) {
+                          self->producer_ = nullptr;
+                          return self->OnWritten(failed ? asio::error::operation_aborted : ec);
+                        }
+                        self->WriteProduced();
+                      });
+  }
+
+  void AppendProduced(const std::string& bytes) {
+    if (chunked_) {
+      char size[24];
+      std::snprintf(size, sizeof size, "%zx\r\n", bytes.size());
+      in_flight_ += size;
+    }
+    in_flight_ += bytes;
+    if (chunked_) in_flight_ += "\r\n";
   }
 
   // The header of a streamed response: no Content-Length, the body ends with the connection.
@@ -1027,6 +1095,11 @@ class Session : public std::enable_shared_from_this<Session> {
   std::string pending_;                          // producer bytes not yet written
   std::size_t pending_producer_bytes_ = 0;
   std::string in_flight_;  // the bytes of the write in progress
+  // A produced body (api::HttpResponse::body_producer): the producer until it is done, its last
+  // piece, and whether the pieces go out as chunks.
+  std::function<api::BodyStep(std::string&)> producer_;
+  std::string produced_;
+  bool chunked_ = false;
   bool writing_ = false;
   bool stream_ending_ = false;  // no more producer bytes are taken
   // The request being handled.

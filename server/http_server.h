@@ -60,6 +60,13 @@
 //    slow to read), or on Stop(); from then on Write() returns false and held resources are
 //    released. Observe() is called once the header is written (its duration is the time to first
 //    byte).
+//  - Produced bodies (api::HttpResponse::body_producer): the header goes out with
+//    `Transfer-Encoding: chunked` (HTTP/1.0: without a length and with `Connection: close`),
+//    then the producer is called on the connection's strand for about 64 KiB of body at a time,
+//    each write under body_timeout_s like any response: a client that stops reading is closed
+//    when a write misses it, and the producer is dropped. kFailed ends the connection without
+//    the last chunk, so the client sees a cut body. Keep-alive works as for other responses;
+//    Observe() is called after the last byte.
 //  - Stop() (also run by the destructor) stops accepting, closes idle connections, lets
 //    requests in flight finish and be answered (with `Connection: close`) and ends open
 //    streams after their queued bytes, for up to drain_timeout_s, then closes what is left

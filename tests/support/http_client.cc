@@ -10,6 +10,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 
 #include "support/contract_log.h"
@@ -163,6 +164,36 @@ bool HttpClient::PeerHasClosed() {
   return ::recv(fd_, &byte, 1, MSG_PEEK | MSG_DONTWAIT) <= 0;
 }
 
+StatusOr<std::string> HttpClient::ReadChunkedBody(Clock::time_point deadline) {
+  std::string body;
+  while (true) {
+    size_t line_end;
+    while ((line_end = buffer_.find("\r\n")) == std::string::npos) {
+      if (ReadMore(SecondsLeft(deadline)) <= 0) {
+        return Status::Internal("chunked body cut short or timed out (no chunk size)");
+      }
+    }
+    char* size_end = nullptr;
+    const unsigned long size = std::strtoul(buffer_.c_str(), &size_end, 16);
+    if (size_end == buffer_.c_str() || (*size_end != '\r' && *size_end != ';')) {
+      return Status::Internal("bad chunk size line: " + buffer_.substr(0, line_end));
+    }
+    // A chunk of `size` bytes and its CRLF; the last (empty) chunk ends with an empty trailer.
+    const size_t needed = line_end + 2 + size + 2;
+    while (buffer_.size() < needed) {
+      if (ReadMore(SecondsLeft(deadline)) <= 0) {
+        return Status::Internal("chunked body cut short or timed out (in a chunk)");
+      }
+    }
+    if (buffer_.compare(needed - 2, 2, "\r\n") != 0) {
+      return Status::Internal("a chunk does not end with CRLF");
+    }
+    body.append(buffer_, line_end + 2, size);
+    buffer_.erase(0, needed);
+    if (size == 0) return body;
+  }
+}
+
 StatusOr<ClientResponse> HttpClient::ReadResponse() {
   const Clock::time_point deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                         std::chrono::duration<double>(timeout_s_));
@@ -196,9 +227,14 @@ StatusOr<ClientResponse> HttpClient::ReadResponse() {
 
     const bool no_body = response.status == 204 || response.status == 304 || last_method_ == "HEAD";
     if (!no_body && response.HasHeader("Transfer-Encoding")) {
-      return Status::Internal("chunked responses are not supported by this test client");
-    }
-    if (!no_body && response.HasHeader("Content-Length")) {
+      if (!EqualsIgnoreCase(response.Header("Transfer-Encoding"), "chunked")) {
+        return Status::Internal("unknown Transfer-Encoding: " +
+                                response.Header("Transfer-Encoding"));
+      }
+      StatusOr<std::string> body = ReadChunkedBody(deadline);
+      if (!body.ok()) return body.status();
+      response.body = std::move(body).value();
+    } else if (!no_body && response.HasHeader("Content-Length")) {
       const size_t length = std::stoul(response.Header("Content-Length"));
       while (buffer_.size() < length) {
         const int n = ReadMore(SecondsLeft(deadline));

@@ -5,13 +5,15 @@
 // FURROW_TEST_TIMEOUT_SCALE, support/timeout_scale.h, except ReadUntilClose), so a test never
 // hangs on a silent server.
 // Request() reuses the kept-alive connection when the server kept it open and opens a new one
-// otherwise (connections_opened() counts them). Responses are framed by Content-Length (or read to
-// the close when there is none); 1xx interim responses are skipped. Request()'s responses go to
+// otherwise (connections_opened() counts them). Responses are framed by Content-Length or
+// Transfer-Encoding: chunked (the body arrives decoded), or read to the close when there is
+// neither; 1xx interim responses are skipped. Request()'s responses go to
 // the contract log when FURROW_CONTRACT_LOG is set (support/contract_log.h). The raw calls send
 // arbitrary bytes and read whatever comes back, for malformed-request and slow-client tests.
 // Failures are Status errors, never exceptions.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -79,6 +81,9 @@ class HttpClient {
   int ReadMore(double timeout_s);
   // True when the kept-alive connection was closed by the server meanwhile.
   bool PeerHasClosed();
+  // The decoded body of a chunked response whose header has been read; an error when it is
+  // cut short, malformed or late.
+  StatusOr<std::string> ReadChunkedBody(std::chrono::steady_clock::time_point deadline);
 
   uint16_t port_;
   double timeout_s_;

@@ -55,6 +55,13 @@ class ResponseStream {
   virtual void Hold(std::shared_ptr<void> resource) = 0;
 };
 
+// What a body producer (HttpResponse::body_producer) says after a call.
+enum class BodyStep {
+  kMore,    // `chunk` holds the next bytes (perhaps none); call again
+  kDone,    // `chunk` holds the last bytes (perhaps none): the body is complete
+  kFailed,  // the body cannot be completed: the server ends the connection without its end
+};
+
 struct HttpResponse {
   int status = 200;
   std::vector<std::pair<std::string, std::string>> headers;  // Content-Type included
@@ -67,6 +74,15 @@ struct HttpResponse {
   // Connection: close), then calls start_stream once with the stream; `body` is ignored.
   // The server ends open streams on shutdown.
   std::function<void(std::shared_ptr<ResponseStream>)> start_stream;
+  // When set (and start_stream is not), the body is produced piece by piece as it is written,
+  // so that a large body is never whole in memory: the server writes the header with
+  // `Transfer-Encoding: chunked` (HTTP/1.0: without a length, then closes), then calls the
+  // producer with an emptied `chunk` each time the previous piece has been written, on the
+  // connection's strand, until it answers kDone (or kFailed, or the client goes away: the
+  // producer is then dropped). Each call should be quick (tens of kilobytes): the slow part
+  // of a response belongs in Handle(), which may run on a worker. `body` is ignored. A HEAD
+  // request's producer is never called. Never throws.
+  std::function<BodyStep(std::string& chunk)> body_producer;
 
   void SetHeader(std::string name, std::string value);
   std::string_view Header(std::string_view name) const;  // case-insensitive; "" when absent
