@@ -296,7 +296,7 @@ class Manager : public FleetManager {
   }
 
   Status Dispatch(int64_t mission_id, const std::string& robot_id) override {
-    // The order is built before taking the lock: sampling a large mission takes a while.
+    // The order is built before taking the lock: decoding a large mission takes a while.
     StatusOr<storage::MissionRecord> record = store_.GetMission(mission_id);
     if (!record.ok()) return record.status();
     StatusOr<fleet::MissionOrder> order = BuildOrder(*record);
@@ -460,7 +460,10 @@ class Manager : public FleetManager {
 
   StatusOr<fleet::MissionOrder> BuildOrder(const storage::MissionRecord& record) {
     json document = json::parse(record.document, nullptr, false);
-    api::ApiResult<Mission> mission = api::MissionFromJson(document);
+    // The order carries segments; the robot samples its own path, so furrowd does not.
+    api::MissionDecodeOptions segments_only;
+    segments_only.sample_path = false;
+    api::ApiResult<Mission> mission = api::MissionFromJson(document, segments_only);
     if (!mission.ok()) {
       return Status::Internal("stored mission " + std::to_string(record.id) +
                               " is invalid: " + mission.error().detail);

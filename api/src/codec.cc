@@ -771,6 +771,22 @@ json CellToJson(const Cell& cell) {
   return out;
 }
 
+json PathPointsToJson(const std::vector<PathSample>& path, std::size_t begin, std::size_t end) {
+  json points = json::array();
+  for (std::size_t i = begin; i < end; ++i) {
+    points.push_back(json::array({Round(path[i].position.x(), kPathScalePerM),
+                                  Round(path[i].position.y(), kPathScalePerM)}));
+  }
+  return points;
+}
+
+json PathSpeedsToJson(const std::vector<PathSample>& path, std::size_t begin, std::size_t end) {
+  json speeds = json::array();
+  for (std::size_t i = begin; i < end; ++i)
+    speeds.push_back(Round(path[i].speed_mps, kSpeedScalePerMps));
+  return speeds;
+}
+
 json MissionToJson(const Mission& mission, const MissionJsonOptions& options) {
   json out = json::object();
   out["field_name"] = mission.field_name;
@@ -779,15 +795,8 @@ json MissionToJson(const Mission& mission, const MissionJsonOptions& options) {
   for (const Segment& s : mission.segments) segments.push_back(SegmentToJson(s));
   out["segments"] = std::move(segments);
   if (options.include_path) {
-    json path = json::array();
-    json speeds = json::array();
-    for (const PathSample& p : mission.path) {
-      path.push_back(json::array(
-          {Round(p.position.x(), kPathScalePerM), Round(p.position.y(), kPathScalePerM)}));
-      speeds.push_back(Round(p.speed_mps, kSpeedScalePerMps));
-    }
-    out["path"] = std::move(path);
-    out["speeds_mps"] = std::move(speeds);
+    out["path"] = PathPointsToJson(mission.path, 0, mission.path.size());
+    out["speeds_mps"] = PathSpeedsToJson(mission.path, 0, mission.path.size());
   }
   out["stats"] = StatsToJson(mission.stats);
   json cells = json::array();
@@ -818,7 +827,7 @@ json RunMetricsToJson(const RunMetrics& m) {
   };
 }
 
-static ApiResult<Mission> MissionFromJsonImpl(const json& j) {
+static ApiResult<Mission> MissionFromJsonImpl(const json& j, const MissionDecodeOptions& options) {
   if (MaybeError e = RequireObject(j, "", "a mission")) return *e;
   Mission mission;
   if (auto it = j.find("field_name"); it != j.end()) {
@@ -890,16 +899,21 @@ static ApiResult<Mission> MissionFromJsonImpl(const json& j) {
       !st.ok()) {
     return SegmentsError(st);
   }
-  try {
-    mission.path = SamplePath(mission.segments, mission.params.robot, mission.params.sample_step_m);
-  } catch (const std::exception& e) {
-    return Error("/segments", std::string("cannot sample the path: ") + OneLine(e.what()),
-                 StatusCode::kInternal);
+  auto stats_it = j.find("stats");
+  if (options.sample_path || stats_it == j.end()) {
+    try {
+      mission.path =
+          SamplePath(mission.segments, mission.params.robot, mission.params.sample_step_m);
+    } catch (const std::exception& e) {
+      return Error("/segments", std::string("cannot sample the path: ") + OneLine(e.what()),
+                   StatusCode::kInternal);
+    }
   }
-  if (auto it = j.find("stats"); it != j.end()) {
-    if (MaybeError e = ReadStats(*it, "/stats", &mission.stats)) return *e;
+  if (stats_it != j.end()) {
+    if (MaybeError e = ReadStats(*stats_it, "/stats", &mission.stats)) return *e;
   } else {
     mission.stats = ComputeStats(mission);
+    if (!options.sample_path) mission.path.clear();
   }
   return mission;
 }
@@ -914,8 +928,9 @@ ApiResult<PlanParams> PlanParamsFromJson(const json& j, const PlanParams& defaul
                          [&] { return PlanParamsFromJsonImpl(j, defaults); });
 }
 
-ApiResult<Mission> MissionFromJson(const json& j) {
-  return GuardExceptions("internal error while decoding", [&] { return MissionFromJsonImpl(j); });
+ApiResult<Mission> MissionFromJson(const json& j, const MissionDecodeOptions& options) {
+  return GuardExceptions("internal error while decoding",
+                         [&] { return MissionFromJsonImpl(j, options); });
 }
 
 }  // namespace furrow::api

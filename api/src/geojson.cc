@@ -527,42 +527,198 @@ bool ContinuesRun(const Segment& last, const Segment& next) {
          (next.start - last.end).norm() <= kJointToleranceM;
 }
 
-// The mission's segments as LineString features, one per run of consecutive segments that
-// ContinuesRun() joins: the points of each segment in order, a joint drawn once.
-ApiResult<json> SegmentRunFeatures(const PositionWriter& writer,
-                                   const std::vector<Segment>& segments) {
-  json features = json::array();
-  for (std::size_t first = 0; first < segments.size();) {
-    std::vector<Vec2> points = SegmentPoints(segments[first]);
-    double length_m = segments[first].length_m;
-    std::size_t last = first;
-    while (last + 1 < segments.size() && ContinuesRun(segments[last], segments[last + 1])) {
-      ++last;
-      const std::vector<Vec2> more = SegmentPoints(segments[last]);
-      points.insert(points.end(), more.begin() + 1, more.end());
-      length_m += segments[last].length_m;
-    }
-    ApiResult<json> line = Positions(writer, points);
-    if (!line.ok()) return line;
-    const Segment& s = segments[first];
-    features.push_back({{"type", "Feature"},
-                        {"geometry", {{"type", "LineString"}, {"coordinates", std::move(*line)}}},
-                        {"properties",
-                         {{"layer", "segment"},
-                          {"type", SegmentTypeName(s.type)},
-                          {"kind", SegmentKindName(s.kind)},
-                          {"cell", s.cell},
-                          {"first_index", first},
-                          {"last_index", last},
-                          {"segments", last - first + 1},
-                          {"length_m", length_m}}}});
-    first = last + 1;
+// The LineString feature of the run of consecutive segments that ContinuesRun() joins from
+// segments[*first]: the points of each segment in order, a joint drawn once. *first moves past
+// the run.
+ApiResult<json> SegmentRunFeature(const PositionWriter& writer,
+                                  const std::vector<Segment>& segments, std::size_t* first_index) {
+  const std::size_t first = *first_index;
+  std::vector<Vec2> points = SegmentPoints(segments[first]);
+  double length_m = segments[first].length_m;
+  std::size_t last = first;
+  while (last + 1 < segments.size() && ContinuesRun(segments[last], segments[last + 1])) {
+    ++last;
+    const std::vector<Vec2> more = SegmentPoints(segments[last]);
+    points.insert(points.end(), more.begin() + 1, more.end());
+    length_m += segments[last].length_m;
   }
-  return features;
+  *first_index = last + 1;
+  ApiResult<json> line = Positions(writer, points);
+  if (!line.ok()) return line;
+  const Segment& s = segments[first];
+  return json{{"type", "Feature"},
+              {"geometry", {{"type", "LineString"}, {"coordinates", std::move(*line)}}},
+              {"properties",
+               {{"layer", "segment"},
+                {"type", SegmentTypeName(s.type)},
+                {"kind", SegmentKindName(s.kind)},
+                {"cell", s.cell},
+                {"first_index", first},
+                {"last_index", last},
+                {"segments", last - first + 1},
+                {"length_m", length_m}}}};
 }
 
-ApiResult<json> MissionToGeoJsonImpl(const json& document, std::string_view projection) {
-  ApiResult<Mission> mission = MissionFromJson(document);
+// Appends value rounded to `decimals` places (no "-0"), the digits printf's %.*f writes for
+// Round(value): the rounded value is a whole number of 10^-decimals, written with integer
+// conversions, several times faster (the CSV of a whole-field path has millions of numbers).
+void AppendFixed(std::string* out, double value, int decimals) {
+  const double scale = std::pow(10.0, decimals);
+  const double units = std::round(value * scale);
+  char digits[64];
+  if (!(std::abs(units) < 1e15)) {  // beyond exact integers (never a position): printf
+    std::snprintf(digits, sizeof digits, "%.*f", decimals, Round(value, scale));
+    *out += digits;
+    return;
+  }
+  long long whole = static_cast<long long>(units);
+  if (whole < 0) {
+    *out += '-';
+    whole = -whole;
+  }
+  const std::size_t n = std::to_chars(digits, digits + sizeof digits, whole).ptr - digits;
+  const std::size_t fraction = static_cast<std::size_t>(decimals);
+  if (n <= fraction) {
+    *out += "0.";
+    out->append(fraction - n, '0');
+    out->append(digits, n);
+  } else {
+    out->append(digits, n - fraction);
+    *out += '.';
+    out->append(digits + n - fraction, fraction);
+  }
+}
+
+// `"key":` followed by the value, as json::dump writes an object member.
+void AppendMember(std::string* out, const std::string& key, const json& value) {
+  *out += json(key).dump();
+  *out += ':';
+  *out += value.dump();
+}
+
+// The FeatureCollection of MissionToGeoJson, one feature per piece. Its members in the order
+// json::dump writes them (sorted): crs_note, features, field_name, projection, type.
+class GeoJsonWriter : public MissionTextWriter {
+ public:
+  GeoJsonWriter(Mission mission, std::optional<Field> field, std::string projection)
+      : mission_(std::move(mission)),
+        field_(std::move(field)),
+        projection_(std::move(projection)) {}
+
+  BodyStep Next(std::string* out) override {
+    // PROJ's objects belong to the calling thread: the writer is made for each piece.
+    ApiResult<PositionWriter> writer = PositionWriter::Create(projection_);
+    if (!writer.ok()) return BodyStep::kFailed;
+    if (!started_) {
+      started_ = true;
+      *out += '{';
+      AppendMember(out, "crs_note",
+                   writer->projected()
+                       ? "WGS 84 longitude/latitude (RFC 7946)"
+                       : "local metric frame of the field: x east, y north, metres");
+      *out += ",\"features\":[";
+    }
+    std::optional<ApiResult<json>> feature = NextFeature(*writer);
+    if (!feature) {
+      *out += "],";
+      AppendMember(out, "field_name", mission_.field_name);
+      if (writer->projected()) {
+        *out += ',';
+        AppendMember(out, "projection", projection_);
+      }
+      *out += ",\"type\":\"FeatureCollection\"}";
+      return BodyStep::kDone;
+    }
+    if (!feature->ok()) return BodyStep::kFailed;
+    if (features_written_++ > 0) *out += ',';
+    *out += (*feature)->dump();
+    return BodyStep::kMore;
+  }
+
+ private:
+  // The field, the cells, then the segment runs; nullopt after the last.
+  std::optional<ApiResult<json>> NextFeature(const PositionWriter& writer) {
+    if (field_ && !field_written_) {
+      field_written_ = true;
+      return PolygonFeature(writer, field_->boundary, field_->obstacles,
+                            {{"layer", "field"}, {"name", field_->name}});
+    }
+    if (next_cell_ < mission_.cells.size()) {
+      const Cell& cell = mission_.cells[next_cell_++];
+      return PolygonFeature(writer, cell.polygon.outer, cell.polygon.holes,
+                            {{"layer", "cell"}, {"cell", cell.number}, {"area_m2", cell.area_m2}});
+    }
+    if (next_segment_ < mission_.segments.size()) {
+      return SegmentRunFeature(writer, mission_.segments, &next_segment_);
+    }
+    return std::nullopt;
+  }
+
+  const Mission mission_;
+  const std::optional<Field> field_;
+  const std::string projection_;
+  bool started_ = false;
+  bool field_written_ = false;
+  std::size_t next_cell_ = 0;
+  std::size_t next_segment_ = 0;
+  std::size_t features_written_ = 0;
+};
+
+// The CSV of MissionPathCsv, kRowsPerPiece rows a piece.
+class PathCsvWriter : public MissionTextWriter {
+ public:
+  static constexpr std::size_t kRowsPerPiece = 1024;
+
+  PathCsvWriter(Mission mission, std::string projection)
+      : mission_(std::move(mission)), projection_(std::move(projection)) {}
+
+  BodyStep Next(std::string* out) override {
+    ApiResult<PositionWriter> writer = PositionWriter::Create(projection_);
+    if (!writer.ok()) return BodyStep::kFailed;
+    if (!started_) {
+      started_ = true;
+      *out += writer->projected() ? "i,x_m,y_m,speed_mps,segment_type,lon,lat\n"
+                                  : "i,x_m,y_m,speed_mps,segment_type\n";
+    }
+    const std::size_t end = std::min(mission_.path.size(), next_ + kRowsPerPiece);
+    out->reserve(out->size() + (end - next_) * (writer->projected() ? 72 : 48));
+    char index[24];
+    for (; next_ < end; ++next_) {
+      const PathSample& s = mission_.path[next_];
+      out->append(index, std::to_chars(index, index + sizeof index, next_).ptr);
+      *out += ',';
+      AppendFixed(out, s.position.x(), 4);
+      *out += ',';
+      AppendFixed(out, s.position.y(), 4);
+      *out += ',';
+      AppendFixed(out, s.speed_mps, 4);
+      *out += ',';
+      *out += SegmentTypeName(mission_.segments[s.segment].type);
+      if (writer->projected()) {
+        std::optional<std::pair<double, double>> ll = writer->LonLat(s.position);
+        if (!ll) return BodyStep::kFailed;
+        *out += ',';
+        AppendFixed(out, ll->first, kLonLatDecimals);
+        *out += ',';
+        AppendFixed(out, ll->second, kLonLatDecimals);
+      }
+      *out += '\n';
+    }
+    return next_ < mission_.path.size() ? BodyStep::kMore : BodyStep::kDone;
+  }
+
+ private:
+  const Mission mission_;
+  const std::string projection_;
+  bool started_ = false;
+  std::size_t next_ = 0;
+};
+
+ApiResult<std::unique_ptr<MissionTextWriter>> NewGeoJsonWriterImpl(const json& document,
+                                                                   std::string_view projection) {
+  MissionDecodeOptions segments_only;
+  segments_only.sample_path = false;
+  ApiResult<Mission> mission = MissionFromJson(document, segments_only);
   if (!mission.ok()) return mission.error();
   std::optional<Field> field;
   if (auto it = document.find("field"); it != document.end()) {
@@ -574,76 +730,29 @@ ApiResult<json> MissionToGeoJsonImpl(const json& document, std::string_view proj
     }
     field = std::move(*decoded);
   }
+  // The projection is checked once here; the pieces make their own writers from it.
   ApiResult<PositionWriter> writer = PositionWriter::Create(projection);
   if (!writer.ok()) return writer.error();
-
-  json features = json::array();
-  if (field) {
-    ApiResult<json> f = PolygonFeature(*writer, field->boundary, field->obstacles,
-                                       {{"layer", "field"}, {"name", field->name}});
-    if (!f.ok()) return f;
-    features.push_back(std::move(*f));
-  }
-  for (const Cell& cell : mission->cells) {
-    ApiResult<json> f =
-        PolygonFeature(*writer, cell.polygon.outer, cell.polygon.holes,
-                       {{"layer", "cell"}, {"cell", cell.number}, {"area_m2", cell.area_m2}});
-    if (!f.ok()) return f;
-    features.push_back(std::move(*f));
-  }
-  ApiResult<json> runs = SegmentRunFeatures(*writer, mission->segments);
-  if (!runs.ok()) return runs;
-  for (json& feature : *runs) features.push_back(std::move(feature));
-  json out = {{"type", "FeatureCollection"},
-              {"field_name", mission->field_name},
-              {"features", std::move(features)}};
-  if (writer->projected()) {
-    out["projection"] = std::string(projection);
-    out["crs_note"] = "WGS 84 longitude/latitude (RFC 7946)";
-  } else {
-    out["crs_note"] = "local metric frame of the field: x east, y north, metres";
-  }
-  return out;
+  return std::unique_ptr<MissionTextWriter>(
+      new GeoJsonWriter(std::move(*mission), std::move(field), std::string(projection)));
 }
 
-// Appends value rounded to `decimals` places (no "-0").
-void AppendFixed(std::string* out, double value, int decimals) {
-  char buffer[64];
-  const double scale = std::pow(10.0, decimals);
-  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, Round(value, scale));
-  *out += buffer;
-}
-
-std::string MissionPathCsvImpl(const json& document, std::string_view projection) {
+ApiResult<std::unique_ptr<MissionTextWriter>> NewPathCsvWriterImpl(const json& document,
+                                                                   std::string_view projection) {
   ApiResult<Mission> mission = MissionFromJson(document);
-  if (!mission.ok()) return "";
+  if (!mission.ok()) return mission.error();
   ApiResult<PositionWriter> writer = PositionWriter::Create(projection);
-  if (!writer.ok()) return "";
-  std::string out = writer->projected() ? "i,x_m,y_m,speed_mps,segment_type,lon,lat\n"
-                                        : "i,x_m,y_m,speed_mps,segment_type\n";
-  out.reserve(out.size() + mission->path.size() * (writer->projected() ? 72 : 48));
-  for (std::size_t i = 0; i < mission->path.size(); ++i) {
-    const PathSample& s = mission->path[i];
-    out += std::to_string(i);
-    out += ',';
-    AppendFixed(&out, s.position.x(), 4);
-    out += ',';
-    AppendFixed(&out, s.position.y(), 4);
-    out += ',';
-    AppendFixed(&out, s.speed_mps, 4);
-    out += ',';
-    out += SegmentTypeName(mission->segments[s.segment].type);
-    if (writer->projected()) {
-      std::optional<std::pair<double, double>> ll = writer->LonLat(s.position);
-      if (!ll) return "";
-      out += ',';
-      AppendFixed(&out, ll->first, kLonLatDecimals);
-      out += ',';
-      AppendFixed(&out, ll->second, kLonLatDecimals);
-    }
-    out += '\n';
+  if (!writer.ok()) return writer.error();
+  return std::unique_ptr<MissionTextWriter>(
+      new PathCsvWriter(std::move(*mission), std::string(projection)));
+}
+
+// Every piece of `writer`; false when a piece failed.
+bool Drain(MissionTextWriter& writer, std::string* out) {
+  for (;;) {
+    const BodyStep step = writer.Next(out);
+    if (step != BodyStep::kMore) return step == BodyStep::kDone;
   }
-  return out;
 }
 
 }  // namespace
@@ -680,14 +789,36 @@ std::vector<GeoWarning> FieldGeoJsonWarnings(const json& feature) {
   return warnings;
 }
 
-ApiResult<json> MissionToGeoJson(const json& mission_document, std::string_view projection) {
+ApiResult<std::unique_ptr<MissionTextWriter>> NewMissionGeoJsonWriter(const json& mission_document,
+                                                                      std::string_view projection) {
   return GuardExceptions("internal error",
-                         [&] { return MissionToGeoJsonImpl(mission_document, projection); });
+                         [&] { return NewGeoJsonWriterImpl(mission_document, projection); });
+}
+
+ApiResult<std::unique_ptr<MissionTextWriter>> NewMissionPathCsvWriter(const json& mission_document,
+                                                                      std::string_view projection) {
+  return GuardExceptions("internal error",
+                         [&] { return NewPathCsvWriterImpl(mission_document, projection); });
+}
+
+ApiResult<json> MissionToGeoJson(const json& mission_document, std::string_view projection) {
+  return GuardExceptions("internal error", [&]() -> ApiResult<json> {
+    ApiResult<std::unique_ptr<MissionTextWriter>> writer =
+        NewGeoJsonWriterImpl(mission_document, projection);
+    if (!writer.ok()) return writer.error();
+    std::string text;
+    if (!Drain(**writer, &text)) return ProjectionFailure("");
+    return json::parse(text);
+  });
 }
 
 std::string MissionPathCsv(const json& mission_document, std::string_view projection) {
   try {
-    return MissionPathCsvImpl(mission_document, projection);
+    ApiResult<std::unique_ptr<MissionTextWriter>> writer =
+        NewPathCsvWriterImpl(mission_document, projection);
+    std::string csv;
+    if (!writer.ok() || !Drain(**writer, &csv)) return "";
+    return csv;
   } catch (const std::exception&) {
     return "";
   }

@@ -2,6 +2,9 @@
 // telemetry, report.
 #include <climits>
 #include <cstdio>
+#include <cstring>
+#include <iterator>
+#include <memory>
 #include <sstream>
 
 #include "api/codec.h"
@@ -25,21 +28,150 @@ constexpr char kXml[] = "application/xml";
 
 // The envelope's members followed by the planner document's, without re-parsing the (large)
 // document: both are JSON objects, so "{a}" + "{b}" becomes "{a,b}".
-std::string MissionBody(const storage::MissionRecord& record) {
+std::string MissionBody(const storage::MissionRecord& record, const std::string& document) {
   std::string body = MissionEnvelope(record).dump();
   body.pop_back();
-  if (record.document.size() > 2) body += ',';
-  body.append(record.document, 1, std::string::npos);
+  if (document.size() > 2) body += ',';
+  body.append(document, 1, std::string::npos);
   return body;
 }
 
-HttpResponse MissionJsonResponse(int status, const storage::MissionRecord& record) {
-  HttpResponse response = JsonResponse(status, MissionBody(record));
-  SetETag(&response, record.etag);
+// Whether a stored document may hold its path samples: missions stored before the path was kept
+// as segments alone have `path` and `speeds_mps` (no other member of a mission document is
+// named "path").
+bool MayHoldPath(const std::string& document) {
+  return document.find("\"path\":[") != std::string::npos;
+}
+
+// The mission JSON with every path sample, from a document stored without them: the envelope's
+// and the document's members in json::dump's (sorted) order, `path` and `speeds_mps` rebuilt
+// from the segments and written a few thousand samples a piece, so that the text (tens of
+// megabytes for a whole field) is never whole in memory. Byte for byte what MissionBody() gives
+// for the document with its samples.
+class MissionJsonWriter : public MissionTextWriter {
+ public:
+  MissionJsonWriter(std::string envelope, json document, Mission mission)
+      : envelope_(std::move(envelope)),
+        document_(std::move(document)),
+        mission_(std::move(mission)),
+        member_(document_.cbegin()) {}
+
+  BodyStep Next(std::string* out) override {
+    if (!started_) {
+      started_ = true;
+      envelope_.pop_back();  // its "}"
+      *out += envelope_;
+    }
+    while (out->size() < kPieceBytes) {
+      if (sample_ > 0 || sampled_started_) {
+        AppendSamples(out);
+        continue;
+      }
+      const bool stored_left = member_ != document_.cend();
+      const bool sampled_left = sampled_next_ < std::size(kSampledMembers);
+      if (sampled_left && (!stored_left || kSampledMembers[sampled_next_] < member_.key())) {
+        *out += ",\"";
+        *out += kSampledMembers[sampled_next_];
+        *out += "\":[";
+        sampled_started_ = true;
+      } else if (stored_left) {
+        *out += ',';
+        *out += json(member_.key()).dump();
+        *out += ':';
+        *out += member_.value().dump();
+        ++member_;
+      } else {
+        *out += '}';
+        return BodyStep::kDone;
+      }
+    }
+    return BodyStep::kMore;
+  }
+
+ private:
+  static constexpr std::size_t kPieceBytes = 64 * 1024;
+  static constexpr std::size_t kSamplesPerPiece = 4096;
+  static constexpr const char* kSampledMembers[] = {"path", "speeds_mps"};
+
+  // The next samples of the member being written, and its end after the last.
+  void AppendSamples(std::string* out) {
+    const std::vector<PathSample>& path = mission_.path;
+    const std::size_t end = std::min(path.size(), sample_ + kSamplesPerPiece);
+    const json items = sampled_next_ == 0 ? PathPointsToJson(path, sample_, end)
+                                          : PathSpeedsToJson(path, sample_, end);
+    if (sample_ > 0 && end > sample_) *out += ',';
+    const std::string text = items.dump();
+    out->append(text, 1, text.size() - 2);  // without the array's brackets
+    sample_ = end;
+    if (sample_ == path.size()) {
+      *out += ']';
+      sample_ = 0;
+      sampled_started_ = false;
+      ++sampled_next_;
+    }
+  }
+
+  std::string envelope_;
+  const json document_;
+  const Mission mission_;
+  json::const_iterator member_;  // the next stored member
+  bool started_ = false;
+  std::size_t sampled_next_ = 0;  // index into kSampledMembers
+  bool sampled_started_ = false;
+  std::size_t sample_ = 0;
+};
+
+HttpResponse ProducedResponse(int status, std::shared_ptr<MissionTextWriter> writer,
+                              std::string_view content_type) {
+  HttpResponse response;
+  response.status = status;
+  response.SetHeader("Content-Type", std::string(content_type));
+  response.body_producer = [writer = std::move(writer)](std::string& chunk) {
+    return writer->Next(&chunk);
+  };
+  return response;
+}
+
+// The mission as JSON, its path samples included unless `with_path` is false.
+HttpResponse MissionJsonResponse(int status, const storage::MissionRecord& record, bool with_path,
+                                 const std::string& instance) {
+  HttpResponse response;
+  if (MayHoldPath(record.document)) {
+    if (with_path) {
+      response = JsonResponse(status, MissionBody(record, record.document));
+    } else {
+      json document = json::parse(record.document);
+      document.erase("path");
+      document.erase("speeds_mps");
+      response = JsonResponse(status, MissionBody(record, document.dump()));
+    }
+  } else if (!with_path) {
+    response = JsonResponse(status, MissionBody(record, record.document));
+  } else {
+    json document = json::parse(record.document);
+    ApiResult<Mission> mission = MissionFromJson(document);
+    if (!mission.ok()) return ProblemResponse(500, "stored mission is invalid", instance);
+    response = ProducedResponse(
+        status,
+        std::make_shared<MissionJsonWriter>(MissionEnvelope(record).dump(), std::move(document),
+                                            std::move(*mission)),
+        kJson);
+  }
   if (status == 201) {
     response.SetHeader("Location", "/v1/missions/" + std::to_string(record.id));
   }
   return response;
+}
+
+// ?path=none leaves the samples out of a mission's JSON; ?path=full (the default) has them.
+// nullopt with *problem for another value.
+std::optional<bool> ReadPathQuery(const RoutedRequest& request, HttpResponse* problem) {
+  auto path = request.query.find("path");
+  if (path == request.query.end() || path->second == "full") return true;
+  if (path->second == "none") return false;
+  *problem = ProblemResponse(400, "path must be \"full\" or \"none\", not \"" + path->second + "\"",
+                             request.http.target);
+  return std::nullopt;
 }
 
 // The answer to a request whose client went away (the server does not send it; it is logged).
@@ -98,7 +230,10 @@ std::optional<storage::MissionRecord> PlanRequestedMission(const ServiceContext&
     return fail(ProblemResponse(422, "the field cannot be planned: " + mission.status().message(),
                                 request.http.target));
   }
+  // The path is stored as its segments alone: reads rebuild the samples (SamplePath is
+  // deterministic), and the document of a whole field shrinks from tens of megabytes to one.
   MissionJsonOptions options;
+  options.include_path = false;
   options.field = &*field;
   storage::MissionRecord record;
   record.field_id = field_id_value;
@@ -125,7 +260,9 @@ HttpResponse CreateMission(const ServiceContext& context, const RoutedRequest& r
   auto respond = [&](int64_t id) {
     StatusOr<storage::MissionRecord> stored = context.store().GetMission(id);
     if (!stored.ok()) return StoreProblem(stored.status(), request);
-    return MissionJsonResponse(201, *stored);
+    HttpResponse response = MissionJsonResponse(201, *stored, true, request.http.target);
+    if (response.status == 201) SetETag(&response, stored->etag);
+    return response;
   };
   return IdempotentCreate(context, request, create, respond);
 }
@@ -181,11 +318,28 @@ const std::vector<std::string>& MissionMedia() {
   return media;
 }
 
-// A mission read renders GeoJSON or CSV from the document (heavy), or answers the stored JSON
-// document as it is (light: a copy, no computation).
+// Whether the query has path=none (the header-time check; Handle() reads the query itself).
+bool AsksNoPath(const HttpRequest& request) {
+  const std::size_t query = request.target.find('?');
+  if (query == std::string::npos) return false;
+  for (std::size_t at = request.target.find("path=none", query); at != std::string::npos;
+       at = request.target.find("path=none", at + 1)) {
+    const char before = request.target[at - 1];
+    const std::size_t after = at + std::strlen("path=none");
+    if ((before == '?' || before == '&') &&
+        (after == request.target.size() || request.target[after] == '&')) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// A mission read renders GeoJSON or CSV from the document, or rebuilds the path samples of its
+// JSON (heavy); the JSON without samples (?path=none) is the stored document as it is (light: a
+// copy, no computation).
 bool RendersMission(const HttpRequest& request) {
   const std::optional<std::string> media = Negotiate(request, MissionMedia());
-  return media && *media != kJson;
+  return media && (*media != kJson || !AsksNoPath(request));
 }
 
 HttpResponse GetMission(const ServiceContext& context, const RoutedRequest& request) {
@@ -197,29 +351,32 @@ HttpResponse GetMission(const ServiceContext& context, const RoutedRequest& requ
                            "or text/csv",
                            request.http.target);
   }
+  std::optional<bool> with_path = ReadPathQuery(request, &problem);
+  if (!with_path) return problem;
   std::optional<storage::MissionRecord> record = ReadMission(context, request, &problem);
   if (!record) return problem;
-  if (*media == kJson) {
-    if (auto not_modified = NotModified(request, record->etag)) return *not_modified;
-    return MissionJsonResponse(200, *record);
-  }
   // Each representation has its own ETag: a cache must not answer one with another.
-  const std::string etag = record->etag + (*media == kCsv ? "-csv" : "-geo");
+  std::string etag = record->etag;
+  if (*media == kJson && !*with_path) etag += "-path-none";
+  if (*media != kJson) etag += *media == kCsv ? "-csv" : "-geo";
   if (auto not_modified = NotModified(request, etag)) return *not_modified;
-  StatusOr<storage::FieldRecord> field = context.store().GetField(record->field_id);
-  if (!field.ok()) return StoreProblem(field.status(), request);
-  const json document = json::parse(record->document);
   HttpResponse response;
-  if (*media == kCsv) {
-    std::string csv = MissionPathCsv(document, field->projection);
-    if (csv.empty()) return ProblemResponse(500, "stored mission has no path", request.http.target);
-    response = JsonResponse(200, std::move(csv), "text/csv; charset=utf-8");
+  if (*media == kJson) {
+    response = MissionJsonResponse(200, *record, *with_path, request.http.target);
   } else {
-    ApiResult<json> geojson = MissionToGeoJson(document, field->projection);
-    if (!geojson.ok()) return ProblemResponse(500, geojson.error().detail, request.http.target);
-    response = JsonResponse(200, geojson->dump(), kGeoJson);
+    StatusOr<storage::FieldRecord> field = context.store().GetField(record->field_id);
+    if (!field.ok()) return StoreProblem(field.status(), request);
+    const json document = json::parse(record->document);
+    // The text is written as it is made (chunked): the CSV of a whole field is hundreds of
+    // megabytes.
+    ApiResult<std::unique_ptr<MissionTextWriter>> writer =
+        *media == kCsv ? NewMissionPathCsvWriter(document, field->projection)
+                       : NewMissionGeoJsonWriter(document, field->projection);
+    if (!writer.ok()) return ProblemResponse(500, writer.error().detail, request.http.target);
+    response = ProducedResponse(200, std::move(*writer),
+                                *media == kCsv ? "text/csv; charset=utf-8" : kGeoJson);
   }
-  SetETag(&response, etag);
+  if (response.status == 200) SetETag(&response, etag);
   return response;
 }
 
@@ -277,33 +434,52 @@ json TelemetryRowToJson(const storage::TelemetryRow& row) {
           {"path_s_m", row.path_s_m ? json(*row.path_s_m) : json()}};
 }
 
-// The telemetry as CSV; with a projection (a geo-referenced field) each row also has the
-// position's lon and lat, like the mission's path CSV.
-std::string TelemetryCsv(const std::vector<storage::TelemetryRow>& rows,
-                         std::string_view projection) {
-  std::ostringstream out;
-  out.precision(10);
-  out << "seq,t_s,x_m,y_m,heading_rad,speed_mps,lateral_error_m,heading_error_rad,segment,path_s_m"
-      << (projection.empty() ? "\n" : ",lon,lat\n");
-  char lon_lat[64];
-  for (const storage::TelemetryRow& row : rows) {
-    out << row.seq << ',' << row.t_s << ',' << row.x_m << ',' << row.y_m << ',' << row.heading_rad
-        << ',' << row.speed_mps << ',' << row.lateral_error_m << ',' << row.heading_error_rad << ','
-        << row.segment << ',';
-    if (row.path_s_m) out << *row.path_s_m;  // empty in rows stored before robots reported it
-    if (!projection.empty()) {
-      // A position that does not project (far outside the frame) leaves both cells empty.
-      std::optional<std::pair<double, double>> ll = RoundedLonLat(projection, row.x_m, row.y_m);
-      if (ll) {
-        std::snprintf(lon_lat, sizeof lon_lat, ",%.*f,%.*f", kLonLatDecimals, ll->first,
-                      kLonLatDecimals, ll->second);
-      }
-      out << (ll ? lon_lat : ",,");
+// The telemetry as CSV, written TelemetryCsvWriter::kRowsPerPiece rows a piece; with a
+// projection (a geo-referenced field) each row also has the position's lon and lat, like the
+// mission's path CSV.
+class TelemetryCsvWriter {
+ public:
+  static constexpr std::size_t kRowsPerPiece = 2048;
+
+  TelemetryCsvWriter(std::vector<storage::TelemetryRow> rows, std::string projection)
+      : rows_(std::move(rows)), projection_(std::move(projection)) {}
+
+  BodyStep Next(std::string* piece) {
+    std::ostringstream out;
+    out.precision(10);
+    if (next_ == 0) {
+      out << "seq,t_s,x_m,y_m,heading_rad,speed_mps,lateral_error_m,heading_error_rad,segment,"
+             "path_s_m"
+          << (projection_.empty() ? "\n" : ",lon,lat\n");
     }
-    out << '\n';
+    char lon_lat[64];
+    const std::size_t end = std::min(rows_.size(), next_ + kRowsPerPiece);
+    for (; next_ < end; ++next_) {
+      const storage::TelemetryRow& row = rows_[next_];
+      out << row.seq << ',' << row.t_s << ',' << row.x_m << ',' << row.y_m << ',' << row.heading_rad
+          << ',' << row.speed_mps << ',' << row.lateral_error_m << ',' << row.heading_error_rad
+          << ',' << row.segment << ',';
+      if (row.path_s_m) out << *row.path_s_m;  // empty in rows stored before robots reported it
+      if (!projection_.empty()) {
+        // A position that does not project (far outside the frame) leaves both cells empty.
+        std::optional<std::pair<double, double>> ll = RoundedLonLat(projection_, row.x_m, row.y_m);
+        if (ll) {
+          std::snprintf(lon_lat, sizeof lon_lat, ",%.*f,%.*f", kLonLatDecimals, ll->first,
+                        kLonLatDecimals, ll->second);
+        }
+        out << (ll ? lon_lat : ",,");
+      }
+      out << '\n';
+    }
+    *piece = out.str();
+    return next_ < rows_.size() ? BodyStep::kMore : BodyStep::kDone;
   }
-  return out.str();
-}
+
+ private:
+  const std::vector<storage::TelemetryRow> rows_;
+  const std::string projection_;
+  std::size_t next_ = 0;
+};
 
 // The rows LTTB keeps of lateral error against time.
 std::vector<storage::TelemetryRow> DownsampleLttb(std::vector<storage::TelemetryRow> rows,
@@ -372,7 +548,11 @@ HttpResponse GetTelemetry(const ServiceContext& context, const RoutedRequest& re
   if (*media == kCsv) {
     StatusOr<std::string> projection = MissionProjection(context, *id);
     if (!projection.ok()) return StoreProblem(projection.status(), request);
-    return JsonResponse(200, TelemetryCsv(*rows, *projection), "text/csv; charset=utf-8");
+    HttpResponse response;
+    response.SetHeader("Content-Type", "text/csv; charset=utf-8");
+    auto writer = std::make_shared<TelemetryCsvWriter>(std::move(*rows), std::move(*projection));
+    response.body_producer = [writer](std::string& chunk) { return writer->Next(&chunk); };
+    return response;
   }
   json samples = json::array();
   for (const storage::TelemetryRow& row : *rows) samples.push_back(TelemetryRowToJson(row));
@@ -453,11 +633,12 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
                      "/v1/missions/{id}",
                      Role::kViewer,
                      "Read a mission: JSON, GeoJSON (Accept: application/geo+json) or the "
-                     "sampled path as CSV (Accept: text/csv)",
-                     {200, 304, 401, 403, 404, 406, 429, 503},
+                     "sampled path as CSV (Accept: text/csv); path=none leaves the path "
+                     "samples out of the JSON",
+                     {200, 304, 400, 401, 403, 404, 406, 429, 503},
                      "",
                      "Mission",
-                     {},
+                     {"path"},
                      [context](const RoutedRequest& r) { return GetMission(context, r); },
                      RendersMission,
                      {{kGeoJson, "MissionFeatureCollection", ""},

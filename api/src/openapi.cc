@@ -118,15 +118,15 @@ constexpr const char* kSchemas = R"json({
             "items": {"$ref": "#/components/schemas/Point"}}}}}}},
   "Mission": {"allOf": [{"$ref": "#/components/schemas/MissionSummary"}, {"type": "object",
     "description": "the planner's mission document",
-    "required": ["field_name", "params", "segments", "path", "speeds_mps", "stats", "cells",
-      "order", "field"],
+    "required": ["field_name", "params", "segments", "stats", "cells", "order", "field"],
     "properties": {"field_name": {"type": "string"},
       "params": {"$ref": "#/components/schemas/PlanParams"},
       "segments": {"type": "array", "items": {"$ref": "#/components/schemas/Segment"}},
       "path": {"type": "array", "items": {"$ref": "#/components/schemas/Point"},
-        "description": "the sampled path, metres rounded to 0.1 mm"},
+        "description": "the sampled path, metres rounded to 0.1 mm; absent with ?path=none"},
       "speeds_mps": {"type": "array", "items": {"type": "number"},
-        "description": "the reference speed at each path sample, rounded to 0.1 mm/s"},
+        "description":
+          "the reference speed at each path sample, rounded to 0.1 mm/s; absent with ?path=none"},
       "stats": {"$ref": "#/components/schemas/MissionStats"},
       "cells": {"type": "array", "items": {"$ref": "#/components/schemas/Cell"}},
       "order": {"type": "array", "items": {"type": "integer", "minimum": 1},
@@ -313,8 +313,8 @@ json Operation(const Route& route) {
     parameters.push_back(parameter);
   }
   for (const std::string& name : route.query_params) {
-    const bool is_text =
-        name == "status" || name == "page_token" || name == "downsample" || name == "feature";
+    const bool is_text = name == "status" || name == "page_token" || name == "downsample" ||
+                         name == "feature" || name == "path";
     parameters.push_back({{"name", name},
                           {"in", "query"},
                           {"required", false},

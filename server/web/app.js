@@ -376,8 +376,9 @@ async function fieldView(root, ctx, parts) {
     api(`/v1/fields/${id}`, {signal: ctx.signal}),
     apiList(`/v1/missions?field_id=${id}`, 'missions', ctx.signal),
   ]);
-  const mission =
-      missions.length ? await api(`/v1/missions/${missions[0].id}`, {signal: ctx.signal}) : null;
+  const mission = missions.length ?
+      await api(`/v1/missions/${missions[0].id}?path=none`, {signal: ctx.signal}) :
+      null;
   if (!ctx.alive) return;
   document.title = `${field.name} · Furrow`;
 
@@ -1064,7 +1065,8 @@ async function missionView(root, ctx, parts) {
   const signal = ctx.signal;
   // The report (slow for long missions: it recomputes the metrics) is asked for only after the
   // map and chart data, so it does not hold them up.
-  const missionPromise = api(`/v1/missions/${id}`, {signal});
+  // The map draws the segments: the path samples (megabytes for a whole field) stay out.
+  const missionPromise = api(`/v1/missions/${id}?path=none`, {signal});
   const [mission, telemetry] = await Promise.all(
       [missionPromise, loadTelemetry(id, signal)]);
   if (!ctx.alive) return;
@@ -1359,8 +1361,8 @@ async function compareView(root, ctx, parts, query) {
     return;
   }
   const signal = ctx.signal;
-  const pa = api(`/v1/missions/${a}`, {signal});
-  const pb = api(`/v1/missions/${b}`, {signal});
+  const pa = api(`/v1/missions/${a}?path=none`, {signal});
+  const pb = api(`/v1/missions/${b}?path=none`, {signal});
   const [ma, mb, ta, tb] = await Promise.all([
     pa, pb, loadTelemetry(a, signal),
     loadTelemetry(b, signal)

@@ -15,11 +15,13 @@
 // with furrow::SamplePath(segments, params.robot, params.sample_step_m).
 #pragma once
 
+#include <cstddef>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <variant>
+#include <vector>
 
 #include "engine/field.h"
 #include "engine/metrics.h"
@@ -99,6 +101,12 @@ struct MissionJsonOptions {
 // The mission document: field_name, params, segments, path, speeds_mps,
 // stats, cells, order (and `field` when options.field is set).
 nlohmann::json MissionToJson(const Mission& mission, const MissionJsonOptions& options = {});
+// The `path` and `speeds_mps` members' items for samples [begin, end) of `path`, as
+// MissionToJson writes them, for writers that emit a long path a piece at a time.
+nlohmann::json PathPointsToJson(const std::vector<PathSample>& path, std::size_t begin,
+                                std::size_t end);
+nlohmann::json PathSpeedsToJson(const std::vector<PathSample>& path, std::size_t begin,
+                                std::size_t end);
 
 // The metrics of a run (simulated or tracked): outcome (RunOutcomeName), planned_length_m,
 // tracked_length_m, run_time_s; the error statistics lateral_m, lateral_straights_m,
@@ -113,6 +121,14 @@ nlohmann::json RunMetricsToJson(const RunMetrics& metrics);
 // Unknown top-level members are ignored (newer writers may add some); `path` and
 // `speeds_mps` are ignored and rebuilt; segments whose path would have more samples than a plan
 // may make (PlanLimits::max_path_samples, engine/planner.h) are kOutOfRange at /segments.
-ApiResult<Mission> MissionFromJson(const nlohmann::json& json);
+// With sample_path false the path is left empty (its size is still checked): for readers that
+// need the segments alone (a dispatch, a GeoJSON render), sampling a whole-field path is most
+// of the cost. Stats missing from the document are then computed from a sampled path all the
+// same.
+struct MissionDecodeOptions {
+  bool sample_path = true;
+};
+ApiResult<Mission> MissionFromJson(const nlohmann::json& json,
+                                   const MissionDecodeOptions& options = {});
 
 }  // namespace furrow::api

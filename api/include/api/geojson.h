@@ -21,6 +21,7 @@
 // milliseconds), kept for reuse and destroyed when the thread exits.
 #pragma once
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -28,6 +29,7 @@
 #include <vector>
 
 #include "api/codec.h"
+#include "api/http.h"
 #include "engine/field.h"
 #include "engine/geometry.h"
 
@@ -95,6 +97,24 @@ ApiResult<nlohmann::json> MissionToGeoJson(const nlohmann::json& mission_documen
 // with "\n". Returns "" (not even the header) when the document does not decode or the
 // projection does not parse; MissionToGeoJson() on the same input says why.
 std::string MissionPathCsv(const nlohmann::json& mission_document, std::string_view projection);
+
+// A mission's GeoJSON (MissionToGeoJson's text, byte for byte as json::dump writes it) or path
+// CSV (MissionPathCsv's) written piece by piece, so that the text of a whole-field mission is
+// never whole in memory: a piece is the collection's head, one feature or the tail, or 1024
+// CSV rows. Next() appends the next piece to *out and returns kMore, kDone after the last
+// piece, or kFailed when PROJ cannot transform a position (the text is then incomplete). PROJ's
+// objects belong to threads, so Next() may be called from any thread (one call at a time).
+class MissionTextWriter {
+ public:
+  virtual ~MissionTextWriter() = default;
+  virtual BodyStep Next(std::string* out) = 0;
+};
+// Decode the document (without sampling its path for the GeoJSON) and check the projection;
+// the errors are MissionToGeoJson's.
+ApiResult<std::unique_ptr<MissionTextWriter>> NewMissionGeoJsonWriter(
+    const nlohmann::json& mission_document, std::string_view projection);
+ApiResult<std::unique_ptr<MissionTextWriter>> NewMissionPathCsvWriter(
+    const nlohmann::json& mission_document, std::string_view projection);
 
 // Decimal places of the longitudes and latitudes furrowd writes: 1e-7 degrees, about 1 cm.
 inline constexpr int kLonLatDecimals = 7;
