@@ -133,8 +133,7 @@ HttpResponse ProducedResponse(int status, std::shared_ptr<MissionTextWriter> wri
 }
 
 // The mission as JSON, its path samples included unless `with_path` is false.
-HttpResponse MissionJsonResponse(int status, const storage::MissionRecord& record, bool with_path,
-                                 const std::string& instance) {
+HttpResponse MissionJsonResponse(int status, const storage::MissionRecord& record, bool with_path) {
   HttpResponse response;
   if (MayHoldPath(record.document)) {
     if (with_path) {
@@ -150,12 +149,16 @@ HttpResponse MissionJsonResponse(int status, const storage::MissionRecord& recor
   } else {
     json document = json::parse(record.document);
     ApiResult<Mission> mission = MissionFromJson(document);
-    if (!mission.ok()) return ProblemResponse(500, "stored mission is invalid", instance);
-    response = ProducedResponse(
-        status,
-        std::make_shared<MissionJsonWriter>(MissionEnvelope(record).dump(), std::move(document),
-                                            std::move(*mission)),
-        kJson);
+    if (mission.ok()) {
+      response = ProducedResponse(
+          status,
+          std::make_shared<MissionJsonWriter>(MissionEnvelope(record).dump(), std::move(document),
+                                              std::move(*mission)),
+          kJson);
+    } else {
+      // No path to rebuild (a document without segments): served as stored, as reads always did.
+      response = JsonResponse(status, MissionBody(record, record.document));
+    }
   }
   if (status == 201) {
     response.SetHeader("Location", "/v1/missions/" + std::to_string(record.id));
@@ -260,7 +263,7 @@ HttpResponse CreateMission(const ServiceContext& context, const RoutedRequest& r
   auto respond = [&](int64_t id) {
     StatusOr<storage::MissionRecord> stored = context.store().GetMission(id);
     if (!stored.ok()) return StoreProblem(stored.status(), request);
-    HttpResponse response = MissionJsonResponse(201, *stored, true, request.http.target);
+    HttpResponse response = MissionJsonResponse(201, *stored, true);
     if (response.status == 201) SetETag(&response, stored->etag);
     return response;
   };
@@ -362,7 +365,7 @@ HttpResponse GetMission(const ServiceContext& context, const RoutedRequest& requ
   if (auto not_modified = NotModified(request, etag)) return *not_modified;
   HttpResponse response;
   if (*media == kJson) {
-    response = MissionJsonResponse(200, *record, *with_path, request.http.target);
+    response = MissionJsonResponse(200, *record, *with_path);
   } else {
     StatusOr<storage::FieldRecord> field = context.store().GetField(record->field_id);
     if (!field.ok()) return StoreProblem(field.status(), request);

@@ -139,13 +139,16 @@ TEST_F(HeavyQueueTest, ATokenOverItsShareAnswers429WithRetryAfter) {
 
 // A mission's stored JSON is answered as it is (light) while its GeoJSON and CSV renders are
 // heavy: with the worker and the queue full, the JSON read is served and the render refused.
-TEST_F(HeavyQueueTest, AMissionsJsonReadIsLightAndItsRendersAreHeavy) {
+// The stored mission JSON (?path=none) is a copy; the path samples rebuilt for the full JSON,
+// the GeoJSON and the CSV are renders.
+TEST_F(HeavyQueueTest, AMissionsStoredJsonIsLightAndItsRendersAreHeavy) {
   const int64_t small = CreateField(R"({"name":"plot","boundary":[[0,0],[12,0],[12,6],[0,6]]})");
   const std::string mission = "/v1/missions/" + std::to_string(CreateMission(small));
   const std::string second_viewer = NewToken("viewer");
   const int64_t field = CreateField(SlowFieldJson());
   const auto plans = FillPool(field);  // the worker and the queue are full
-  EXPECT_EQ(Call("GET", mission, second_viewer).status, 200);
+  EXPECT_EQ(Call("GET", mission + "?path=none", second_viewer).status, 200);
+  ExpectBusyProblem(Call("GET", mission, second_viewer), 503);
   for (const char* media : {"application/geo+json", "text/csv"}) {
     ExpectBusyProblem(Call("GET", mission, second_viewer, "", {{"Accept", media}}), 503);
   }
