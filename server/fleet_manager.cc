@@ -17,6 +17,7 @@
 
 #include "api/codec.h"
 #include "dds/robot_certificates.h"
+#include "server/run_reports.h"
 
 namespace furrow::server {
 namespace {
@@ -95,9 +96,10 @@ struct Robot {
   bool dirty = false;            // changed since the last UpsertRobot
 };
 
-// A mission that is active in the Store and followed here.
+// A mission that is active in the Store and followed here, with its current run.
 struct Tracked {
   int64_t mission_id = 0;
+  int64_t run_id = 0;
   std::string robot_id;
   MissionStatus status = MissionStatus::kDispatched;
   double progress = 0;
@@ -134,14 +136,19 @@ struct Inbox {
   std::condition_variable cv;
   bool stopped = false;
   std::deque<Item> items;
-  std::set<int64_t> committed;                    // missions with newly committed telemetry
-  std::map<int64_t, std::string> mission_robots;  // who sends each mission's telemetry
+  std::set<int64_t> committed;  // runs with newly committed telemetry
+  struct Sender {
+    std::string robot_id;
+    int64_t mission_id = 0;
+  };
+  std::map<int64_t, Sender> run_senders;  // who sends each run's telemetry
 };
 
 json StateJson(const Robot& robot, const std::string& status) {
   const fleet::RobotState& s = robot.state;
   return {{"status", status},
           {"mission_id", s.mission_id},
+          {"run_id", s.run_id},
           {"mode", robot.have_state ? fleet::RobotModeName(s.mode) : ""},
           {"progress", s.progress},
           {"x_m", s.x_m},
@@ -184,6 +191,7 @@ class Manager : public FleetManager {
       fleet::RobotState& s = robot.state;
       s.robot_id = record.id;
       s.mission_id = state.value("mission_id", int64_t{0});
+      s.run_id = state.value("run_id", int64_t{0});
       s.progress = state.value("progress", 0.0);
       s.x_m = state.value("x_m", 0.0);
       s.y_m = state.value("y_m", 0.0);
@@ -211,6 +219,7 @@ class Manager : public FleetManager {
         for (const storage::MissionRecord& record : *missions) {
           Tracked tracked;
           tracked.mission_id = record.id;
+          tracked.run_id = record.current_run_id;
           tracked.robot_id = record.robot_id;
           tracked.status = record.status;
           tracked.resumed = true;
@@ -224,10 +233,11 @@ class Manager : public FleetManager {
           }
           Robot& robot = robots_[record.robot_id];
           robot.id = record.robot_id;
-          SetOwner(record.id, record.robot_id);
+          SetOwner(record.current_run_id, record.id, record.robot_id);
           tracked_[record.id] = std::move(tracked);
           Log(LogLevel::kInfo, "mission_resumed",
               {{"mission_id", record.id},
+               {"run_id", record.current_run_id},
                {"robot_id", record.robot_id},
                {"status", storage::MissionStatusName(record.status)}});
         }
@@ -263,13 +273,16 @@ class Manager : public FleetManager {
       if (worker_.joinable() || stopped_) return;
       link_ = link;
     }
-    store_.telemetry_writer().SetCommitCallback([inbox = inbox_](int64_t mission_id) {
-      {
-        std::lock_guard<std::mutex> lock(inbox->mu);
-        inbox->committed.insert(mission_id);
-      }
-      inbox->cv.notify_one();
-    });
+    reports_ = std::make_shared<RunReports>(&store_, options_.logger, options_.report_settle_s);
+    store_.telemetry_writer().SetCommitCallback(
+        [inbox = inbox_, reports = reports_](int64_t, int64_t run_id) {
+          reports->Touch(run_id);  // a late sample of an ended run: its kept report is cleared
+          {
+            std::lock_guard<std::mutex> lock(inbox->mu);
+            inbox->committed.insert(run_id);
+          }
+          inbox->cv.notify_one();
+        });
     // A failed batch is neither stored nor acknowledged, so the robots re-send it; the log says
     // why (a full disk, a locked database).
     store_.telemetry_writer().SetFailureCallback([this](const Status& status, int64_t rows) {
@@ -289,6 +302,7 @@ class Manager : public FleetManager {
       worker_.join();
       store_.telemetry_writer().SetCommitCallback(nullptr);
       store_.telemetry_writer().SetFailureCallback(nullptr);
+      reports_->Stop();
     }
     std::lock_guard<std::mutex> lock(mu_);
     stopped_ = true;
@@ -324,22 +338,26 @@ class Manager : public FleetManager {
                                 storage::MissionStatusName(status) +
                                 "; only planned, aborted or cancelled missions can be dispatched");
     }
-    StatusOr<storage::MissionRecord> updated =
-        store_.UpdateMissionStatus(mission_id, MissionStatus::kDispatched, robot_id);
-    if (!updated.ok()) return updated.status();
-    SetOwner(mission_id, robot_id);
+    StatusOr<storage::RunRecord> run = store_.CreateRun(mission_id, storage::RunStart{robot_id});
+    if (!run.ok()) return run.status();
+    SetOwner(run->id, mission_id, robot_id);
 
     Tracked& tracked = tracked_[mission_id];
     tracked = Tracked{};
     tracked.mission_id = mission_id;
+    tracked.run_id = run->id;
     tracked.robot_id = robot_id;
     tracked.dispatch_id = NextId();
     order->dispatch_id = tracked.dispatch_id;
+    order->run_id = run->id;
     tracked.order = std::move(order).value();
     SendDue(tracked, SteadyClock::now());
     EmitStatus(tracked);
     Log(LogLevel::kInfo, "mission_dispatched",
-        {{"mission_id", mission_id}, {"robot_id", robot_id}, {"dispatch_id", tracked.dispatch_id}});
+        {{"mission_id", mission_id},
+         {"run_id", run->id},
+         {"robot_id", robot_id},
+         {"dispatch_id", tracked.dispatch_id}});
     Persist(robot->second);
     return Status::Ok();
   }
@@ -359,8 +377,10 @@ class Manager : public FleetManager {
       StatusOr<storage::MissionRecord> updated =
           store_.UpdateMissionStatus(mission_id, MissionStatus::kCancelled);
       if (!updated.ok()) return updated.status();
+      if (record->current_run_id > 0) reports_->Touch(record->current_run_id);
       Tracked gone;
       gone.mission_id = mission_id;
+      gone.run_id = record->current_run_id;
       gone.robot_id = record->robot_id;
       gone.status = MissionStatus::kCancelled;
       EmitStatus(gone);
@@ -468,6 +488,7 @@ class Manager : public FleetManager {
     fleet::MissionOrder order;
     order.robot_id = record.robot_id;
     order.mission_id = record.id;
+    order.run_id = record.current_run_id;
     order.segments = std::move(mission->segments);
     order.robot = mission->params.robot;
     order.sample_step_m = mission->params.sample_step_m;
@@ -556,6 +577,7 @@ class Manager : public FleetManager {
   // Status events (under mu_).
   api::FleetEvent StatusEvent(const Tracked& t) {
     json data = {{"mission_id", t.mission_id},
+                 {"run_id", t.run_id > 0 ? json(t.run_id) : json()},
                  {"status", storage::MissionStatusName(t.status)},
                  {"robot_id", t.robot_id.empty() ? json() : json(t.robot_id)},
                  // A completed mission is done whatever the robot has moved on to since.
@@ -584,12 +606,15 @@ class Manager : public FleetManager {
   void Advance(Tracked& t, MissionStatus target) {
     while (t.status != target && !IsTerminal(t.status)) {
       const MissionStatus next = NextStep(t.status, target);
-      StatusOr<storage::MissionRecord> updated = store_.UpdateMissionStatus(t.mission_id, next);
+      // The run moves, and the mission with it while the run is its current one.
+      const Status updated = t.run_id > 0 ? store_.UpdateRunStatus(t.run_id, next).status()
+                                          : store_.UpdateMissionStatus(t.mission_id, next).status();
       if (!updated.ok()) {
         Log(LogLevel::kError, "mission_status_failed",
             {{"mission_id", t.mission_id},
+             {"run_id", t.run_id},
              {"to", storage::MissionStatusName(next)},
-             {"error", updated.status().ToString()}});
+             {"error", updated.ToString()}});
         if (StatusOr<storage::MissionRecord> stored = store_.GetMission(t.mission_id);
             stored.ok()) {
           t.status = stored->status;
@@ -600,6 +625,7 @@ class Manager : public FleetManager {
         return;
       }
       t.status = next;
+      if (IsTerminal(next) && t.run_id > 0 && reports_) reports_->Touch(t.run_id);
       // An ended mission's order must not reach the robot again when it rejoins.
       if (IsTerminal(next) && link_ != nullptr && !t.robot_id.empty()) {
         link_->RetractMission(t.robot_id);
@@ -607,6 +633,7 @@ class Manager : public FleetManager {
       EmitStatus(t);
       Log(LogLevel::kInfo, "mission_status",
           {{"mission_id", t.mission_id},
+           {"run_id", t.run_id},
            {"robot_id", t.robot_id},
            {"status", storage::MissionStatusName(next)}});
     }
@@ -614,10 +641,10 @@ class Manager : public FleetManager {
 
   // Applies a robot's report to its tracked mission.
   void Follow(Tracked& t, const fleet::RobotState& s) {
+    const bool on_it = s.mission_id == t.mission_id && s.run_id == t.run_id;
     if (t.cancel && s.command_id == t.cancel->command_id) {
       t.cancel.reset();
       // The robot applied the cancel; a mission that ended otherwise just before keeps that end.
-      const bool on_it = s.mission_id == t.mission_id;
       if (on_it && (s.mode == RobotMode::kCompleted || s.mode == RobotMode::kAborted)) {
         Advance(t, *StatusForMode(s.mode));
       } else {
@@ -627,14 +654,14 @@ class Manager : public FleetManager {
     }
     const bool started =
         t.status == MissionStatus::kAccepted || t.status == MissionStatus::kRunning;
-    if (started && (s.mission_id != t.mission_id || s.mode == RobotMode::kIdle)) {
+    if (started && (!on_it || s.mode == RobotMode::kIdle)) {
       // The robot took the mission and now reports something else: it restarted without it.
       Log(LogLevel::kWarn, "robot_dropped_mission",
           {{"robot_id", t.robot_id}, {"mission_id", t.mission_id}});
       Advance(t, MissionStatus::kAborted);
       return;
     }
-    if (s.mission_id != t.mission_id) return;  // still on an older mission, or rejected ours
+    if (!on_it) return;  // still on an older mission or run, or rejected ours
     std::optional<MissionStatus> target = StatusForMode(s.mode);
     if (!target) return;
     if (t.status == MissionStatus::kDispatched) {
@@ -734,7 +761,7 @@ class Manager : public FleetManager {
   }
 
   // Acknowledges stored telemetry (outside mu_: only Store reads and the link).
-  void SendAcks(std::set<int64_t>& due, const std::map<int64_t, std::string>& mission_robots,
+  void SendAcks(std::set<int64_t>& due, const std::map<int64_t, Inbox::Sender>& run_senders,
                 SteadyClock::time_point now) {
     for (auto it = due.begin(); it != due.end();) {
       SteadyClock::time_point& next = next_ack_[*it];
@@ -743,25 +770,28 @@ class Manager : public FleetManager {
         continue;
       }
       next = now + Seconds(options_.ack_interval_s);
-      const int64_t mission_id = *it;
+      const int64_t run_id = *it;
       it = due.erase(it);
-      auto robot = mission_robots.find(mission_id);
-      if (robot == mission_robots.end()) continue;
-      StatusOr<storage::TelemetrySummary> summary = store_.SummarizeTelemetry(mission_id);
+      auto sender = run_senders.find(run_id);
+      if (sender == run_senders.end()) continue;
+      StatusOr<storage::TelemetrySummary> summary = store_.SummarizeTelemetry(run_id);
       if (!summary.ok() || summary->contiguous_seq < 0) continue;
       std::lock_guard<std::mutex> lock(mu_);
       if (link_ == nullptr) return;
-      Status sent = link_->SendAck({robot->second, mission_id, summary->contiguous_seq});
+      Status sent = link_->SendAck(
+          {sender->second.robot_id, sender->second.mission_id, run_id, summary->contiguous_seq});
       if (!sent.ok()) {
         Log(LogLevel::kError, "fleet_ack_failed",
-            {{"mission_id", mission_id}, {"error", sent.ToString()}});
+            {{"mission_id", sender->second.mission_id},
+             {"run_id", run_id},
+             {"error", sent.ToString()}});
       }
     }
   }
 
   void Run() {
     std::set<int64_t> acks_due;
-    std::map<int64_t, std::string> mission_robots;
+    std::map<int64_t, Inbox::Sender> run_senders;
     for (;;) {
       std::deque<Inbox::Item> items;
       {
@@ -773,7 +803,7 @@ class Manager : public FleetManager {
         items.swap(inbox_->items);
         acks_due.insert(inbox_->committed.begin(), inbox_->committed.end());
         inbox_->committed.clear();
-        if (!acks_due.empty()) mission_robots = inbox_->mission_robots;
+        if (!acks_due.empty()) run_senders = inbox_->run_senders;
       }
       const SteadyClock::time_point now = SteadyClock::now();
       {
@@ -787,34 +817,40 @@ class Manager : public FleetManager {
         }
         Tick(now);
       }
-      SendAcks(acks_due, mission_robots, now);
+      SendAcks(acks_due, run_senders, now);
     }
   }
 
-  void SetOwner(int64_t mission_id, const std::string& robot_id) {
+  void SetOwner(int64_t run_id, int64_t mission_id, const std::string& robot_id) {
     std::lock_guard<std::mutex> lock(owners_mu_);
-    owners_[mission_id] = robot_id;
+    owners_[run_id] = {robot_id, mission_id};
   }
 
-  // A robot may write telemetry only into a mission dispatched to it: DDS permissions keep it
-  // to its own partition, not to its own missions. Unacknowledged, a rejected batch is the
-  // sender's to drop; it is logged once per robot and mission.
+  // A robot may write telemetry only into a run dispatched to it: DDS permissions keep it to
+  // its own partition, not to its own runs. A known run is stored whether or not it is still
+  // its mission's current one (the tail of a run cancelled just before a new dispatch); an
+  // unknown run, or one of another mission, is not. Unacknowledged, a rejected batch is the
+  // sender's to drop; it is logged once per robot and run.
   bool SentByItsRobot(const fleet::TelemetryBatch& batch) {
     std::lock_guard<std::mutex> lock(owners_mu_);
-    auto owner = owners_.find(batch.mission_id);
+    auto owner = owners_.find(batch.run_id);
     if (owner == owners_.end()) {
-      // Not dispatched by this process: an ended mission's tail, re-sent after a restart.
-      StatusOr<storage::MissionRecord> record = store_.GetMission(batch.mission_id);
-      if (record.ok()) owner = owners_.emplace(batch.mission_id, record->robot_id).first;
+      // Not dispatched by this process: an ended run's tail, re-sent after a restart.
+      StatusOr<storage::RunRecord> run = store_.GetRun(batch.run_id);
+      if (run.ok()) {
+        owner = owners_.emplace(batch.run_id, Owner{run->robot_id, run->mission_id}).first;
+      }
     }
-    if (owner != owners_.end() && !owner->second.empty() && owner->second == batch.robot_id) {
+    if (owner != owners_.end() && !owner->second.robot_id.empty() &&
+        owner->second.robot_id == batch.robot_id && owner->second.mission_id == batch.mission_id) {
       return true;
     }
-    if (rejected_.emplace(batch.robot_id, batch.mission_id).second) {
+    if (rejected_.emplace(batch.robot_id, batch.run_id).second) {
       Log(LogLevel::kWarn, "telemetry_rejected",
           {{"robot_id", batch.robot_id},
            {"mission_id", batch.mission_id},
-           {"owner", owner == owners_.end() ? json() : json(owner->second)}});
+           {"run_id", batch.run_id},
+           {"owner", owner == owners_.end() ? json() : json(owner->second.robot_id)}});
     }
     return false;
   }
@@ -824,13 +860,13 @@ class Manager : public FleetManager {
     {
       std::lock_guard<std::mutex> lock(inbox_->mu);
       if (inbox_->stopped) return;
-      inbox_->mission_robots[batch.mission_id] = batch.robot_id;
+      inbox_->run_senders[batch.run_id] = {batch.robot_id, batch.mission_id};
     }
     std::vector<storage::TelemetryRow> rows;
     rows.reserve(batch.samples.size());
     for (const fleet::TelemetrySample& s : batch.samples) {
       rows.push_back({batch.mission_id, s.seq, s.t_s, s.x_m, s.y_m, s.heading_rad, s.speed_mps,
-                      s.lateral_error_m, s.heading_error_rad, s.segment, s.path_s_m});
+                      s.lateral_error_m, s.heading_error_rad, s.segment, s.path_s_m, batch.run_id});
     }
     store_.telemetry_writer().Enqueue(std::move(rows));
 
@@ -841,6 +877,7 @@ class Manager : public FleetManager {
         if (s.t_s < subscriber.next_t_s) continue;
         subscriber.next_t_s = s.t_s + subscriber.min_period_s;
         json data = {{"mission_id", batch.mission_id},
+                     {"run_id", batch.run_id},
                      {"robot_id", batch.robot_id},
                      {"seq", s.seq},
                      {"t_s", s.t_s},
@@ -862,6 +899,8 @@ class Manager : public FleetManager {
   const std::shared_ptr<Inbox> inbox_;
   std::thread worker_;
   std::mutex stop_mu_;
+  // Set by Start(); shared with the writer's commit callback, which may outlive a Stop().
+  std::shared_ptr<RunReports> reports_;
 
   std::mutex mu_;  // everything below until subs_mu_; taken before subs_mu_
   bool stopped_ = false;
@@ -878,9 +917,13 @@ class Manager : public FleetManager {
 
   std::map<int64_t, SteadyClock::time_point> next_ack_;  // worker thread only
 
+  struct Owner {
+    std::string robot_id;  // the robot the run was dispatched to
+    int64_t mission_id = 0;
+  };
   std::mutex owners_mu_;                                // taken alone or after mu_
-  std::map<int64_t, std::string> owners_;               // mission -> robot dispatched to
-  std::set<std::pair<std::string, int64_t>> rejected_;  // (robot, mission) logged as rejected
+  std::map<int64_t, Owner> owners_;                     // run -> robot dispatched to
+  std::set<std::pair<std::string, int64_t>> rejected_;  // (robot, run) logged as rejected
 };
 
 SubscriptionImpl::~SubscriptionImpl() {

@@ -21,8 +21,14 @@
 //    2020-01-01, highest id seen in any robot's state + 1).
 //  - Robots are persisted (Store::UpsertRobot) on every status change and at most once per
 //    persist_interval_s otherwise.
-//  - Telemetry acks: after the writer commits rows of a mission, the worker reads the mission's
-//    contiguous seq and sends it to the robot (at most once per ack_interval_s per mission).
+//  - Each dispatch is a run (Store::CreateRun); orders, robot states and telemetry carry its id.
+//    Telemetry of a known run is stored under that run even when the run is no longer its
+//    mission's current one (a late sample of a just-cancelled run); telemetry of an unknown run,
+//    or of a run dispatched to another robot, is dropped (logged once per robot and run).
+//  - Telemetry acks: after the writer commits rows of a run, the worker reads the run's
+//    contiguous seq and sends it to the robot (at most once per ack_interval_s per run).
+//  - A run that ends has its report computed and kept (RunReports, report_settle_s after its
+//    end or its last stored sample).
 //  - Stop() ends the worker and makes later link callbacks no-ops; call it before destroying the
 //    link, and destroy the manager after the link. Every public method is thread-safe.
 #pragma once
@@ -45,6 +51,7 @@ struct FleetManagerOptions {
   double persist_interval_s = 1;
   double ack_interval_s = 0.2;
   double resume_grace_s = 10;
+  double report_settle_s = 1;
   // The DDS Security folder ("" = off): robot views then carry their certificate's expiry,
   // read from the folder on each request (so enroll and revoke show without a reload).
   std::string dds_security_dir;

@@ -110,8 +110,9 @@ HttpResponse BodyProblem(const ApiError& error, const RoutedRequest& request) {
                                   : InvalidProblem(error, request);
 }
 
-std::optional<int64_t> PathId(const RoutedRequest& request, HttpResponse* problem) {
-  const std::string& text = request.path_params.at("id");
+std::optional<int64_t> PathId(const RoutedRequest& request, HttpResponse* problem,
+                              const std::string& name) {
+  const std::string& text = request.path_params.at(name);
   std::optional<int64_t> id = ParseInt64(text);
   if (!id || *id <= 0) {
     *problem = ProblemResponse(404,

@@ -8,6 +8,7 @@
 #include "api/downsample.h"
 #include "api/geojson.h"
 #include "api/isoxml_export.h"
+#include "api/run_report.h"
 #include "engine/metrics.h"
 #include "engine/planner.h"
 #include "routes.h"
@@ -359,10 +360,11 @@ HttpResponse GetTelemetry(const ServiceContext& context, const RoutedRequest& re
   query.limit = static_cast<int>(*limit);
   query.every = static_cast<int>(*every);
 
-  std::optional<int64_t> id = PathId(request, &problem);
-  if (!id) return problem;
-  // An unknown mission is kNotFound from the read itself (checked in its transaction).
-  StatusOr<std::vector<storage::TelemetryRow>> rows = context.store().ReadTelemetry(*id, query);
+  std::optional<RunSelection> selected = SelectRun(context, request, &problem);
+  if (!selected) return problem;
+  const int64_t mission_id = selected->mission.id;
+  StatusOr<std::vector<storage::TelemetryRow>> rows = std::vector<storage::TelemetryRow>{};
+  if (selected->run) rows = context.store().ReadTelemetry(selected->run->id, query);
   if (!rows.ok()) return StoreProblem(rows.status(), request);
   const bool full = static_cast<int64_t>(rows->size()) == *limit;
   const std::optional<int64_t> next_after_seq =
@@ -370,51 +372,49 @@ HttpResponse GetTelemetry(const ServiceContext& context, const RoutedRequest& re
   const std::size_t read_count = rows->size();
   if (points) *rows = DownsampleLttb(std::move(*rows), static_cast<std::size_t>(*points));
   if (*media == kCsv) {
-    StatusOr<std::string> projection = MissionProjection(context, *id);
+    StatusOr<std::string> projection = MissionProjection(context, mission_id);
     if (!projection.ok()) return StoreProblem(projection.status(), request);
     return JsonResponse(200, TelemetryCsv(*rows, *projection), "text/csv; charset=utf-8");
   }
   json samples = json::array();
   for (const storage::TelemetryRow& row : *rows) samples.push_back(TelemetryRowToJson(row));
-  json out = {{"mission_id", *id},
+  json out = {{"mission_id", mission_id},
+              {"run_id", selected->run ? json(selected->run->id) : json()},
               {"samples", samples},
               {"next_after_seq", next_after_seq ? json(*next_after_seq) : json()}};
   if (points) out["downsampled_from"] = read_count;
   return JsonResponse(200, out.dump());
 }
 
+// A run's kept report when it has one; otherwise computed, and kept when the run has ended (a
+// report of a live run would be out of date with its next sample).
 HttpResponse GetReport(const ServiceContext& context, const RoutedRequest& request) {
   HttpResponse problem;
-  std::optional<storage::MissionRecord> record = ReadMission(context, request, &problem);
-  if (!record) return problem;
-  ApiResult<Mission> mission = MissionFromJson(json::parse(record->document));
-  if (!mission.ok()) return ProblemResponse(500, "stored mission is invalid", request.http.target);
-  storage::TelemetryQuery all;
-  all.limit = INT_MAX;
-  StatusOr<std::vector<storage::TelemetryRow>> rows =
-      context.store().ReadTelemetry(record->id, all);
-  if (!rows.ok()) return StoreProblem(rows.status(), request);
-  StatusOr<storage::TelemetrySummary> summary = context.store().SummarizeTelemetry(record->id);
-  if (!summary.ok()) return StoreProblem(summary.status(), request);
-  std::vector<TrackedPose> track;
-  track.reserve(rows->size());
-  int64_t path_positions = 0;
-  for (const storage::TelemetryRow& row : *rows) {
-    track.push_back(
-        {row.t_s, Pose2D{row.x_m, row.y_m, row.heading_rad}, row.speed_mps, row.path_s_m});
-    path_positions += row.path_s_m.has_value();
+  std::optional<RunSelection> selected = SelectRun(context, request, &problem);
+  if (!selected) return problem;
+  std::optional<storage::RunRecord>& run = selected->run;
+  if (run && run->report_json.empty() && storage::IsEnded(run->status)) {
+    StatusOr<RunReport> report = ComputeRunReport(context.store(), selected->mission, &*run);
+    if (!report.ok()) return StoreProblem(report.status(), request);
+    // Refused when samples arrived meanwhile: then the report is served, not kept.
+    if (context.store().SetRunReport(run->id, report->json, report->covered_sample_count).ok()) {
+      StatusOr<storage::RunRecord> kept = context.store().GetRun(run->id);
+      if (kept.ok()) *run = std::move(*kept);
+    }
+    if (run->report_json.empty()) return JsonResponse(200, report->json);
   }
-  json out = {{"mission_id", record->id},
-              {"status", storage::MissionStatusName(record->status)},
-              {"sample_count", summary->count},
-              {"path_position_count", path_positions},
-              {"seq",
-               {{"min", summary->min_seq},
-                {"max", summary->max_seq},
-                {"contiguous", summary->contiguous_seq},
-                {"missing", summary->missing}}},
-              {"metrics", RunMetricsToJson(MetricsFromTrack(*mission, track))}};
-  return JsonResponse(200, out.dump());
+  if (run && !run->report_json.empty()) {
+    if (std::optional<HttpResponse> not_modified = NotModified(request, run->report_etag)) {
+      return *not_modified;
+    }
+    HttpResponse response = JsonResponse(200, run->report_json);
+    SetETag(&response, run->report_etag);
+    return response;
+  }
+  StatusOr<RunReport> report =
+      ComputeRunReport(context.store(), selected->mission, run ? &*run : nullptr);
+  if (!report.ok()) return StoreProblem(report.status(), request);
+  return JsonResponse(200, report->json);
 }
 
 }  // namespace
@@ -424,6 +424,7 @@ json MissionEnvelope(const storage::MissionRecord& record) {
           {"field_id", record.field_id},
           {"status", storage::MissionStatusName(record.status)},
           {"robot_id", record.robot_id.empty() ? json() : json(record.robot_id)},
+          {"current_run_id", record.current_run_id > 0 ? json(record.current_run_id) : json()},
           {"created_at", IsoTime(record.created_unix_ms)},
           {"updated_at", IsoTime(record.updated_unix_ms)}};
 }
@@ -479,32 +480,40 @@ void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes)
        AlwaysHeavy,
        {{"application/zip", "", "a zip holding TASKDATA/TASKDATA.XML (ISO 11783-10 version 4.3)"},
         {"application/xml", "", "the TASKDATA.XML file alone"}}});
-  routes->push_back(
-      {"GET",
-       "/v1/missions/{id}/telemetry",
-       Role::kViewer,
-       "Stored telemetry samples in seq order (JSON or CSV); downsample=lttb&points=N "
-       "keeps N samples that preserve the lateral error's shape",
-       {200, 400, 401, 403, 404, 406, 429, 503},
-       "",
-       "Telemetry",
-       {"after_seq", "limit", "every", "downsample", "points"},
-       [context](const RoutedRequest& r) { return GetTelemetry(context, r); },
-       AlwaysHeavy,
-       {{kCsv, "",
-         "header seq,t_s,x_m,y_m,heading_rad,speed_mps,lateral_error_m,heading_error_rad,"
-         "segment, one row per sample"}}});
-  routes->push_back({"GET",
-                     "/v1/missions/{id}/report",
-                     Role::kViewer,
-                     "Planned vs tracked: lengths, run time, errors on straights and turns, "
-                     "sample gaps",
-                     {200, 401, 403, 404, 429, 503},
-                     "",
-                     "Report",
-                     {},
-                     [context](const RoutedRequest& r) { return GetReport(context, r); },
-                     AlwaysHeavy});
+  // The mission-level routes are about its current (latest) run; the run-level ones about the
+  // run named.
+  for (const auto& [path, run_name] :
+       {std::pair<std::string, std::string>{"/v1/missions/{id}", "the latest run"},
+        std::pair<std::string, std::string>{"/v1/missions/{id}/runs/{run}", "the run"}}) {
+    routes->push_back(
+        {"GET",
+         path + "/telemetry",
+         Role::kViewer,
+         "Stored telemetry samples of " + run_name +
+             " in seq order (JSON or CSV); downsample=lttb&points=N keeps N samples that "
+             "preserve the lateral error's shape",
+         {200, 400, 401, 403, 404, 406, 429, 503},
+         "",
+         "Telemetry",
+         {"after_seq", "limit", "every", "downsample", "points"},
+         [context](const RoutedRequest& r) { return GetTelemetry(context, r); },
+         AlwaysHeavy,
+         {{kCsv, "",
+           "header seq,t_s,x_m,y_m,heading_rad,speed_mps,lateral_error_m,heading_error_rad,"
+           "segment, one row per sample"}}});
+    routes->push_back({"GET",
+                       path + "/report",
+                       Role::kViewer,
+                       "Planned vs tracked, from " + run_name +
+                           "'s telemetry: lengths, run time, errors on straights and turns, "
+                           "sample gaps; kept once the run has ended (ETag)",
+                       {200, 304, 401, 403, 404, 429, 503},
+                       "",
+                       "Report",
+                       {},
+                       [context](const RoutedRequest& r) { return GetReport(context, r); },
+                       AlwaysHeavy});
+  }
 }
 
 }  // namespace furrow::api

@@ -73,6 +73,8 @@ struct ServiceContext {
 // Each resource module adds its routes.
 void AddFieldRoutes(const ServiceContext& context, std::vector<Route>* routes);
 void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes);
+// A mission's runs (api/src/runs.cc).
+void AddRunRoutes(const ServiceContext& context, std::vector<Route>* routes);
 void AddTokenRoutes(const ServiceContext& context, std::vector<Route>* routes);
 // Robots, dispatch, cancel and the mission event stream (over ServiceOptions::fleet).
 void AddFleetRoutes(const ServiceContext& context, std::vector<Route>* routes);
@@ -159,8 +161,9 @@ HttpResponse BodyProblem(const ApiError& error, const RoutedRequest& request);
 std::optional<nlohmann::json> ReadJsonBody(const RoutedRequest& request,
                                            const std::vector<std::string>& allowed,
                                            HttpResponse* problem);
-// The {id} path parameter as a positive integer; 404 problem when it is not one.
-std::optional<int64_t> PathId(const RoutedRequest& request, HttpResponse* problem);
+// The {id} (or {`name`}) path parameter as a positive integer; 404 problem when it is not one.
+std::optional<int64_t> PathId(const RoutedRequest& request, HttpResponse* problem,
+                              const std::string& name = "id");
 // Pagination: page_size (1..max) and page_token (opaque) -> ListQuery; 400 problem when bad.
 std::optional<storage::ListQuery> ReadPage(const ServiceContext& context,
                                            const RoutedRequest& request, HttpResponse* problem);
@@ -184,7 +187,16 @@ StatusOr<std::string> MissionProjection(const ServiceContext& context, int64_t m
 // rounded to kLonLatDecimals; nullopt when `projection` is "" or the point does not project.
 std::optional<std::pair<double, double>> RoundedLonLat(std::string_view projection, double x_m,
                                                        double y_m);
-// A mission's summary: id, field_id, status, robot_id, created_at, updated_at.
+// The mission of the {id} path parameter and the run a request is about: the {run} path
+// parameter (404 when it is not a run of that mission), else the mission's current run (none
+// when it was never dispatched). nullopt with *problem on failure.
+struct RunSelection {
+  storage::MissionRecord mission;
+  std::optional<storage::RunRecord> run;
+};
+std::optional<RunSelection> SelectRun(const ServiceContext& context, const RoutedRequest& request,
+                                      HttpResponse* problem);
+// A mission's summary: id, field_id, status, robot_id, current_run_id, created_at, updated_at.
 nlohmann::json MissionEnvelope(const storage::MissionRecord& record);
 // ISO 8601 UTC with milliseconds.
 std::string IsoTime(int64_t unix_ms);

@@ -113,6 +113,7 @@ void Agent::HandleOrder(const fleet::MissionOrder& order, double wall_now_s) {
   paused_ = false;
   steps_ = 0;
   state_.mission_id = order.mission_id;
+  state_.run_id = order.run_id;  // echoed in the state and the telemetry: furrowd's key
   state_.dispatch_id = order.dispatch_id;
   state_.progress = 0;
   state_.last_seq = -1;
@@ -251,7 +252,8 @@ void Agent::Finish(RobotMode mode, std::string detail) {
 void Agent::FlushTelemetry(double wall_now_s) {
   last_flush_wall_s_ = wall_now_s;
   if (pending_.empty() || link_ == nullptr) return;
-  if (Status s = link_->SendTelemetry(state_.mission_id, std::move(pending_)); !s.ok()) {
+  if (Status s = link_->SendTelemetry(state_.mission_id, state_.run_id, std::move(pending_));
+      !s.ok()) {
     // The link keeps what it could not send for the re-send after a reconnect.
     Log("error", "telemetry: " + s.message());
   }

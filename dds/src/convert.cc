@@ -33,6 +33,7 @@ msg::MissionOrder ToMsg(const MissionOrder& order) {
   msg::MissionOrder out;
   out.robot_id(order.robot_id);
   out.mission_id(order.mission_id);
+  out.run_id(order.run_id);
   out.dispatch_id(order.dispatch_id);
   out.segments().reserve(order.segments.size());
   for (const Segment& s : order.segments) {
@@ -64,6 +65,7 @@ msg::MissionOrder ToMsg(const MissionOrder& order) {
 Status FromMsg(const msg::MissionOrder& in, MissionOrder* out) {
   out->robot_id = in.robot_id();
   out->mission_id = in.mission_id();
+  out->run_id = in.run_id();
   out->dispatch_id = in.dispatch_id();
   out->segments.clear();
   out->segments.reserve(in.segments().size());
@@ -115,6 +117,7 @@ msg::RobotState ToMsg(const RobotState& state) {
   msg::RobotState out;
   out.robot_id(state.robot_id);
   out.mission_id(state.mission_id);
+  out.run_id(state.run_id);
   out.dispatch_id(state.dispatch_id);
   out.command_id(state.command_id);
   out.mode(static_cast<msg::RobotMode>(state.mode));
@@ -132,6 +135,7 @@ msg::RobotState ToMsg(const RobotState& state) {
 Status FromMsg(const msg::RobotState& in, RobotState* out) {
   out->robot_id = in.robot_id();
   out->mission_id = in.mission_id();
+  out->run_id = in.run_id();
   out->dispatch_id = in.dispatch_id();
   out->command_id = in.command_id();
   out->x_m = in.x_m();
@@ -164,6 +168,7 @@ msg::TelemetryBatch ToMsg(const TelemetryBatch& batch) {
   msg::TelemetryBatch out;
   out.robot_id(batch.robot_id);
   out.mission_id(batch.mission_id);
+  out.run_id(batch.run_id);
   out.samples().reserve(batch.samples.size());
   for (const TelemetrySample& s : batch.samples) out.samples().push_back(ToMsg(s));
   return out;
@@ -172,6 +177,7 @@ msg::TelemetryBatch ToMsg(const TelemetryBatch& batch) {
 Status FromMsg(const msg::TelemetryBatch& in, TelemetryBatch* out) {
   out->robot_id = in.robot_id();
   out->mission_id = in.mission_id();
+  out->run_id = in.run_id();
   out->samples.clear();
   out->samples.reserve(in.samples().size());
   for (const msg::TelemetrySample& m : in.samples()) {
@@ -195,6 +201,7 @@ msg::TelemetryAck ToMsg(const TelemetryAck& ack) {
   msg::TelemetryAck out;
   out.robot_id(ack.robot_id);
   out.mission_id(ack.mission_id);
+  out.run_id(ack.run_id);
   out.acked_seq(ack.acked_seq);
   return out;
 }
@@ -202,6 +209,7 @@ msg::TelemetryAck ToMsg(const TelemetryAck& ack) {
 Status FromMsg(const msg::TelemetryAck& in, TelemetryAck* out) {
   out->robot_id = in.robot_id();
   out->mission_id = in.mission_id();
+  out->run_id = in.run_id();
   out->acked_seq = in.acked_seq();
   return Status::Ok();
 }

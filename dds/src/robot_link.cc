@@ -30,6 +30,7 @@ constexpr double kResendAckWaitS = 0.5;
 
 struct KeptSample {
   int64_t mission_id;
+  int64_t run_id;
   TelemetrySample sample;
   Clock::time_point sent;
 };
@@ -122,13 +123,14 @@ class RobotLinkImpl final : public RobotLink, private fdds::DataWriterListener {
     return Status::Ok();
   }
 
-  Status SendTelemetry(int64_t mission_id, std::vector<TelemetrySample> samples) override {
+  Status SendTelemetry(int64_t mission_id, int64_t run_id,
+                       std::vector<TelemetrySample> samples) override {
     if (samples.empty()) return Status::Ok();
-    TelemetryBatch batch{options_.robot_id, mission_id, std::move(samples)};
+    TelemetryBatch batch{options_.robot_id, mission_id, run_id, std::move(samples)};
     {
       std::lock_guard lock(mu_);
       const Clock::time_point now = Clock::now();
-      for (const TelemetrySample& s : batch.samples) kept_.push_back({mission_id, s, now});
+      for (const TelemetrySample& s : batch.samples) kept_.push_back({mission_id, run_id, s, now});
       while (kept_.size() > options_.max_unacked_samples) {
         kept_.pop_front();
         ++dropped_;
@@ -168,15 +170,15 @@ class RobotLinkImpl final : public RobotLink, private fdds::DataWriterListener {
     return Status::Ok();
   }
 
-  // Kept samples of one mission are in ascending seq order, so the acknowledged ones are at
-  // the front unless samples of an older mission (never acknowledged) are still ahead of them.
+  // Kept samples of one run are in ascending seq order, so the acknowledged ones are at the
+  // front unless samples of an older run (never acknowledged) are still ahead of them.
   void Trim(const TelemetryAck& ack) {
     std::lock_guard lock(mu_);
     auto covered = [&](const KeptSample& k) {
-      return k.mission_id == ack.mission_id && k.sample.seq <= ack.acked_seq;
+      return k.run_id == ack.run_id && k.sample.seq <= ack.acked_seq;
     };
     while (!kept_.empty() && covered(kept_.front())) kept_.pop_front();
-    if (!kept_.empty() && kept_.front().mission_id != ack.mission_id) {
+    if (!kept_.empty() && kept_.front().run_id != ack.run_id) {
       kept_.erase(std::remove_if(kept_.begin(), kept_.end(), covered), kept_.end());
     }
   }
@@ -220,12 +222,12 @@ class RobotLinkImpl final : public RobotLink, private fdds::DataWriterListener {
     }
   }
 
-  // Writes `due` as batches of one mission each, pausing for acknowledgements between bursts.
+  // Writes `due` as batches of one run each, pausing for acknowledgements between bursts.
   void Resend(const std::vector<KeptSample>& due) {
     int batches = 0;
     for (std::size_t i = 0; i < due.size() && !Stopping();) {
-      TelemetryBatch batch{options_.robot_id, due[i].mission_id, {}};
-      while (i < due.size() && due[i].mission_id == batch.mission_id &&
+      TelemetryBatch batch{options_.robot_id, due[i].mission_id, due[i].run_id, {}};
+      while (i < due.size() && due[i].run_id == batch.run_id &&
              batch.samples.size() < kResendBatchSamples) {
         batch.samples.push_back(due[i++].sample);
       }

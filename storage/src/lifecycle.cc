@@ -55,6 +55,11 @@ bool IsActive(MissionStatus status) {
          status == MissionStatus::kRunning;
 }
 
+bool IsEnded(MissionStatus status) {
+  return status == MissionStatus::kCompleted || status == MissionStatus::kAborted ||
+         status == MissionStatus::kCancelled;
+}
+
 bool IsAllowedTransition(MissionStatus from, MissionStatus to) {
   if (from == to) return true;
   switch (to) {

@@ -101,6 +101,56 @@ UPDATE fields SET source = CASE WHEN geojson = '' THEN 'native' ELSE 'geojson' E
     R"sql(
 ALTER TABLE telemetry ADD COLUMN path_s_m REAL;
 )sql",
+    // 6: runs. Each dispatch of a mission is a run with its own lifecycle and telemetry, keyed
+    // by (run_id, seq): a mission dispatched again no longer has its new samples taken for
+    // re-deliveries of the old ones. Each mission that was dispatched (it has a robot) or has
+    // telemetry gets one run holding that telemetry, in the mission's status; its start time is
+    // unknown (NULL) and its end is the mission's last update when the mission has ended.
+    // sample_count is kept by the telemetry writer, so that listing runs reads no samples.
+    R"sql(
+CREATE TABLE runs (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  mission_id INTEGER NOT NULL REFERENCES missions(id) ON DELETE CASCADE,
+  robot_id TEXT NOT NULL DEFAULT '',
+  status TEXT NOT NULL CHECK (status IN ('planned', 'dispatched', 'accepted', 'running',
+                                         'completed', 'aborted', 'cancelled')),
+  created_unix_ms INTEGER NOT NULL,
+  started_unix_ms INTEGER,
+  ended_unix_ms INTEGER,
+  start_s_m REAL NOT NULL DEFAULT 0,
+  resumed_from_run_id INTEGER REFERENCES runs(id) ON DELETE SET NULL,
+  sample_count INTEGER NOT NULL DEFAULT 0,
+  report_json TEXT
+);
+CREATE INDEX runs_by_mission ON runs(mission_id, id);
+INSERT INTO runs (mission_id, robot_id, status, created_unix_ms, ended_unix_ms, sample_count)
+SELECT m.id, m.robot_id, m.status, m.created_unix_ms,
+       CASE WHEN m.status IN ('completed', 'aborted', 'cancelled') THEN m.updated_unix_ms END,
+       (SELECT count(*) FROM telemetry t WHERE t.mission_id = m.id)
+FROM missions m
+WHERE m.robot_id <> '' OR EXISTS (SELECT 1 FROM telemetry t WHERE t.mission_id = m.id)
+ORDER BY m.id;
+CREATE TABLE run_telemetry (
+  run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL CHECK (seq >= 0),
+  t_s REAL NOT NULL,
+  x_m REAL NOT NULL,
+  y_m REAL NOT NULL,
+  heading_rad REAL NOT NULL,
+  speed_mps REAL NOT NULL,
+  lateral_error_m REAL NOT NULL,
+  heading_error_rad REAL NOT NULL,
+  segment INTEGER NOT NULL,
+  path_s_m REAL,
+  PRIMARY KEY (run_id, seq)
+) WITHOUT ROWID;
+INSERT INTO run_telemetry
+SELECT r.id, t.seq, t.t_s, t.x_m, t.y_m, t.heading_rad, t.speed_mps, t.lateral_error_m,
+       t.heading_error_rad, t.segment, t.path_s_m
+FROM telemetry t JOIN runs r ON r.mission_id = t.mission_id;
+DROP TABLE telemetry;
+ALTER TABLE run_telemetry RENAME TO telemetry;
+)sql",
 };
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion);
 

@@ -44,6 +44,13 @@ class SqliteStore final : public Store {
   StatusOr<MissionRecord> UpdateMissionStatus(int64_t id, MissionStatus to,
                                               std::string_view robot_id) override;
 
+  StatusOr<RunRecord> CreateRun(int64_t mission_id, const RunStart& start) override;
+  StatusOr<RunRecord> GetRun(int64_t run_id) override;
+  StatusOr<std::vector<RunRecord>> ListRuns(int64_t mission_id) override;
+  StatusOr<RunRecord> UpdateRunStatus(int64_t run_id, MissionStatus to) override;
+  Status SetRunReport(int64_t run_id, std::string report_json,
+                      int64_t covered_sample_count) override;
+
   StatusOr<std::optional<InsertOutcome>> LookupIdempotency(std::string_view scope,
                                                            std::string_view key) override;
 
@@ -62,9 +69,9 @@ class SqliteStore final : public Store {
   Status DeleteSession(std::string_view hash) override;
 
   TelemetryWriter& telemetry_writer() override { return *telemetry_; }
-  StatusOr<std::vector<TelemetryRow>> ReadTelemetry(int64_t mission_id,
+  StatusOr<std::vector<TelemetryRow>> ReadTelemetry(int64_t run_id,
                                                     const TelemetryQuery& query) override;
-  StatusOr<TelemetrySummary> SummarizeTelemetry(int64_t mission_id) override;
+  StatusOr<TelemetrySummary> SummarizeTelemetry(int64_t run_id) override;
 
  private:
   SqliteStore(const StoreOptions& options, int schema_version, std::unique_ptr<Connection> writer,

@@ -70,9 +70,11 @@ FieldRecord FieldFromRow(const Statement& row) {
   return f;
 }
 
+// The current run is the latest one, found through runs_by_mission.
 const char kMissionColumns[] =
     "id, field_id, status, robot_id, request_json, document, etag, created_unix_ms, "
-    "updated_unix_ms";
+    "updated_unix_ms, (SELECT coalesce(max(r.id), 0) FROM runs r WHERE r.mission_id = "
+    "missions.id)";
 StatusOr<MissionRecord> MissionFromRow(const Statement& row) {
   MissionRecord m;
   m.id = row.Int(0);
@@ -89,7 +91,34 @@ StatusOr<MissionRecord> MissionFromRow(const Statement& row) {
   m.etag = row.Text(6);
   m.created_unix_ms = row.Int(7);
   m.updated_unix_ms = row.Int(8);
+  m.current_run_id = row.Int(9);
   return m;
+}
+
+const char kRunColumns[] =
+    "id, mission_id, robot_id, status, created_unix_ms, coalesce(started_unix_ms, 0), "
+    "coalesce(ended_unix_ms, 0), start_s_m, coalesce(resumed_from_run_id, 0), sample_count, "
+    "coalesce(report_json, '')";
+StatusOr<RunRecord> RunFromRow(const Statement& row) {
+  RunRecord r;
+  r.id = row.Int(0);
+  r.mission_id = row.Int(1);
+  r.robot_id = row.Text(2);
+  const std::string status = row.Text(3);
+  const std::optional<MissionStatus> parsed = ParseMissionStatus(status);
+  if (!parsed)
+    return Status::Internal("run " + std::to_string(r.id) + ": stored status '" + status +
+                            "' is unknown");
+  r.status = *parsed;
+  r.created_unix_ms = row.Int(4);
+  r.started_unix_ms = row.Int(5);
+  r.ended_unix_ms = row.Int(6);
+  r.start_s_m = row.Double(7);
+  r.resumed_from_run_id = row.Int(8);
+  r.sample_count = row.Int(9);
+  r.report_json = row.Text(10);
+  if (!r.report_json.empty()) r.report_etag = Etag({r.report_json});
+  return r;
 }
 
 const char kRobotColumns[] = "id, name, last_seen_unix_ms, state_json";
@@ -202,6 +231,104 @@ Status RequireMission(Connection& c, int64_t id) {
   if (!found.ok()) return found.status();
   if (!*found) return Status::NotFound("mission " + std::to_string(id) + " not found");
   return Status::Ok();
+}
+
+StatusOr<RunRecord> LoadRun(Connection& c, int64_t id) {
+  StatusOr<Statement> stmt =
+      c.Prepare(std::string("SELECT ") + kRunColumns + " FROM runs WHERE id = ?1");
+  if (!stmt.ok()) return stmt.status();
+  stmt->Bind(1, id);
+  return OneRow<RunRecord>(*stmt, RunFromRow, "run " + std::to_string(id));
+}
+
+// Writes the run's new status with its start and end times.
+Status MoveRun(Connection& c, const RunRecord& run, MissionStatus to, int64_t now_unix_ms) {
+  if (to == run.status) return Status::Ok();
+  StatusOr<Statement> stmt = c.Prepare(
+      "UPDATE runs SET status = ?2, started_unix_ms = coalesce(started_unix_ms, ?3), "
+      "ended_unix_ms = ?4 WHERE id = ?1");
+  if (!stmt.ok()) return stmt.status();
+  stmt->Bind(1, run.id).Bind(2, MissionStatusName(to));
+  if (to == MissionStatus::kRunning) {
+    stmt->Bind(3, now_unix_ms);
+  } else {
+    stmt->BindNull(3);
+  }
+  if (IsEnded(to)) {
+    stmt->Bind(4, now_unix_ms);
+  } else {
+    stmt->BindNull(4);
+  }
+  return stmt->Run();
+}
+
+// Moves the mission, and its current run with it (see UpdateMissionStatus).
+StatusOr<MissionRecord> MoveMission(Connection& c, MissionRecord m, MissionStatus to,
+                                    std::string_view robot_id, int64_t now_unix_ms) {
+  if (!IsAllowedTransition(m.status, to)) {
+    return FailedPrecondition("mission " + std::to_string(m.id) + " cannot go from " +
+                              MissionStatusName(m.status) + " to " + MissionStatusName(to));
+  }
+  if (m.current_run_id != 0) {
+    StatusOr<RunRecord> run = LoadRun(c, m.current_run_id);
+    if (!run.ok()) return run.status();
+    if (Status s = MoveRun(c, *run, to, now_unix_ms); !s.ok()) return s;
+  }
+  const std::string new_robot_id = robot_id.empty() ? m.robot_id : std::string(robot_id);
+  // A repeated update changes nothing, not even the update time or the ETag.
+  if (to == m.status && new_robot_id == m.robot_id) return m;
+  m.status = to;
+  m.robot_id = new_robot_id;
+  m.updated_unix_ms = now_unix_ms;
+  m.etag = MissionEtag(m);
+  StatusOr<Statement> stmt = c.Prepare(
+      "UPDATE missions SET status = ?2, robot_id = ?3, etag = ?4, updated_unix_ms = ?5 "
+      "WHERE id = ?1");
+  if (!stmt.ok()) return stmt.status();
+  stmt->Bind(1, m.id)
+      .Bind(2, MissionStatusName(m.status))
+      .Bind(3, m.robot_id)
+      .Bind(4, m.etag)
+      .Bind(5, m.updated_unix_ms);
+  if (Status s = stmt->Run(); !s.ok()) return s;
+  return m;
+}
+
+// Dispatches the mission: a new run, which becomes its current one, and the mission's move.
+StatusOr<RunRecord> StartRun(Connection& c, const MissionRecord& m, const RunStart& start,
+                             int64_t now_unix_ms) {
+  if (m.status != MissionStatus::kPlanned && m.status != MissionStatus::kAborted &&
+      m.status != MissionStatus::kCancelled) {
+    return FailedPrecondition("mission " + std::to_string(m.id) + " is " +
+                              MissionStatusName(m.status) +
+                              "; only planned, aborted or cancelled missions can be dispatched");
+  }
+  if (start.resumed_from_run_id != 0) {
+    StatusOr<RunRecord> from = LoadRun(c, start.resumed_from_run_id);
+    if (!from.ok() || from->mission_id != m.id) {
+      return Status::InvalidArgument("run " + std::to_string(start.resumed_from_run_id) +
+                                     " is not a run of mission " + std::to_string(m.id));
+    }
+  }
+  StatusOr<Statement> stmt = c.Prepare(
+      "INSERT INTO runs (mission_id, robot_id, status, created_unix_ms, start_s_m, "
+      "resumed_from_run_id) VALUES (?1, ?2, 'dispatched', ?3, ?4, ?5)");
+  if (!stmt.ok()) return stmt.status();
+  const std::string& robot_id = start.robot_id.empty() ? m.robot_id : start.robot_id;
+  stmt->Bind(1, m.id).Bind(2, robot_id).Bind(3, now_unix_ms).Bind(4, start.start_s_m);
+  if (start.resumed_from_run_id != 0) {
+    stmt->Bind(5, start.resumed_from_run_id);
+  } else {
+    stmt->BindNull(5);
+  }
+  if (Status s = stmt->Run(); !s.ok()) return s;
+  const int64_t run_id = sqlite3_last_insert_rowid(c.db());
+  MissionRecord moved = m;
+  moved.current_run_id = run_id;  // already dispatched: MoveMission leaves it as it is
+  StatusOr<MissionRecord> mission =
+      MoveMission(c, moved, MissionStatus::kDispatched, start.robot_id, now_unix_ms);
+  if (!mission.ok()) return mission.status();
+  return LoadRun(c, run_id);
 }
 
 int64_t FileSizeOrZero(const std::string& path) {
@@ -526,29 +653,76 @@ StatusOr<MissionRecord> SqliteStore::UpdateMissionStatus(int64_t id, MissionStat
   return Write([&](Connection& c) -> StatusOr<MissionRecord> {
     StatusOr<MissionRecord> mission = LoadMission(c, id);
     if (!mission.ok()) return mission;
-    MissionRecord& m = *mission;
-    if (!IsAllowedTransition(m.status, to)) {
-      return FailedPrecondition("mission " + std::to_string(id) + " cannot go from " +
-                                MissionStatusName(m.status) + " to " + MissionStatusName(to));
+    const int64_t now = options_.now_unix_ms();
+    if (to == MissionStatus::kDispatched && mission->status != MissionStatus::kDispatched) {
+      StatusOr<RunRecord> run = StartRun(c, *mission, RunStart{std::string(robot_id)}, now);
+      if (!run.ok()) return run.status();
+      return LoadMission(c, id);
     }
-    const std::string new_robot_id = robot_id.empty() ? m.robot_id : std::string(robot_id);
-    // A repeated update changes nothing, not even the update time or the ETag.
-    if (to == m.status && new_robot_id == m.robot_id) return mission;
-    m.status = to;
-    m.robot_id = new_robot_id;
-    m.updated_unix_ms = options_.now_unix_ms();
-    m.etag = MissionEtag(m);
-    StatusOr<Statement> stmt = c.Prepare(
-        "UPDATE missions SET status = ?2, robot_id = ?3, etag = ?4, updated_unix_ms = ?5 "
-        "WHERE id = ?1");
+    return MoveMission(c, std::move(*mission), to, robot_id, now);
+  });
+}
+
+StatusOr<RunRecord> SqliteStore::CreateRun(int64_t mission_id, const RunStart& start) {
+  return Write([&](Connection& c) -> StatusOr<RunRecord> {
+    StatusOr<MissionRecord> mission = LoadMission(c, mission_id);
+    if (!mission.ok()) return mission.status();
+    return StartRun(c, *mission, start, options_.now_unix_ms());
+  });
+}
+
+StatusOr<RunRecord> SqliteStore::GetRun(int64_t run_id) {
+  return Read([&](Connection& c) { return LoadRun(c, run_id); });
+}
+
+StatusOr<std::vector<RunRecord>> SqliteStore::ListRuns(int64_t mission_id) {
+  return Read([&](Connection& c) -> StatusOr<std::vector<RunRecord>> {
+    if (Status s = RequireMission(c, mission_id); !s.ok()) return s;
+    StatusOr<Statement> stmt = c.Prepare(std::string("SELECT ") + kRunColumns +
+                                         " FROM runs WHERE mission_id = ?1 ORDER BY id");
     if (!stmt.ok()) return stmt.status();
-    stmt->Bind(1, id)
-        .Bind(2, MissionStatusName(m.status))
-        .Bind(3, m.robot_id)
-        .Bind(4, m.etag)
-        .Bind(5, m.updated_unix_ms);
+    stmt->Bind(1, mission_id);
+    return CollectRows<RunRecord>(*stmt, RunFromRow);
+  });
+}
+
+StatusOr<RunRecord> SqliteStore::UpdateRunStatus(int64_t run_id, MissionStatus to) {
+  return Write([&](Connection& c) -> StatusOr<RunRecord> {
+    StatusOr<RunRecord> run = LoadRun(c, run_id);
+    if (!run.ok()) return run;
+    const bool dispatched_again =
+        to == MissionStatus::kDispatched && run->status != MissionStatus::kDispatched;
+    if (dispatched_again || !IsAllowedTransition(run->status, to)) {
+      return FailedPrecondition("run " + std::to_string(run_id) + " cannot go from " +
+                                MissionStatusName(run->status) + " to " + MissionStatusName(to));
+    }
+    StatusOr<MissionRecord> mission = LoadMission(c, run->mission_id);
+    if (!mission.ok()) return mission.status();
+    const int64_t now = options_.now_unix_ms();
+    if (mission->current_run_id == run_id) {
+      StatusOr<MissionRecord> moved = MoveMission(c, std::move(*mission), to, "", now);
+      if (!moved.ok()) return moved.status();
+    } else if (Status s = MoveRun(c, *run, to, now); !s.ok()) {
+      return s;
+    }
+    return LoadRun(c, run_id);
+  });
+}
+
+Status SqliteStore::SetRunReport(int64_t run_id, std::string report_json,
+                                 int64_t covered_sample_count) {
+  return Write([&](Connection& c) -> Status {
+    StatusOr<Statement> stmt =
+        c.Prepare("UPDATE runs SET report_json = ?2 WHERE id = ?1 AND sample_count = ?3");
+    if (!stmt.ok()) return stmt.status();
+    stmt->Bind(1, run_id).Bind(2, report_json).Bind(3, covered_sample_count);
     if (Status s = stmt->Run(); !s.ok()) return s;
-    return mission;
+    if (sqlite3_changes(c.db()) > 0) return Status::Ok();
+    StatusOr<bool> found = Exists(c, "SELECT 1 FROM runs WHERE id = ?1", run_id);
+    if (!found.ok()) return found.status();
+    if (!*found) return Status::NotFound("run " + std::to_string(run_id) + " not found");
+    return FailedPrecondition("run " + std::to_string(run_id) +
+                              " gained samples since the report was computed");
   });
 }
 
@@ -702,44 +876,49 @@ Status SqliteStore::DeleteSession(std::string_view hash) {
   });
 }
 
-StatusOr<std::vector<TelemetryRow>> SqliteStore::ReadTelemetry(int64_t mission_id,
+StatusOr<std::vector<TelemetryRow>> SqliteStore::ReadTelemetry(int64_t run_id,
                                                                const TelemetryQuery& query) {
   if (Status s = CheckLimit(query.limit); !s.ok()) return s;
   if (query.every < 1) return Status::InvalidArgument("every must be at least 1");
   return Read([&](Connection& c) -> StatusOr<std::vector<TelemetryRow>> {
-    if (Status s = RequireMission(c, mission_id); !s.ok()) return s;
+    StatusOr<RunRecord> run = LoadRun(c, run_id);
+    if (!run.ok()) return run.status();
     StatusOr<Statement> stmt = c.Prepare(
-        "SELECT mission_id, seq, t_s, x_m, y_m, heading_rad, speed_mps, lateral_error_m, "
-        "heading_error_rad, segment, path_s_m FROM telemetry WHERE mission_id = ?1 AND seq > ?2 "
-        "AND seq % ?3 = 0 ORDER BY seq LIMIT ?4");
+        "SELECT seq, t_s, x_m, y_m, heading_rad, speed_mps, lateral_error_m, heading_error_rad, "
+        "segment, path_s_m FROM telemetry WHERE run_id = ?1 AND seq > ?2 AND seq % ?3 = 0 "
+        "ORDER BY seq LIMIT ?4");
     if (!stmt.ok()) return stmt.status();
-    stmt->Bind(1, mission_id).Bind(2, query.after_seq).Bind(3, query.every).Bind(4, query.limit);
-    return CollectRows<TelemetryRow>(*stmt, [](const Statement& row) {
+    stmt->Bind(1, run_id).Bind(2, query.after_seq).Bind(3, query.every).Bind(4, query.limit);
+    const int64_t mission_id = run->mission_id;
+    return CollectRows<TelemetryRow>(*stmt, [&](const Statement& row) {
       TelemetryRow r;
-      r.mission_id = row.Int(0);
-      r.seq = row.Int(1);
-      r.t_s = row.Double(2);
-      r.x_m = row.Double(3);
-      r.y_m = row.Double(4);
-      r.heading_rad = row.Double(5);
-      r.speed_mps = row.Double(6);
-      r.lateral_error_m = row.Double(7);
-      r.heading_error_rad = row.Double(8);
-      r.segment = static_cast<int>(row.Int(9));
-      if (!row.IsNull(10)) r.path_s_m = row.Double(10);
+      r.mission_id = mission_id;
+      r.run_id = run_id;
+      r.seq = row.Int(0);
+      r.t_s = row.Double(1);
+      r.x_m = row.Double(2);
+      r.y_m = row.Double(3);
+      r.heading_rad = row.Double(4);
+      r.speed_mps = row.Double(5);
+      r.lateral_error_m = row.Double(6);
+      r.heading_error_rad = row.Double(7);
+      r.segment = static_cast<int>(row.Int(8));
+      if (!row.IsNull(9)) r.path_s_m = row.Double(9);
       return r;
     });
   });
 }
 
-StatusOr<TelemetrySummary> SqliteStore::SummarizeTelemetry(int64_t mission_id) {
+StatusOr<TelemetrySummary> SqliteStore::SummarizeTelemetry(int64_t run_id) {
   return Read([&](Connection& c) -> StatusOr<TelemetrySummary> {
-    if (Status s = RequireMission(c, mission_id); !s.ok()) return s;
+    StatusOr<bool> found = Exists(c, "SELECT 1 FROM runs WHERE id = ?1", run_id);
+    if (!found.ok()) return found.status();
+    if (!*found) return Status::NotFound("run " + std::to_string(run_id) + " not found");
     StatusOr<Statement> totals = c.Prepare(
         "SELECT count(*), coalesce(min(seq), -1), coalesce(max(seq), -1) FROM telemetry "
-        "WHERE mission_id = ?1");
+        "WHERE run_id = ?1");
     if (!totals.ok()) return totals.status();
-    totals->Bind(1, mission_id);
+    totals->Bind(1, run_id);
     StatusOr<bool> row = totals->Step();
     if (!row.ok()) return row.status();
     TelemetrySummary summary;
@@ -754,13 +933,13 @@ StatusOr<TelemetrySummary> SqliteStore::SummarizeTelemetry(int64_t mission_id) {
       summary.contiguous_seq = summary.max_seq;
       return summary;
     }
-    // The first stored seq whose successor is absent ends the run that starts at 0.
+    // The first stored seq whose successor is absent ends the stretch that starts at 0.
     StatusOr<Statement> gap = c.Prepare(
-        "SELECT t.seq FROM telemetry t WHERE t.mission_id = ?1 AND NOT EXISTS "
-        "(SELECT 1 FROM telemetry u WHERE u.mission_id = ?1 AND u.seq = t.seq + 1) "
+        "SELECT t.seq FROM telemetry t WHERE t.run_id = ?1 AND NOT EXISTS "
+        "(SELECT 1 FROM telemetry u WHERE u.run_id = ?1 AND u.seq = t.seq + 1) "
         "ORDER BY t.seq LIMIT 1");
     if (!gap.ok()) return gap.status();
-    gap->Bind(1, mission_id);
+    gap->Bind(1, run_id);
     StatusOr<bool> gap_row = gap->Step();
     if (!gap_row.ok()) return gap_row.status();
     summary.contiguous_seq = gap->Int(0);

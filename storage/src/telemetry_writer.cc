@@ -159,34 +159,44 @@ Status SqliteTelemetryWriter::WriteBatchRetryingBusy(
 Status SqliteTelemetryWriter::WriteBatch(const std::vector<const TelemetryRow*>& batch) {
   Transaction tx(*connection_);
   if (Status s = tx.Begin(Transaction::Kind::kWrite); !s.ok()) return s;
-  StatusOr<Statement> exists = connection_->Prepare("SELECT 1 FROM missions WHERE id = ?1");
-  if (!exists.ok()) return exists.status();
+  StatusOr<Statement> lookup = connection_->Prepare("SELECT mission_id FROM runs WHERE id = ?1");
+  if (!lookup.ok()) return lookup.status();
   StatusOr<Statement> insert = connection_->Prepare(
-      "INSERT OR IGNORE INTO telemetry (mission_id, seq, t_s, x_m, y_m, heading_rad, speed_mps, "
+      "INSERT OR IGNORE INTO telemetry (run_id, seq, t_s, x_m, y_m, heading_rad, speed_mps, "
       "lateral_error_m, heading_error_rad, segment, path_s_m) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, "
       "?8, ?9, ?10, ?11)");
   if (!insert.ok()) return insert.status();
+  // A kept report covers the samples it was computed from: new ones clear it.
+  StatusOr<Statement> count = connection_->Prepare(
+      "UPDATE runs SET sample_count = sample_count + ?2, report_json = NULL WHERE id = ?1");
+  if (!count.ok()) return count.status();
 
-  // Missions cannot vanish during the batch: we hold the write lock. Checking each mission
-  // once keeps one bad row from failing the foreign key and with it the whole batch.
-  std::unordered_map<int64_t, bool> known;
-  std::vector<int64_t> missions;
+  // Runs cannot vanish during the batch: we hold the write lock. Looking each run up once
+  // keeps one bad row from failing the foreign key and with it the whole batch.
+  struct Run {
+    int64_t mission_id = 0;  // 0: unknown run
+    int64_t written = 0;
+  };
+  std::unordered_map<int64_t, Run> runs;
+  std::vector<int64_t> run_order;
   int64_t written = 0, dropped = 0;
   for (const TelemetryRow* row : batch) {
-    auto it = known.find(row->mission_id);
-    if (it == known.end()) {
-      exists->Bind(1, row->mission_id);
-      StatusOr<bool> found = exists->Step();
-      exists->Reset();
+    auto it = runs.find(row->run_id);
+    if (it == runs.end()) {
+      lookup->Bind(1, row->run_id);
+      StatusOr<bool> found = lookup->Step();
       if (!found.ok()) return found.status();
-      it = known.emplace(row->mission_id, *found).first;
-      if (*found) missions.push_back(row->mission_id);
+      Run run;
+      if (*found) run.mission_id = lookup->Int(0);
+      lookup->Reset();
+      it = runs.emplace(row->run_id, run).first;
+      if (*found) run_order.push_back(row->run_id);
     }
-    if (!it->second || row->seq < 0) {
+    if (it->second.mission_id == 0 || row->seq < 0) {
       ++dropped;
       continue;
     }
-    insert->Bind(1, row->mission_id)
+    insert->Bind(1, row->run_id)
         .Bind(2, row->seq)
         .Bind(3, row->t_s)
         .Bind(4, row->x_m)
@@ -206,7 +216,17 @@ Status SqliteTelemetryWriter::WriteBatch(const std::vector<const TelemetryRow*>&
     Status s = insert->Run();
     insert->Reset();
     if (!s.ok()) return s;
-    written += sqlite3_changes(connection_->db());
+    const int64_t changes = sqlite3_changes(connection_->db());
+    it->second.written += changes;
+    written += changes;
+  }
+  for (int64_t run_id : run_order) {
+    const int64_t run_written = runs[run_id].written;
+    if (run_written == 0) continue;
+    count->Bind(1, run_id).Bind(2, run_written);
+    Status s = count->Run();
+    count->Reset();
+    if (!s.ok()) return s;
   }
   if (Status s = tx.Commit(); !s.ok()) return s;
 
@@ -218,7 +238,7 @@ Status SqliteTelemetryWriter::WriteBatch(const std::vector<const TelemetryRow*>&
     callback = callback_;
   }
   if (callback) {
-    for (int64_t mission_id : missions) callback(mission_id);
+    for (int64_t run_id : run_order) callback(runs[run_id].mission_id, run_id);
   }
   return Status::Ok();
 }

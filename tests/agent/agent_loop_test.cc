@@ -30,8 +30,9 @@ class RecordingLink : public fleet::RobotLink {
     states.push_back(state);
     return Status::Ok();
   }
-  Status SendTelemetry(int64_t mission_id, std::vector<fleet::TelemetrySample> samples) override {
-    batches.push_back({config_robot, mission_id, std::move(samples)});
+  Status SendTelemetry(int64_t mission_id, int64_t run_id,
+                       std::vector<fleet::TelemetrySample> samples) override {
+    batches.push_back({config_robot, mission_id, run_id, std::move(samples)});
     return Status::Ok();
   }
   bool link_up() const override { return lost_s == 0; }
@@ -86,10 +87,16 @@ Mission SmallMission() {
   return *mission;
 }
 
+// The run id of an order for `mission_id`: another number, so that a mix-up shows.
+int64_t RunFor(int64_t mission_id) {
+  return 100 + mission_id;
+}
+
 fleet::MissionOrder OrderFor(const Mission& mission, int64_t mission_id, uint32_t dispatch_id) {
   fleet::MissionOrder order;
   order.robot_id = "r1";
   order.mission_id = mission_id;
+  order.run_id = RunFor(mission_id);
   order.dispatch_id = dispatch_id;
   order.segments = mission.segments;
   order.robot = mission.params.robot;
@@ -196,6 +203,7 @@ TEST(AgentLoopTest, TracksAPlannedMissionWithTelemetryAtItsRate) {
   EXPECT_EQ(modes, (std::vector<RobotMode>{RobotMode::kAccepted, RobotMode::kRunning}));
   EXPECT_EQ(h.link.states.front().dispatch_id, 3u);
   EXPECT_EQ(h.link.states.front().mission_id, 7);
+  EXPECT_EQ(h.link.states.front().run_id, RunFor(7));
 
   double last_progress = 0;
   for (int i = 0; i < 200000 && h.agent.active(); ++i) {
@@ -227,6 +235,7 @@ TEST(AgentLoopTest, TracksAPlannedMissionWithTelemetryAtItsRate) {
   EXPECT_LT(h.link.batches.size(), samples.size());
   for (const auto& b : h.link.batches) {
     EXPECT_EQ(b.mission_id, 7);
+    EXPECT_EQ(b.run_id, RunFor(7));
     EXPECT_LE(b.samples.size(), 3u);
   }
 }

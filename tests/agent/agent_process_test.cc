@@ -101,6 +101,7 @@ fleet::MissionOrder SmallOrder(const std::string& robot_id, int64_t mission_id,
   fleet::MissionOrder order;
   order.robot_id = robot_id;
   order.mission_id = mission_id;
+  order.run_id = 100 + mission_id;
   order.dispatch_id = dispatch_id;
   order.segments = mission->segments;
   order.robot = mission->params.robot;
@@ -154,7 +155,8 @@ TEST(AgentProcessTest, RunsADispatchedMissionToCompletionWithContiguousTelemetry
   const fleet::TelemetrySample& last = samples.rbegin()->second;
   EXPECT_NEAR(last.x_m, done.x_m, 0.05);
   EXPECT_NEAR(last.y_m, done.y_m, 0.05);
-  ASSERT_TRUE(fleet.link().SendAck({"r-proc", 42, done.last_seq}).ok());
+  EXPECT_EQ(done.run_id, 142);
+  ASSERT_TRUE(fleet.link().SendAck({"r-proc", 42, 142, done.last_seq}).ok());
 
   ASSERT_EQ(*agent->Stop(20), 0);
 }

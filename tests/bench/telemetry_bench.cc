@@ -37,9 +37,9 @@ class BenchDir {
   std::filesystem::path path_;
 };
 
-TelemetryRow Sample(int64_t mission_id, int64_t seq) {
+TelemetryRow Sample(int64_t run_id, int64_t seq) {
   TelemetryRow row;
-  row.mission_id = mission_id;
+  row.run_id = run_id;
   row.seq = seq;
   row.t_s = 0.02 * static_cast<double>(seq);
   row.x_m = 0.012 * static_cast<double>(seq % 5000);
@@ -52,8 +52,8 @@ TelemetryRow Sample(int64_t mission_id, int64_t seq) {
   return row;
 }
 
-// A store on a fresh file with one field and one mission; the mission's id is returned.
-std::unique_ptr<Store> OpenStore(const std::string& path, int batch_rows, int64_t* mission_id) {
+// A store on a fresh file with one field and one dispatched mission; its run's id is returned.
+std::unique_ptr<Store> OpenStore(const std::string& path, int batch_rows, int64_t* run_id) {
   StoreOptions options;
   options.path = path;
   options.telemetry_batch_rows = batch_rows;
@@ -67,15 +67,17 @@ std::unique_ptr<Store> OpenStore(const std::string& path, int batch_rows, int64_
   mission.field_id = f.ok() ? f->id : 0;
   StatusOr<InsertOutcome> m = (*store)->InsertMission(mission);
   if (!m.ok()) return nullptr;
-  *mission_id = m->id;
+  StatusOr<RunRecord> run = (*store)->CreateRun(m->id, RunStart{"bench"});
+  if (!run.ok()) return nullptr;
+  *run_id = run->id;
   return std::move(*store);
 }
 
 void BM_TelemetryStore(benchmark::State& state) {
   const int batch_rows = static_cast<int>(state.range(0));
   BenchDir dir;
-  int64_t mission_id = 0;
-  std::unique_ptr<Store> store = OpenStore(dir.File("store.db"), batch_rows, &mission_id);
+  int64_t run_id = 0;
+  std::unique_ptr<Store> store = OpenStore(dir.File("store.db"), batch_rows, &run_id);
   if (!store) {
     state.SkipWithError("cannot open the store");
     return;
@@ -86,7 +88,7 @@ void BM_TelemetryStore(benchmark::State& state) {
     for (int n = 0; n < kRowsPerIteration; n += kEnqueueRows) {
       std::vector<TelemetryRow> rows;
       rows.reserve(kEnqueueRows);
-      for (int i = 0; i < kEnqueueRows; ++i) rows.push_back(Sample(mission_id, seq++));
+      for (int i = 0; i < kEnqueueRows; ++i) rows.push_back(Sample(run_id, seq++));
       writer.Enqueue(std::move(rows));
     }
     if (!writer.Flush().ok()) state.SkipWithError("flush failed");
@@ -103,8 +105,8 @@ void BM_TelemetryBareSqlite(benchmark::State& state) {
   const int batch_rows = static_cast<int>(state.range(0));
   BenchDir dir;
   const std::string path = dir.File("bare.db");
-  int64_t mission_id = 0;
-  if (!OpenStore(path, batch_rows, &mission_id)) {
+  int64_t run_id = 0;
+  if (!OpenStore(path, batch_rows, &run_id)) {
     state.SkipWithError("cannot create the schema");
     return;
   }
@@ -115,7 +117,7 @@ void BM_TelemetryBareSqlite(benchmark::State& state) {
                nullptr, nullptr, nullptr);
   sqlite3_stmt* insert = nullptr;
   sqlite3_prepare_v2(db,
-                     "INSERT INTO telemetry (mission_id, seq, t_s, x_m, y_m, heading_rad, "
+                     "INSERT INTO telemetry (run_id, seq, t_s, x_m, y_m, heading_rad, "
                      "speed_mps, lateral_error_m, heading_error_rad, segment) VALUES (?, ?, ?, ?, "
                      "?, ?, ?, ?, ?, ?)",
                      -1, &insert, nullptr);
@@ -125,8 +127,8 @@ void BM_TelemetryBareSqlite(benchmark::State& state) {
     for (int n = 0; n < kRowsPerIteration; n += batch_rows) {
       sqlite3_exec(db, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
       for (int i = 0; i < batch_rows && n + i < kRowsPerIteration; ++i) {
-        const TelemetryRow row = Sample(mission_id, seq++);
-        sqlite3_bind_int64(insert, 1, row.mission_id);
+        const TelemetryRow row = Sample(run_id, seq++);
+        sqlite3_bind_int64(insert, 1, row.run_id);
         sqlite3_bind_int64(insert, 2, row.seq);
         sqlite3_bind_double(insert, 3, row.t_s);
         sqlite3_bind_double(insert, 4, row.x_m);

@@ -169,6 +169,7 @@ TEST(FleetLink, MissionRoundTripIsExact) {
   MissionOrder order;
   order.robot_id = "r1";
   order.mission_id = (int64_t{1} << 40) + 3;
+  order.run_id = (int64_t{1} << 41) + 5;
   order.dispatch_id = 4000000001u;
   order.segments = {
       Segment::Line(SegmentType::kSwath, 1, Vec2(0.1, 1.0 / 3.0), Vec2(10.7, 1.0 / 3.0)),
@@ -189,6 +190,7 @@ TEST(FleetLink, MissionRoundTripIsExact) {
   const MissionOrder& got = robot_rec.missions.front();
   EXPECT_EQ(got.robot_id, "r1");
   EXPECT_EQ(got.mission_id, order.mission_id);
+  EXPECT_EQ(got.run_id, order.run_id);
   EXPECT_EQ(got.dispatch_id, order.dispatch_id);
   ASSERT_EQ(got.segments.size(), order.segments.size());
   for (std::size_t i = 0; i < order.segments.size(); ++i) {
@@ -298,6 +300,7 @@ TEST(FleetLink, StateArrivesAndRobotGoesOfflineWhenItsLinkCloses) {
   RobotState state;
   state.robot_id = "r1";
   state.mission_id = 12;
+  state.run_id = 13;
   state.dispatch_id = 3;
   state.command_id = 2;
   state.mode = RobotMode::kRunning;
@@ -318,6 +321,7 @@ TEST(FleetLink, StateArrivesAndRobotGoesOfflineWhenItsLinkCloses) {
     std::lock_guard lock(fleet_rec.mu);
     const RobotState& got = fleet_rec.states.back();
     EXPECT_EQ(got.mission_id, 12);
+    EXPECT_EQ(got.run_id, 13);
     EXPECT_EQ(got.dispatch_id, 3u);
     EXPECT_EQ(got.command_id, 2u);
     EXPECT_EQ(got.mode, RobotMode::kRunning);
@@ -401,7 +405,7 @@ TEST(FleetLink, TelemetryArrivesAndAcksTrimTheRobotsBuffer) {
   EXPECT_EQ(robot->seconds_since_link_up(), 0);
 
   const std::vector<TelemetrySample> sent = Samples(0, 99);
-  ASSERT_TRUE(robot->SendTelemetry(42, sent).ok());
+  ASSERT_TRUE(robot->SendTelemetry(42, 43, sent).ok());
   EXPECT_EQ(robot->unacked_samples(), 100u);
   ASSERT_TRUE(WaitUntil([&] { return fleet_rec.Seqs().size() >= 100; }, kTimeoutS));
   {
@@ -409,6 +413,7 @@ TEST(FleetLink, TelemetryArrivesAndAcksTrimTheRobotsBuffer) {
     const TelemetryBatch& got = fleet_rec.batches.front();
     EXPECT_EQ(got.robot_id, "r1");
     EXPECT_EQ(got.mission_id, 42);
+    EXPECT_EQ(got.run_id, 43);
     ASSERT_EQ(got.samples.size(), 100u);
     for (std::size_t i = 0; i < sent.size(); ++i) {
       EXPECT_EQ(got.samples[i].seq, sent[i].seq);
@@ -419,12 +424,13 @@ TEST(FleetLink, TelemetryArrivesAndAcksTrimTheRobotsBuffer) {
       EXPECT_EQ(got.samples[i].path_s_m, sent[i].path_s_m);
     }
   }
-  // An ack for another mission trims nothing.
-  ASSERT_TRUE(fleet->SendAck({"r1", 41, 99}).ok());
-  ASSERT_TRUE(fleet->SendAck({"r1", 42, 49}).ok());
+  // An ack for another mission, or another run of the same mission, trims nothing.
+  ASSERT_TRUE(fleet->SendAck({"r1", 41, 41, 99}).ok());
+  ASSERT_TRUE(fleet->SendAck({"r1", 42, 42, 99}).ok());
+  ASSERT_TRUE(fleet->SendAck({"r1", 42, 43, 49}).ok());
   EXPECT_TRUE(WaitUntil([&] { return robot->unacked_samples() == 50; }, kTimeoutS))
       << robot->unacked_samples();
-  ASSERT_TRUE(fleet->SendAck({"r1", 42, 99}).ok());
+  ASSERT_TRUE(fleet->SendAck({"r1", 42, 43, 99}).ok());
   EXPECT_TRUE(WaitUntil([&] { return robot->unacked_samples() == 0; }, kTimeoutS));
   EXPECT_EQ(robot->dropped_samples(), 0);
 }
@@ -435,7 +441,7 @@ TEST(FleetLink, BoundDropsOldestAndFurrowdGetsTheRestWhenItAppears) {
   ASSERT_TRUE(robot);
   EXPECT_FALSE(robot->link_up());
   for (int64_t first = 0; first < 25; first += 5) {
-    ASSERT_TRUE(robot->SendTelemetry(7, Samples(first, first + 4)).ok());
+    ASSERT_TRUE(robot->SendTelemetry(7, 7, Samples(first, first + 4)).ok());
   }
   EXPECT_EQ(robot->unacked_samples(), 10u);
   EXPECT_EQ(robot->dropped_samples(), 15);
@@ -459,16 +465,16 @@ TEST(FleetLink, RestartedFurrowdReceivesEveryUnackedSample) {
   ASSERT_TRUE(robot && first);
   ASSERT_TRUE(WaitUntil([&] { return robot->link_up(); }, kTimeoutS));
   for (int64_t s = 0; s < 100; s += 20) {
-    ASSERT_TRUE(robot->SendTelemetry(3, Samples(s, s + 19)).ok());
+    ASSERT_TRUE(robot->SendTelemetry(3, 3, Samples(s, s + 19)).ok());
   }
   ASSERT_TRUE(WaitUntil([&] { return first_rec.Seqs().size() >= 100; }, kTimeoutS));
-  ASSERT_TRUE(first->SendAck({"r1", 3, 39}).ok());
+  ASSERT_TRUE(first->SendAck({"r1", 3, 3, 39}).ok());
   ASSERT_TRUE(WaitUntil([&] { return robot->unacked_samples() == 60; }, kTimeoutS));
 
   first.reset();  // furrowd goes away
   ASSERT_TRUE(WaitUntil([&] { return !robot->link_up(); }, kTimeoutS));
   EXPECT_GT(robot->seconds_since_link_up(), 0);
-  ASSERT_TRUE(robot->SendTelemetry(3, Samples(100, 149)).ok());  // produced while it is down
+  ASSERT_TRUE(robot->SendTelemetry(3, 3, Samples(100, 149)).ok());  // produced while it is down
 
   FleetRecorder second_rec;
   auto second = StartFleet(&second_rec);
@@ -492,10 +498,10 @@ TEST(FleetLink, UnackedSamplesAreSentAgainAfterTheResendPeriod) {
   auto robot = StartRobot("r1", &robot_rec, 200000, /*resend_after_s=*/0.2);
   ASSERT_TRUE(fleet && robot);
   ASSERT_TRUE(WaitUntil([&] { return robot->link_up(); }, kTimeoutS));
-  ASSERT_TRUE(robot->SendTelemetry(5, Samples(0, 9)).ok());
+  ASSERT_TRUE(robot->SendTelemetry(5, 5, Samples(0, 9)).ok());
   // Never acknowledged: the same samples come again.
   EXPECT_TRUE(WaitUntil([&] { return fleet_rec.Seqs().count(0) >= 2; }, kTimeoutS));
-  ASSERT_TRUE(fleet->SendAck({"r1", 5, 9}).ok());
+  ASSERT_TRUE(fleet->SendAck({"r1", 5, 5, 9}).ok());
   EXPECT_TRUE(WaitUntil([&] { return robot->unacked_samples() == 0; }, kTimeoutS));
 }
 

@@ -206,9 +206,9 @@ TEST(DdsSecurity, SecuredFleetAndRobotExchangeEverything) {
   state.mission_id = 7;
   ASSERT_TRUE((*robot)->PublishState(state).ok());
   ASSERT_TRUE(WaitUntil([&] { return fleet_heard.HeardFrom("r1"); }, kTimeoutS));
-  ASSERT_TRUE((*robot)->SendTelemetry(7, Samples(0, 10)).ok());
+  ASSERT_TRUE((*robot)->SendTelemetry(7, 7, Samples(0, 10)).ok());
   ASSERT_TRUE(WaitUntil([&] { return fleet_heard.HasBatchOf("r1"); }, kTimeoutS));
-  ASSERT_TRUE((*fleet)->SendAck({"r1", 7, 9}).ok());
+  ASSERT_TRUE((*fleet)->SendAck({"r1", 7, 7, 9}).ok());
   EXPECT_TRUE(WaitUntil([&] { return (*robot)->unacked_samples() == 0; }, kTimeoutS));
   std::lock_guard lock(fleet_heard.mu);
   EXPECT_TRUE(fleet_heard.rejected.empty());
@@ -239,8 +239,8 @@ TEST(DdsSecurity, ParticipantWithoutCertificateHearsAndReachesNothing) {
   const Clock::time_point start = Clock::now();
   int64_t seq = 0;
   while (SecondsSince(start) < kNothingArrivesS) {
-    ASSERT_TRUE((*intruder)->SendTelemetry(1, Samples(seq, 5)).ok());
-    ASSERT_TRUE((*r2)->SendTelemetry(2, Samples(seq, 5)).ok());
+    ASSERT_TRUE((*intruder)->SendTelemetry(1, 1, Samples(seq, 5)).ok());
+    ASSERT_TRUE((*r2)->SendTelemetry(2, 2, Samples(seq, 5)).ok());
     seq += 5;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
@@ -350,7 +350,7 @@ void ExpectSpoofedSamplesDropped(const std::string& security_dir) {
       },
       kTimeoutS));
   for (const char* claimed : {"r2", "r1"}) {  // in this order: r1's arrival is the barrier
-    msg::TelemetryBatch batch = ToMsg(TelemetryBatch{claimed, 5, Samples(0, 3)});
+    msg::TelemetryBatch batch = ToMsg(TelemetryBatch{claimed, 5, 5, Samples(0, 3)});
     ASSERT_TRUE(telemetry->write(&batch));
     RobotState plain;
     plain.robot_id = claimed;
@@ -502,7 +502,7 @@ TEST(DdsSecurity, EnrolledRobotJoinsAndRevokedRobotIsRefusedAfterReload) {
   state.robot_id = "r3";
   state.mission_id = 13;
   ASSERT_TRUE((*r3)->PublishState(state).ok());
-  ASSERT_TRUE((*r3)->SendTelemetry(13, Samples(0, 5)).ok());
+  ASSERT_TRUE((*r3)->SendTelemetry(13, 13, Samples(0, 5)).ok());
   ASSERT_TRUE((*fleet)->SendMission(Order("r3", 13)).ok());
   // A fresh participant from r3's kept files is refused too.
   RobotRecorder r3_again_heard;

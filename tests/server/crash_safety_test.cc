@@ -112,11 +112,11 @@ class FieldPoster {
   std::thread thread_;
 };
 
-// Sends kSamplesPerBatch samples of one mission every kTelemetryPeriod, seqs ascending from 0.
+// Sends kSamplesPerBatch samples of one run every kTelemetryPeriod, seqs ascending from 0.
 class TelemetryStream {
  public:
-  TelemetryStream(fleet::RobotLink& link, int64_t mission_id)
-      : link_(link), mission_id_(mission_id) {
+  TelemetryStream(fleet::RobotLink& link, int64_t mission_id, int64_t run_id)
+      : link_(link), mission_id_(mission_id), run_id_(run_id) {
     thread_ = std::thread([this] { Run(); });
   }
   ~TelemetryStream() { Stop(); }
@@ -153,13 +153,14 @@ class TelemetryStream {
         s.speed_mps = 0.5;
       }
       // Written with no furrowd up too: the link keeps the samples and re-sends them.
-      Status sent = link_.SendTelemetry(mission_id_, std::move(samples));
+      Status sent = link_.SendTelemetry(mission_id_, run_id_, std::move(samples));
       if (!sent.ok() && failure_.empty()) failure_ = sent.ToString();
     }
   }
 
   fleet::RobotLink& link_;
   const int64_t mission_id_;
+  const int64_t run_id_;
   std::atomic<bool> stop_{false};
   mutable std::mutex mu_;  // held across a send, so that next_seq_ matches what the link keeps
   int64_t next_seq_ = 0;
@@ -268,6 +269,7 @@ TEST(CrashSafetyTest, AcknowledgedWritesSurviveSigkillAtRandomMoments) {
   ScriptedRobot robot("crash-r1");
   robot.Report();
   int64_t mission_id = 0;
+  int64_t run_id = 0;
   {
     HttpClient client = daemon.Client(kProgressTimeoutS);
     const HeaderList headers = {{"Content-Type", "application/json"}, Bearer(token)};
@@ -295,10 +297,11 @@ TEST(CrashSafetyTest, AcknowledgedWritesSurviveSigkillAtRandomMoments) {
     std::optional<fleet::MissionOrder> order = robot.WaitForOrder(1, kProgressTimeoutS);
     ASSERT_TRUE(order);
     robot.Work(*order, fleet::RobotMode::kRunning);
+    run_id = order->run_id;
   }
   const std::string report = "/v1/missions/" + std::to_string(mission_id) + "/report";
 
-  TelemetryStream telemetry(robot.link(), mission_id);
+  TelemetryStream telemetry(robot.link(), mission_id, run_id);
   FieldPoster poster(token);
   poster.SetPort(daemon.port());
 

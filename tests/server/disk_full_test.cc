@@ -156,7 +156,7 @@ TEST_F(DiskFullTest, WritesAre507ReadsWorkTelemetryWaitsAndAllRecoversWhenSpaceR
       },
       kWaitS));
   constexpr int64_t kStoredBefore = 200;
-  ASSERT_TRUE(robot_->link().SendTelemetry(mission, Samples(0, kStoredBefore)).ok());
+  ASSERT_TRUE(robot_->link().SendTelemetry(mission, order->run_id, Samples(0, kStoredBefore)).ok());
   ASSERT_TRUE(WaitUntil([&] { return robot_->link().unacked_samples() == 0; }, kWaitS))
       << robot_->link().unacked_samples()
       << " samples unacknowledged; stored: " << Report(mission).dump()
@@ -207,7 +207,9 @@ TEST_F(DiskFullTest, WritesAre507ReadsWorkTelemetryWaitsAndAllRecoversWhenSpaceR
   // Telemetry that cannot be stored is not acknowledged: the robot keeps it. (One batch, one
   // transaction: none of it fits. Checked before the link's first re-send, 5 s on.)
   constexpr int64_t kSentWhileFull = 2000;
-  ASSERT_TRUE(robot_->link().SendTelemetry(mission, Samples(kStoredBefore, kSentWhileFull)).ok());
+  ASSERT_TRUE(robot_->link()
+                  .SendTelemetry(mission, order->run_id, Samples(kStoredBefore, kSentWhileFull))
+                  .ok());
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   EXPECT_EQ(robot_->link().unacked_samples(), static_cast<size_t>(kSentWhileFull));
   EXPECT_EQ(Report(mission)["sample_count"], kStoredBefore);

@@ -124,7 +124,7 @@ TEST_F(FleetApiTest, DispatchRunsAMissionAndTheEventStreamFollowsItToTheEnd) {
     samples[i].seq = i;
     samples[i].t_s = i * 0.1;
   }
-  ASSERT_TRUE(robot.link().SendTelemetry(mission, samples).ok());
+  ASSERT_TRUE(robot.link().SendTelemetry(mission, order->run_id, samples).ok());
   ASSERT_TRUE(WaitUntil(
       [&] {
         return Json(Call("GET", "/v1/missions/" + std::to_string(mission) + "/report",

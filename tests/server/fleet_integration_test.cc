@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 #include <thread>
 
 #include "server/api_fixture.h"
@@ -220,6 +221,87 @@ TEST_F(FleetIntegrationTest, CancelAndDispatchRules) {
                 409);
   // The robot takes the other mission once free.
   EXPECT_EQ(Dispatch(other, "r1").status, 202);
+}
+
+// The telemetry sample counts the agent logs as each mission ends ("ended" lines), in order.
+std::vector<int64_t> EndedSampleCounts(const std::string& agent_stderr) {
+  std::vector<int64_t> counts;
+  std::istringstream lines(agent_stderr);
+  for (std::string line; std::getline(lines, line);) {
+    const json parsed = json::parse(line, nullptr, false);
+    if (!parsed.is_object() || parsed.value("event", "") != "ended") continue;
+    const std::string message = parsed.value("msg", "");
+    const std::size_t end = message.rfind(" telemetry samples");
+    const std::size_t start = message.rfind(", ", end);
+    if (end == std::string::npos || start == std::string::npos) continue;
+    counts.push_back(std::stoll(message.substr(start + 2, end - start - 2)));
+  }
+  return counts;
+}
+
+// A cancelled mission dispatched again is a second run: its telemetry (seqs from 0 again) is
+// stored beside the first run's, not taken for re-deliveries of it, and each run's report is
+// that run's: the first stops part-way, the second reaches the end.
+TEST_F(FleetIntegrationTest, ASecondDispatchStoresASecondRunAndBothReportsAreTheirRuns) {
+  auto agent = StartAgent("r1", "10");
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
+  const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
+  const std::string base = "/v1/missions/" + std::to_string(mission);
+  ASSERT_EQ(Dispatch(mission, "r1").status, 202);
+  const int64_t first = Json(Call("GET", base, viewer_))["current_run_id"];
+  ASSERT_TRUE(WaitFor([&] { return Report(mission)["sample_count"].get<int64_t>() > 50; }, 30));
+  ASSERT_EQ(Call("POST", base + "/cancel", operator_).status, 202);
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(mission) == "cancelled"; }, 10));
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 10));
+
+  ASSERT_EQ(Dispatch(mission, "r1").status, 202);
+  const int64_t second = Json(Call("GET", base, viewer_))["current_run_id"];
+  EXPECT_GT(second, first);
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(mission) == "completed"; }, 90))
+      << MissionStatus(mission) << "\nagent: " << agent->StderrText();
+
+  // Both runs' telemetry in full: every sample the agent produced for each, seqs 0..n-1.
+  const std::vector<int64_t> produced = EndedSampleCounts(agent->StderrText());
+  ASSERT_EQ(produced.size(), 2u) << agent->StderrText();
+  auto run_report = [&](int64_t run) {
+    return Json(Call("GET", base + "/runs/" + std::to_string(run) + "/report", viewer_));
+  };
+  for (int i = 0; i < 2; ++i) {
+    const int64_t run = i == 0 ? first : second;
+    ASSERT_TRUE(
+        WaitFor([&] { return run_report(run)["sample_count"].get<int64_t>() == produced[i]; }, 10))
+        << "run " << run << ": " << run_report(run).dump().substr(0, 300);
+    const json report = run_report(run);
+    EXPECT_EQ(report["run_id"], run);
+    EXPECT_EQ(report["seq"]["min"], 0);
+    EXPECT_EQ(report["seq"]["max"], produced[i] - 1);
+    EXPECT_EQ(report["seq"]["missing"], 0);
+  }
+  const json runs = Json(Call("GET", base + "/runs", viewer_))["runs"];
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0]["status"], "cancelled");
+  EXPECT_EQ(runs[1]["status"], "completed");
+  EXPECT_EQ(runs[0]["sample_count"], produced[0]);
+  EXPECT_EQ(runs[1]["sample_count"], produced[1]);
+
+  // The first run stopped part-way, the second drove the whole path.
+  const json cancelled = run_report(first);
+  const json completed = run_report(second);
+  SCOPED_TRACE(cancelled.dump().substr(0, 400) + "\n" + completed.dump().substr(0, 400));
+  EXPECT_EQ(cancelled["status"], "cancelled");
+  EXPECT_EQ(completed["status"], "completed");
+  const double planned_m = completed["metrics"]["planned_length_m"].get<double>();
+  EXPECT_NE(cancelled["metrics"]["outcome"], "reached_end");
+  EXPECT_LT(cancelled["metrics"]["tracked_length_m"].get<double>(), 0.9 * planned_m);
+  EXPECT_EQ(completed["metrics"]["outcome"], "reached_end");
+  EXPECT_NEAR(completed["metrics"]["tracked_length_m"].get<double>(), planned_m, 0.05 * planned_m);
+  EXPECT_LT(produced[0], produced[1]);
+  // The second run starts again at the path's start.
+  const json second_start =
+      Json(Call("GET", base + "/runs/" + std::to_string(second) + "/telemetry?limit=1", viewer_));
+  EXPECT_LT(second_start["samples"][0]["path_s_m"].get<double>(), 0.05);
+  // The mission-level report is the latest run's.
+  EXPECT_EQ(Report(mission), completed);
 }
 
 }  // namespace

@@ -151,9 +151,10 @@ TEST_F(FleetManagerTest, DispatchFollowsTheRobotToCompletionAndAcksTelemetry) {
     s.x_m = seq * 0.05;
     samples.push_back(s);
   }
-  ASSERT_TRUE(robot->link().SendTelemetry(mission, samples).ok());
-  EXPECT_TRUE(
-      WaitUntil([&] { return store_->SummarizeTelemetry(mission)->contiguous_seq == 49; }, 10));
+  EXPECT_EQ(order->run_id, store_->GetMission(mission)->current_run_id);
+  ASSERT_TRUE(robot->link().SendTelemetry(mission, order->run_id, samples).ok());
+  EXPECT_TRUE(WaitUntil(
+      [&] { return store_->SummarizeTelemetry(order->run_id)->contiguous_seq == 49; }, 10));
   EXPECT_TRUE(WaitUntil([&] { return robot->link().unacked_samples() == 0; }, 10))
       << robot->link().unacked_samples() << " samples still unacknowledged";
 
@@ -174,19 +175,22 @@ TEST_F(FleetManagerTest, TelemetryForAnotherRobotsMissionIsNeitherStoredNorAckno
   const int64_t mission = NewMission();
   const int64_t undispatched = NewMission();
   const int64_t r2_mission = NewMission();
-  Run(*r1, mission);
-  Run(*r2, r2_mission);
+  const int64_t r1_run = Run(*r1, mission).run_id;
+  const int64_t r2_run = Run(*r2, r2_mission).run_id;
 
   std::vector<fleet::TelemetrySample> samples(20);
   for (int seq = 0; seq < 20; ++seq) samples[seq].seq = seq;
-  ASSERT_TRUE(r2->link().SendTelemetry(mission, samples).ok());
-  ASSERT_TRUE(r2->link().SendTelemetry(undispatched, samples).ok());
-  ASSERT_TRUE(r2->link().SendTelemetry(r2_mission, samples).ok());
-  // One writer's samples arrive in order: once r2's own batch is stored, the two before it
+  ASSERT_TRUE(r2->link().SendTelemetry(mission, r1_run, samples).ok());
+  ASSERT_TRUE(r2->link().SendTelemetry(undispatched, r2_run + 1, samples).ok());  // no such run
+  ASSERT_TRUE(r2->link().SendTelemetry(mission, r2_run, samples).ok());  // its run, not mission
+  ASSERT_TRUE(r2->link().SendTelemetry(r2_mission, r2_run, samples).ok());
+  // One writer's samples arrive in order: once r2's own batch is stored, those before it
   // were handled.
-  ASSERT_TRUE(WaitUntil([&] { return store_->SummarizeTelemetry(r2_mission)->count == 20; }, 10));
-  EXPECT_EQ(store_->SummarizeTelemetry(mission)->count, 0);
-  EXPECT_EQ(store_->SummarizeTelemetry(undispatched)->count, 0);
+  ASSERT_TRUE(WaitUntil([&] { return store_->SummarizeTelemetry(r2_run)->count == 20; }, 10));
+  EXPECT_EQ(store_->SummarizeTelemetry(r1_run)->count, 0);
+  EXPECT_TRUE(store_->ListRuns(undispatched)->empty());
+  // Kept by r2 until acknowledged: the two batches of runs not its own. (An ack covers its run
+  // whatever mission a batch named, so the batch of its run under another mission goes too.)
   EXPECT_TRUE(WaitUntil([&] { return r2->link().unacked_samples() == 40; }, 10))
       << r2->link().unacked_samples();
 }
@@ -357,7 +361,7 @@ TEST_F(FleetManagerTest, SubscriptionSeesEveryStatusAndDownsampledTelemetry) {
     s.t_s = seq * 0.01;
     samples.push_back(s);
   }
-  ASSERT_TRUE(robot->link().SendTelemetry(mission, samples).ok());
+  ASSERT_TRUE(robot->link().SendTelemetry(mission, order.run_id, samples).ok());
   ASSERT_TRUE(WaitUntil([&] { return log.Count("telemetry") >= 10; }, 5));
   robot->Work(order, RobotMode::kCompleted, 1.0);
   ASSERT_TRUE(WaitForStatus(mission, MissionStatus::kCompleted));

@@ -122,14 +122,16 @@ TEST_F(FleetSecurityTest, SecuredAgentCompletesAMissionAndOutsidersGetNothing) {
   ClientResponse dispatched = Call("POST", "/v1/missions/" + std::to_string(mission) + "/dispatch",
                                    operator_, json{{"robot_id", "r1"}}.dump());
   ASSERT_EQ(dispatched.status, 202) << dispatched.body;
-  // While the secured robot works, the intruder streams telemetry for the same mission.
+  const int64_t run =
+      Json(Call("GET", "/v1/missions/" + std::to_string(mission), viewer_))["current_run_id"];
+  // While the secured robot works, the intruder streams telemetry for the same run.
   int64_t seq = kInjectedSeq;
   ASSERT_TRUE(WaitFor(
       [&] {
         fleet::TelemetrySample sample;
         sample.seq = seq++;
         sample.x_m = kInjectedX_m;
-        EXPECT_TRUE(intruder.link().SendTelemetry(mission, {sample}).ok());
+        EXPECT_TRUE(intruder.link().SendTelemetry(mission, run, {sample}).ok());
         return MissionStatus(mission) == "completed";
       },
       90))

@@ -87,6 +87,7 @@ class ScriptedRobot {
   void Work(const fleet::MissionOrder& order, fleet::RobotMode mode, double progress = 0) {
     Report([&](fleet::RobotState& s) {
       s.mission_id = order.mission_id;
+      s.run_id = order.run_id;
       s.dispatch_id = order.dispatch_id;
       s.mode = mode;
       s.progress = progress;

@@ -9,6 +9,7 @@
 #include "engine/metrics.h"
 #include "engine/simulation.h"
 #include "server/api_fixture.h"
+#include "server/run_support.h"
 #include "storage/store.h"
 
 namespace furrow::testing {
@@ -43,8 +44,7 @@ class MissionsApiTest : public ApiTest {
                       s.pose.theta_rad, s.speed_mps, s.lateral_error_m, s.heading_error_rad,
                       s.segment, s.ref_s_m});
     }
-    store->telemetry_writer().Enqueue(std::move(rows));
-    EXPECT_TRUE(store->telemetry_writer().Flush().ok());
+    furrow::testing::StoreEndedRun(*store, mission_id, std::move(rows));
     return std::move(run).value();
   }
 };
@@ -312,8 +312,8 @@ TEST_F(MissionsApiTest, SamplesWithoutPathPositionReadBackWithout) {
   const int64_t mission = CreateMission(CreateField(PaperFieldJson()));
   {
     std::unique_ptr<storage::Store> store = OpenStore();
-    store->telemetry_writer().Enqueue({{mission, 0, 0, 1, 2, 0, 0.5, 0, 0, 0, std::nullopt}});
-    ASSERT_TRUE(store->telemetry_writer().Flush().ok());
+    furrow::testing::StoreEndedRun(*store, mission,
+                                   {{mission, 0, 0, 1, 2, 0, 0.5, 0, 0, 0, std::nullopt}});
   }
   const std::string base = "/v1/missions/" + std::to_string(mission);
   EXPECT_TRUE(Json(Call("GET", base + "/telemetry", viewer_))["samples"][0]["path_s_m"].is_null());

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "server/api_fixture.h"
+#include "server/run_support.h"
 #include "storage/store.h"
 
 namespace furrow::testing {
@@ -248,8 +249,7 @@ TEST_F(WebRoutesTest, ChartTelemetryIsDownsampledWithLttbKeepingTheEndsAndPeaks)
       const double lateral_m = seq == 3333 ? 0.25 : 0.001 * std::sin(0.01 * seq);
       rows.push_back({mission, seq, 0.05 * seq, 0, 0, 0, 0.5, lateral_m, 0, 0, std::nullopt});
     }
-    (*store)->telemetry_writer().Enqueue(std::move(rows));
-    ASSERT_TRUE((*store)->telemetry_writer().Flush().ok());
+    furrow::testing::StoreEndedRun(**store, mission, std::move(rows));
   }
   const std::string base = "/v1/missions/" + std::to_string(mission) + "/telemetry";
   const json chart = Json(Call("GET", base + "?downsample=lttb&points=300", viewer_));

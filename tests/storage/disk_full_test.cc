@@ -37,9 +37,9 @@ class FullDiskStoreTest : public StoreTest {
     fs_.reset();
   }
 
-  std::vector<TelemetryRow> Rows(int64_t mission_id, int64_t first, int64_t count) {
+  std::vector<TelemetryRow> Rows(int64_t run_id, int64_t first, int64_t count) {
     std::vector<TelemetryRow> rows;
-    for (int64_t seq = first; seq < first + count; ++seq) rows.push_back(Row(mission_id, seq));
+    for (int64_t seq = first; seq < first + count; ++seq) rows.push_back(Row(run_id, seq));
     return rows;
   }
 
@@ -49,16 +49,17 @@ class FullDiskStoreTest : public StoreTest {
 TEST_F(FullDiskStoreTest, WritesFailReadsWorkAndTheStoreRecoversWhenSpaceReturns) {
   const int64_t field = AddField("kept");
   const int64_t mission = AddMission(field);
+  const int64_t run = AddRun(mission);
   TelemetryWriter& writer = store_->telemetry_writer();
   std::atomic<int> commits{0};
-  writer.SetCommitCallback([&](int64_t) { ++commits; });
+  writer.SetCommitCallback([&](int64_t, int64_t) { ++commits; });
   std::mutex failures_mu;
   std::vector<std::pair<StatusCode, int64_t>> failures;  // code, rows
   writer.SetFailureCallback([&](const Status& status, int64_t rows) {
     std::lock_guard<std::mutex> lock(failures_mu);
     failures.emplace_back(status.code(), rows);
   });
-  writer.Enqueue(Rows(mission, 0, 100));
+  writer.Enqueue(Rows(run, 0, 100));
   ASSERT_TRUE(writer.Flush().ok());
   ASSERT_EQ(commits, 1);
   const IdempotencyClaim claim{"POST /v1/fields", "key-1", "hash-1"};
@@ -75,7 +76,7 @@ TEST_F(FullDiskStoreTest, WritesFailReadsWorkAndTheStoreRecoversWhenSpaceReturns
   // A batch that cannot be stored is dropped whole, is not reported as committed (so nothing
   // acknowledges it), and the writer thread goes on.
   constexpr int64_t kFullBatchRows = 2000;
-  writer.Enqueue(Rows(mission, 100, kFullBatchRows));
+  writer.Enqueue(Rows(run, 100, kFullBatchRows));
   ExpectDiskFull(writer.Flush());
   EXPECT_EQ(commits, 1);
   EXPECT_EQ(writer.RowsWritten(), 100);
@@ -94,8 +95,8 @@ TEST_F(FullDiskStoreTest, WritesFailReadsWorkAndTheStoreRecoversWhenSpaceReturns
 
   EXPECT_TRUE(store_->GetField(field).ok());
   EXPECT_EQ(store_->ListFields({})->size(), 1u);
-  EXPECT_EQ(store_->GetMission(mission)->status, MissionStatus::kPlanned);
-  EXPECT_EQ(store_->SummarizeTelemetry(mission)->count, 100);
+  EXPECT_EQ(store_->GetMission(mission)->status, MissionStatus::kDispatched);
+  EXPECT_EQ(store_->SummarizeTelemetry(run)->count, 100);
   EXPECT_FALSE(store_->LookupIdempotency(claim.scope, claim.key)->has_value());
 
   fs_->Unfill();
@@ -104,12 +105,12 @@ TEST_F(FullDiskStoreTest, WritesFailReadsWorkAndTheStoreRecoversWhenSpaceReturns
   ASSERT_TRUE(keyed.ok()) << keyed.status().ToString();
   EXPECT_FALSE(keyed->replayed);
   // The robot re-sends the batch; every row is stored once.
-  writer.Enqueue(Rows(mission, 100, kFullBatchRows));
-  writer.Enqueue(Rows(mission, 0, 100 + kFullBatchRows));
+  writer.Enqueue(Rows(run, 100, kFullBatchRows));
+  writer.Enqueue(Rows(run, 0, 100 + kFullBatchRows));
   ASSERT_TRUE(writer.Flush().ok());
   EXPECT_GE(commits, 2);
   EXPECT_EQ(writer.RowsWritten(), 100 + kFullBatchRows);
-  StatusOr<TelemetrySummary> summary = store_->SummarizeTelemetry(mission);
+  StatusOr<TelemetrySummary> summary = store_->SummarizeTelemetry(run);
   EXPECT_EQ(summary->count, 100 + kFullBatchRows);
   EXPECT_EQ(summary->contiguous_seq, 100 + kFullBatchRows - 1);
 

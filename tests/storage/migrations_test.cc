@@ -77,9 +77,13 @@ TEST(Migrations, VersionOneFileIsUpgradedKeepingItsRows) {
   EXPECT_EQ((*store)->SchemaVersion(), kSchemaVersion);
   EXPECT_EQ((*store)->GetField(1)->name, "old");
   EXPECT_EQ((*store)->GetMission(1)->etag, "e1");
-  (*store)->telemetry_writer().Enqueue({TelemetryRow{1, 0}});
+  StatusOr<RunRecord> run = (*store)->CreateRun(1, RunStart{"r1"});
+  ASSERT_TRUE(run.ok()) << run.status().ToString();
+  TelemetryRow row;
+  row.run_id = run->id;
+  (*store)->telemetry_writer().Enqueue({row});
   ASSERT_TRUE((*store)->telemetry_writer().Flush().ok());
-  EXPECT_EQ((*store)->SummarizeTelemetry(1)->count, 1);
+  EXPECT_EQ((*store)->SummarizeTelemetry(run->id)->count, 1);
 }
 
 TEST(Migrations, VersionTwoFileGainsTheSessionsTableKeepingItsTokens) {
@@ -141,6 +145,7 @@ TEST(Migrations, VersionThreeFileGainsThePathPositionColumnWithOldRowsWithout) {
   ASSERT_TRUE(store.ok()) << store.status().ToString();
   EXPECT_EQ((*store)->SchemaVersion(), kSchemaVersion);
   TelemetryRow added{1, 1, 0.6, 1.1, 2, 0.1, 0.6, 0.01, 0.02, 3, 12.5};
+  added.run_id = 1;  // the run migration 6 made for the mission
   (*store)->telemetry_writer().Enqueue({added});
   ASSERT_TRUE((*store)->telemetry_writer().Flush().ok());
   StatusOr<std::vector<TelemetryRow>> rows = (*store)->ReadTelemetry(1, {});

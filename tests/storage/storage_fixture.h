@@ -105,9 +105,16 @@ class StoreTest : public ::testing::Test {
     return outcome.ok() ? outcome->id : 0;
   }
 
-  static TelemetryRow Row(int64_t mission_id, int64_t seq) {
+  // Dispatches the mission to `robot_id`: its new run's id.
+  int64_t AddRun(int64_t mission_id, const std::string& robot_id = "r1") {
+    StatusOr<RunRecord> run = store_->CreateRun(mission_id, RunStart{robot_id});
+    EXPECT_TRUE(run.ok()) << run.status().ToString();
+    return run.ok() ? run->id : 0;
+  }
+
+  static TelemetryRow Row(int64_t run_id, int64_t seq) {
     TelemetryRow row;
-    row.mission_id = mission_id;
+    row.run_id = run_id;
     row.seq = seq;
     row.t_s = 0.02 * static_cast<double>(seq);
     row.x_m = 1.5 + static_cast<double>(seq);

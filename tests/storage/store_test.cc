@@ -218,7 +218,8 @@ TEST_F(StoreTest, DeleteFieldWithActiveMissionIsRefusedAndDeletesNothing) {
   const int64_t idle = AddMission(field), active = AddMission(field);
   ASSERT_TRUE(store_->UpdateMissionStatus(active, MissionStatus::kDispatched, "r1").ok());
   ASSERT_TRUE(store_->UpdateMissionStatus(active, MissionStatus::kAccepted).ok());
-  store_->telemetry_writer().Enqueue({Row(active, 0), Row(active, 1)});
+  const int64_t active_run = store_->GetMission(active)->current_run_id;
+  store_->telemetry_writer().Enqueue({Row(active_run, 0), Row(active_run, 1)});
   ASSERT_TRUE(store_->telemetry_writer().Flush().ok());
 
   const Status status = store_->DeleteField(field);
@@ -227,7 +228,7 @@ TEST_F(StoreTest, DeleteFieldWithActiveMissionIsRefusedAndDeletesNothing) {
   EXPECT_TRUE(store_->GetField(field).ok());
   EXPECT_TRUE(store_->GetMission(idle).ok());
   EXPECT_TRUE(store_->GetMission(active).ok());
-  EXPECT_EQ(store_->SummarizeTelemetry(active)->count, 2);
+  EXPECT_EQ(store_->SummarizeTelemetry(active_run)->count, 2);
 
   // Once the mission is over, the field goes.
   ASSERT_TRUE(store_->UpdateMissionStatus(active, MissionStatus::kAborted).ok());
@@ -237,6 +238,7 @@ TEST_F(StoreTest, DeleteFieldWithActiveMissionIsRefusedAndDeletesNothing) {
 TEST_F(StoreTest, DeleteFieldCascadesToMissionsTelemetryAndIdempotencyKeys) {
   const int64_t keep = AddField("keep");
   const int64_t keep_mission = AddMission(keep);
+  const int64_t keep_run = AddRun(keep_mission);
   const IdempotencyClaim field_claim{"POST /v1/fields", "k-field", "h1"};
   FieldRecord field;
   field.name = "doomed";
@@ -251,8 +253,10 @@ TEST_F(StoreTest, DeleteFieldCascadesToMissionsTelemetryAndIdempotencyKeys) {
                            MissionStatus::kRunning, MissionStatus::kCompleted}) {
     ASSERT_TRUE(store_->UpdateMissionStatus(completed_mission, to).ok());
   }
-  store_->telemetry_writer().Enqueue(
-      {Row(doomed_mission, 0), Row(completed_mission, 0), Row(keep_mission, 0)});
+  const int64_t doomed_run = AddRun(doomed_mission);
+  ASSERT_TRUE(store_->UpdateRunStatus(doomed_run, MissionStatus::kCancelled).ok());
+  const int64_t completed_run = store_->GetMission(completed_mission)->current_run_id;
+  store_->telemetry_writer().Enqueue({Row(doomed_run, 0), Row(completed_run, 0), Row(keep_run, 0)});
   ASSERT_TRUE(store_->telemetry_writer().Flush().ok());
 
   ASSERT_TRUE(store_->DeleteField(doomed).ok());
@@ -263,9 +267,10 @@ TEST_F(StoreTest, DeleteFieldCascadesToMissionsTelemetryAndIdempotencyKeys) {
   EXPECT_FALSE(store_->LookupIdempotency(mission_claim.scope, mission_claim.key)->has_value());
   RawDb raw(options_.path);
   EXPECT_EQ(raw.Int("SELECT count(*) FROM telemetry"), 1);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM runs"), 1);
   EXPECT_EQ(raw.Int("SELECT count(*) FROM idempotency_keys"), 0);
   EXPECT_TRUE(store_->GetMission(keep_mission).ok());
-  EXPECT_EQ(store_->SummarizeTelemetry(keep_mission)->count, 1);
+  EXPECT_EQ(store_->SummarizeTelemetry(keep_run)->count, 1);
 }
 
 TEST_F(StoreTest, IdempotencyClaimReplaysTheFirstInsert) {
@@ -457,8 +462,8 @@ TEST_F(StoreTest, ReadersAreNotBlockedByAnOpenWriteTransaction) {
 
 TEST_F(StoreTest, BackupIsAReadableConsistentCopy) {
   const int64_t field = AddField("saved");
-  const int64_t mission = AddMission(field);
-  store_->telemetry_writer().Enqueue({Row(mission, 0), Row(mission, 1), Row(mission, 2)});
+  const int64_t run = AddRun(AddMission(field));
+  store_->telemetry_writer().Enqueue({Row(run, 0), Row(run, 1), Row(run, 2)});
   ASSERT_TRUE(store_->telemetry_writer().Flush().ok());
   const std::string copy = dir_.File("backup.db");
   ASSERT_TRUE(store_->Backup(copy).ok());
@@ -473,7 +478,7 @@ TEST_F(StoreTest, BackupIsAReadableConsistentCopy) {
   ASSERT_TRUE(restored.ok()) << restored.status().ToString();
   EXPECT_EQ((*restored)->GetField(field)->name, "saved");
   EXPECT_EQ((*restored)->GetField(field)->etag, store_->GetField(field)->etag);
-  EXPECT_EQ((*restored)->SummarizeTelemetry(mission)->max_seq, 2);
+  EXPECT_EQ((*restored)->SummarizeTelemetry(run)->max_seq, 2);
 }
 
 TEST_F(StoreTest, DatabaseSizeCountsFileAndWal) {

@@ -10,13 +10,13 @@
 //    state echoes it): the agent de-duplicates by dispatch_id / command_id.
 //  - PublishState() writes the robot's state (keep-last 1; asserting liveliness).
 //  - SendTelemetry() writes a batch and keeps its samples until furrowd acknowledges them
-//    (TelemetryAck: every seq <= acked_seq stored). At most `max_unacked_samples` are kept
-//    (oldest dropped first, counted in dropped_samples()); when furrowd's telemetry reader
-//    (re)appears — after a furrowd restart or a network cut — every kept sample is sent again
-//    (on every new match, also when an old furrowd reader is not yet timed out). Kept samples
-//    still unacknowledged `resend_after_s` after their last send are sent again too, which
-//    repairs batches lost from the writer's keep-last history under load. Re-sends run on the
-//    link's own thread, paced by the readers' acknowledgements.
+//    (TelemetryAck of the batch's run: every seq <= acked_seq stored). At most
+//    `max_unacked_samples` are kept (oldest dropped first, counted in dropped_samples()); when
+//    furrowd's telemetry reader (re)appears — after a furrowd restart or a network cut — every kept
+//    sample is sent again (on every new match, also when an old furrowd reader is not yet timed
+//    out). Kept samples still unacknowledged `resend_after_s` after their last send are sent again
+//    too, which repairs batches lost from the writer's keep-last history under load. Re-sends run
+//    on the link's own thread, paced by the readers' acknowledgements.
 //  - link_up() is true while a furrowd reader is matched; seconds_since_link_up() says how long
 //    it has been lost (0 while up), for the agent's link-loss safety rule.
 #pragma once
@@ -52,7 +52,8 @@ class RobotLink {
   virtual ~RobotLink() = default;
 
   virtual Status PublishState(const RobotState& state) = 0;
-  virtual Status SendTelemetry(int64_t mission_id, std::vector<TelemetrySample> samples) = 0;
+  virtual Status SendTelemetry(int64_t mission_id, int64_t run_id,
+                               std::vector<TelemetrySample> samples) = 0;
 
   virtual bool link_up() const = 0;
   virtual double seconds_since_link_up() const = 0;

@@ -19,6 +19,7 @@ namespace furrow::fleet {
 struct MissionOrder {
   std::string robot_id;
   int64_t mission_id = 0;
+  int64_t run_id = 0;  // furrowd's run of the mission this order starts
   // Grows with every dispatch (and re-dispatch) furrowd makes; the robot echoes the one it
   // works on in its state, which is the acknowledgement.
   uint32_t dispatch_id = 0;
@@ -44,18 +45,19 @@ const char* RobotModeName(RobotMode mode);
 struct RobotState {
   std::string robot_id;
   int64_t mission_id = 0;    // the mission worked on or last finished, 0 if none
+  int64_t run_id = 0;        // its run (the order's run_id), 0 if none
   uint32_t dispatch_id = 0;  // echo of the MissionOrder accepted
   uint32_t command_id = 0;   // echo of the last Command applied
   RobotMode mode = RobotMode::kIdle;
   double x_m = 0, y_m = 0, heading_rad = 0, speed_mps = 0;
   double progress = 0;    // share of the path length done, 0..1
-  int64_t last_seq = -1;  // last telemetry seq produced for mission_id
+  int64_t last_seq = -1;  // last telemetry seq produced for run_id
   std::string detail;     // why a mission aborted, "" otherwise
   double mission_time_s = 0;
 };
 
 struct TelemetrySample {
-  int64_t seq = 0;  // per mission, from 0, no gaps as produced
+  int64_t seq = 0;  // per run, from 0, no gaps as produced
   double t_s = 0;   // mission time
   double x_m = 0, y_m = 0, heading_rad = 0, speed_mps = 0;
   double lateral_error_m = 0, heading_error_rad = 0;
@@ -66,13 +68,15 @@ struct TelemetrySample {
 struct TelemetryBatch {
   std::string robot_id;
   int64_t mission_id = 0;
+  int64_t run_id = 0;
   std::vector<TelemetrySample> samples;  // ascending seq
 };
 
-// furrowd's acknowledgement: every seq in [0, acked_seq] of the mission is stored.
+// furrowd's acknowledgement: every seq in [0, acked_seq] of the run is stored.
 struct TelemetryAck {
   std::string robot_id;
   int64_t mission_id = 0;
+  int64_t run_id = 0;
   int64_t acked_seq = -1;
 };
 

@@ -1,5 +1,5 @@
-// Store: Furrow's persistence — fields, missions, robots, API tokens, browser sessions,
-// idempotency keys and telemetry in one SQLite database file.
+// Store: Furrow's persistence — fields, missions and their runs, robots, API tokens, browser
+// sessions, idempotency keys and telemetry in one SQLite database file.
 //
 // Contract:
 //  - Open() creates the file if needed, sets WAL mode, foreign keys, busy_timeout and
@@ -15,8 +15,10 @@
 //    active mission, an illegal status change) give kFailedPrecondition; SQLite failures give
 //    kInternal with SQLite's message, kResourceExhausted when the disk is full and kUnavailable
 //    when the database stays locked (storage/errors.h).
+//  - A run is one dispatch of a mission: dispatching creates it, and the mission's status is its
+//    current (latest) run's status. Telemetry belongs to a run.
 //  - Telemetry is written only through the TelemetryWriter: one thread, batches in one
-//    transaction each, (mission_id, seq) unique so that a re-delivered sample is stored once.
+//    transaction each, (run_id, seq) unique so that a re-delivered sample is stored once.
 #pragma once
 
 #include <cstdint>
@@ -59,6 +61,8 @@ const char* MissionStatusName(MissionStatus status);  // "planned", ...
 std::optional<MissionStatus> ParseMissionStatus(std::string_view name);
 // Dispatched, accepted and running: a robot is (about to be) working on the mission.
 bool IsActive(MissionStatus status);
+// Completed, aborted and cancelled: the end of a run.
+bool IsEnded(MissionStatus status);
 // The lifecycle: planned -> dispatched -> accepted -> running -> completed; dispatched,
 // accepted and running may also go to aborted or cancelled; planned may go to cancelled;
 // aborted and cancelled missions may be dispatched again. Same-status "changes" are allowed
@@ -86,6 +90,30 @@ struct MissionRecord {
   std::string etag;          // of document, status, robot_id and updated_unix_ms
   int64_t created_unix_ms = 0;
   int64_t updated_unix_ms = 0;
+  int64_t current_run_id = 0;  // the latest run (read, not written); 0 until dispatched
+};
+
+// One dispatch of a mission. Its status follows the mission lifecycle from dispatched on.
+struct RunRecord {
+  int64_t id = 0;  // assigned by CreateRun
+  int64_t mission_id = 0;
+  std::string robot_id;
+  MissionStatus status = MissionStatus::kDispatched;
+  int64_t created_unix_ms = 0;
+  int64_t started_unix_ms = 0;      // when it first went running; 0 until then
+  int64_t ended_unix_ms = 0;        // when it went completed, aborted or cancelled; 0 until then
+  double start_s_m = 0;             // arc length along the mission path the run starts at
+  int64_t resumed_from_run_id = 0;  // 0 when the run starts afresh
+  int64_t sample_count = 0;         // telemetry rows stored (read, not written)
+  std::string report_json;          // the report kept once the run has ended; "" when there is none
+  std::string report_etag;          // of report_json (read, not written); "" when there is none
+};
+
+// What a new run starts from (CreateRun).
+struct RunStart {
+  std::string robot_id;  // "" keeps the mission's
+  double start_s_m = 0;
+  int64_t resumed_from_run_id = 0;  // 0 or a run of the same mission
 };
 
 // Ties a POST to its Idempotency-Key. `scope` names the route ("POST /v1/missions").
@@ -133,9 +161,9 @@ struct SessionRecord {
 };
 
 struct TelemetryRow {
-  int64_t mission_id = 0;
-  int64_t seq = 0;  // per mission, from 0
-  double t_s = 0;   // mission time
+  int64_t mission_id = 0;  // read back; the writer takes the mission from the run
+  int64_t seq = 0;         // per run, from 0
+  double t_s = 0;          // mission time
   double x_m = 0, y_m = 0, heading_rad = 0;
   double speed_mps = 0;
   double lateral_error_m = 0;    // as the robot estimated it
@@ -144,6 +172,7 @@ struct TelemetryRow {
   // Arc length of the robot tracker's reference along the mission path; none in rows stored
   // before robots reported it.
   std::optional<double> path_s_m = std::nullopt;
+  int64_t run_id = 0;  // the run the sample belongs to
 };
 
 struct TelemetryQuery {
@@ -173,20 +202,21 @@ struct MissionFilter {
 class TelemetryWriter {
  public:
   virtual ~TelemetryWriter() = default;
-  // Queues rows; returns at once. Rows of unknown missions are dropped (and counted).
+  // Queues rows; returns at once. Rows of unknown runs are dropped (and counted). Rows stored
+  // into a run whose report is kept clear that report (it no longer covers every sample).
   virtual void Enqueue(std::vector<TelemetryRow> rows) = 0;
   // Blocks until every row queued before the call is committed (or failed).
   virtual Status Flush() = 0;
   // Rows actually inserted so far (duplicates and dropped rows not counted).
   virtual int64_t RowsWritten() const = 0;
-  // Rows not stored and never to be: unknown mission, negative seq, or lost with a failed batch.
+  // Rows not stored and never to be: unknown run, negative seq, or lost with a failed batch.
   virtual int64_t RowsDropped() const = 0;
   // Times a batch met a locked database (another connection held the write lock beyond the
   // busy timeout) and was tried again after a short backoff instead of being dropped.
   virtual int64_t BusyRetries() const = 0;
-  // Called on the writer thread after each commit, with each mission in the batch. It must not
-  // call Flush() (the writer would wait for itself).
-  using CommitCallback = std::function<void(int64_t mission_id)>;
+  // Called on the writer thread after each commit, with each run in the batch and its mission.
+  // It must not call Flush() (the writer would wait for itself).
+  using CommitCallback = std::function<void(int64_t mission_id, int64_t run_id)>;
   virtual void SetCommitCallback(CommitCallback callback) = 0;
   // Called on the writer thread when a batch fails (rolled back whole: none of its rows is
   // stored or passed to the commit callback), with the error and the batch's row count. The
@@ -227,9 +257,27 @@ class Store {
   virtual StatusOr<std::vector<MissionRecord>> ListMissions(const MissionFilter& filter,
                                                             const ListQuery& query) = 0;
   // Moves the mission to `to` (kFailedPrecondition unless IsAllowedTransition), setting
-  // robot_id when it is not empty. Returns the updated record.
+  // robot_id when it is not empty, and its current run with it. A move to dispatched from
+  // planned, aborted or cancelled is a dispatch: it creates a run as CreateRun does. Returns the
+  // updated record.
   virtual StatusOr<MissionRecord> UpdateMissionStatus(int64_t id, MissionStatus to,
                                                       std::string_view robot_id = "") = 0;
+
+  // Runs. CreateRun dispatches the mission (planned, aborted or cancelled; kFailedPrecondition
+  // otherwise) and creates its new current run in one transaction; start.resumed_from_run_id
+  // must name a run of the same mission (kInvalidArgument).
+  virtual StatusOr<RunRecord> CreateRun(int64_t mission_id, const RunStart& start) = 0;
+  virtual StatusOr<RunRecord> GetRun(int64_t run_id) = 0;
+  virtual StatusOr<std::vector<RunRecord>> ListRuns(int64_t mission_id) = 0;  // oldest first
+  // Moves the run to `to` under the mission lifecycle (a run is never dispatched again: a new
+  // dispatch is a new run); when it is its mission's current run, the mission moves with it.
+  // Sets started_unix_ms on the first move to running, ended_unix_ms on the move to an end.
+  virtual StatusOr<RunRecord> UpdateRunStatus(int64_t run_id, MissionStatus to) = 0;
+  // Keeps `report_json` as the run's report if the run still holds exactly
+  // `covered_sample_count` samples; kFailedPrecondition when samples arrived since (compute it
+  // again), kNotFound for an unknown run.
+  virtual Status SetRunReport(int64_t run_id, std::string report_json,
+                              int64_t covered_sample_count) = 0;
 
   // The stored claim for (scope, key), if any: resource id and request hash.
   virtual StatusOr<std::optional<InsertOutcome>> LookupIdempotency(std::string_view scope,
@@ -258,9 +306,10 @@ class Store {
 
   // Telemetry.
   virtual TelemetryWriter& telemetry_writer() = 0;
-  virtual StatusOr<std::vector<TelemetryRow>> ReadTelemetry(int64_t mission_id,
+  // A run's samples (kNotFound for an unknown run).
+  virtual StatusOr<std::vector<TelemetryRow>> ReadTelemetry(int64_t run_id,
                                                             const TelemetryQuery& query) = 0;
-  virtual StatusOr<TelemetrySummary> SummarizeTelemetry(int64_t mission_id) = 0;
+  virtual StatusOr<TelemetrySummary> SummarizeTelemetry(int64_t run_id) = 0;
 };
 
 }  // namespace furrow::storage
