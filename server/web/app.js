@@ -78,11 +78,12 @@ async function apiList(path, key, signal) {
   return items;
 }
 
-// At most MAX_CHART_POINTS samples covering the whole mission, in seq order, chosen by furrowd's
-// shape-preserving LTTB downsampling (one request; furrowd reads the whole mission).
-async function loadTelemetry(id, signal) {
+// At most MAX_CHART_POINTS samples covering the whole run, in seq order, chosen by furrowd's
+// shape-preserving LTTB downsampling (one request; furrowd reads the whole run). `base` is the
+// mission's path (its latest run) or a run's (runPath).
+async function loadTelemetry(base, signal) {
   const page = await api(
-      `/v1/missions/${id}/telemetry?downsample=lttb&points=${MAX_CHART_POINTS}`, {signal});
+      `${base}/telemetry?downsample=lttb&points=${MAX_CHART_POINTS}`, {signal});
   const from = page.downsampled_from ?? page.samples.length;
   return {samples: page.samples, method: from > page.samples.length ? `LTTB of ${from}` : 'all'};
 }
@@ -1057,18 +1058,20 @@ function compareForm(id, missions) {
   return form;
 }
 
-async function missionView(root, ctx, parts) {
+async function missionView(root, ctx, parts, query) {
   const id = positiveId(parts[1]);
   if (!id) throw new Error('the mission id must be a positive integer');
   document.title = `Mission ${id} · Furrow`;
   const signal = ctx.signal;
+  const chosenRun = chosenRunId(query);
+  const runBase = runPath(id, chosenRun);
   // The report (slow for long missions: it recomputes the metrics) is asked for only after the
   // map and chart data, so it does not hold them up.
   const missionPromise = api(`/v1/missions/${id}`, {signal});
   const [mission, telemetry] = await Promise.all(
-      [missionPromise, loadTelemetry(id, signal)]);
+      [missionPromise, loadTelemetry(runBase, signal)]);
   if (!ctx.alive) return;
-  const reportPromise = api(`/v1/missions/${id}/report`, {signal});
+  const reportPromise = api(`${runBase}/report`, {signal});
   let samples = telemetry.samples;
 
   // Map
@@ -1127,6 +1130,7 @@ async function missionView(root, ctx, parts) {
                   `${duration(stats.planned_duration_s)}.`)),
         h('section', {class: 'panel charts'}, h('h2', {}, 'Deviation'), lateralBox, headingBox,
           h('p', {class: 'muted small', 'data-testid': 'chart-note'}))),
+      runsPanel(ctx, id, chosenRun ?? mission.current_run_id),
       h('div', {class: 'grid-2'}, summaryBox,
         h('section', {class: 'panel'}, h('h2', {}, 'Downloads'), downloadButtons(id),
           h('h2', {}, 'Compare'), missionsForCompare)));
@@ -1220,7 +1224,7 @@ async function missionView(root, ctx, parts) {
     if (!ctx.alive) return;
     try {
       const fresh =
-          await loadTelemetry(id, signal);
+          await loadTelemetry(runBase, signal);
       if (!ctx.alive) return;
       telemetry.method = fresh.method;
       samples = fresh.samples;
@@ -1231,7 +1235,7 @@ async function missionView(root, ctx, parts) {
       if (!isQuiet(error))
         chartNote.textContent = `Could not reload the telemetry: ${error.message}`;
     }
-    showReport(api(`/v1/missions/${id}/report`, {signal}));
+    showReport(api(`${runBase}/report`, {signal}));
   };
 
   const append = (sample) => {
@@ -1247,7 +1251,76 @@ async function missionView(root, ctx, parts) {
     renderSoon();
   };
 
-  if (!TERMINAL.has(mission.status)) subscribe(ctx, id, {setStatus, append, finish, liveNote});
+  // Live only while the latest run is shown: an older run has ended.
+  const showsLatest = chosenRun === null || chosenRun === mission.current_run_id;
+  if (!TERMINAL.has(mission.status) && showsLatest)
+    subscribe(ctx, id, {setStatus, append, finish, liveNote});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Runs: each dispatch of a mission is a run; the mission page shows one (the latest by default,
+// another with #/missions/{id}?run={run}).
+
+function chosenRunId(query) { return positiveId(query?.get('run')); }
+
+// The API path whose telemetry and report are the run's: the mission's own (its latest run) when
+// no run is chosen.
+function runPath(id, runId) {
+  return runId ? `/v1/missions/${id}/runs/${runId}` : `/v1/missions/${id}`;
+}
+
+function runDuration(run) {
+  if (!run.started_at) return '—';
+  const end = run.ended_at ? Date.parse(run.ended_at) : Date.now();
+  return duration((end - Date.parse(run.started_at)) / 1000);
+}
+
+function runsTable(id, runs, shownId) {
+  const latest = runs.length ? runs[runs.length - 1].id : null;
+  return h(
+      'div', {class: 'table-wrap'},
+      h('table', {class: 'data', 'data-testid': 'run-table'},
+        h('thead', {},
+          h('tr', {}, h('th', {scope: 'col'}, 'Run'), h('th', {scope: 'col'}, 'Status'),
+            h('th', {scope: 'col'}, 'Robot'), h('th', {scope: 'col'}, 'Started'),
+            h('th', {scope: 'col'}, 'Duration'), h('th', {scope: 'col'}, 'Samples'),
+            h('th', {scope: 'col'}, 'Lateral RMS'))),
+        h('tbody', {},
+          runs.map((run) => {
+            const shown = run.id === shownId;
+            const label = `run ${run.id}${run.id === latest ? ' (latest)' : ''}`;
+            return h('tr', {
+                'data-testid': 'run-row',
+                'data-run-id': run.id,
+                ...(shown ? {'aria-current': 'true', class: 'current'} : {})
+              },
+              h('td', {},
+                shown ? h('strong', {}, label) :
+                        h('a', {href: `#/missions/${id}?run=${run.id}`}, label)),
+              h('td', {}, statusBadge(run.status)), h('td', {}, run.robot_id || '—'),
+              h('td', {}, when(run.started_at ?? run.created_at)),
+              h('td', {}, runDuration(run)), h('td', {}, String(run.sample_count)),
+              h('td', {}, withUnit((run.lateral_rms_m ?? NaN) * 100, 2, 'cm')));
+          }))));
+}
+
+// The mission's runs, the one shown marked; filled in when the list arrives.
+function runsPanel(ctx, id, shownId) {
+  const panel = h('section', {class: 'panel', 'data-testid': 'runs-panel'}, h('h2', {}, 'Runs'),
+                  h('p', {class: 'muted'}, 'Loading the runs…'));
+  api(`/v1/missions/${id}/runs`, {signal: ctx.signal})
+      .then(({runs}) => {
+        if (!ctx.alive) return;
+        panel.replaceChildren(
+            h('h2', {}, 'Runs'),
+            runs.length ? runsTable(id, runs, shownId) :
+                          note('Not dispatched yet: no run.'),
+            runs.length > 1 ? note('Choose a run to see its track, charts and report.') : null);
+      })
+      .catch((error) => {
+        if (!isQuiet(error) && ctx.alive) panel.replaceChildren(h('h2', {}, 'Runs'), errorBox(error));
+      });
+  return panel;
 }
 
 // Live updates over SSE; falls back to polling when the stream cannot be opened.
@@ -1362,8 +1435,8 @@ async function compareView(root, ctx, parts, query) {
   const pa = api(`/v1/missions/${a}`, {signal});
   const pb = api(`/v1/missions/${b}`, {signal});
   const [ma, mb, ta, tb] = await Promise.all([
-    pa, pb, loadTelemetry(a, signal),
-    loadTelemetry(b, signal)
+    pa, pb, loadTelemetry(runPath(a, null), signal),
+    loadTelemetry(runPath(b, null), signal)
   ]);
   if (!ctx.alive) return;
   document.title = `Compare ${a} and ${b} · Furrow`;

@@ -359,6 +359,34 @@ test('the mission view draws both paths, the charts and the report\'s numbers', 
   await page.close();
 });
 
+test('the mission view lists its runs and shows the one chosen', async () => {
+  const {runs} = await api('GET', `/v1/missions/${state.done}/runs`);
+  assert.equal(runs.length, 1);
+  const run = runs[0];
+  const page = await newPage();
+  await page.goto(`${state.base}/#/missions/${state.done}`);
+  const rows = page.locator('[data-testid=run-row]');
+  await rows.first().waitFor();
+  assert.equal(await rows.count(), 1);
+  const row = rows.first();
+  assert.equal(Number(await row.getAttribute('data-run-id')), run.id);
+  assert.equal(await row.getAttribute('aria-current'), 'true', 'the latest run is shown by default');
+  const cells = (await row.locator('td').allTextContents()).map((t) => t.trim());
+  assert.equal(cells[1], 'completed');
+  assert.equal(cells[2], 'r1');
+  assert.equal(Number(cells[5]), run.sample_count);
+  assert.equal(run.sample_count, state.report.sample_count);
+  // The same run chosen explicitly: its own telemetry and report.
+  await page.goto(`${state.base}/#/missions/${state.done}?run=${run.id}`);
+  const count = page.locator('[data-testid=summary] [data-testid=summary-sample_count]');
+  await count.waitFor();
+  assert.equal(Number(await count.getAttribute('data-value')), run.sample_count);
+  await page.locator('[data-testid=run-row][aria-current=true]').waitFor();
+  await shoot(page, 'mission-runs');
+  assertNoErrors(page);
+  await page.close();
+});
+
 test('a running mission updates on screen without a reload', async () => {
   await api('POST', `/v1/missions/${state.live}/dispatch`, { robot_id: 'r2' });
   await waitFor('the live mission running', async () => (await missionStatus(state.live)) === 'running', 30000, 50);
