@@ -228,21 +228,20 @@ std::string CheckFields(HttpClient& client, const std::string& token,
   return "";
 }
 
-// With furrowd down: the file is sound and holds every seq in [0, acked_seq] of the mission.
-std::string CheckDatabaseOffline(const std::string& path, int64_t mission_id, int64_t acked_seq) {
+// With furrowd down: the file is sound and holds every seq in [0, acked_seq] of the run.
+std::string CheckDatabaseOffline(const std::string& path, int64_t run_id, int64_t acked_seq) {
   OfflineDatabase db(path);
   const std::string integrity = db.IntegrityCheck();
   if (integrity != "ok") return "PRAGMA integrity_check: " + integrity;
-  const std::string mission = std::to_string(mission_id);
-  const int64_t stored = db.Int("SELECT count(*) FROM telemetry WHERE mission_id = " + mission +
+  const std::string run = std::to_string(run_id);
+  const int64_t stored = db.Int("SELECT count(*) FROM telemetry WHERE run_id = " + run +
                                 " AND seq <= " + std::to_string(acked_seq));
   if (stored == acked_seq + 1) return "";
   // 0 when seq 0 is absent, else the successor of the first stored seq that has none.
   const int64_t first_missing = db.Int(
-      "SELECT CASE WHEN NOT EXISTS (SELECT 1 FROM telemetry WHERE mission_id = " + mission +
-      " AND seq = 0) THEN 0 ELSE (SELECT min(t.seq) + 1 FROM telemetry t WHERE t.mission_id = " +
-      mission +
-      " AND NOT EXISTS (SELECT 1 FROM telemetry u WHERE u.mission_id = t.mission_id AND u.seq = "
+      "SELECT CASE WHEN NOT EXISTS (SELECT 1 FROM telemetry WHERE run_id = " + run +
+      " AND seq = 0) THEN 0 ELSE (SELECT min(t.seq) + 1 FROM telemetry t WHERE t.run_id = " + run +
+      " AND NOT EXISTS (SELECT 1 FROM telemetry u WHERE u.run_id = t.run_id AND u.seq = "
       "t.seq + 1)) END");
   return "the robot had acks up to seq " + std::to_string(acked_seq) + " but the file holds " +
          std::to_string(stored) + " of those " + std::to_string(acked_seq + 1) +
@@ -326,7 +325,7 @@ TEST(CrashSafetyTest, AcknowledgedWritesSurviveSigkillAtRandomMoments) {
     poster.SetPort(0);
     daemon.Kill();
     const int64_t acked_seq = telemetry.AckedSeq();
-    const std::string offline = CheckDatabaseOffline(daemon.database_path(), mission_id, acked_seq);
+    const std::string offline = CheckDatabaseOffline(daemon.database_path(), run_id, acked_seq);
     ASSERT_EQ(offline, "") << "after the kill, before the restart";
 
     ASSERT_TRUE(daemon.Restart().ok()) << Tail(daemon.StderrText());
