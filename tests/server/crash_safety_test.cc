@@ -112,11 +112,11 @@ class FieldPoster {
   std::thread thread_;
 };
 
-// Sends kSamplesPerBatch samples of one mission every kTelemetryPeriod, seqs ascending from 0.
+// Sends kSamplesPerBatch samples of one run every kTelemetryPeriod, seqs ascending from 0.
 class TelemetryStream {
  public:
-  TelemetryStream(fleet::RobotLink& link, int64_t mission_id)
-      : link_(link), mission_id_(mission_id) {
+  TelemetryStream(fleet::RobotLink& link, int64_t mission_id, int64_t run_id)
+      : link_(link), mission_id_(mission_id), run_id_(run_id) {
     thread_ = std::thread([this] { Run(); });
   }
   ~TelemetryStream() { Stop(); }
@@ -153,13 +153,14 @@ class TelemetryStream {
         s.speed_mps = 0.5;
       }
       // Written with no furrowd up too: the link keeps the samples and re-sends them.
-      Status sent = link_.SendTelemetry(mission_id_, std::move(samples));
+      Status sent = link_.SendTelemetry(mission_id_, run_id_, std::move(samples));
       if (!sent.ok() && failure_.empty()) failure_ = sent.ToString();
     }
   }
 
   fleet::RobotLink& link_;
   const int64_t mission_id_;
+  const int64_t run_id_;
   std::atomic<bool> stop_{false};
   mutable std::mutex mu_;  // held across a send, so that next_seq_ matches what the link keeps
   int64_t next_seq_ = 0;
@@ -227,21 +228,20 @@ std::string CheckFields(HttpClient& client, const std::string& token,
   return "";
 }
 
-// With furrowd down: the file is sound and holds every seq in [0, acked_seq] of the mission.
-std::string CheckDatabaseOffline(const std::string& path, int64_t mission_id, int64_t acked_seq) {
+// With furrowd down: the file is sound and holds every seq in [0, acked_seq] of the run.
+std::string CheckDatabaseOffline(const std::string& path, int64_t run_id, int64_t acked_seq) {
   OfflineDatabase db(path);
   const std::string integrity = db.IntegrityCheck();
   if (integrity != "ok") return "PRAGMA integrity_check: " + integrity;
-  const std::string mission = std::to_string(mission_id);
-  const int64_t stored = db.Int("SELECT count(*) FROM telemetry WHERE mission_id = " + mission +
+  const std::string run = std::to_string(run_id);
+  const int64_t stored = db.Int("SELECT count(*) FROM telemetry WHERE run_id = " + run +
                                 " AND seq <= " + std::to_string(acked_seq));
   if (stored == acked_seq + 1) return "";
   // 0 when seq 0 is absent, else the successor of the first stored seq that has none.
   const int64_t first_missing = db.Int(
-      "SELECT CASE WHEN NOT EXISTS (SELECT 1 FROM telemetry WHERE mission_id = " + mission +
-      " AND seq = 0) THEN 0 ELSE (SELECT min(t.seq) + 1 FROM telemetry t WHERE t.mission_id = " +
-      mission +
-      " AND NOT EXISTS (SELECT 1 FROM telemetry u WHERE u.mission_id = t.mission_id AND u.seq = "
+      "SELECT CASE WHEN NOT EXISTS (SELECT 1 FROM telemetry WHERE run_id = " + run +
+      " AND seq = 0) THEN 0 ELSE (SELECT min(t.seq) + 1 FROM telemetry t WHERE t.run_id = " + run +
+      " AND NOT EXISTS (SELECT 1 FROM telemetry u WHERE u.run_id = t.run_id AND u.seq = "
       "t.seq + 1)) END");
   return "the robot had acks up to seq " + std::to_string(acked_seq) + " but the file holds " +
          std::to_string(stored) + " of those " + std::to_string(acked_seq + 1) +
@@ -268,6 +268,7 @@ TEST(CrashSafetyTest, AcknowledgedWritesSurviveSigkillAtRandomMoments) {
   ScriptedRobot robot("crash-r1");
   robot.Report();
   int64_t mission_id = 0;
+  int64_t run_id = 0;
   {
     HttpClient client = daemon.Client(kProgressTimeoutS);
     const HeaderList headers = {{"Content-Type", "application/json"}, Bearer(token)};
@@ -295,10 +296,11 @@ TEST(CrashSafetyTest, AcknowledgedWritesSurviveSigkillAtRandomMoments) {
     std::optional<fleet::MissionOrder> order = robot.WaitForOrder(1, kProgressTimeoutS);
     ASSERT_TRUE(order);
     robot.Work(*order, fleet::RobotMode::kRunning);
+    run_id = order->run_id;
   }
   const std::string report = "/v1/missions/" + std::to_string(mission_id) + "/report";
 
-  TelemetryStream telemetry(robot.link(), mission_id);
+  TelemetryStream telemetry(robot.link(), mission_id, run_id);
   FieldPoster poster(token);
   poster.SetPort(daemon.port());
 
@@ -323,7 +325,7 @@ TEST(CrashSafetyTest, AcknowledgedWritesSurviveSigkillAtRandomMoments) {
     poster.SetPort(0);
     daemon.Kill();
     const int64_t acked_seq = telemetry.AckedSeq();
-    const std::string offline = CheckDatabaseOffline(daemon.database_path(), mission_id, acked_seq);
+    const std::string offline = CheckDatabaseOffline(daemon.database_path(), run_id, acked_seq);
     ASSERT_EQ(offline, "") << "after the kill, before the restart";
 
     ASSERT_TRUE(daemon.Restart().ok()) << Tail(daemon.StderrText());
