@@ -23,6 +23,12 @@ enum class SegmentKind { kLine, kArc };
 const char* SegmentTypeName(SegmentType type);  // "swath", "turn", "transit", "headland"
 const char* SegmentKindName(SegmentKind kind);  // "line", "arc"
 
+// Whether the tool works the ground on a segment of this type: on swaths and headland passes;
+// turns and transits only move the robot. The one place that says so (the as-seeded map).
+inline bool IsToolDown(SegmentType type) {
+  return type == SegmentType::kSwath || type == SegmentType::kHeadland;
+}
+
 struct Segment {
   SegmentType type = SegmentType::kSwath;
   SegmentKind kind = SegmentKind::kLine;
