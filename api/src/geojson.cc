@@ -493,8 +493,9 @@ ApiResult<json> LinearRing(const PositionWriter& writer, Ring ring, bool counter
   return Positions(writer, ring);
 }
 
-ApiResult<json> PolygonFeature(const PositionWriter& writer, const Ring& outer,
-                               const std::vector<Ring>& holes, json properties) {
+// A polygon's coordinates: the boundary, then the holes.
+ApiResult<json> PolygonRings(const PositionWriter& writer, const Ring& outer,
+                             const std::vector<Ring>& holes) {
   json rings = json::array();
   ApiResult<json> boundary = LinearRing(writer, outer, true);
   if (!boundary.ok()) return boundary;
@@ -504,9 +505,26 @@ ApiResult<json> PolygonFeature(const PositionWriter& writer, const Ring& outer,
     if (!ring.ok()) return ring;
     rings.push_back(std::move(*ring));
   }
+  return rings;
+}
+
+ApiResult<json> PolygonFeature(const PositionWriter& writer, const Ring& outer,
+                               const std::vector<Ring>& holes, json properties) {
+  ApiResult<json> rings = PolygonRings(writer, outer, holes);
+  if (!rings.ok()) return rings;
   return json{{"type", "Feature"},
-              {"geometry", {{"type", "Polygon"}, {"coordinates", std::move(rings)}}},
+              {"geometry", {{"type", "Polygon"}, {"coordinates", std::move(*rings)}}},
               {"properties", std::move(properties)}};
+}
+
+// What a collection's coordinates are (RFC 7946 dropped `crs`).
+void SetCrsNote(const PositionWriter& writer, std::string_view projection, json* collection) {
+  if (writer.projected()) {
+    (*collection)["projection"] = std::string(projection);
+    (*collection)["crs_note"] = "WGS 84 longitude/latitude (RFC 7946)";
+  } else {
+    (*collection)["crs_note"] = "local metric frame of the field: x east, y north, metres";
+  }
 }
 
 std::vector<Vec2> SegmentPoints(const Segment& segment) {
@@ -597,12 +615,29 @@ ApiResult<json> MissionToGeoJsonImpl(const json& document, std::string_view proj
   json out = {{"type", "FeatureCollection"},
               {"field_name", mission->field_name},
               {"features", std::move(features)}};
-  if (writer->projected()) {
-    out["projection"] = std::string(projection);
-    out["crs_note"] = "WGS 84 longitude/latitude (RFC 7946)";
-  } else {
-    out["crs_note"] = "local metric frame of the field: x east, y north, metres";
+  SetCrsNote(*writer, projection, &out);
+  return out;
+}
+
+ApiResult<json> AreasToGeoJsonImpl(const std::vector<GeoJsonArea>& areas,
+                                   std::string_view projection) {
+  ApiResult<PositionWriter> writer = PositionWriter::Create(projection);
+  if (!writer.ok()) return writer.error();
+  json features = json::array();
+  for (const GeoJsonArea& area : areas) {
+    json polygons = json::array();
+    for (const Polygon& polygon : area.polygons) {
+      ApiResult<json> rings = PolygonRings(*writer, polygon.outer, polygon.holes);
+      if (!rings.ok()) return rings;
+      polygons.push_back(std::move(*rings));
+    }
+    features.push_back(
+        {{"type", "Feature"},
+         {"geometry", {{"type", "MultiPolygon"}, {"coordinates", std::move(polygons)}}},
+         {"properties", area.properties}});
   }
+  json out = {{"type", "FeatureCollection"}, {"features", std::move(features)}};
+  SetCrsNote(*writer, projection, &out);
   return out;
 }
 
@@ -683,6 +718,10 @@ std::vector<GeoWarning> FieldGeoJsonWarnings(const json& feature) {
 ApiResult<json> MissionToGeoJson(const json& mission_document, std::string_view projection) {
   return GuardExceptions("internal error",
                          [&] { return MissionToGeoJsonImpl(mission_document, projection); });
+}
+
+ApiResult<json> AreasToGeoJson(const std::vector<GeoJsonArea>& areas, std::string_view projection) {
+  return GuardExceptions("internal error", [&] { return AreasToGeoJsonImpl(areas, projection); });
 }
 
 std::string MissionPathCsv(const json& mission_document, std::string_view projection) {

@@ -226,6 +226,19 @@ std::optional<std::string> Negotiate(const HttpRequest& request,
   return std::nullopt;
 }
 
+std::optional<storage::MissionRecord> ReadMission(const ServiceContext& context,
+                                                  const RoutedRequest& request,
+                                                  HttpResponse* problem) {
+  std::optional<int64_t> id = PathId(request, problem);
+  if (!id) return std::nullopt;
+  StatusOr<storage::MissionRecord> record = context.store().GetMission(*id);
+  if (!record.ok()) {
+    *problem = StoreProblem(record.status(), request);
+    return std::nullopt;
+  }
+  return std::move(record).value();
+}
+
 StatusOr<std::string> MissionProjection(const ServiceContext& context, int64_t mission_id) {
   StatusOr<storage::MissionRecord> mission = context.store().GetMission(mission_id);
   if (!mission.ok()) return mission.status();

@@ -161,20 +161,6 @@ HttpResponse ListMissions(const ServiceContext& context, const RoutedRequest& re
   return JsonResponse(200, out.dump());
 }
 
-// Reads the {id} mission; on failure returns nullopt with the problem.
-std::optional<storage::MissionRecord> ReadMission(const ServiceContext& context,
-                                                  const RoutedRequest& request,
-                                                  HttpResponse* problem) {
-  std::optional<int64_t> id = PathId(request, problem);
-  if (!id) return std::nullopt;
-  StatusOr<storage::MissionRecord> record = context.store().GetMission(*id);
-  if (!record.ok()) {
-    *problem = StoreProblem(record.status(), request);
-    return std::nullopt;
-  }
-  return std::move(record).value();
-}
-
 // The representations of a mission, the stored JSON first (the default).
 const std::vector<std::string>& MissionMedia() {
   static const std::vector<std::string> media = {kJson, kGeoJson, kCsv};
@@ -414,6 +400,10 @@ HttpResponse GetReport(const ServiceContext& context, const RoutedRequest& reque
                 {"contiguous", summary->contiguous_seq},
                 {"missing", summary->missing}}},
               {"metrics", RunMetricsToJson(MetricsFromTrack(*mission, track))}};
+  std::optional<json> as_seeded =
+      AsSeededReport(context, request, *record, *mission, *rows, &problem);
+  if (!as_seeded) return problem;
+  out["as_seeded"] = std::move(*as_seeded);
   return JsonResponse(200, out.dump());
 }
 

@@ -74,6 +74,16 @@ struct ServiceContext {
 void AddFieldRoutes(const ServiceContext& context, std::vector<Route>* routes);
 void AddMissionRoutes(const ServiceContext& context, std::vector<Route>* routes);
 void AddTokenRoutes(const ServiceContext& context, std::vector<Route>* routes);
+// GET /v1/missions/{id}/as-seeded: the as-seeded map as GeoJSON (api/src/as_seeded.cc).
+void AddAsSeededRoutes(const ServiceContext& context, std::vector<Route>* routes);
+// The report's "as_seeded" member for the mission's telemetry rows: null without rows; nullopt
+// with *problem when the mission's field cannot be read.
+std::optional<nlohmann::json> AsSeededReport(const ServiceContext& context,
+                                             const RoutedRequest& request,
+                                             const storage::MissionRecord& record,
+                                             const Mission& mission,
+                                             const std::vector<storage::TelemetryRow>& rows,
+                                             HttpResponse* problem);
 // Robots, dispatch, cancel and the mission event stream (over ServiceOptions::fleet).
 void AddFleetRoutes(const ServiceContext& context, std::vector<Route>* routes);
 
@@ -177,6 +187,10 @@ void SetETag(HttpResponse* response, const std::string& etag);
 // Accept is absent or */*); nullopt when none is acceptable (406).
 std::optional<std::string> Negotiate(const HttpRequest& request,
                                      const std::vector<std::string>& offered);
+// Reads the {id} mission; on failure returns nullopt with the problem (404 for an unknown one).
+std::optional<storage::MissionRecord> ReadMission(const ServiceContext& context,
+                                                  const RoutedRequest& request,
+                                                  HttpResponse* problem);
 // The projection of the field mission `mission_id` was planned on: "" when the field was posted
 // natively (local metres only). Errors: the store's (kNotFound for an unknown mission).
 StatusOr<std::string> MissionProjection(const ServiceContext& context, int64_t mission_id);

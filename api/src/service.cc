@@ -305,6 +305,7 @@ class ServiceImpl : public Service {
                        [this](const RoutedRequest&) { return JsonResponse(200, openapi_); }});
     AddFieldRoutes(context_, &routes_);
     AddMissionRoutes(context_, &routes_);
+    AddAsSeededRoutes(context_, &routes_);
     AddTokenRoutes(context_, &routes_);
     AddFleetRoutes(context_, &routes_);
     AddProblemRoutes(&routes_);

@@ -88,6 +88,18 @@ std::vector<GeoWarning> FieldGeoJsonWarnings(const nlohmann::json& feature);
 ApiResult<nlohmann::json> MissionToGeoJson(const nlohmann::json& mission_document,
                                            std::string_view projection);
 
+// An area of a map as a GeoJSON Feature: a MultiPolygon geometry and `properties`.
+struct GeoJsonArea {
+  MultiPolygon polygons;  // local metres
+  nlohmann::json properties;
+};
+
+// Areas as a GeoJSON FeatureCollection, one Feature each, in order; positions, "projection"
+// and "crs_note" as MissionToGeoJson() writes them. Errors: kInvalidArgument with pointer ""
+// for a projection that does not parse or a point that does not project.
+ApiResult<nlohmann::json> AreasToGeoJson(const std::vector<GeoJsonArea>& areas,
+                                         std::string_view projection);
+
 // The sampled path of a mission document as CSV: header `i,x_m,y_m,speed_mps,segment_type`,
 // plus `,lon,lat` when `projection` is not "", then one row per sample of the path that
 // MissionFromJson rebuilds (the document's `path`): x and y in metres to 0.1 mm, speed to

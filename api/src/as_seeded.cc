@@ -1,0 +1,184 @@
+// The as-seeded map of a mission's stored telemetry (engine/as_seeded.h): the report's
+// "as_seeded" member and GET /v1/missions/{id}/as-seeded, the as-applied export as GeoJSON.
+#include "engine/as_seeded.h"
+
+#include <climits>
+#include <cmath>
+
+#include "api/codec.h"
+#include "api/geojson.h"
+#include "routes.h"
+
+namespace furrow::api {
+namespace {
+
+using nlohmann::json;
+
+constexpr char kGeoJson[] = "application/geo+json";
+constexpr double kM2PerHa = 1e4;
+
+// The tool's state at each stored pose: down on the segments the robot was tracking that work
+// the ground (a row naming no segment of the mission has it up).
+std::vector<SeedingPose> TrackedSeedingPoses(const Mission& mission,
+                                             const std::vector<storage::TelemetryRow>& rows) {
+  std::vector<SeedingPose> poses;
+  poses.reserve(rows.size());
+  const int segments = static_cast<int>(mission.segments.size());
+  for (const storage::TelemetryRow& row : rows) {
+    const bool known = row.segment >= 0 && row.segment < segments;
+    poses.push_back({Pose2D{row.x_m, row.y_m, row.heading_rad},
+                     known && IsToolDown(mission.segments[row.segment].type)});
+  }
+  return poses;
+}
+
+struct MissionMap {
+  AsSeededMap map;
+  double tool_width_m = 0;
+  std::string projection;
+};
+
+// The map of the rows on the mission's field: the tool is the mission's working width, the
+// grid runs along its swaths, and the intended area is what its path covers.
+std::optional<MissionMap> BuildMap(const ServiceContext& context, const RoutedRequest& request,
+                                   const storage::MissionRecord& record, const Mission& mission,
+                                   const std::vector<storage::TelemetryRow>& rows,
+                                   HttpResponse* problem) {
+  StatusOr<storage::FieldRecord> stored = context.store().GetField(record.field_id);
+  if (!stored.ok()) {
+    *problem = StoreProblem(stored.status(), request);
+    return std::nullopt;
+  }
+  ApiResult<Field> field = FieldFromJson(json::parse(stored->field_json));
+  StatusOr<ValidField> valid =
+      field.ok() ? ValidateField(*field) : StatusOr<ValidField>(Status::Internal(""));
+  if (!valid.ok()) {
+    *problem = ProblemResponse(500, "stored field is invalid", request.http.target);
+    return std::nullopt;
+  }
+  AsSeededParams params;
+  params.tool_width_m = mission.params.swath_width_m;
+  params.grid_angle_rad = mission.params.sweep_angle_deg.value_or(0) * M_PI / 180;
+  StatusOr<AsSeededMap> map = MapAsSeeded(TrackedSeedingPoses(mission, rows), valid->free_space,
+                                          params, PlannedSeedingPoses(mission));
+  if (!map.ok()) {
+    *problem = ProblemResponse(500, map.status().message(), request.http.target);
+    return std::nullopt;
+  }
+  return MissionMap{std::move(map).value(), params.tool_width_m, stored->projection};
+}
+
+double Rounded(double value, double scale) {
+  return std::round(value * scale) / scale;
+}
+
+// An area in m2 (to 0.01), ha (to 1e-4) and percent of the field's free area (to 0.01).
+json AreaJson(double area_m2, double free_area_m2) {
+  const double percent = free_area_m2 > 0 ? 100 * area_m2 / free_area_m2 : 0;
+  return {{"m2", Rounded(area_m2, 100)},
+          {"ha", Rounded(area_m2 / kM2PerHa, 1e4)},
+          {"percent_of_field", Rounded(percent, 100)}};
+}
+
+json SkipJson(const std::optional<Skip>& skip, std::string_view projection) {
+  if (!skip) return json();
+  json out = {{"width_m", Rounded(skip->width_m, 1e4)},
+              {"x_m", Rounded(skip->place.x(), 1e4)},
+              {"y_m", Rounded(skip->place.y(), 1e4)}};
+  if (auto lon_lat = RoundedLonLat(projection, skip->place.x(), skip->place.y())) {
+    out["lon"] = lon_lat->first;
+    out["lat"] = lon_lat->second;
+  }
+  return out;
+}
+
+json SummaryJson(const MissionMap& m) {
+  const AsSeededMap& map = m.map;
+  return {{"tool_width_m", m.tool_width_m},
+          {"resolution_m", map.resolution_m},
+          {"field_free_area_m2", Rounded(map.free_area_m2, 100)},
+          {"intended_m2", Rounded(map.intended_area_m2, 100)},
+          {"seeded", AreaJson(map.seeded_m2, map.free_area_m2)},
+          {"missed", AreaJson(map.missed_m2, map.free_area_m2)},
+          {"seeded_twice", AreaJson(map.seeded_twice_m2, map.free_area_m2)},
+          {"largest_skip", SkipJson(map.largest_skip, m.projection)}};
+}
+
+HttpResponse GetAsSeeded(const ServiceContext& context, const RoutedRequest& request) {
+  if (!Negotiate(request.http, {kGeoJson})) {
+    return ProblemResponse(406, "the as-seeded map is served as application/geo+json",
+                           request.http.target);
+  }
+  const auto frame = request.query.find("frame");
+  const bool local = frame != request.query.end() && frame->second == "local";
+  if (frame != request.query.end() && !local && frame->second != "lonlat") {
+    return ProblemResponse(400, "frame must be lonlat (the default) or local", request.http.target);
+  }
+  HttpResponse problem;
+  std::optional<storage::MissionRecord> record = ReadMission(context, request, &problem);
+  if (!record) return problem;
+  ApiResult<Mission> mission = MissionFromJson(json::parse(record->document));
+  if (!mission.ok()) return ProblemResponse(500, "stored mission is invalid", request.http.target);
+  storage::TelemetryQuery all;
+  all.limit = INT_MAX;
+  StatusOr<std::vector<storage::TelemetryRow>> rows =
+      context.store().ReadTelemetry(record->id, all);
+  if (!rows.ok()) return StoreProblem(rows.status(), request);
+  if (rows->empty()) {
+    return ProblemResponse(409,
+                           "mission " + std::to_string(record->id) +
+                               " has no telemetry: nothing has been seeded to map yet (dispatch "
+                               "it to a robot first)",
+                           request.http.target);
+  }
+  std::optional<MissionMap> map = BuildMap(context, request, *record, *mission, *rows, &problem);
+  if (!map) return problem;
+  const json summary = SummaryJson(*map);
+  const AsSeededMap& m = map->map;
+  const std::pair<const char*, const MultiPolygon*> layers[] = {
+      {"seeded", &m.seeded}, {"missed", &m.missed}, {"seeded_twice", &m.seeded_twice}};
+  std::vector<GeoJsonArea> areas;
+  for (const auto& [layer, polygons] : layers) {
+    json properties = summary[layer];
+    properties["layer"] = layer;
+    areas.push_back({*polygons, std::move(properties)});
+  }
+  ApiResult<json> collection = AreasToGeoJson(areas, local ? "" : map->projection);
+  if (!collection.ok()) {
+    return ProblemResponse(500, collection.error().detail, request.http.target);
+  }
+  (*collection)["mission_id"] = record->id;
+  (*collection)["as_seeded"] = summary;
+  return JsonResponse(200, collection->dump(), kGeoJson);
+}
+
+}  // namespace
+
+std::optional<json> AsSeededReport(const ServiceContext& context, const RoutedRequest& request,
+                                   const storage::MissionRecord& record, const Mission& mission,
+                                   const std::vector<storage::TelemetryRow>& rows,
+                                   HttpResponse* problem) {
+  if (rows.empty()) return json();
+  std::optional<MissionMap> map = BuildMap(context, request, record, mission, rows, problem);
+  if (!map) return std::nullopt;
+  return SummaryJson(*map);
+}
+
+void AddAsSeededRoutes(const ServiceContext& context, std::vector<Route>* routes) {
+  routes->push_back(
+      {"GET",
+       "/v1/missions/{id}/as-seeded",
+       storage::Role::kViewer,
+       "The as-seeded (as-applied) map from the stored telemetry: the seeded, missed and "
+       "seeded-twice areas as GeoJSON MultiPolygons, [lon, lat] for a field posted as GeoJSON "
+       "(frame=local: the field's local metres, as the dashboard draws them)",
+       {200, 400, 401, 403, 404, 406, 409, 429, 503},
+       "",
+       "",
+       {"frame"},
+       [context](const RoutedRequest& r) { return GetAsSeeded(context, r); },
+       AlwaysHeavy,
+       {{kGeoJson, "AsSeededFeatureCollection", ""}}});
+}
+
+}  // namespace furrow::api
