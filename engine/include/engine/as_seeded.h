@@ -34,7 +34,7 @@
 // Errors: kInvalidArgument for a tool width, resolution, maximum step or cell budget that is
 // not a positive finite number, a non-finite grid angle, or an empty free area.
 // Cost: linear in the poses and in the grid's cells (one byte per cell, three while skips are
-// measured): 1 M poses of a 3 m drill on a 7 ha field take about a second.
+// measured): 1 M poses of a 3 m drill on a 7.5 ha field take about 1.5 s of CPU.
 #pragma once
 
 #include <optional>
