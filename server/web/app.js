@@ -782,6 +782,75 @@ function plannedLegend() {
 }
 
 // ---------------------------------------------------------------------------------------------
+// The as-seeded layer (GET /v1/missions/{id}/as-seeded): the ground seeded, missed and seeded
+// twice, drawn over the mission map in the field's local metres.
+
+const AS_SEEDED_LAYERS = [
+  {layer: 'seeded', label: 'seeded'},
+  {layer: 'missed', label: 'missed (skips)'},
+  {layer: 'seeded_twice', label: 'seeded twice'},
+];
+
+function asSeededArea(area) {
+  return `${num(area.ha, 2)} ha, ${num(area.percent_of_field, 1)} % of the field`;
+}
+
+function multiPolygonD(coordinates) {
+  return coordinates.map((polygon) => polygon.map(ringD).join('')).join('');
+}
+
+function drawAsSeeded(layer, collection) {
+  layer.replaceChildren(...collection.features.map((f) => s('path', {
+    class: `as-seeded-area as-seeded-${f.properties.layer}`,
+    'data-testid': 'as-seeded-area',
+    'data-layer': f.properties.layer,
+    'fill-rule': 'evenodd',
+    d: multiPolygonD(f.geometry.coordinates)
+  })));
+}
+
+function asSeededFigures(summary) {
+  const skip = summary.largest_skip;
+  return h(
+      'ul', {class: 'as-seeded-figures', 'data-testid': 'as-seeded-figures'},
+      AS_SEEDED_LAYERS.map(
+          ({layer, label}) =>
+              h('li', {'data-layer': layer, 'data-ha': summary[layer].ha,
+                       'data-percent': summary[layer].percent_of_field},
+                h('span', {class: `swatch as-seeded-${layer}`, 'aria-hidden': 'true'}),
+                `${label}: ${asSeededArea(summary[layer])}`)),
+      skip ? h('li', {'data-testid': 'as-seeded-skip', 'data-width-m': skip.width_m},
+               `widest skip ${num(skip.width_m * 100, 0)} cm at x ${num(skip.x_m, 1)} m, ` +
+                   `y ${num(skip.y_m, 1)} m`) :
+             h('li', {'data-testid': 'as-seeded-skip'}, 'no skips'));
+}
+
+// The "As seeded" toggle over `layer` (a group of the map): the map is fetched each time the
+// layer is shown, so that it follows a running mission.
+function asSeededToggle(ctx, id, layer) {
+  const figures = h('div', {class: 'small', 'aria-live': 'polite'});
+  layer.setAttribute('visibility', 'hidden');
+  const show = async (input) => {
+    layer.setAttribute('visibility', input.checked ? 'visible' : 'hidden');
+    if (!input.checked) return;
+    figures.replaceChildren(h('p', {class: 'muted'}, 'Computing the as-seeded map…'));
+    try {
+      const collection = await api(`/v1/missions/${id}/as-seeded?frame=local`,
+                                   {accept: 'application/geo+json', signal: ctx.signal});
+      if (!ctx.alive || !input.checked) return;
+      drawAsSeeded(layer, collection);
+      figures.replaceChildren(asSeededFigures(collection.as_seeded));
+    } catch (error) {
+      if (isQuiet(error) || !ctx.alive) return;
+      figures.replaceChildren(errorBox(error));
+    }
+  };
+  const input = h('input', {type: 'checkbox', 'data-testid': 'as-seeded-toggle',
+                            onchange: (e) => show(e.target)});
+  return h('div', {class: 'as-seeded-control'}, h('label', {}, input, ' As seeded'), figures);
+}
+
+// ---------------------------------------------------------------------------------------------
 // Charts (uPlot)
 
 function chartBox(testid, title) {
@@ -1084,6 +1153,8 @@ async function missionView(root, ctx, parts) {
       d: [cell.polygon.outer, ...(cell.polygon.holes || [])].map(ringD).join('')
     }));
   }
+  const asSeededLayer = s('g', {'data-testid': 'as-seeded-layer'});
+  base.append(asSeededLayer);
   drawPlanned(base, mission.segments);
   const tracked = new TrackedPath(base);
   const marker = new RobotMarker(base, Math.max(0.25, size / 45));
@@ -1114,7 +1185,7 @@ async function missionView(root, ctx, parts) {
           h('span', {'data-testid': 'mission-robot'}, mission.robot_id || '—'), ' ', liveNote)),
       h('div', {class: 'mission-grid'},
         h('section', {class: 'panel map-panel'}, h('h2', {}, 'Map'), map.toolbar, map.svg,
-          map.readout,
+          map.readout, asSeededToggle(ctx, id, asSeededLayer),
           mapLegend(
               [
                 ...plannedLegend(),

@@ -359,6 +359,33 @@ test('the mission view draws both paths, the charts and the report\'s numbers', 
   await page.close();
 });
 
+test('the as-seeded layer draws seeded, missed and seeded twice with the report\'s figures', async () => {
+  const page = await newPage();
+  await page.goto(`${state.base}/#/missions/${state.done}`);
+  const map = page.locator('[data-testid=mission-map]');
+  await map.locator('[data-testid=tracked-path]').first().waitFor();
+  assert.equal(await map.locator('[data-testid=as-seeded-area]').count(), 0, 'no layer before the toggle');
+  await page.locator('[data-testid=as-seeded-toggle]').check();
+  const figures = page.locator('[data-testid=as-seeded-figures]');
+  await figures.waitFor({ timeout: 30000 });
+  const layer = map.locator('[data-testid=as-seeded-layer]');
+  assert.equal(await layer.getAttribute('visibility'), 'visible');
+  const expected = state.report.as_seeded;
+  for (const name of ['seeded', 'missed', 'seeded_twice']) {
+    assert.equal(await layer.locator(`[data-testid=as-seeded-area][data-layer=${name}]`).count(), 1, `${name} drawn`);
+    const item = figures.locator(`li[data-layer=${name}]`);
+    assert.equal(Number(await item.getAttribute('data-ha')), expected[name].ha, `${name} ha`);
+    assert.equal(Number(await item.getAttribute('data-percent')), expected[name].percent_of_field, `${name} %`);
+  }
+  const seeded = await layer.locator('[data-layer=seeded]').getAttribute('d');
+  assert.ok(seeded && seeded.length > 10, `seeded area has a path: ${seeded?.slice(0, 80)}`);
+  await shoot(page, 'mission-as-seeded');
+  await page.locator('[data-testid=as-seeded-toggle]').uncheck();
+  assert.equal(await layer.getAttribute('visibility'), 'hidden');
+  assertNoErrors(page);
+  await page.close();
+});
+
 test('a running mission updates on screen without a reload', async () => {
   await api('POST', `/v1/missions/${state.live}/dispatch`, { robot_id: 'r2' });
   await waitFor('the live mission running', async () => (await missionStatus(state.live)) === 'running', 30000, 50);
