@@ -385,20 +385,6 @@ HttpResponse ListMissions(const ServiceContext& context, const RoutedRequest& re
   return JsonResponse(200, out.dump());
 }
 
-// Reads the {id} mission; on failure returns nullopt with the problem.
-std::optional<storage::MissionRecord> ReadMission(const ServiceContext& context,
-                                                  const RoutedRequest& request,
-                                                  HttpResponse* problem) {
-  std::optional<int64_t> id = PathId(request, problem);
-  if (!id) return std::nullopt;
-  StatusOr<storage::MissionRecord> record = context.store().GetMission(*id);
-  if (!record.ok()) {
-    *problem = StoreProblem(record.status(), request);
-    return std::nullopt;
-  }
-  return std::move(record).value();
-}
-
 // The representations of a mission, the stored JSON first (the default).
 const std::vector<std::string>& MissionMedia() {
   static const std::vector<std::string> media = {kJson, kGeoJson, kCsv};

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "api/codec.h"
+#include "routes.h"
 #include "engine/metrics.h"
 
 namespace furrow::api {
@@ -50,6 +51,9 @@ StatusOr<RunReport> ComputeRunReport(storage::Store& store, const storage::Missi
                 {"contiguous", summary.contiguous_seq},
                 {"missing", summary.missing}}},
               {"metrics", RunMetricsToJson(MetricsFromTrack(*planned, track))}};
+  StatusOr<json> as_seeded = AsSeededSummary(store, mission, *planned, rows);
+  if (!as_seeded.ok()) return as_seeded.status();
+  out["as_seeded"] = std::move(*as_seeded);
   return RunReport{out.dump(), static_cast<int64_t>(rows.size())};
 }
 

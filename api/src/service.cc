@@ -306,6 +306,7 @@ class ServiceImpl : public Service {
     AddFieldRoutes(context_, &routes_);
     AddMissionRoutes(context_, &routes_);
     AddRunRoutes(context_, &routes_);
+    AddAsSeededRoutes(context_, &routes_);
     AddTokenRoutes(context_, &routes_);
     AddFleetRoutes(context_, &routes_);
     AddProblemRoutes(&routes_);

@@ -11,6 +11,7 @@
 #include "api/plan_params.h"
 #include "engine/planner.h"
 #include "server/api_fixture.h"
+#include "server/run_support.h"
 #include "storage/store.h"
 #include "support/dds_domain.h"
 #include "support/timeout_scale.h"
@@ -47,7 +48,8 @@ class MissionStreamingApiTest : public ApiTest {
   // then those of `document`.
   static std::string EnvelopeThen(const json& read, const json& document) {
     json envelope = json::object();
-    for (const char* key : {"id", "field_id", "status", "robot_id", "created_at", "updated_at"}) {
+    for (const char* key : {"id", "name", "field_id", "status", "robot_id", "current_run_id",
+                             "created_at", "updated_at"}) {
       envelope[key] = read[key];
     }
     std::string body = envelope.dump();
@@ -212,8 +214,7 @@ TEST_F(MissionStreamingApiTest, TelemetryCsvIsChunked) {
     rows.push_back({mission, seq, 0.1 * seq, 0.01 * seq, 1, 0, 0.5, 0.001, 0, 0, 0.05 * seq});
   }
   std::unique_ptr<storage::Store> store = OpenStore();
-  store->telemetry_writer().Enqueue(rows);
-  ASSERT_TRUE(store->telemetry_writer().Flush().ok());
+  testing::StoreEndedRun(*store, mission, rows);
   ClientResponse csv =
       Call("GET", Target(mission) + "/telemetry?limit=5000", viewer_, "", {{"Accept", "text/csv"}});
   ASSERT_EQ(csv.status, 200);
