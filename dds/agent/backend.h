@@ -27,9 +27,10 @@ struct PoseReading {
 class RobotBackend {
  public:
   virtual ~RobotBackend() = default;
-  // A mission is about to start: the simulator puts its robot at rest on the path's start (so a
-  // run equals `furrow simulate` with the same seed); a real base stays where it is.
-  virtual Status BeginMission(const Mission& mission) = 0;
+  // A mission is about to start at arc length start_s_m of its path (0, or where a resumed run
+  // goes on): the simulator puts its robot at rest on that point (so a run from the start equals
+  // `furrow simulate` with the same seed); a real base stays where it is.
+  virtual Status BeginMission(const Mission& mission, double start_s_m) = 0;
   virtual void SendVelocity(const VelocityCommand& command) = 0;
   // Stands still with no mission: zero velocity, and the simulator's actuators at rest rather
   // than its inner loops chasing sensor noise around zero (they restart bumplessly on the next

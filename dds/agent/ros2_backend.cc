@@ -70,7 +70,7 @@ class Ros2Backend : public RobotBackend, public fdds::DataReaderListener {
     return Status::Ok();
   }
 
-  Status BeginMission(const Mission&) override { return Status::Ok(); }
+  Status BeginMission(const Mission&, double) override { return Status::Ok(); }
 
   void SendVelocity(const VelocityCommand& command) override {
     geometry_msgs::msg::Twist twist;

@@ -27,12 +27,12 @@ Status SimBackend::Reset(const PlantParams& params, const Pose2D& start) {
   return Status::Ok();
 }
 
-Status SimBackend::BeginMission(const Mission& mission) {
-  if (mission.path.empty()) return Status::InvalidArgument("mission has no sampled path");
-  const PathSample& first = mission.path.front();
+Status SimBackend::BeginMission(const Mission& mission, double start_s_m) {
+  if (mission.path.size() < 2) return Status::InvalidArgument("mission has no sampled path");
+  const PathPoint start = PathCursor(mission.path).At(start_s_m, 0);
   PlantParams params = config_.plant;
   params.wheelbase_m = mission.params.robot.wheelbase_m;
-  return Reset(params, Pose2D{first.position.x(), first.position.y(), first.heading_rad});
+  return Reset(params, Pose2D{start.position.x(), start.position.y(), start.heading_rad});
 }
 
 void SimBackend::SendVelocity(const VelocityCommand& command) {

@@ -2,12 +2,12 @@
 // velocity-loop models `furrow simulate` uses, from one SimulationConfig.
 //
 // Contract: Create() fails with kInvalidArgument on a bad plant, period or sub-step count. The
-// robot starts at rest at the origin. BeginMission() puts it at rest on the mission's first
-// sample with the mission robot's wheelbase, restarts the sensor noise from config.seed and
-// the inner loops from scratch, so that a mission driven without pauses reproduces
-// furrow::Simulate(mission, ConfigForRobot(config, robot)) sample for sample. SendVelocity()
-// runs the inner loops (or the kinematic inverse for LoopKind::kIdeal) on the current
-// measurement; Advance() steps the plant by config.period_s and takes the next measurement.
+// robot starts at rest at the origin. BeginMission() puts it at rest on the mission's path at
+// the start arc length (clamped to the path) with the mission robot's wheelbase, restarts the
+// sensor noise from config.seed and the inner loops from scratch, so that a mission driven without
+// pauses reproduces furrow::Simulate(mission, ConfigForRobot(config, robot)) sample for sample.
+// SendVelocity() runs the inner loops (or the kinematic inverse for LoopKind::kIdeal) on the
+// current measurement; Advance() steps the plant by config.period_s and takes the next measurement.
 #pragma once
 
 #include <memory>
@@ -23,7 +23,7 @@ class SimBackend : public RobotBackend {
  public:
   static StatusOr<std::unique_ptr<SimBackend>> Create(const SimulationConfig& config);
 
-  Status BeginMission(const Mission& mission) override;
+  Status BeginMission(const Mission& mission, double start_s_m) override;
   void SendVelocity(const VelocityCommand& command) override;
   void Stop() override;
   void Advance() override;

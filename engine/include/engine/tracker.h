@@ -20,6 +20,9 @@
 //    of the path's end, kLateralErrorAbort when |true lateral error| > max_lateral_error_m,
 //    kTimeout when time_s > timeout_s() = max(min_timeout_s, timeout_factor x PathDuration).
 // After a finishing Update() further calls are not meaningful.
+// StartAt(s_m), called before the first Update(), starts the reference at arc length s_m
+// instead of the path's start (a run resumed part-way); kInvalidArgument unless
+// 0 <= s_m < length_m() - end_tolerance_m (a start at the end leaves nothing to drive).
 #pragma once
 
 #include <memory>
@@ -58,6 +61,7 @@ class MissionTracker {
   MissionTracker(const MissionTracker&) = delete;
   MissionTracker& operator=(const MissionTracker&) = delete;
 
+  Status StartAt(double s_m);
   TrackStep Update(const Measurement& measured, const Pose2D& true_pose, double time_s);
 
   const Mission& mission() const { return mission_; }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <utility>
 
 #include "control/path_stops.h"
@@ -38,6 +39,16 @@ MissionTracker::MissionTracker(Mission mission, const SimulationConfig& config)
       timeout_s_(std::max(config.progress.min_timeout_s,
                           config.progress.timeout_factor * PathDuration(mission_.path))),
       controller_(MakePathController(config)) {}
+
+Status MissionTracker::StartAt(double s_m) {
+  if (!(s_m >= 0 && s_m < cursor_.length_m() - config_.progress.end_tolerance_m)) {
+    return Status::InvalidArgument("start position " + std::to_string(s_m) +
+                                   " m is not on the path before its end (" +
+                                   std::to_string(cursor_.length_m()) + " m)");
+  }
+  ref_index_ = cursor_.At(s_m, 0).index;
+  return Status::Ok();
+}
 
 TrackStep MissionTracker::Update(const Measurement& measured, const Pose2D& true_pose,
                                  double time_s) {

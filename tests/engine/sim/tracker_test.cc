@@ -27,9 +27,10 @@ std::unique_ptr<MissionTracker> MakeTracker(const Mission& mission,
 }
 
 // Closes the loop around the tracker with an exact unicycle (perfect sensors and actuators),
-// from the path's start, and returns every step until it finishes (or max_steps).
-std::vector<TrackStep> RunClosedLoop(MissionTracker* tracker, int max_steps) {
-  const PathSample& first = tracker->mission().path.front();
+// from the path's point at `start_s_m`, and returns every step until it finishes (or
+// max_steps).
+std::vector<TrackStep> RunClosedLoop(MissionTracker* tracker, int max_steps, double start_s_m = 0) {
+  const PathPoint first = PathCursor(tracker->mission().path).At(start_s_m, 0);
   Pose2D pose{first.position.x(), first.position.y(), first.heading_rad};
   VelocityCommand command;
   std::vector<TrackStep> steps;
@@ -67,6 +68,31 @@ TEST(MissionTrackerTest, FinishesWithReachedEndAtThePathsEnd) {
   EXPECT_EQ(steps.back().command.speed_mps, 0);  // nothing more to drive
   EXPECT_EQ(steps.back().command.angular_speed_radps, 0);
   for (size_t i = 0; i + 1 < steps.size(); ++i) ASSERT_FALSE(steps[i].finished) << i;
+}
+
+TEST(MissionTrackerTest, StartsAtAnArcLengthPartWay) {
+  const Mission mission = Polyline({Vec2(0, 0), Vec2(40, 0)});
+  std::unique_ptr<MissionTracker> tracker = MakeTracker(mission);
+  ASSERT_NE(tracker, nullptr);
+  ASSERT_TRUE(tracker->StartAt(30).ok());
+  const std::vector<TrackStep> steps = RunClosedLoop(tracker.get(), 100000, 30);
+  ASSERT_TRUE(steps.back().finished);
+  EXPECT_EQ(steps.back().outcome, RunOutcome::kReachedEnd);
+  // The reference starts where the robot stands, not at the path's start.
+  EXPECT_NEAR(steps.front().reference.s_m, 30, 0.1);
+  EXPECT_NEAR(steps.front().lateral_error_m, 0, 1e-6);
+  for (const TrackStep& step : steps) ASSERT_GE(step.reference.s_m, 29.9);
+}
+
+TEST(MissionTrackerTest, StartAtRejectsPositionsOffThePath) {
+  const Mission mission = Polyline({Vec2(0, 0), Vec2(10, 0)});
+  std::unique_ptr<MissionTracker> tracker = MakeTracker(mission);
+  ASSERT_NE(tracker, nullptr);
+  for (double s_m : {-0.5, 10.0, 12.0, std::nan("")}) {
+    const Status status = tracker->StartAt(s_m);
+    EXPECT_EQ(status.code(), StatusCode::kInvalidArgument) << s_m;
+  }
+  EXPECT_TRUE(tracker->StartAt(0).ok());
 }
 
 TEST(MissionTrackerTest, ProgressIsMonotoneOnAStraightPath) {
