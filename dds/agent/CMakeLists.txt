@@ -9,11 +9,11 @@ furrow_generate_idl(furrow_ros2_msgs ROS2 IDL_FILES ${PROJECT_SOURCE_DIR}/dds/id
 
 # Everything but main(), for the tests: the control loop, the backends.
 # The tracking is the engine's MissionTracker (engine/tracker.h), the one Simulate() runs.
-add_library(furrow_agent_core STATIC agent.cc ros2_backend.cc sim_backend.cc)
+add_library(furrow_agent_core STATIC agent.cc progress_file.cc ros2_backend.cc sim_backend.cc)
 target_include_directories(furrow_agent_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(furrow_agent_core
   PUBLIC furrow_engine furrow_dds
-  PRIVATE furrow_ros2_msgs furrow_fleet_types Threads::Threads)
+  PRIVATE furrow_ros2_msgs furrow_fleet_types nlohmann_json::nlohmann_json Threads::Threads)
 
 add_executable(furrow-agent main.cc)
 target_link_libraries(furrow-agent PRIVATE furrow_agent_core furrow_dds CLI11::CLI11

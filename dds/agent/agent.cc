@@ -33,6 +33,73 @@ Agent::Agent(AgentConfig config, RobotBackend& backend, fleet::RobotLink* link)
     : config_(std::move(config)), backend_(backend), link_(link) {
   state_.robot_id = config_.robot_id;
   UpdatePose();
+  LoadProgress();
+}
+
+void Agent::LoadProgress() {
+  if (config_.progress_path.empty()) return;
+  StatusOr<AgentProgress> saved = ReadProgressFile(config_.progress_path);
+  if (saved.status().code() == StatusCode::kNotFound) return;
+  if (!saved.ok()) return DropProgress(saved.status().message());
+  if (saved->robot_id != config_.robot_id) {
+    return DropProgress("written by robot '" + saved->robot_id + "'");
+  }
+  saved_ = *saved;
+  state_.mission_id = saved_->mission_id;
+  state_.dispatch_id = saved_->dispatch_id;
+  state_.mode = RobotMode::kPaused;
+  state_.detail =
+      "resuming: waiting for the order of mission " + std::to_string(saved_->mission_id);
+  state_.progress = saved_->progress;
+  state_.last_seq = saved_->last_seq;
+  state_.mission_time_s = saved_->mission_time_s;
+  paused_ = saved_->paused;
+  char what[160];
+  std::snprintf(what, sizeof what, "mission %lld at %.2f m (seq %lld)%s: waiting for its order",
+                static_cast<long long>(saved_->mission_id), saved_->path_s_m,
+                static_cast<long long>(saved_->last_seq), saved_->paused ? ", paused" : "");
+  Log("progress", what);
+}
+
+void Agent::DropProgress(const std::string& why) {
+  Log("progress", "progress file " + config_.progress_path + ": " + why + "; starting clean");
+  if (Status s = RemoveProgressFile(config_.progress_path); !s.ok()) {
+    Log("error", "progress file: " + s.message());
+  }
+  if (saved_) {
+    saved_.reset();
+    // The saved mission is not taken up: say so, as a robot restarted without it.
+    state_.mode = RobotMode::kIdle;
+    state_.mission_id = 0;
+    state_.dispatch_id = 0;
+    state_.last_seq = -1;
+    state_.progress = 0;
+    state_.mission_time_s = 0;
+    state_.detail.clear();
+    paused_ = false;
+    changed_ = true;
+  }
+}
+
+void Agent::SaveProgress(double wall_now_s) {
+  if (config_.progress_path.empty() || !tracker_) return;
+  if (!progress_due_ && wall_now_s - last_progress_wall_s_ < config_.progress_period_s) return;
+  AgentProgress p;
+  p.robot_id = config_.robot_id;
+  p.mission_id = state_.mission_id;
+  p.dispatch_id = state_.dispatch_id;
+  p.path_hash = path_hash_;
+  p.path_s_m = path_s_m_;
+  p.last_seq = state_.last_seq;
+  p.steps = steps_;
+  p.mission_time_s = state_.mission_time_s;
+  p.progress = state_.progress;
+  p.paused = paused_;
+  if (Status s = WriteProgressFile(config_.progress_path, p); !s.ok()) {
+    Log("error", "progress file: " + s.message());
+  }
+  last_progress_wall_s_ = wall_now_s;
+  progress_due_ = false;
 }
 
 bool Agent::active() const {
@@ -51,13 +118,25 @@ void Agent::OnCommand(const fleet::Command& command) {
 }
 
 void Agent::Tick(double wall_now_s) {
+  if (saved_ && resume_deadline_wall_s_ < 0) {
+    resume_deadline_wall_s_ = wall_now_s + config_.resume_wait_s;
+  }
   DrainInbox(wall_now_s);
+  if (saved_ && wall_now_s >= resume_deadline_wall_s_) {
+    char why[120];
+    std::snprintf(why, sizeof why, "no order of mission %lld within %.1f s",
+                  static_cast<long long>(saved_->mission_id), config_.resume_wait_s);
+    DropProgress(why);
+  }
   if (state_.mode == RobotMode::kAccepted) {
     state_.mode = RobotMode::kRunning;
     changed_ = true;
   }
-  const VelocityCommand command = active() ? Control() : VelocityCommand{};
-  if (active()) {
+  // Waiting for a saved mission's order, the robot stands still.
+  const bool driving = active() && tracker_ != nullptr;
+  const VelocityCommand command = driving ? Control() : VelocityCommand{};
+  SaveProgress(wall_now_s);
+  if (driving) {
     backend_.SendVelocity(command);
   } else {
     backend_.Stop();
@@ -94,6 +173,10 @@ void Agent::DrainInbox(double wall_now_s) {
 
 void Agent::HandleOrder(const fleet::MissionOrder& order, double wall_now_s) {
   if (order.robot_id != config_.robot_id) return;
+  if (saved_ && ResumeFrom(order)) {
+    Publish(wall_now_s);
+    return;
+  }
   if (order.dispatch_id == state_.dispatch_id && state_.mission_id != 0) return;  // a re-send
   if (active()) {
     if (order.mission_id == state_.mission_id) {
@@ -120,24 +203,7 @@ void Agent::HandleOrder(const fleet::MissionOrder& order, double wall_now_s) {
   state_.detail.clear();
   changed_ = true;
 
-  // Any participant on an unsecured domain may publish an order: check it as furrowd checks a
-  // mission document, before its path is built.
-  Status status = order.robot.Validate();
-  if (status.ok() && !(std::isfinite(order.sample_step_m) && order.sample_step_m > 0)) {
-    status = Status::InvalidArgument("sample_step_m must be positive and finite");
-  }
-  if (status.ok()) {
-    status = ValidateSegments(order.segments, order.sample_step_m, PlanLimits().max_path_samples);
-  }
-  if (status.ok()) {
-    PlanParams params;
-    params.robot = order.robot;
-    params.sample_step_m = order.sample_step_m;
-    StatusOr<std::unique_ptr<MissionTracker>> tracker = MissionTracker::Create(
-        MissionFromSegments(order.segments, params), ConfigForRobot(config_.control, order.robot));
-    status = tracker.ok() ? backend_.BeginMission((*tracker)->mission()) : tracker.status();
-    if (status.ok()) tracker_ = std::move(*tracker);
-  }
+  const Status status = StartTracking(order, 0);
   if (!status.ok()) {
     state_.mode = RobotMode::kAborted;
     state_.detail = "invalid mission: " + status.message();
@@ -151,6 +217,66 @@ void Agent::HandleOrder(const fleet::MissionOrder& order, double wall_now_s) {
     Log("accepted", what);
   }
   Publish(wall_now_s);
+}
+
+Status Agent::StartTracking(const fleet::MissionOrder& order, double start_s_m) {
+  // Any participant on an unsecured domain may publish an order: check it as furrowd checks a
+  // mission document, before its path is built.
+  Status status = order.robot.Validate();
+  if (status.ok() && !(std::isfinite(order.sample_step_m) && order.sample_step_m > 0)) {
+    status = Status::InvalidArgument("sample_step_m must be positive and finite");
+  }
+  if (status.ok()) {
+    status = ValidateSegments(order.segments, order.sample_step_m, PlanLimits().max_path_samples);
+  }
+  if (!status.ok()) return status;
+  PlanParams params;
+  params.robot = order.robot;
+  params.sample_step_m = order.sample_step_m;
+  StatusOr<std::unique_ptr<MissionTracker>> tracker = MissionTracker::Create(
+      MissionFromSegments(order.segments, params), ConfigForRobot(config_.control, order.robot));
+  if (!tracker.ok()) return tracker.status();
+  if (start_s_m != 0) {
+    if (Status s = (*tracker)->StartAt(start_s_m); !s.ok()) return s;
+  }
+  if (Status s = backend_.BeginMission((*tracker)->mission(), start_s_m); !s.ok()) return s;
+  tracker_ = std::move(*tracker);
+  path_hash_ = OrderPathHash(order);
+  path_s_m_ = start_s_m;
+  progress_due_ = true;
+  return Status::Ok();
+}
+
+bool Agent::ResumeFrom(const fleet::MissionOrder& order) {
+  const AgentProgress saved = *saved_;
+  if (order.mission_id != saved.mission_id) {
+    DropProgress("furrowd assigns mission " + std::to_string(order.mission_id) + ", not " +
+                 std::to_string(saved.mission_id));
+    return false;
+  }
+  if (OrderPathHash(order) != saved.path_hash) {
+    DropProgress("the order of mission " + std::to_string(order.mission_id) + " has another path");
+    return false;
+  }
+  if (Status s = StartTracking(order, saved.path_s_m); !s.ok()) {
+    DropProgress(s.message());
+    return false;
+  }
+  saved_.reset();
+  steps_ = saved.steps;
+  paused_ = saved.paused;
+  state_.dispatch_id = order.dispatch_id;
+  // Running (Control() turns it to paused when it was): furrowd's run goes on. Accepted would
+  // read as a step back in the mission's lifecycle.
+  state_.mode = RobotMode::kRunning;
+  state_.detail.clear();
+  changed_ = true;
+  char what[160];
+  std::snprintf(what, sizeof what, "mission %lld (dispatch %u) at %.2f m of %.1f m, seq %lld",
+                static_cast<long long>(order.mission_id), order.dispatch_id, saved.path_s_m,
+                tracker_->length_m(), static_cast<long long>(saved.last_seq + 1));
+  Log("resumed", what);
+  return true;
 }
 
 void Agent::HandleCommand(const fleet::Command& command) {
@@ -169,6 +295,8 @@ void Agent::HandleCommand(const fleet::Command& command) {
         paused_ = false;
         break;
     }
+    if (saved_) saved_->paused = paused_;
+    progress_due_ = true;
   }
   Log("command", std::string(fleet::CommandKindName(command.kind)) + " " +
                      std::to_string(command.command_id) + " for mission " +
@@ -199,6 +327,7 @@ VelocityCommand Agent::Control() {
   const double time_s = static_cast<double>(steps_) * config_.control.period_s;
   const TrackStep step = tracker_->Update(reading->measured, reading->true_pose, time_s);
   state_.mission_time_s = time_s;
+  path_s_m_ = step.reference.s_m;
   // The projection may step back a little within a piece; progress reported only grows.
   state_.progress = std::max(state_.progress, step.progress);
   // Samples at telemetry_hz of mission time, and the last period of the mission.
@@ -244,6 +373,12 @@ void Agent::Finish(RobotMode mode, std::string detail) {
   tracker_.reset();
   paused_ = false;
   changed_ = true;
+  if (!config_.progress_path.empty()) {
+    saved_.reset();
+    if (Status s = RemoveProgressFile(config_.progress_path); !s.ok()) {
+      Log("error", "progress file: " + s.message());
+    }
+  }
   // The batch goes out with this Tick's flush check forced.
   last_flush_wall_s_ = -1e9;
 }

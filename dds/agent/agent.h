@@ -25,6 +25,15 @@
 //    released by themselves): no pose for pose_timeout_s of backend time; the link to furrowd
 //    lost for more than link_timeout_s when on_link_loss is kStop (kContinue keeps going; the
 //    link keeps the unacknowledged telemetry). Idle robots are always commanded zero.
+//  - Progress file (config.progress_path non-empty): while a mission is active its progress
+//    (AgentProgress) is written atomically every progress_period_s of wall time and at once on
+//    acceptance, pause and resume; it is removed when the mission ends. An agent constructed
+//    over a progress file reports that mission paused (detail "resuming: ...") and waits up to
+//    resume_wait_s of wall time for its order; an order of that mission with the same path
+//    (OrderPathHash) resumes it at the saved arc length, with mission time, seq numbering and
+//    the pause as saved. A file that is unreadable, of another format version or robot, an
+//    order of another mission or path, or no order in time: one log line ("progress") saying
+//    why, the file is removed and the agent goes on as without it.
 //  - State: published at every change of mode, ids or detail, and every state_period_s of
 //    wall time otherwise. Shutdown() commands zero velocity, aborts an active mission (detail
 //    "agent stopped"), flushes telemetry and publishes the final state.
@@ -44,6 +53,7 @@
 #include "dds/types.h"
 #include "engine/simulation.h"
 #include "engine/tracker.h"
+#include "progress_file.h"
 
 namespace furrow::agent {
 
@@ -59,7 +69,11 @@ struct AgentConfig {
   double pose_timeout_s = 1;              // backend time
   double link_timeout_s = 5;              // wall time
   LinkLossPolicy on_link_loss = LinkLossPolicy::kContinue;
-  // Receives one (event, message) per event: accepted, rejected, ended, command, hold;
+  std::string progress_path;     // "" = no progress file
+  double progress_period_s = 1;  // wall time between progress writes
+  double resume_wait_s = 10;     // wall time to wait for the order of a saved mission
+  // Receives one (event, message) per event: accepted, rejected, ended, command, hold,
+  // progress, resumed;
   // null = silent.
   std::function<void(const std::string& event, const std::string& message)> log;
 };
@@ -84,6 +98,11 @@ class Agent {
  private:
   void DrainInbox(double wall_now_s);
   void HandleOrder(const fleet::MissionOrder& order, double wall_now_s);
+  Status StartTracking(const fleet::MissionOrder& order, double start_s_m);
+  void LoadProgress();
+  bool ResumeFrom(const fleet::MissionOrder& order);
+  void DropProgress(const std::string& why);
+  void SaveProgress(double wall_now_s);
   void HandleCommand(const fleet::Command& command);
   VelocityCommand Control();
   void Finish(fleet::RobotMode mode, std::string detail);
@@ -110,6 +129,14 @@ class Agent {
   double last_publish_wall_s_ = -1e9;
   bool changed_ = true;
   VelocityCommand last_command_;
+  // Progress file: the saved mission waiting for its order, when to give up waiting, the
+  // running mission's path hash and reference arc length, and when it was last written.
+  std::optional<AgentProgress> saved_;
+  double resume_deadline_wall_s_ = -1;  // set on the first Tick() with saved_
+  uint64_t path_hash_ = 0;
+  double path_s_m_ = 0;
+  double last_progress_wall_s_ = -1e9;
+  bool progress_due_ = false;  // write on the next Tick()
 };
 
 }  // namespace furrow::agent

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -64,7 +65,20 @@ struct Flags {
   std::string on_link_loss = "continue";
   std::uint64_t seed = 1;
   double lease_s = 2;
+  std::string state_dir;
 };
+
+// The progress file in --state-dir, else in systemd's StateDirectory= ($STATE_DIRECTORY, the
+// first of a colon-separated list); "" = none.
+std::string ProgressPath(const Flags& f) {
+  std::string dir = f.state_dir;
+  if (dir.empty()) {
+    const char* from_systemd = std::getenv("STATE_DIRECTORY");
+    dir = from_systemd ? std::string(from_systemd).substr(0, std::string(from_systemd).find(':'))
+                       : "";
+  }
+  return dir.empty() ? "" : dir + "/progress-" + f.robot_id + ".json";
+}
 
 }  // namespace
 
@@ -123,6 +137,11 @@ int main(int argc, char** argv) {
   app.add_option("--liveliness-lease-s", f.lease_s,
                  "furrowd sees this robot offline this long after the agent stops (default 2)")
       ->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--state-dir", f.state_dir,
+                 "folder for the progress file (progress-<robot id>.json) that lets a restarted "
+                 "agent resume the mission it was driving (default $STATE_DIRECTORY as systemd's "
+                 "StateDirectory= sets it, else no progress file)")
+      ->check(CLI::ExistingDirectory);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -146,6 +165,7 @@ int main(int argc, char** argv) {
   config.link_timeout_s = f.link_timeout_s;
   config.on_link_loss =
       f.on_link_loss == "stop" ? LinkLossPolicy::kStop : LinkLossPolicy::kContinue;
+  config.progress_path = ProgressPath(f);
   config.log = [id = f.robot_id](const std::string& event, const std::string& message) {
     LogLine(id, event, message);
   };
