@@ -50,6 +50,34 @@ std::optional<MissionStatus> ParseMissionStatus(std::string_view name) {
   return std::nullopt;
 }
 
+const char* MissionEventKindName(MissionEventKind kind) {
+  switch (kind) {
+    case MissionEventKind::kDispatched:
+      return "dispatched";
+    case MissionEventKind::kPauseRequested:
+      return "pause_requested";
+    case MissionEventKind::kResumeRequested:
+      return "resume_requested";
+    case MissionEventKind::kPaused:
+      return "paused";
+    case MissionEventKind::kResumed:
+      return "resumed";
+    case MissionEventKind::kResumedAfterRestart:
+      return "resumed_after_restart";
+  }
+  return "unknown";
+}
+
+std::optional<MissionEventKind> ParseMissionEventKind(std::string_view name) {
+  for (MissionEventKind kind :
+       {MissionEventKind::kDispatched, MissionEventKind::kPauseRequested,
+        MissionEventKind::kResumeRequested, MissionEventKind::kPaused, MissionEventKind::kResumed,
+        MissionEventKind::kResumedAfterRestart}) {
+    if (name == MissionEventKindName(kind)) return kind;
+  }
+  return std::nullopt;
+}
+
 bool IsActive(MissionStatus status) {
   return status == MissionStatus::kDispatched || status == MissionStatus::kAccepted ||
          status == MissionStatus::kRunning;

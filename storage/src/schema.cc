@@ -101,6 +101,20 @@ UPDATE fields SET source = CASE WHEN geojson = '' THEN 'native' ELSE 'geojson' E
     R"sql(
 ALTER TABLE telemetry ADD COLUMN path_s_m REAL;
 )sql",
+    // 6: a mission's lifecycle log (dispatched, pause and resume asked and done, resumed after
+    // a restart): what the operator wants survives a restart of furrowd, and the report shows
+    // the pauses.
+    R"sql(
+CREATE TABLE mission_events (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  mission_id INTEGER NOT NULL REFERENCES missions(id) ON DELETE CASCADE,
+  kind TEXT NOT NULL CHECK (kind IN ('dispatched', 'pause_requested', 'resume_requested',
+                                     'paused', 'resumed', 'resumed_after_restart')),
+  at_unix_ms INTEGER NOT NULL,
+  path_s_m REAL
+);
+CREATE INDEX mission_events_by_mission ON mission_events(mission_id, id);
+)sql",
 };
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion);
 

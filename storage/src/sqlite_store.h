@@ -65,6 +65,8 @@ class SqliteStore final : public Store {
   StatusOr<std::vector<TelemetryRow>> ReadTelemetry(int64_t mission_id,
                                                     const TelemetryQuery& query) override;
   StatusOr<TelemetrySummary> SummarizeTelemetry(int64_t mission_id) override;
+  StatusOr<MissionEventRecord> AppendMissionEvent(MissionEventRecord record) override;
+  StatusOr<std::vector<MissionEventRecord>> ListMissionEvents(int64_t mission_id) override;
 
  private:
   SqliteStore(const StoreOptions& options, int schema_version, std::unique_ptr<Connection> writer,

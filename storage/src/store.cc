@@ -1,5 +1,6 @@
 #include <openssl/evp.h>
 
+#include <cmath>
 #include <filesystem>
 #include <initializer_list>
 #include <system_error>
@@ -765,6 +766,55 @@ StatusOr<TelemetrySummary> SqliteStore::SummarizeTelemetry(int64_t mission_id) {
     if (!gap_row.ok()) return gap_row.status();
     summary.contiguous_seq = gap->Int(0);
     return summary;
+  });
+}
+
+StatusOr<MissionEventRecord> SqliteStore::AppendMissionEvent(MissionEventRecord record) {
+  return Write([&](Connection& c) -> StatusOr<MissionEventRecord> {
+    StatusOr<Statement> exists = c.Prepare("SELECT 1 FROM missions WHERE id = ?1");
+    if (!exists.ok()) return exists.status();
+    exists->Bind(1, record.mission_id);
+    StatusOr<bool> row = exists->Step();
+    if (!row.ok()) return row.status();
+    if (!*row) return Status::NotFound("mission " + std::to_string(record.mission_id));
+    record.at_unix_ms = options_.now_unix_ms();
+    StatusOr<Statement> stmt = c.Prepare(
+        "INSERT INTO mission_events (mission_id, kind, at_unix_ms, path_s_m) "
+        "VALUES (?1, ?2, ?3, ?4)");
+    if (!stmt.ok()) return stmt.status();
+    stmt->Bind(1, record.mission_id)
+        .Bind(2, MissionEventKindName(record.kind))
+        .Bind(3, record.at_unix_ms);
+    if (record.path_s_m && std::isfinite(*record.path_s_m)) {
+      stmt->Bind(4, *record.path_s_m);
+    } else {
+      stmt->BindNull(4);
+    }
+    if (Status s = stmt->Run(); !s.ok()) return s;
+    record.id = sqlite3_last_insert_rowid(c.db());
+    return record;
+  });
+}
+
+StatusOr<std::vector<MissionEventRecord>> SqliteStore::ListMissionEvents(int64_t mission_id) {
+  return Read([&](Connection& c) -> StatusOr<std::vector<MissionEventRecord>> {
+    StatusOr<Statement> stmt = c.Prepare(
+        "SELECT id, mission_id, kind, at_unix_ms, path_s_m FROM mission_events "
+        "WHERE mission_id = ?1 ORDER BY id");
+    if (!stmt.ok()) return stmt.status();
+    stmt->Bind(1, mission_id);
+    return CollectRows<MissionEventRecord>(
+        *stmt, [](const Statement& row) -> StatusOr<MissionEventRecord> {
+          MissionEventRecord e;
+          e.id = row.Int(0);
+          e.mission_id = row.Int(1);
+          const std::optional<MissionEventKind> kind = ParseMissionEventKind(row.Text(2));
+          if (!kind) return Status::Internal("mission event " + std::to_string(e.id) + ": kind");
+          e.kind = *kind;
+          e.at_unix_ms = row.Int(3);
+          if (!row.IsNull(4)) e.path_s_m = row.Double(4);
+          return e;
+        });
   });
 }
 

@@ -201,5 +201,36 @@ TEST(Migrations, VersionThreeFieldsGainTheirSourceFromTheGeoJsonColumn) {
   EXPECT_EQ((*store)->GetField(2)->etag, "e1");
 }
 
+TEST(Migrations, VersionFiveMissionsGainAnEmptyEventLog) {
+  TempDir dir;
+  const std::string path = dir.File("v5.db");
+  {
+    StatusOr<std::unique_ptr<Connection>> connection =
+        Connection::Open({path, true, false, false, 1000});
+    ASSERT_TRUE(connection.ok());
+    ASSERT_TRUE(Migrate(**connection, 5).ok());
+  }
+  RawDb(path).Exec(
+      "INSERT INTO fields (name, field_json, etag, created_unix_ms) VALUES ('f', '{}', 'e', 1);"
+      "INSERT INTO missions (field_id, status, robot_id, request_json, document, etag, "
+      "created_unix_ms, updated_unix_ms) VALUES (1, 'running', 'r1', '{}', '{}', 'm', 1, 1)");
+  StoreOptions options;
+  options.path = path;
+  options.now_unix_ms = [] { return int64_t{1234}; };
+  StatusOr<std::unique_ptr<Store>> store = Store::Open(options);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  EXPECT_EQ((*store)->GetMission(1)->status, MissionStatus::kRunning);
+  EXPECT_TRUE((*store)->ListMissionEvents(1)->empty());
+  MissionEventRecord pause;
+  pause.mission_id = 1;
+  pause.kind = MissionEventKind::kPauseRequested;
+  ASSERT_TRUE((*store)->AppendMissionEvent(pause).ok());
+  StatusOr<std::vector<MissionEventRecord>> events = (*store)->ListMissionEvents(1);
+  ASSERT_TRUE(events.ok());
+  ASSERT_EQ(events->size(), 1u);
+  EXPECT_EQ((*events)[0].kind, MissionEventKind::kPauseRequested);
+  EXPECT_EQ((*events)[0].at_unix_ms, 1234);
+}
+
 }  // namespace
 }  // namespace furrow::storage

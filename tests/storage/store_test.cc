@@ -485,5 +485,36 @@ TEST_F(StoreTest, DatabaseSizeCountsFileAndWal) {
   EXPECT_GT(store_->DatabaseSizeBytes(), before + 200000);
 }
 
+TEST_F(StoreTest, MissionEventsAreALogPerMissionDeletedWithIt) {
+  const int64_t field = AddField();
+  const int64_t first = AddMission(field);
+  const int64_t second = AddMission(field);
+  MissionEventRecord e;
+  e.mission_id = first;
+  for (MissionEventKind kind : {MissionEventKind::kDispatched, MissionEventKind::kPauseRequested,
+                                MissionEventKind::kPaused}) {
+    e.kind = kind;
+    e.path_s_m = kind == MissionEventKind::kPaused ? std::optional<double>(12.5) : std::nullopt;
+    ASSERT_TRUE(store_->AppendMissionEvent(e).ok());
+  }
+  e.mission_id = second;
+  e.kind = MissionEventKind::kResumedAfterRestart;
+  ASSERT_TRUE(store_->AppendMissionEvent(e).ok());
+  e.mission_id = 999;
+  EXPECT_EQ(store_->AppendMissionEvent(e).status().code(), StatusCode::kNotFound);
+
+  StatusOr<std::vector<MissionEventRecord>> events = store_->ListMissionEvents(first);
+  ASSERT_TRUE(events.ok());
+  ASSERT_EQ(events->size(), 3u);
+  EXPECT_EQ((*events)[0].kind, MissionEventKind::kDispatched);
+  EXPECT_EQ((*events)[2].kind, MissionEventKind::kPaused);
+  EXPECT_EQ((*events)[2].path_s_m, 12.5);
+  EXPECT_FALSE((*events)[1].path_s_m.has_value());
+  EXPECT_LT((*events)[0].id, (*events)[1].id);
+  EXPECT_EQ(store_->ListMissionEvents(second)->size(), 1u);
+  ASSERT_TRUE(store_->DeleteField(field).ok());
+  EXPECT_TRUE(store_->ListMissionEvents(first)->empty());
+}
+
 }  // namespace
 }  // namespace furrow::storage

@@ -15,6 +15,7 @@
 //    active mission, an illegal status change) give kFailedPrecondition; SQLite failures give
 //    kInternal with SQLite's message, kResourceExhausted when the disk is full and kUnavailable
 //    when the database stays locked (storage/errors.h).
+//  - Mission events are a log: appended, listed, deleted with their mission.
 //  - Telemetry is written only through the TelemetryWriter: one thread, batches in one
 //    transaction each, (mission_id, seq) unique so that a re-delivered sample is stored once.
 #pragma once
@@ -146,6 +147,26 @@ struct TelemetryRow {
   std::optional<double> path_s_m = std::nullopt;
 };
 
+// One entry of a mission's lifecycle log.
+enum class MissionEventKind {
+  kDispatched,          // a dispatch: the entries before it belong to earlier ones
+  kPauseRequested,      // by an operator; the robot is paused once it confirms
+  kResumeRequested,     // by an operator
+  kPaused,              // the robot confirmed the pause
+  kResumed,             // the robot confirmed the resume
+  kResumedAfterRestart  // the robot's agent restarted and went on from its progress file
+};
+const char* MissionEventKindName(MissionEventKind kind);  // "dispatched", "pause_requested", ...
+std::optional<MissionEventKind> ParseMissionEventKind(std::string_view name);
+
+struct MissionEventRecord {
+  int64_t id = 0;  // assigned by AppendMissionEvent, grows
+  int64_t mission_id = 0;
+  MissionEventKind kind = MissionEventKind::kDispatched;
+  int64_t at_unix_ms = 0;          // assigned by AppendMissionEvent
+  std::optional<double> path_s_m;  // the robot's path position, when known
+};
+
 struct TelemetryQuery {
   int64_t after_seq = -1;  // rows with seq > after_seq
   int limit = 1000;        // at most this many rows returned
@@ -255,6 +276,11 @@ class Store {
   virtual Status InsertSession(const SessionRecord& session) = 0;
   virtual StatusOr<SessionRecord> FindSessionByHash(std::string_view hash) = 0;
   virtual Status DeleteSession(std::string_view hash) = 0;  // kNotFound when there is none
+
+  // A mission's lifecycle log. AppendMissionEvent assigns id and at_unix_ms (kNotFound when
+  // the mission is gone); ListMissionEvents returns them in id order.
+  virtual StatusOr<MissionEventRecord> AppendMissionEvent(MissionEventRecord record) = 0;
+  virtual StatusOr<std::vector<MissionEventRecord>> ListMissionEvents(int64_t mission_id) = 0;
 
   // Telemetry.
   virtual TelemetryWriter& telemetry_writer() = 0;
