@@ -105,6 +105,9 @@ struct Tracked {
   uint32_t dispatch_id = 0;
   std::optional<fleet::MissionOrder> order;  // set until the robot echoes it
   std::optional<fleet::Command> cancel;      // set until the robot echoes it
+  // The operator's pause wish and its command, set until the robot echoes it.
+  bool pause_wanted = false;
+  std::optional<fleet::Command> pause;
   SteadyClock::time_point next_send{};
   // Taken over from the Store at start: the robot's report of this mission counts as the echo
   // whatever its dispatch id (the order may predate this process).
@@ -151,6 +154,14 @@ json StateJson(const Robot& robot, const std::string& status) {
           {"dispatch_id", s.dispatch_id},
           {"command_id", s.command_id},
           {"detail", s.detail}};
+}
+
+// The data of a "lifecycle" event.
+json LifecycleJson(const storage::MissionEventRecord& e) {
+  return {{"mission_id", e.mission_id},
+          {"event", storage::MissionEventKindName(e.kind)},
+          {"at_unix_ms", e.at_unix_ms},
+          {"path_s_m", e.path_s_m ? json(*e.path_s_m) : json()}};
 }
 
 class Manager;
@@ -222,6 +233,7 @@ class Manager : public FleetManager {
             tracked.dispatch_id = NextId();
             tracked.order->dispatch_id = tracked.dispatch_id;
           }
+          if (Status s = RestorePause(tracked); !s.ok()) return s;
           Robot& robot = robots_[record.robot_id];
           robot.id = record.robot_id;
           SetOwner(record.id, record.robot_id);
@@ -338,6 +350,7 @@ class Manager : public FleetManager {
     tracked.order = std::move(order).value();
     SendDue(tracked, SteadyClock::now());
     EmitStatus(tracked);
+    Record(tracked, storage::MissionEventKind::kDispatched);
     Log(LogLevel::kInfo, "mission_dispatched",
         {{"mission_id", mission_id}, {"robot_id", robot_id}, {"dispatch_id", tracked.dispatch_id}});
     Persist(robot->second);
@@ -378,6 +391,9 @@ class Manager : public FleetManager {
          {"command_id", t.cancel->command_id}});
     return Status::Ok();
   }
+
+  Status Pause(int64_t mission_id) override { return AskPause(mission_id, true); }
+  Status Resume(int64_t mission_id) override { return AskPause(mission_id, false); }
 
   std::vector<api::RobotView> ListRobots() override {
     std::vector<api::RobotView> views;
@@ -444,6 +460,121 @@ class Manager : public FleetManager {
   }
 
  private:
+  // Pause and resume (under mu_ from AskPause on).
+  Status AskPause(int64_t mission_id, bool pause) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopped_ || link_ == nullptr) return Status::Internal("the fleet link is not running");
+    StatusOr<storage::MissionRecord> record = store_.GetMission(mission_id);
+    if (!record.ok()) return record.status();
+    const std::string what = pause ? "paused" : "resumed";
+    auto tracked = tracked_.find(mission_id);
+    if (tracked == tracked_.end()) {
+      if (record->status == MissionStatus::kPlanned) {
+        return FailedPrecondition("mission " + std::to_string(mission_id) + " has no run to be " +
+                                  what + ": it was never dispatched");
+      }
+      return FailedPrecondition("mission " + std::to_string(mission_id) + "'s run is " +
+                                storage::MissionStatusName(record->status) +
+                                "; only an active run can be " + what);
+    }
+    Tracked& t = tracked->second;
+    if (t.cancel) {
+      return FailedPrecondition("mission " + std::to_string(mission_id) + " is being cancelled");
+    }
+    if (t.pause_wanted == pause) return Status::Ok();  // asked already
+    t.pause_wanted = pause;
+    if (Status s = Record(t, pause ? storage::MissionEventKind::kPauseRequested
+                                   : storage::MissionEventKind::kResumeRequested);
+        !s.ok()) {
+      t.pause_wanted = !pause;
+      return s;
+    }
+    SendPause(t);
+    return Status::Ok();
+  }
+
+  void SendPause(Tracked& t) {
+    t.pause =
+        fleet::Command{t.robot_id, NextId(), t.mission_id,
+                       t.pause_wanted ? fleet::CommandKind::kPause : fleet::CommandKind::kResume};
+    t.next_send = {};
+    SendDue(t, SteadyClock::now());
+    Log(LogLevel::kInfo, t.pause_wanted ? "mission_pause_sent" : "mission_resume_sent",
+        {{"mission_id", t.mission_id},
+         {"robot_id", t.robot_id},
+         {"command_id", t.pause->command_id}});
+  }
+
+  // The pause wish of a mission taken over at start: the last request since its last dispatch,
+  // sent again unless the robot had confirmed it.
+  Status RestorePause(Tracked& t) {
+    StatusOr<std::vector<storage::MissionEventRecord>> events =
+        store_.ListMissionEvents(t.mission_id);
+    if (!events.ok()) return events.status();
+    std::optional<storage::MissionEventKind> asked, confirmed;
+    for (const storage::MissionEventRecord& e : *events) {
+      switch (e.kind) {
+        case storage::MissionEventKind::kDispatched:
+          asked.reset();
+          confirmed.reset();
+          break;
+        case storage::MissionEventKind::kPauseRequested:
+        case storage::MissionEventKind::kResumeRequested:
+          asked = e.kind;
+          confirmed.reset();
+          break;
+        case storage::MissionEventKind::kPaused:
+        case storage::MissionEventKind::kResumed:
+          confirmed = e.kind;
+          break;
+        case storage::MissionEventKind::kResumedAfterRestart:
+          break;
+      }
+    }
+    if (!asked) return Status::Ok();
+    t.pause_wanted = *asked == storage::MissionEventKind::kPauseRequested;
+    const storage::MissionEventKind done =
+        t.pause_wanted ? storage::MissionEventKind::kPaused : storage::MissionEventKind::kResumed;
+    if (confirmed != done) {
+      t.pause =
+          fleet::Command{t.robot_id, NextId(), t.mission_id,
+                         t.pause_wanted ? fleet::CommandKind::kPause : fleet::CommandKind::kResume};
+    }
+    return Status::Ok();
+  }
+
+  // The robot echoed the pause or resume command.
+  void ConfirmPause(Tracked& t) {
+    const bool paused = t.pause->kind == fleet::CommandKind::kPause;
+    t.pause.reset();
+    Record(t, paused ? storage::MissionEventKind::kPaused : storage::MissionEventKind::kResumed);
+  }
+
+  // Appends a mission event to the Store and to the mission's event streams.
+  Status Record(const Tracked& t, storage::MissionEventKind kind) {
+    storage::MissionEventRecord event;
+    event.mission_id = t.mission_id;
+    event.kind = kind;
+    StatusOr<storage::MissionEventRecord> stored = store_.AppendMissionEvent(event);
+    if (!stored.ok()) {
+      Log(LogLevel::kError, "mission_event_failed",
+          {{"mission_id", t.mission_id},
+           {"event", storage::MissionEventKindName(kind)},
+           {"error", stored.status().ToString()}});
+      return stored.status();
+    }
+    Log(LogLevel::kInfo, "mission_event",
+        {{"mission_id", t.mission_id},
+         {"robot_id", t.robot_id},
+         {"event", storage::MissionEventKindName(kind)}});
+    const api::FleetEvent out{"lifecycle", LifecycleJson(*stored).dump(), false};
+    std::lock_guard<std::mutex> lock(subs_mu_);
+    for (auto& [id, subscriber] : subscribers_) {
+      if (subscriber.mission_id == t.mission_id) Deliver(subscriber, out);
+    }
+    return Status::Ok();
+  }
+
   void Log(LogLevel level, std::string_view event, const json& fields) {
     if (options_.logger) options_.logger->Log(level, event, fields);
   }
@@ -614,6 +745,7 @@ class Manager : public FleetManager {
 
   // Applies a robot's report to its tracked mission.
   void Follow(Tracked& t, const fleet::RobotState& s) {
+    if (t.pause && s.command_id == t.pause->command_id) ConfirmPause(t);
     if (t.cancel && s.command_id == t.cancel->command_id) {
       t.cancel.reset();
       // The robot applied the cancel; a mission that ended otherwise just before keeps that end.
@@ -709,6 +841,8 @@ class Manager : public FleetManager {
       sent = link_->SendCommand(*t.cancel);
     } else if (t.order) {
       sent = link_->SendMission(*t.order);
+    } else if (t.pause) {
+      sent = link_->SendCommand(*t.pause);
     } else {
       return;
     }

@@ -76,12 +76,14 @@ HttpResponse Dispatch(const ServiceContext& context, const RoutedRequest& reques
   return Accepted(context, *id, request);
 }
 
-HttpResponse Cancel(const ServiceContext& context, const RoutedRequest& request) {
+// Cancel, pause and resume: a body-less POST on the mission, answered like a dispatch.
+HttpResponse MissionCommand(const ServiceContext& context, const RoutedRequest& request,
+                            Status (Fleet::*command)(int64_t)) {
   HttpResponse problem;
   std::optional<int64_t> id = PathId(request, &problem);
   if (!id) return problem;
   if (!context.options.fleet) return NoFleet(request);
-  Status status = context.options.fleet->Cancel(*id);
+  Status status = (context.options.fleet->*command)(*id);
   if (!status.ok()) return StoreProblem(status, request);
   return Accepted(context, *id, request);
 }
@@ -165,15 +167,37 @@ void AddFleetRoutes(const ServiceContext& context, std::vector<Route>* routes) {
                      "MissionSummary",
                      {},
                      [context](const RoutedRequest& r) { return Dispatch(context, r); }});
-  routes->push_back({"POST",
-                     "/v1/missions/{id}/cancel",
-                     Role::kOperator,
-                     "Cancel a planned mission, or ask its robot to stop an active one",
-                     {202, 401, 403, 404, 409, 503},
-                     "",
-                     "MissionSummary",
-                     {},
-                     [context](const RoutedRequest& r) { return Cancel(context, r); }});
+  routes->push_back(
+      {"POST",
+       "/v1/missions/{id}/cancel",
+       Role::kOperator,
+       "Cancel a planned mission, or ask its robot to stop an active one",
+       {202, 401, 403, 404, 409, 503},
+       "",
+       "MissionSummary",
+       {},
+       [context](const RoutedRequest& r) { return MissionCommand(context, r, &Fleet::Cancel); }});
+  routes->push_back(
+      {"POST",
+       "/v1/missions/{id}/pause",
+       Role::kOperator,
+       "Ask the robot of an active mission to pause (kept across link loss and "
+       "restarts; idempotent)",
+       {202, 401, 403, 404, 409, 503},
+       "",
+       "MissionSummary",
+       {},
+       [context](const RoutedRequest& r) { return MissionCommand(context, r, &Fleet::Pause); }});
+  routes->push_back(
+      {"POST",
+       "/v1/missions/{id}/resume",
+       Role::kOperator,
+       "Ask the robot of a paused mission to go on (idempotent)",
+       {202, 401, 403, 404, 409, 503},
+       "",
+       "MissionSummary",
+       {},
+       [context](const RoutedRequest& r) { return MissionCommand(context, r, &Fleet::Resume); }});
   routes->push_back({"GET",
                      "/v1/missions/{id}/events",
                      Role::kViewer,
@@ -186,7 +210,8 @@ void AddFleetRoutes(const ServiceContext& context, std::vector<Route>* routes) {
                      [context](const RoutedRequest& r) { return Events(context, r); },
                      nullptr,
                      {{"text/event-stream", "",
-                       "events \"status\" and \"telemetry\", each a JSON object in data:"}}});
+                       "events \"status\", \"telemetry\" and \"lifecycle\" (pause, resume), "
+                       "each a JSON object in data:"}}});
   routes->push_back({"GET",
                      "/v1/robots",
                      Role::kViewer,

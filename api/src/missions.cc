@@ -383,6 +383,54 @@ HttpResponse GetTelemetry(const ServiceContext& context, const RoutedRequest& re
   return JsonResponse(200, out.dump());
 }
 
+// The pauses of the mission's latest dispatch, from its lifecycle log: each from the robot's
+// confirmation of a pause to that of the resume (open while it is still paused), and the
+// agent restarts it went on after.
+json PausesJson(const std::vector<storage::MissionEventRecord>& events) {
+  json intervals = json::array();
+  double paused_s = 0;
+  int restarts = 0;
+  std::optional<int64_t> paused_at;
+  for (const storage::MissionEventRecord& e : events) {
+    switch (e.kind) {
+      case storage::MissionEventKind::kDispatched:
+        intervals = json::array();
+        paused_s = 0;
+        restarts = 0;
+        paused_at.reset();
+        break;
+      case storage::MissionEventKind::kPaused:
+        if (!paused_at) paused_at = e.at_unix_ms;
+        break;
+      case storage::MissionEventKind::kResumed:
+        if (paused_at) {
+          const double duration_s = (e.at_unix_ms - *paused_at) / 1000.0;
+          intervals.push_back({{"paused_at", IsoTime(*paused_at)},
+                               {"resumed_at", IsoTime(e.at_unix_ms)},
+                               {"duration_s", duration_s}});
+          paused_s += duration_s;
+          paused_at.reset();
+        }
+        break;
+      case storage::MissionEventKind::kResumedAfterRestart:
+        ++restarts;
+        break;
+      case storage::MissionEventKind::kPauseRequested:
+      case storage::MissionEventKind::kResumeRequested:
+        break;
+    }
+  }
+  if (paused_at) {
+    intervals.push_back(
+        {{"paused_at", IsoTime(*paused_at)}, {"resumed_at", nullptr}, {"duration_s", nullptr}});
+  }
+  return {{"count", intervals.size()},
+          {"time_paused_s", paused_s},
+          {"paused_now", paused_at.has_value()},
+          {"intervals", intervals},
+          {"resumed_after_restart", restarts}};
+}
+
 HttpResponse GetReport(const ServiceContext& context, const RoutedRequest& request) {
   HttpResponse problem;
   std::optional<storage::MissionRecord> record = ReadMission(context, request, &problem);
@@ -396,6 +444,9 @@ HttpResponse GetReport(const ServiceContext& context, const RoutedRequest& reque
   if (!rows.ok()) return StoreProblem(rows.status(), request);
   StatusOr<storage::TelemetrySummary> summary = context.store().SummarizeTelemetry(record->id);
   if (!summary.ok()) return StoreProblem(summary.status(), request);
+  StatusOr<std::vector<storage::MissionEventRecord>> events =
+      context.store().ListMissionEvents(record->id);
+  if (!events.ok()) return StoreProblem(events.status(), request);
   std::vector<TrackedPose> track;
   track.reserve(rows->size());
   int64_t path_positions = 0;
@@ -413,7 +464,8 @@ HttpResponse GetReport(const ServiceContext& context, const RoutedRequest& reque
                 {"max", summary->max_seq},
                 {"contiguous", summary->contiguous_seq},
                 {"missing", summary->missing}}},
-              {"metrics", RunMetricsToJson(MetricsFromTrack(*mission, track))}};
+              {"metrics", RunMetricsToJson(MetricsFromTrack(*mission, track))},
+              {"pauses", PausesJson(*events)}};
   return JsonResponse(200, out.dump());
 }
 

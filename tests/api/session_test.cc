@@ -37,6 +37,8 @@ class StoreFleet : public Fleet {
   Status Cancel(int64_t mission_id) override {
     return store_.UpdateMissionStatus(mission_id, MissionStatus::kCancelled).status();
   }
+  Status Pause(int64_t) override { return Status(StatusCode::kFailedPrecondition, "no robots"); }
+  Status Resume(int64_t) override { return Status(StatusCode::kFailedPrecondition, "no robots"); }
   std::vector<RobotView> ListRobots() override { return {}; }
   StatusOr<RobotView> GetRobot(const std::string& id) override {
     return Status::NotFound("robot " + id + " not found");

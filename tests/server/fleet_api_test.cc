@@ -62,32 +62,6 @@ class FleetApiTest : public ApiTest {
   int64_t field_id_ = 0;
 };
 
-// The events of an SSE body, as (event, data JSON).
-std::vector<std::pair<std::string, json>> ParseEvents(const std::string& bytes) {
-  std::vector<std::pair<std::string, json>> events;
-  std::size_t at = bytes.find("\r\n\r\n");
-  if (at == std::string::npos) return events;
-  at += 4;
-  while (at < bytes.size()) {
-    const std::size_t end = bytes.find("\n\n", at);
-    if (end == std::string::npos) break;
-    const std::string frame = bytes.substr(at, end - at);
-    at = end + 2;
-    std::string event, data;
-    std::size_t line_start = 0;
-    while (line_start <= frame.size()) {
-      std::size_t line_end = frame.find('\n', line_start);
-      if (line_end == std::string::npos) line_end = frame.size();
-      const std::string line = frame.substr(line_start, line_end - line_start);
-      if (line.rfind("event: ", 0) == 0) event = line.substr(7);
-      if (line.rfind("data: ", 0) == 0) data = line.substr(6);
-      line_start = line_end + 1;
-    }
-    if (!event.empty()) events.emplace_back(event, json::parse(data, nullptr, false));
-  }
-  return events;
-}
-
 TEST_F(FleetApiTest, DispatchRunsAMissionAndTheEventStreamFollowsItToTheEnd) {
   ScriptedRobot robot("r1");
   robot.Report();
@@ -257,6 +231,86 @@ TEST_F(FleetApiTest, RobotsSurviveARestartAsOffline) {
   json robot = Robot("r9");
   EXPECT_EQ(robot["status"], "offline") << robot.dump();
   EXPECT_TRUE(robot["last_seen"].is_string()) << robot.dump();
+}
+
+// The robot confirms `command` as the agent does: echoes its id, in the mode it leads to.
+void Confirm(ScriptedRobot& robot, const fleet::Command& command, RobotMode mode) {
+  robot.Report([&](fleet::RobotState& s) {
+    s.command_id = command.command_id;
+    s.mode = mode;
+  });
+}
+
+TEST_F(FleetApiTest, PauseAndResumeReachTheRobotAndAreLifecycleEvents) {
+  ScriptedRobot robot("r1");
+  robot.Report();
+  ASSERT_TRUE(WaitForRobotStatus("r1", "online"));
+  const int64_t mission = NewMission();
+  const std::string base = "/v1/missions/" + std::to_string(mission);
+  HttpClient events = OpenEvents(mission, "?hz=50");
+  std::string stream;
+  std::thread reader([&] { stream = events.ReadUntilClose(ScaledTimeout(20)); });
+
+  ASSERT_EQ(Call("POST", base + "/dispatch", operator_, R"({"robot_id":"r1"})").status, 202);
+  std::optional<fleet::MissionOrder> order = robot.WaitForOrder();
+  ASSERT_TRUE(order);
+  robot.Work(*order, RobotMode::kRunning, 0.3);
+  ASSERT_TRUE(WaitUntil([&] { return MissionStatus(mission) == "running"; }, 10));
+
+  ExpectProblem(Call("POST", base + "/pause", viewer_), 403);
+  ClientResponse paused = Call("POST", base + "/pause", operator_);
+  ASSERT_EQ(paused.status, 202) << paused.body;
+  EXPECT_EQ(Json(paused)["status"], "running");
+  std::optional<fleet::Command> pause = robot.WaitForCommandOf(fleet::CommandKind::kPause);
+  ASSERT_TRUE(pause);
+  EXPECT_EQ(pause->mission_id, mission);
+  // Asked again before the robot confirmed: the same wish, no new command.
+  ASSERT_EQ(Call("POST", base + "/pause", operator_).status, 202);
+  Confirm(robot, *pause, RobotMode::kPaused);
+  // Re-sends carry the same id; no second pause command is made.
+  if (auto resent = robot.WaitForCommandOf(fleet::CommandKind::kPause, 2, 1)) {
+    EXPECT_EQ(resent->command_id, pause->command_id);
+  }
+
+  ASSERT_EQ(Call("POST", base + "/resume", operator_).status, 202);
+  std::optional<fleet::Command> resume = robot.WaitForCommandOf(fleet::CommandKind::kResume);
+  ASSERT_TRUE(resume);
+  Confirm(robot, *resume, RobotMode::kRunning);
+  robot.Work(*order, RobotMode::kCompleted, 1.0);
+  reader.join();
+
+  std::vector<std::string> lifecycle;
+  for (const auto& [event, data] : ParseEvents(stream)) {
+    if (event == "lifecycle") {
+      EXPECT_EQ(data["mission_id"], mission);
+      EXPECT_GT(data["at_unix_ms"].get<int64_t>(), 0);
+      lifecycle.push_back(data["event"]);
+    }
+  }
+  EXPECT_EQ(lifecycle, (std::vector<std::string>{"dispatched", "pause_requested", "paused",
+                                                 "resume_requested", "resumed"}));
+  // The report shows the pause, from the robot's confirmation of it to that of the resume.
+  ASSERT_TRUE(WaitUntil([&] { return MissionStatus(mission) == "completed"; }, 10));
+  const json pauses = Json(Call("GET", base + "/report", viewer_))["pauses"];
+  EXPECT_EQ(pauses["count"], 1) << pauses.dump();
+  EXPECT_FALSE(pauses["paused_now"].get<bool>());
+  ASSERT_EQ(pauses["intervals"].size(), 1u);
+  EXPECT_GE(pauses["intervals"][0]["duration_s"].get<double>(), 0);
+  EXPECT_EQ(pauses["time_paused_s"], pauses["intervals"][0]["duration_s"]);
+  EXPECT_EQ(pauses["intervals"][0]["resumed_at"].get<std::string>().back(), 'Z');
+  // The run ended: nothing left to pause or resume.
+  ExpectProblem(Call("POST", base + "/pause", operator_), 409, "", "completed");
+  ExpectProblem(Call("POST", base + "/resume", operator_), 409, "", "completed");
+}
+
+TEST_F(FleetApiTest, PauseAndResumeErrors) {
+  const int64_t mission = NewMission();
+  const std::string base = "/v1/missions/" + std::to_string(mission);
+  ExpectProblem(Call("POST", base + "/pause", operator_), 409, "", "never dispatched");
+  ExpectProblem(Call("POST", base + "/resume", operator_), 409, "", "never dispatched");
+  ExpectProblem(Call("POST", "/v1/missions/99999/pause", operator_), 404);
+  ExpectProblem(Call("POST", "/v1/missions/99999/resume", operator_), 404);
+  ExpectProblem(Call("POST", base + "/resume", viewer_), 403);
 }
 
 }  // namespace

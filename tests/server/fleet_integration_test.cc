@@ -1,15 +1,24 @@
 // The whole fleet as real processes on loopback: furrowd plus simulated furrow-agent robots on
 // a DDS domain of this test process's own. Missions are planned and dispatched over HTTP,
 // tracked by the agents, and their telemetry reported back and stored.
+#include <stdlib.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <random>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "server/api_fixture.h"
 #include "server/fleet_support.h"
 #include "support/child_process.h"
 #include "support/dds_domain.h"
+#include "support/timeout_scale.h"
 
 #ifndef FURROW_AGENT
 #error "FURROW_AGENT must name the furrow-agent binary"
@@ -33,11 +42,16 @@ class FleetIntegrationTest : public ApiTest {
   }
 
   std::unique_ptr<ChildProcess> StartAgent(const std::string& robot_id,
-                                           const std::string& time_scale = "40") {
-    StatusOr<std::unique_ptr<ChildProcess>> agent = ChildProcess::Start(
-        FURROW_AGENT, {"--robot-id", robot_id, "--backend", "sim", "--time-scale", time_scale,
-                       "--domain", std::to_string(domain_), "--controller", "tuned-law+ff-pi",
-                       "--liveliness-lease-s", std::to_string(kLeaseS)});
+                                           const std::string& time_scale = "40",
+                                           std::vector<std::string> more_args = {}) {
+    // clang-format off
+    std::vector<std::string> args = {
+        "--robot-id", robot_id, "--backend", "sim", "--time-scale", time_scale,
+        "--domain", std::to_string(domain_), "--controller", "tuned-law+ff-pi",
+        "--liveliness-lease-s", std::to_string(agent_lease_s_)};
+    // clang-format on
+    args.insert(args.end(), more_args.begin(), more_args.end());
+    StatusOr<std::unique_ptr<ChildProcess>> agent = ChildProcess::Start(FURROW_AGENT, args);
     EXPECT_TRUE(agent.ok()) << agent.status().ToString();
     return agent.ok() ? std::move(agent).value() : nullptr;
   }
@@ -93,6 +107,7 @@ class FleetIntegrationTest : public ApiTest {
   }
 
   const int domain_ = TestDdsDomain();
+  double agent_lease_s_ = kLeaseS;
 };
 
 TEST_F(FleetIntegrationTest, ThreeRobotsEachCompleteAMission) {
@@ -220,6 +235,142 @@ TEST_F(FleetIntegrationTest, CancelAndDispatchRules) {
                 409);
   // The robot takes the other mission once free.
   EXPECT_EQ(Dispatch(other, "r1").status, 202);
+}
+
+// A folder for an agent's --state-dir, removed with the test.
+class StateDir {
+ public:
+  StateDir() {
+    char pattern[] = "/tmp/furrow-agent-state-XXXXXX";
+    if (::mkdtemp(pattern) != nullptr) path_ = pattern;
+  }
+  ~StateDir() { std::filesystem::remove_all(path_); }
+  const std::string& path() const { return path_; }
+  std::string Read(const std::string& name) const {
+    std::ifstream in(path_ + "/" + name);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }
+
+ private:
+  std::string path_;
+};
+
+// The stored samples' path positions, in seq order.
+std::vector<std::pair<int64_t, double>> PathPositions(const json& samples) {
+  std::vector<std::pair<int64_t, double>> out;
+  for (const json& s : samples) out.emplace_back(s["seq"], s["path_s_m"].get<double>());
+  return out;
+}
+
+// The test: SIGKILL the agent at a seeded random point of the run, start it again over
+// the same state folder; the run goes on from the progress file and completes, and the stored
+// path positions leave no stretch of the path uncovered at the restart point.
+TEST_F(FleetIntegrationTest, SigkilledAgentResumesItsRunWithoutAGap) {
+  StateDir state;
+  ASSERT_FALSE(state.path().empty());
+  // Telemetry every control period (50 Hz): a sample every 2 cm or less, finer than the 5 cm
+  // asked.
+  const std::vector<std::string> args = {"--state-dir", state.path(), "--telemetry-hz", "50"};
+  agent_lease_s_ = 2;  // furrowd's default lease: the restarted agent is back within it
+  auto agent = StartAgent("r1", "10", args);
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
+  const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
+  std::mt19937 random(20261221);  // the kill point is random, and the same in every run
+  const double kill_at = std::uniform_real_distribution<double>(0.2, 0.7)(random);
+  ASSERT_EQ(Dispatch(mission, "r1").status, 202);
+  ASSERT_TRUE(WaitFor([&] { return Robot("r1").value("progress", 0.0) >= kill_at; }, 60))
+      << Robot("r1").dump();
+  agent->Kill();
+  const std::string progress_file = state.path() + "/progress-r1.json";
+  const json saved = json::parse(state.Read("progress-r1.json"), nullptr, false);
+  ASSERT_TRUE(saved.is_object()) << state.Read("progress-r1.json");
+  EXPECT_EQ(saved["mission_id"], mission);
+
+  agent = StartAgent("r1", "10", args);  // back within furrowd's 2 s lease
+  ASSERT_TRUE(agent->WaitForLogEvent("resumed", 20)) << agent->StderrText();
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(mission) == "completed"; }, 90))
+      << MissionStatus(mission) << "\n"
+      << agent->StderrText();
+  ASSERT_TRUE(WaitFor([&] { return Report(mission)["seq"]["missing"] == 0; }, 10));
+  ExpectCompleteTelemetry(mission);
+
+  const json samples =
+      Json(Call("GET", "/v1/missions/" + std::to_string(mission) + "/telemetry?limit=100000",
+                viewer_))["samples"];
+  std::vector<std::pair<int64_t, double>> track = PathPositions(samples);
+  const int64_t saved_seq = saved["last_seq"].get<int64_t>();
+  const double saved_s_m = saved["path_s_m"].get<double>();
+  // The first sample of the resumed process is no further along than the old one got.
+  double old_max_s_m = 0;
+  for (const auto& [seq, s_m] : track) {
+    if (seq <= saved_seq) old_max_s_m = std::max(old_max_s_m, s_m);
+  }
+  EXPECT_GT(saved_s_m, 0.2 * 0.9 * Report(mission)["metrics"]["planned_length_m"].get<double>());
+  // Around the restart point, from a metre before where the new process started to a metre
+  // past where the old one got: the stored positions, sorted, step by at most 5 cm.
+  const double from_m = std::min(saved_s_m, old_max_s_m) - 1;
+  const double to_m = std::max(saved_s_m, old_max_s_m) + 1;
+  std::vector<double> positions;
+  for (const auto& [seq, s_m] : track) {
+    if (s_m >= from_m && s_m <= to_m) positions.push_back(s_m);
+  }
+  std::sort(positions.begin(), positions.end());
+  ASSERT_GT(positions.size(), 40u);
+  EXPECT_LT(positions.front() - from_m, 0.05);
+  EXPECT_LT(to_m - positions.back(), 0.05);
+  double widest_m = 0, widest_at_m = 0;
+  for (size_t i = 1; i < positions.size(); ++i) {
+    if (positions[i] - positions[i - 1] > widest_m) {
+      widest_m = positions[i] - positions[i - 1];
+      widest_at_m = positions[i - 1];
+    }
+  }
+  EXPECT_LE(widest_m, 0.05) << "at " << widest_at_m << " m; restart from " << saved_s_m
+                            << " m, old run reached " << old_max_s_m << " m";
+  EXPECT_FALSE(std::filesystem::exists(progress_file));  // removed at the end
+}
+
+TEST_F(FleetIntegrationTest, PauseWaitResumeOverHttpCompletesWithThePauseInTheReport) {
+  auto agent = StartAgent("r1", "10");
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
+  const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
+  const std::string base = "/v1/missions/" + std::to_string(mission);
+  HttpClient events = daemon_->Client(10);
+  ASSERT_TRUE(events.Connect().ok());
+  ASSERT_TRUE(events
+                  .SendRaw("GET " + base +
+                           "/events?hz=1 HTTP/1.1\r\nHost: t\r\n"
+                           "Authorization: Bearer " +
+                           viewer_ + "\r\nAccept: text/event-stream\r\n\r\n")
+                  .ok());
+  std::string stream;
+  std::thread reader([&] { stream = events.ReadUntilClose(ScaledTimeout(120)); });
+
+  ASSERT_EQ(Dispatch(mission, "r1").status, 202);
+  ASSERT_TRUE(WaitFor([&] { return Report(mission)["sample_count"].get<int64_t>() > 20; }, 30));
+  ASSERT_EQ(Call("POST", base + "/pause", operator_).status, 202);
+  ASSERT_TRUE(WaitFor([&] { return Robot("r1").value("mode", "") == "paused"; }, 10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the last batch is stored
+  const int64_t at_pause = Report(mission)["sample_count"].get<int64_t>();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  // Mission time stands still while paused: no new samples.
+  EXPECT_EQ(Report(mission)["sample_count"].get<int64_t>(), at_pause);
+  EXPECT_EQ(MissionStatus(mission), "running");
+  ASSERT_EQ(Call("POST", base + "/resume", operator_).status, 202);
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(mission) == "completed"; }, 90))
+      << MissionStatus(mission);
+  reader.join();
+  ExpectCompleteTelemetry(mission);
+
+  const json pauses = Report(mission)["pauses"];
+  EXPECT_EQ(pauses["count"], 1) << pauses.dump();
+  EXPECT_GE(pauses["time_paused_s"].get<double>(), 1.4) << pauses.dump();
+  std::vector<std::string> lifecycle;
+  for (const auto& [event, data] : ParseEvents(stream)) {
+    if (event == "lifecycle") lifecycle.push_back(data["event"]);
+  }
+  EXPECT_EQ(lifecycle, (std::vector<std::string>{"dispatched", "pause_requested", "paused",
+                                                 "resume_requested", "resumed"}));
 }
 
 }  // namespace

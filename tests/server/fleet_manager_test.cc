@@ -314,6 +314,47 @@ TEST_F(FleetManagerTest, ResumedMissionWhoseRobotNeverReturnsIsAborted) {
   EXPECT_TRUE(WaitForStatus(mission, MissionStatus::kAborted, 5));
 }
 
+TEST_F(FleetManagerTest, APauseAskedWhileTheRobotIsAwaySurvivesARestart) {
+  auto robot = OnlineRobot("r1");
+  const int64_t mission = NewMission();
+  Run(*robot, mission);
+  ASSERT_TRUE(manager_->Pause(mission).ok());
+  std::optional<fleet::Command> first = robot->WaitForCommandOf(fleet::CommandKind::kPause);
+  ASSERT_TRUE(first);
+  // furrowd restarts before the robot confirmed: the wish is read back and sent again.
+  StopManager();
+  const std::size_t before_restart = robot->CommandCount(fleet::CommandKind::kPause);
+  StartManager();
+  std::optional<fleet::Command> again =
+      robot->WaitForCommandOf(fleet::CommandKind::kPause, before_restart + 1);
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->mission_id, mission);
+  robot->Report([&](fleet::RobotState& s) {
+    s.command_id = again->command_id;
+    s.mode = RobotMode::kPaused;
+  });
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        return store_->ListMissionEvents(mission)->back().kind ==
+               storage::MissionEventKind::kPaused;
+      },
+      10));
+  // Confirmed: a later restart sends nothing more, and asking again is a no-op.
+  StopManager();
+  const std::size_t confirmed = robot->CommandCount(fleet::CommandKind::kPause);
+  StartManager();
+  ASSERT_TRUE(WaitForRobot("r1", "busy"));
+  EXPECT_TRUE(manager_->Pause(mission).ok());
+  EXPECT_FALSE(robot->WaitForCommandOf(fleet::CommandKind::kPause, confirmed + 1, 1.5));
+  EXPECT_EQ(StoredStatus(mission), MissionStatus::kRunning);
+  std::vector<storage::MissionEventKind> kinds;
+  for (const auto& e : *store_->ListMissionEvents(mission)) kinds.push_back(e.kind);
+  EXPECT_EQ(kinds,
+            (std::vector<storage::MissionEventKind>{storage::MissionEventKind::kDispatched,
+                                                    storage::MissionEventKind::kPauseRequested,
+                                                    storage::MissionEventKind::kPaused}));
+}
+
 // Collects events of one subscription.
 struct EventLog {
   std::mutex mu;

@@ -7,8 +7,10 @@
 
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "api/codec.h"
@@ -28,6 +30,32 @@ inline fleet::DdsOptions TestDds(const std::string& name) {
 
 // The field JSON of the agent runs: 6 m x 3 m, about 60 m of path, 100 s of mission time, a
 // few seconds at 40x.
+// The events of an SSE body, as (event, data JSON).
+inline std::vector<std::pair<std::string, nlohmann::json>> ParseEvents(const std::string& bytes) {
+  std::vector<std::pair<std::string, nlohmann::json>> events;
+  std::size_t at = bytes.find("\r\n\r\n");
+  if (at == std::string::npos) return events;
+  at += 4;
+  while (at < bytes.size()) {
+    const std::size_t end = bytes.find("\n\n", at);
+    if (end == std::string::npos) break;
+    const std::string frame = bytes.substr(at, end - at);
+    at = end + 2;
+    std::string event, data;
+    std::size_t line_start = 0;
+    while (line_start <= frame.size()) {
+      std::size_t line_end = frame.find('\n', line_start);
+      if (line_end == std::string::npos) line_end = frame.size();
+      const std::string line = frame.substr(line_start, line_end - line_start);
+      if (line.rfind("event: ", 0) == 0) event = line.substr(7);
+      if (line.rfind("data: ", 0) == 0) data = line.substr(6);
+      line_start = line_end + 1;
+    }
+    if (!event.empty()) events.emplace_back(event, nlohmann::json::parse(data, nullptr, false));
+  }
+  return events;
+}
+
 inline constexpr char kSmallField[] = R"({"name":"plot","boundary":[[0,0],[6,0],[6,3],[0,3]]})";
 
 // The mission document of a 12 m x 6 m rectangle, as furrowd stores it.
@@ -110,6 +138,28 @@ class ScriptedRobot {
     if (!WaitUntil([&] { return count() >= 1; }, timeout_s)) return std::nullopt;
     std::lock_guard<std::mutex> lock(mu_);
     return commands_.back();
+  }
+  std::size_t CommandCount(fleet::CommandKind kind) {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::size_t n = 0;
+    for (const fleet::Command& c : commands_) n += c.kind == kind;
+    return n;
+  }
+  // The nth (from 1) command of `kind` received (re-sends counted), once it is.
+  std::optional<fleet::Command> WaitForCommandOf(fleet::CommandKind kind, std::size_t nth = 1,
+                                                 double timeout_s = 10) {
+    std::optional<fleet::Command> found;
+    WaitUntil(
+        [&] {
+          std::lock_guard<std::mutex> lock(mu_);
+          std::size_t seen = 0;
+          for (const fleet::Command& c : commands_) {
+            if (c.kind == kind && ++seen == nth) found = c;
+          }
+          return found.has_value();
+        },
+        timeout_s);
+    return found;
   }
 
  private:

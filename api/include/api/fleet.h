@@ -6,11 +6,18 @@
 // Store in one transaction, and hand the order to the link (re-sent until the robot echoes it).
 // Errors: kNotFound (unknown mission, or a robot furrowd has never seen), kFailedPrecondition
 // (robot offline or busy; mission not in a dispatchable / cancellable state), kInternal.
+// Pause() and Resume() ask an active mission's robot to pause or go on: the wish is stored as
+// a mission event (pause_requested, resume_requested) at once, the command is re-sent until
+// the robot confirms (paused, resumed) — also after the robot was offline or furrowd restarted.
+// Asking for the state already asked for is a no-op (idempotent). kFailedPrecondition: the
+// mission has no run (never dispatched), its run ended (completed, aborted, cancelled), or it
+// is being cancelled.
 // Subscribe() calls `on_event` from the fleet manager's threads for every status change of the
 // mission and for its telemetry, downsampled to at most `max_telemetry_hz` samples per second
-// of mission time. The first event is the mission's current status; a status event with `last`
-// set (completed, aborted, cancelled) is the final one. The subscription ends when the returned
-// handle is destroyed; after the destructor returns, `on_event` is not running and will not run.
+// of mission time, and for each mission event ("lifecycle"). The first event is the mission's
+// current status; a status event with `last` set (completed, aborted, cancelled) is the final one.
+// The subscription ends when the returned handle is destroyed; after the destructor returns,
+// `on_event` is not running and will not run.
 #pragma once
 
 #include <functional>
@@ -36,7 +43,8 @@ struct RobotView {
   std::optional<std::string> certificate_not_after;
 };
 
-// One server-sent event: `event` is "status" or "telemetry"; `data_json` a JSON object.
+// One server-sent event: `event` is "status", "telemetry" or "lifecycle"; `data_json` a JSON
+// object.
 struct FleetEvent {
   std::string event;
   std::string data_json;
@@ -48,6 +56,8 @@ class Fleet {
   virtual ~Fleet() = default;
   virtual Status Dispatch(int64_t mission_id, const std::string& robot_id) = 0;
   virtual Status Cancel(int64_t mission_id) = 0;
+  virtual Status Pause(int64_t mission_id) = 0;
+  virtual Status Resume(int64_t mission_id) = 0;
   virtual std::vector<RobotView> ListRobots() = 0;
   virtual StatusOr<RobotView> GetRobot(const std::string& robot_id) = 0;
 
