@@ -1111,7 +1111,8 @@ async function missionView(root, ctx, parts) {
           h('a', {href: `#/fields/${mission.field_id}`},
             mission.field_name || `field ${mission.field_id}`),
           ' · status ', liveStatus, ' ', progress, ' · robot ',
-          h('span', {'data-testid': 'mission-robot'}, mission.robot_id || '—'), ' ', liveNote)),
+          h('span', {'data-testid': 'mission-robot'}, mission.robot_id || '—'), ' ', liveNote,
+          ' ', pauseControls(id, mission.status))),
       h('div', {class: 'mission-grid'},
         h('section', {class: 'panel map-panel'}, h('h2', {}, 'Map'), map.toolbar, map.svg,
           map.readout,
@@ -1248,6 +1249,45 @@ async function missionView(root, ctx, parts) {
   };
 
   if (!TERMINAL.has(mission.status)) subscribe(ctx, id, {setStatus, append, finish, liveNote});
+}
+
+// Pause and Resume for an active mission (operator role): each POSTs the wish, which furrowd
+// keeps until the robot confirms; the answer or the problem's detail shows beside the buttons.
+function pauseControls(id, status) {
+  if (TERMINAL.has(status) || status === 'planned') return h('span');
+  const result = h('span', {class: 'muted small', 'data-testid': 'pause-result', 'aria-live': 'polite'});
+  const send = async (action) => {
+    result.textContent = `${action}: sending…`;
+    try {
+      const response = await fetch(`/v1/missions/${id}/${action}`, {
+        method: 'POST',
+        credentials: 'same-origin',
+        headers: {Accept: 'application/json'},
+      });
+      if (response.status === 401) toLogin();
+      if (response.ok) {
+        result.textContent = `${action}: asked; the robot confirms on the event stream`;
+        return;
+      }
+      let detail = response.statusText;
+      try {
+        const problem = await response.json();
+        detail = problem.detail || problem.title || detail;
+      } catch {
+        // Not a problem document: keep the status text.
+      }
+      result.textContent = `${action}: ${detail}`;
+    } catch (error) {
+      if (!isQuiet(error)) result.textContent = `${action}: ${error.message}`;
+    }
+  };
+  return h('span', {class: 'pause-controls', role: 'group', 'aria-label': 'Pause and resume'},
+    h('button', {type: 'button', 'data-testid': 'pause-button', onclick: () => send('pause')},
+      'Pause'),
+    ' ',
+    h('button', {type: 'button', 'data-testid': 'resume-button', onclick: () => send('resume')},
+      'Resume'),
+    ' ', result);
 }
 
 // Live updates over SSE; falls back to polling when the stream cannot be opened.
