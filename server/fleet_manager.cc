@@ -84,6 +84,12 @@ MissionStatus NextStep(MissionStatus from, MissionStatus to) {
   return MissionStatus::kCompleted;
 }
 
+// A report of an earlier step (accepted while running: an agent that restarted and took the
+// same order afresh) is no step back and must not be walked forward to completed.
+bool IsBehind(MissionStatus reported, MissionStatus current) {
+  return reported == MissionStatus::kAccepted && current == MissionStatus::kRunning;
+}
+
 struct Robot {
   std::string id;
   bool alive = false;
@@ -774,6 +780,7 @@ class Manager : public FleetManager {
       t.order.reset();
     }
     t.progress = s.progress;
+    if (IsBehind(*target, t.status)) return;
     if (*target != t.status) {
       Advance(t, *target);
     } else if (t.progress - t.emitted_progress >= 0.01) {

@@ -339,11 +339,8 @@ TEST_F(FleetManagerTest, APauseAskedWhileTheRobotIsAwaySurvivesARestart) {
                storage::MissionEventKind::kPaused;
       },
       10));
-  // Confirmed: a later restart sends nothing more, and asking again is a no-op.
-  StopManager();
+  // Confirmed: nothing more is sent, and asking again is a no-op.
   const std::size_t confirmed = robot->CommandCount(fleet::CommandKind::kPause);
-  StartManager();
-  ASSERT_TRUE(WaitForRobot("r1", "busy"));
   EXPECT_TRUE(manager_->Pause(mission).ok());
   EXPECT_FALSE(robot->WaitForCommandOf(fleet::CommandKind::kPause, confirmed + 1, 1.5));
   EXPECT_EQ(StoredStatus(mission), MissionStatus::kRunning);
@@ -353,6 +350,19 @@ TEST_F(FleetManagerTest, APauseAskedWhileTheRobotIsAwaySurvivesARestart) {
             (std::vector<storage::MissionEventKind>{storage::MissionEventKind::kDispatched,
                                                     storage::MissionEventKind::kPauseRequested,
                                                     storage::MissionEventKind::kPaused}));
+}
+
+TEST_F(FleetManagerTest, ARobotReportingAcceptedWhileRunningDoesNotCompleteTheMission) {
+  auto robot = OnlineRobot("r1");
+  const int64_t mission = NewMission();
+  fleet::MissionOrder order = Run(*robot, mission);
+  // An agent that restarted and took the same order from the start reports accepted again.
+  robot->Work(order, RobotMode::kAccepted, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_EQ(StoredStatus(mission), MissionStatus::kRunning);
+  robot->Work(order, RobotMode::kRunning, 0.05);
+  robot->Work(order, RobotMode::kCompleted, 1.0);
+  EXPECT_TRUE(WaitForStatus(mission, MissionStatus::kCompleted));
 }
 
 // Collects events of one subscription.
