@@ -12,6 +12,73 @@ namespace furrow::api {
 
 using nlohmann::json;
 
+namespace {
+
+// The pauses of a run, from its mission's lifecycle log: each from the robot's
+// confirmation of a pause to that of the resume (open while it is still paused), and the
+// agent restarts it went on after.
+json PausesJson(const std::vector<storage::MissionEventRecord>& events) {
+  json intervals = json::array();
+  double paused_s = 0;
+  int restarts = 0;
+  std::optional<int64_t> paused_at;
+  for (const storage::MissionEventRecord& e : events) {
+    switch (e.kind) {
+      case storage::MissionEventKind::kDispatched:
+        intervals = json::array();
+        paused_s = 0;
+        restarts = 0;
+        paused_at.reset();
+        break;
+      case storage::MissionEventKind::kPaused:
+        if (!paused_at) paused_at = e.at_unix_ms;
+        break;
+      case storage::MissionEventKind::kResumed:
+        if (paused_at) {
+          const double duration_s = (e.at_unix_ms - *paused_at) / 1000.0;
+          intervals.push_back({{"paused_at", IsoTime(*paused_at)},
+                               {"resumed_at", IsoTime(e.at_unix_ms)},
+                               {"duration_s", duration_s}});
+          paused_s += duration_s;
+          paused_at.reset();
+        }
+        break;
+      case storage::MissionEventKind::kResumedAfterRestart:
+        ++restarts;
+        break;
+      case storage::MissionEventKind::kPauseRequested:
+      case storage::MissionEventKind::kResumeRequested:
+        break;
+    }
+  }
+  if (paused_at) {
+    intervals.push_back(
+        {{"paused_at", IsoTime(*paused_at)}, {"resumed_at", nullptr}, {"duration_s", nullptr}});
+  }
+  return {{"count", intervals.size()},
+          {"time_paused_s", paused_s},
+          {"paused_now", paused_at.has_value()},
+          {"intervals", intervals},
+          {"resumed_after_restart", restarts}};
+}
+
+// The mission's lifecycle entries during `run`: from its dispatch to its end.
+StatusOr<std::vector<storage::MissionEventRecord>> RunEvents(storage::Store& store,
+                                                             const storage::RunRecord& run) {
+  StatusOr<std::vector<storage::MissionEventRecord>> events =
+      store.ListMissionEvents(run.mission_id);
+  if (!events.ok()) return events.status();
+  std::vector<storage::MissionEventRecord> during;
+  for (storage::MissionEventRecord& e : *events) {
+    const bool after_start = e.at_unix_ms >= run.created_unix_ms;
+    const bool before_end = run.ended_unix_ms == 0 || e.at_unix_ms <= run.ended_unix_ms;
+    if (after_start && before_end) during.push_back(std::move(e));
+  }
+  return during;
+}
+
+}  // namespace
+
 StatusOr<RunReport> ComputeRunReport(storage::Store& store, const storage::MissionRecord& mission,
                                      const storage::RunRecord* run) {
   ApiResult<Mission> planned = MissionFromJson(json::parse(mission.document, nullptr, false));
@@ -51,6 +118,13 @@ StatusOr<RunReport> ComputeRunReport(storage::Store& store, const storage::Missi
                 {"contiguous", summary.contiguous_seq},
                 {"missing", summary.missing}}},
               {"metrics", RunMetricsToJson(MetricsFromTrack(*planned, track))}};
+  std::vector<storage::MissionEventRecord> events;
+  if (run != nullptr) {
+    StatusOr<std::vector<storage::MissionEventRecord>> during = RunEvents(store, *run);
+    if (!during.ok()) return during.status();
+    events = std::move(*during);
+  }
+  out["pauses"] = PausesJson(events);
   StatusOr<json> as_seeded = AsSeededSummary(store, mission, *planned, rows);
   if (!as_seeded.ok()) return as_seeded.status();
   out["as_seeded"] = std::move(*as_seeded);

@@ -318,6 +318,57 @@ TEST_F(FleetManagerTest, ResumedMissionWhoseRobotNeverReturnsIsAborted) {
   EXPECT_TRUE(WaitForStatus(mission, MissionStatus::kAborted, 5));
 }
 
+TEST_F(FleetManagerTest, APauseAskedWhileTheRobotIsAwaySurvivesARestart) {
+  auto robot = OnlineRobot("r1");
+  const int64_t mission = NewMission();
+  Run(*robot, mission);
+  ASSERT_TRUE(manager_->Pause(mission).ok());
+  std::optional<fleet::Command> first = robot->WaitForCommandOf(fleet::CommandKind::kPause);
+  ASSERT_TRUE(first);
+  // furrowd restarts before the robot confirmed: the wish is read back and sent again.
+  StopManager();
+  const std::size_t before_restart = robot->CommandCount(fleet::CommandKind::kPause);
+  StartManager();
+  std::optional<fleet::Command> again =
+      robot->WaitForCommandOf(fleet::CommandKind::kPause, before_restart + 1);
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->mission_id, mission);
+  robot->Report([&](fleet::RobotState& s) {
+    s.command_id = again->command_id;
+    s.mode = RobotMode::kPaused;
+  });
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        return store_->ListMissionEvents(mission)->back().kind ==
+               storage::MissionEventKind::kPaused;
+      },
+      10));
+  // Confirmed: nothing more is sent, and asking again is a no-op.
+  const std::size_t confirmed = robot->CommandCount(fleet::CommandKind::kPause);
+  EXPECT_TRUE(manager_->Pause(mission).ok());
+  EXPECT_FALSE(robot->WaitForCommandOf(fleet::CommandKind::kPause, confirmed + 1, 1.5));
+  EXPECT_EQ(StoredStatus(mission), MissionStatus::kRunning);
+  std::vector<storage::MissionEventKind> kinds;
+  for (const auto& e : *store_->ListMissionEvents(mission)) kinds.push_back(e.kind);
+  EXPECT_EQ(kinds,
+            (std::vector<storage::MissionEventKind>{storage::MissionEventKind::kDispatched,
+                                                    storage::MissionEventKind::kPauseRequested,
+                                                    storage::MissionEventKind::kPaused}));
+}
+
+TEST_F(FleetManagerTest, ARobotReportingAcceptedWhileRunningDoesNotCompleteTheMission) {
+  auto robot = OnlineRobot("r1");
+  const int64_t mission = NewMission();
+  fleet::MissionOrder order = Run(*robot, mission);
+  // An agent that restarted and took the same order from the start reports accepted again.
+  robot->Work(order, RobotMode::kAccepted, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_EQ(StoredStatus(mission), MissionStatus::kRunning);
+  robot->Work(order, RobotMode::kRunning, 0.05);
+  robot->Work(order, RobotMode::kCompleted, 1.0);
+  EXPECT_TRUE(WaitForStatus(mission, MissionStatus::kCompleted));
+}
+
 // Collects events of one subscription.
 struct EventLog {
   std::mutex mu;

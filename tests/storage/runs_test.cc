@@ -211,7 +211,7 @@ TEST(RunsMigration, VersionFiveMissionsGetOneRunHoldingTheirTelemetry) {
   StatusOr<std::unique_ptr<Store>> opened = Store::Open(options);
   ASSERT_TRUE(opened.ok()) << opened.status().ToString();
   Store& store = **opened;
-  EXPECT_EQ(store.SchemaVersion(), 6);
+  EXPECT_EQ(store.SchemaVersion(), kSchemaVersion);
   EXPECT_EQ(store.GetMission(1)->current_run_id, 0);
   EXPECT_EQ(store.GetMission(3)->current_run_id, 0);
   EXPECT_EQ(store.GetMission(2)->etag, "e2");  // the missions are untouched

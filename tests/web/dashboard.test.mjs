@@ -502,6 +502,10 @@ test('the mission view lists its runs and shows the one chosen', async () => {
   assert.equal(Number(await count.getAttribute('data-value')), run.sample_count);
   await page.locator('[data-testid=run-row][aria-current=true]').waitFor();
   await shoot(page, 'mission-runs');
+  assertNoErrors(page);
+  await page.close();
+});
+
 test('the as-seeded layer draws seeded, missed and seeded twice with the report\'s figures', async () => {
   const page = await newPage();
   await page.goto(`${state.base}/#/missions/${state.done}`);
