@@ -115,12 +115,22 @@ void PrintSummary(const Mission& mission, std::ostream& out) {
       << "\n";
 }
 
+// The plan parameters with the robot of a JSON file, decoded as a request's `robot` object (the
+// same rules and messages, pointers from /robot).
+PlanParams ReadRobot(const std::string& path) {
+  api::ApiResult<nlohmann::json> doc = api::ParseJson(ReadFile(path));
+  if (!doc.ok()) throw BadInput{path + ": " + doc.error().ToString()};
+  api::ApiResult<PlanParams> params = api::PlanParamsFromJson(nlohmann::json{{"robot", *doc}});
+  if (!params.ok()) throw BadInput{path + ": " + params.error().ToString()};
+  return *params;
+}
+
 }  // namespace
 
 int RunPlan(const std::vector<std::string>& args) {
   CLI::App app{"Plan a full-coverage mission for a field.", "furrow plan"};
   std::string field_path, swath_width, sweep_angle, order, seed, min_turn_radius, out_path,
-      svg_path;
+      svg_path, robot_path;
   bool print_json = false;
   app.add_option("FIELD", field_path, "field JSON file")->required();
   auto* swath_opt = app.add_option("--swath-width", swath_width, "working width, m");
@@ -129,6 +139,8 @@ int RunPlan(const std::vector<std::string>& args) {
   auto* seed_opt = app.add_option("--seed", seed, "GA seed, integer >= 0");
   auto* radius_opt =
       app.add_option("--min-turn-radius", min_turn_radius, "robot's minimum turning radius, m");
+  app.add_option("--robot", robot_path,
+                 "robot JSON file: the mission request's robot object (docs/robot.md)");
   app.add_option("--out", out_path, "write the mission JSON here");
   app.add_option("--svg", svg_path, "write an SVG drawing here");
   app.add_flag("--json", print_json, "print the mission JSON instead of a summary");
@@ -137,6 +149,7 @@ int RunPlan(const std::vector<std::string>& args) {
 
   try {
     PlanParams params;
+    if (!robot_path.empty()) params = ReadRobot(robot_path);
     if (swath_opt->count() > 0)
       params.swath_width_m = ParsePositive("--swath-width", swath_width, "metres");
     if (angle_opt->count() > 0) params.sweep_angle_deg = ParseSweepAngle(sweep_angle);
@@ -168,8 +181,10 @@ int RunPlan(const std::vector<std::string>& args) {
     StatusOr<Mission> mission = Plan(*field, params);
     if (!mission.ok()) {
       const StatusCode code = mission.status().code();
-      const bool bad_input =
-          code == StatusCode::kInvalidArgument || code == StatusCode::kOutOfRange;
+      // A work limit is the request's fault too (the API answers 422): rc 2, as bad input.
+      const bool bad_input = code == StatusCode::kInvalidArgument ||
+                             code == StatusCode::kOutOfRange ||
+                             code == StatusCode::kResourceExhausted;
       std::string message = mission.status().message();
       std::replace(message.begin(), message.end(), '\n', ' ');
       return Fail(bad_input ? 2 : 1,

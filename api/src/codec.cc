@@ -190,14 +190,6 @@ MaybeError RejectUnknown(const json& j, const std::string& pointer,
   return std::nullopt;
 }
 
-// Parses "N" at text[pos...] as a non-negative integer; npos on failure.
-std::optional<std::size_t> IntegerAt(const std::string& text, std::size_t pos) {
-  std::size_t end = pos;
-  while (end < text.size() && std::isdigit(static_cast<unsigned char>(text[end]))) ++end;
-  if (end == pos || end - pos > 9) return std::nullopt;
-  return static_cast<std::size_t>(std::stoul(text.substr(pos, end - pos)));
-}
-
 // Rounds to a multiple of 1/scale; dividing the integer by the scale (rather than multiplying by
 // the step) gives the double nearest the decimal, so it prints short ("13.35", not
 // "13.350000000000001").
@@ -260,6 +252,37 @@ std::set<std::string> Names(const std::vector<PlanParamDescriptor>& descriptors)
   return names;
 }
 
+// One member of robot {...}: a number in its bounds, the kinematics, a boolean or the footprint.
+MaybeError ReadRobotMember(const PlanParamDescriptor& d, const json& j, const std::string& pointer,
+                           RobotParams* robot) {
+  return std::visit(
+      [&](auto member) -> MaybeError {
+        using Member = decltype(member);
+        if constexpr (std::is_same_v<Member, double RobotParams::*>) {
+          return ReadBoundedNumber(d, j, pointer, &(robot->*member));
+        } else if constexpr (std::is_same_v<Member, bool RobotParams::*>) {
+          return ReadBool(j, pointer, &(robot->*member));
+        } else if constexpr (std::is_same_v<Member, Kinematics RobotParams::*>) {
+          const std::optional<Kinematics> kinematics =
+              j.is_string() ? ParseKinematics(j.get<std::string>()) : std::nullopt;
+          if (!kinematics) {
+            return Error(pointer, "must be \"car\" or \"differential\", not " + Describe(j));
+          }
+          robot->*member = *kinematics;
+        } else if constexpr (std::is_same_v<Member, Ring RobotParams::*>) {
+          if (j.is_array() && j.size() > RobotParams::kMaxFootprintVertices) {
+            return Error(pointer,
+                         "has " + std::to_string(j.size()) + " vertices; the limit is " +
+                             std::to_string(RobotParams::kMaxFootprintVertices),
+                         StatusCode::kOutOfRange);
+          }
+          return ReadRing(j, pointer, &(robot->*member));
+        }
+        return std::nullopt;
+      },
+      d.target);
+}
+
 MaybeError ReadRobot(const json& j, const std::string& pointer, RobotParams* robot,
                      std::set<std::string>* set_members) {
   if (MaybeError e = RequireObject(j, pointer, "robot")) return e;
@@ -267,10 +290,7 @@ MaybeError ReadRobot(const json& j, const std::string& pointer, RobotParams* rob
   for (const PlanParamDescriptor& d : RobotParamDescriptors()) {
     auto it = j.find(d.name);
     if (it == j.end()) continue;
-    const auto member = std::get<double RobotParams::*>(d.target);
-    if (MaybeError e = ReadBoundedNumber(d, *it, Child(pointer, d.name), &(robot->*member))) {
-      return e;
-    }
+    if (MaybeError e = ReadRobotMember(d, *it, Child(pointer, d.name), robot)) return e;
     set_members->insert(d.name);
   }
   return std::nullopt;
@@ -322,7 +342,8 @@ MaybeError ReadPlanParam(const PlanParamDescriptor& d, const json& j, PlanParams
           }
         } else if constexpr (std::is_same_v<Member, RobotParams PlanParams::*>) {
           return ReadRobot(j, pointer, &(params.*member), &read->robot_set);
-        } else {  // a top-level shorthand for a robot member
+        } else if constexpr (std::is_same_v<Member, double RobotParams::*>) {
+          // A top-level shorthand for a robot member.
           double value = 0;
           if (MaybeError e = ReadBoundedNumber(d, j, pointer, &value)) return e;
           if (read->robot_set.count(d.robot_member) != 0 && value != params.robot.*member) {
@@ -609,50 +630,46 @@ bool IsJsonSyntaxError(const ApiError& error) {
   return error.code == StatusCode::kInvalidArgument && error.pointer.empty();
 }
 
-ApiError FieldErrorFromStatus(const Status& status) {
-  const std::string& message = status.message();
-  std::string pointer;
-  std::string rest = message;
-  if (message.rfind("boundary", 0) == 0) {
-    pointer = "/boundary";
-    rest = message.substr(8);
-  } else if (message.rfind("obstacles:", 0) == 0) {
-    pointer = "/obstacles";
-    rest = message.substr(9);
-  } else if (message.rfind("obstacle ", 0) == 0) {
-    if (auto n = IntegerAt(message, 9)) {
-      pointer = "/obstacles/" + std::to_string(*n);
-      rest = message.substr(9 + std::to_string(*n).size());
+std::string LocationPointer(const ErrorLocation& where) {
+  using Part = ErrorLocation::Part;
+  switch (where.part) {
+    case Part::kBoundary:
+      return "/boundary";
+    case Part::kObstacles:
+      return "/obstacles";
+    case Part::kObstacle:
+      return Child("/obstacles", static_cast<std::size_t>(where.index));
+    case Part::kSegment: {
+      const std::string segment = Child("/segments", static_cast<std::size_t>(where.index));
+      return where.name.empty() ? segment : Child(segment, where.name);
+    }
+    case Part::kParameter: {
+      std::string pointer;  // "robot.clearance_m" -> /robot/clearance_m
+      for (std::size_t from = 0; from <= where.name.size();) {
+        const std::size_t dot = std::min(where.name.find('.', from), where.name.size());
+        pointer = Child(pointer, std::string_view(where.name).substr(from, dot - from));
+        from = dot + 1;
+      }
+      return pointer;
     }
   }
-  if (!pointer.empty()) {
-    // "... vertex K ..." names a point of the ring.
-    if (auto v = rest.find("vertex "); v != std::string::npos && v < 4) {
-      if (auto k = IntegerAt(rest, v + 7)) pointer += "/" + std::to_string(*k);
-    }
-  }
-  // With a pointer, the ring's name prefix ("boundary: ", "obstacle 2: ") is redundant.
-  std::string detail = message;
-  if (!pointer.empty() && rest.rfind(": ", 0) == 0 && rest.size() > 2) detail = rest.substr(2);
-  const StatusCode code = status.code() == StatusCode::kOk ? StatusCode::kInternal : status.code();
-  return ApiError{code, pointer, OneLine(detail)};
+  return "";
 }
 
-// ValidateSegments' "segment K: member what" -> /segments/K/member; the path's size -> /segments.
+ApiError FieldErrorFromStatus(const Status& status) {
+  const StatusCode code = status.code() == StatusCode::kOk ? StatusCode::kInternal : status.code();
+  const ErrorLocation* where = status.location();
+  if (where == nullptr) return ApiError{code, "", OneLine(status.message())};
+  std::string pointer = LocationPointer(*where);
+  if (where->vertex >= 0) pointer = Child(pointer, static_cast<std::size_t>(where->vertex));
+  return ApiError{code, pointer, OneLine(where->detail)};
+}
+
+// ValidateSegments' located failure -> /segments/K/member; the path's size -> /segments.
 ApiError SegmentsError(const Status& status) {
-  const std::string& message = status.message();
-  std::string pointer = "/segments", detail = message;
-  if (message.rfind("segment ", 0) == 0) {
-    if (auto k = IntegerAt(message, 8)) {
-      const std::string rest = message.substr(8 + std::to_string(*k).size());
-      const std::size_t member_end = rest.find(' ', 2);
-      if (rest.rfind(": ", 0) == 0 && member_end != std::string::npos) {
-        pointer = Child(Child(pointer, *k), rest.substr(2, member_end - 2));
-        detail = rest.substr(member_end + 1);
-      }
-    }
-  }
-  return ApiError{status.code(), pointer, OneLine(detail)};
+  const ErrorLocation* where = status.location();
+  if (where == nullptr) return ApiError{status.code(), "/segments", OneLine(status.message())};
+  return ApiError{status.code(), LocationPointer(*where), OneLine(where->detail)};
 }
 
 static ApiResult<Field> FieldFromJsonUncheckedImpl(const json& j) {

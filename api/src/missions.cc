@@ -95,8 +95,10 @@ std::optional<storage::MissionRecord> PlanRequestedMission(const ServiceContext&
   StatusOr<Mission> mission = Plan(*field, *params, limits);
   if (!mission.ok()) {
     if (mission.status().code() == StatusCode::kCancelled) return fail(CancelledProblem(request));
+    // A planner failure that names a parameter or a part of the field points at it.
+    const ErrorLocation* where = mission.status().location();
     return fail(ProblemResponse(422, "the field cannot be planned: " + mission.status().message(),
-                                request.http.target));
+                                request.http.target, where ? LocationPointer(*where) : ""));
   }
   MissionJsonOptions options;
   options.field = &*field;

@@ -36,6 +36,10 @@ std::string Number(double value) {
   return text;
 }
 
+bool IsBoolean(const PlanParamTarget& target) {
+  return Is<bool PlanParams::*>(target) || Is<bool RobotParams::*>(target);
+}
+
 bool IsInteger(const PlanParamTarget& target) {
   return Is<int PlanParams::*>(target) || Is<std::uint64_t PlanParams::*>(target);
 }
@@ -48,8 +52,11 @@ json BoundJson(const PlanParamTarget& target, double value) {
 
 std::string TypeName(const PlanParamTarget& target) {
   if (IsInteger(target)) return "integer";
-  if (Is<bool PlanParams::*>(target)) return "boolean";
-  if (Is<CellOrderMethod PlanParams::*>(target)) return "string";
+  if (IsBoolean(target)) return "boolean";
+  if (Is<CellOrderMethod PlanParams::*>(target) || Is<Kinematics RobotParams::*>(target)) {
+    return "string";
+  }
+  if (Is<Ring RobotParams::*>(target)) return "array of [x, y]";
   if (Is<std::optional<double> PlanParams::*>(target)) return "number or \"auto\"";
   if (Is<RobotParams PlanParams::*>(target)) return "object";
   return "number";
@@ -69,6 +76,19 @@ json ParamSchema(const PlanParamDescriptor& d, PlanParamsForm form) {
     schema = {
         {"type", "string"},
         {"enum", {CellOrderName(CellOrderMethod::kPaper), CellOrderName(CellOrderMethod::kGa)}}};
+  } else if (Is<Kinematics RobotParams::*>(t)) {
+    schema = {
+        {"type", "string"},
+        {"enum", {KinematicsName(Kinematics::kCar), KinematicsName(Kinematics::kDifferential)}}};
+  } else if (Is<Ring RobotParams::*>(t)) {
+    const json point = {
+        {"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2}, {"maxItems", 2}};
+    schema = {{"type", "array"},
+              {"items", point},
+              {"minItems", 3},
+              {"maxItems", RobotParams::kMaxFootprintVertices}};
+  } else if (IsBoolean(t)) {
+    schema = {{"type", "boolean"}};
   } else if (Is<std::optional<double> PlanParams::*>(t)) {
     // A mission records the angle used; a request may leave it to the planner.
     schema = form == PlanParamsForm::kMission
@@ -168,6 +188,21 @@ const std::vector<PlanParamDescriptor>& RobotParamDescriptors() {
        Inclusive(R::kSpeedRangeMps.max), "speed on the swaths, at most max_speed_mps", kPlausible},
       {"max_accel_mps2", &R::max_accel_mps2, "m/s^2", Inclusive(R::kAccelRangeMps2.min),
        Inclusive(R::kAccelRangeMps2.max), "bounds the speed profile's ramps", kPlausible},
+      {"kinematics", &R::kinematics, "", std::nullopt, std::nullopt,
+       "\"car\" (front-steered: min_turn_radius_m, max_steering_rate_radps, reverse only if "
+       "reverse_allowed) or \"differential\" (may pivot on the spot)"},
+      {"reverse_allowed", &R::reverse_allowed, "", std::nullopt, std::nullopt,
+       "car: may the robot drive backwards"},
+      {"max_steering_rate_radps", &R::max_steering_rate_radps, "rad/s",
+       Inclusive(R::kAngularSpeedRangeRadps.min), Inclusive(R::kAngularSpeedRangeRadps.max),
+       "car: front-wheel steering rate", kPlausible},
+      {"footprint", &R::footprint, "m", std::nullopt, std::nullopt,
+       "body outline in the robot frame (x forward, y left) around the reference point (car: the "
+       "middle of the rear axle; differential: of the drive axle); a simple polygon containing "
+       "it, within width_m across and length_m along; default the box length_m x width_m with "
+       "the axles centred (car) or centred on the axle (differential)"},
+      {"clearance_m", &R::clearance_m, "m", Inclusive(0), std::nullopt,
+       "safety margin between the body and the boundary or obstacles"},
   };
   return *table;
 }
@@ -222,8 +257,15 @@ json PlanParamValue(const PlanParamDescriptor& descriptor, const PlanParams& par
   return std::visit(
       [&params](auto member) -> json {
         using Member = decltype(member);
-        if constexpr (std::is_same_v<Member, double RobotParams::*>) {
+        if constexpr (std::is_same_v<Member, double RobotParams::*> ||
+                      std::is_same_v<Member, bool RobotParams::*>) {
           return params.robot.*member;
+        } else if constexpr (std::is_same_v<Member, Kinematics RobotParams::*>) {
+          return KinematicsName(params.robot.*member);
+        } else if constexpr (std::is_same_v<Member, Ring RobotParams::*>) {
+          json outline = json::array();  // the outline in use: the footprint or the box
+          for (const Vec2& p : params.robot.Outline()) outline.push_back({p.x(), p.y()});
+          return outline;
         } else if constexpr (std::is_same_v<Member, RobotParams PlanParams::*>) {
           json robot = json::object();
           for (const PlanParamDescriptor& d : RobotParamDescriptors()) {

@@ -57,6 +57,11 @@ msg::MissionOrder ToMsg(const MissionOrder& order) {
   r.min_turn_radius_m(order.robot.min_turn_radius_m);
   r.cruise_speed_mps(order.robot.cruise_speed_mps);
   r.max_accel_mps2(order.robot.max_accel_mps2);
+  r.kinematics(static_cast<msg::Kinematics>(order.robot.kinematics));
+  r.reverse_allowed(order.robot.reverse_allowed);
+  r.max_steering_rate_radps(order.robot.max_steering_rate_radps);
+  for (const Vec2& p : order.robot.footprint) r.footprint().push_back(ToPoint(p));
+  r.clearance_m(order.robot.clearance_m);
   out.sample_step_m(order.sample_step_m);
   return out;
 }
@@ -91,6 +96,16 @@ Status FromMsg(const msg::MissionOrder& in, MissionOrder* out) {
   out->robot.min_turn_radius_m = r.min_turn_radius_m();
   out->robot.cruise_speed_mps = r.cruise_speed_mps();
   out->robot.max_accel_mps2 = r.max_accel_mps2();
+  if (Status st = EnumFromWire(r.kinematics(), Kinematics::kDifferential, "kinematics",
+                               &out->robot.kinematics);
+      !st.ok()) {
+    return st;
+  }
+  out->robot.reverse_allowed = r.reverse_allowed();
+  out->robot.max_steering_rate_radps = r.max_steering_rate_radps();
+  out->robot.footprint.clear();
+  for (const msg::Point2& p : r.footprint()) out->robot.footprint.push_back(FromPoint(p));
+  out->robot.clearance_m = r.clearance_m();
   out->sample_step_m = in.sample_step_m();
   return Status::Ok();
 }

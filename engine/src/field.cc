@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "bg.h"
@@ -9,6 +10,8 @@
 namespace furrow {
 
 namespace {
+
+using Part = ErrorLocation::Part;
 
 std::string RingName(int obstacle_index) {
   return obstacle_index < 0 ? std::string("boundary")
@@ -21,58 +24,98 @@ std::string FormatPoint(const Vec2& p) {
   return out.str();
 }
 
+// A failure of one ring: "<ring>: <detail>", located at the ring (and a vertex, -1 for none).
+Status RingFailure(StatusCode code, int obstacle_index, const std::string& detail,
+                   int vertex = -1) {
+  ErrorLocation where;
+  where.part = obstacle_index < 0 ? Part::kBoundary : Part::kObstacle;
+  where.index = obstacle_index;
+  where.vertex = vertex;
+  where.detail = detail;
+  return Status(code, RingName(obstacle_index) + ": " + detail).WithLocation(std::move(where));
+}
+
+// A ring's own defect: a code, what is wrong, and the vertex at fault (-1 for the ring).
+struct RingDefect {
+  StatusCode code = StatusCode::kInvalidArgument;
+  std::string detail;
+  int vertex = -1;
+};
+
 // Checks numbers, drops repeated consecutive vertices and a closing repeat, and requires three
 // distinct vertices.
-StatusOr<Ring> CleanRing(const Ring& ring, int obstacle_index, const FieldLimits& limits) {
-  const std::string name = RingName(obstacle_index);
-  Ring out;
-  out.reserve(ring.size());
+std::optional<RingDefect> CleanRing(const Ring& ring, const FieldLimits& limits, Ring* out) {
+  out->clear();
+  out->reserve(ring.size());
   for (size_t i = 0; i < ring.size(); ++i) {
     const Vec2& p = ring[i];
+    const int vertex = static_cast<int>(i);
     if (!std::isfinite(p.x()) || !std::isfinite(p.y())) {
-      return Status::InvalidArgument(name + ": vertex " + std::to_string(i) +
-                                     " has a non-finite coordinate");
+      return RingDefect{StatusCode::kInvalidArgument,
+                        "vertex " + std::to_string(i) + " has a non-finite coordinate", vertex};
     }
     if (std::abs(p.x()) > limits.max_abs_coordinate_m ||
         std::abs(p.y()) > limits.max_abs_coordinate_m) {
-      return Status::OutOfRange(name + ": vertex " + std::to_string(i) + " lies beyond " +
-                                std::to_string(limits.max_abs_coordinate_m) + " m from the origin");
+      return RingDefect{StatusCode::kOutOfRange,
+                        "vertex " + std::to_string(i) + " lies beyond " +
+                            std::to_string(limits.max_abs_coordinate_m) + " m from the origin",
+                        vertex};
     }
-    if (out.empty() || (p - out.back()).norm() > 1e-9) out.push_back(p);
+    if (out->empty() || (p - out->back()).norm() > 1e-9) out->push_back(p);
   }
-  while (out.size() > 1 && (out.front() - out.back()).norm() <= 1e-9) out.pop_back();
-  if (out.size() < 3) {
-    return Status::InvalidArgument(name + ": fewer than 3 distinct vertices");
-  }
-  if (SignedArea(out) < 0) std::reverse(out.begin(), out.end());  // counter-clockwise from here on
-  return out;
+  while (out->size() > 1 && (out->front() - out->back()).norm() <= 1e-9) out->pop_back();
+  if (out->size() < 3)
+    return RingDefect{StatusCode::kInvalidArgument, "fewer than 3 distinct vertices"};
+  if (SignedArea(*out) < 0)
+    std::reverse(out->begin(), out->end());  // counter-clockwise from here on
+  return std::nullopt;
 }
 
 // Self-intersections first: a figure-of-eight can have zero signed area.
-Status CheckSimple(const bgx::Polygon& polygon, const std::string& name) {
+std::optional<RingDefect> CheckSimple(const bgx::Polygon& polygon) {
   boost::geometry::validity_failure_type failure;
   const bool valid = boost::geometry::is_valid(polygon, failure);
   if ((!valid && failure == boost::geometry::failure_self_intersections) ||
       boost::geometry::intersects(polygon.outer())) {
-    return Status::InvalidArgument(name + ": edges intersect each other (self-intersection)");
+    return RingDefect{StatusCode::kInvalidArgument,
+                      "edges intersect each other (self-intersection)"};
   }
   if (std::abs(boost::geometry::area(polygon)) < 1e-9) {
-    return Status::InvalidArgument(name + ": zero area");
+    return RingDefect{StatusCode::kInvalidArgument, "zero area"};
   }
-  if (valid) return Status::Ok();
+  if (valid) return std::nullopt;
   switch (failure) {
     case boost::geometry::failure_spikes:
-      return Status::InvalidArgument(name + ": has a spike (an edge doubles back on itself)");
+      return RingDefect{StatusCode::kInvalidArgument,
+                        "has a spike (an edge doubles back on itself)"};
     case boost::geometry::failure_wrong_topological_dimension:
     case boost::geometry::failure_few_points:
-      return Status::InvalidArgument(name + ": fewer than 3 distinct vertices");
+      return RingDefect{StatusCode::kInvalidArgument, "fewer than 3 distinct vertices"};
     default:
-      return Status::InvalidArgument(name + ": not a simple polygon (" +
-                                     boost::geometry::validity_failure_type_message(failure) + ")");
+      return RingDefect{StatusCode::kInvalidArgument,
+                        std::string("not a simple polygon (") +
+                            boost::geometry::validity_failure_type_message(failure) + ")"};
   }
 }
 
+// CleanRing, then CheckSimple: the ring as a polygon, or its defect.
+std::optional<RingDefect> CleanSimpleRing(const Ring& ring, const FieldLimits& limits, Ring* out,
+                                          bgx::Polygon* polygon) {
+  if (std::optional<RingDefect> defect = CleanRing(ring, limits, out)) return defect;
+  polygon->outer() = bgx::ToBgRing(*out);
+  return CheckSimple(*polygon);
+}
+
 }  // namespace
+
+StatusOr<Ring> ValidateSimpleRing(const Ring& ring, const std::string& name) {
+  Ring clean;
+  bgx::Polygon polygon;
+  if (std::optional<RingDefect> defect = CleanSimpleRing(ring, FieldLimits{}, &clean, &polygon)) {
+    return Status(defect->code, name + ": " + defect->detail);
+  }
+  return clean;
+}
 
 StatusOr<ValidField> ValidateField(const Field& field, const FieldLimits& limits) {
   namespace bg = boost::geometry;
@@ -98,46 +141,49 @@ StatusOr<ValidField> ValidateField(const Field& field, const FieldLimits& limits
 
   ValidField out;
   out.field.name = field.name;
-  StatusOr<Ring> boundary = CleanRing(field.boundary, -1, limits);
-  if (!boundary.ok()) return boundary.status();
-  out.field.boundary = *boundary;
-
   bgx::Polygon boundary_bg;
-  boundary_bg.outer() = bgx::ToBgRing(out.field.boundary);
-  if (Status s = CheckSimple(boundary_bg, "boundary"); !s.ok()) return s;
+  if (std::optional<RingDefect> defect =
+          CleanSimpleRing(field.boundary, limits, &out.field.boundary, &boundary_bg)) {
+    return RingFailure(defect->code, -1, defect->detail, defect->vertex);
+  }
   bgx::Box box;
   bg::envelope(boundary_bg, box);
   const double extent = std::max(box.max_corner().x() - box.min_corner().x(),
                                  box.max_corner().y() - box.min_corner().y());
   if (extent > limits.max_extent_m) {
-    return Status::OutOfRange("boundary spans " + std::to_string(extent) + " m; the limit is " +
-                              std::to_string(limits.max_extent_m) + " m");
+    const std::string message = "boundary spans " + std::to_string(extent) + " m; the limit is " +
+                                std::to_string(limits.max_extent_m) + " m";
+    ErrorLocation where;
+    where.part = Part::kBoundary;
+    where.detail = message;
+    return Status::OutOfRange(message).WithLocation(std::move(where));
   }
 
   bgx::MultiPolygon blocked;
   std::vector<bgx::MultiPolygon> pieces;  // each obstacle, then partial unions
   for (size_t i = 0; i < field.obstacles.size(); ++i) {
     const int index = static_cast<int>(i);
-    StatusOr<Ring> ring = CleanRing(field.obstacles[i], index, limits);
-    if (!ring.ok()) return ring.status();
+    Ring ring;
     bgx::Polygon obstacle;
-    obstacle.outer() = bgx::ToBgRing(*ring);
-    if (Status s = CheckSimple(obstacle, RingName(index)); !s.ok()) return s;
+    if (std::optional<RingDefect> defect =
+            CleanSimpleRing(field.obstacles[i], limits, &ring, &obstacle)) {
+      return RingFailure(defect->code, index, defect->detail, defect->vertex);
+    }
     if (!bg::covered_by(obstacle, boundary_bg)) {
       if (!bg::intersects(obstacle, boundary_bg) || bg::touches(obstacle, boundary_bg)) {
-        return Status::InvalidArgument(RingName(index) + ": lies outside the boundary");
+        return RingFailure(StatusCode::kInvalidArgument, index, "lies outside the boundary");
       }
       // Name a vertex that is outside, to make the error actionable.
-      for (const Vec2& p : *ring) {
+      for (const Vec2& p : ring) {
         if (!bg::covered_by(bgx::ToBg(p), boundary_bg)) {
-          return Status::InvalidArgument(RingName(index) + ": crosses the boundary (vertex " +
-                                         FormatPoint(p) + " is outside)");
+          return RingFailure(StatusCode::kInvalidArgument, index,
+                             "crosses the boundary (vertex " + FormatPoint(p) + " is outside)");
         }
       }
-      return Status::InvalidArgument(RingName(index) + ": crosses the boundary");
+      return RingFailure(StatusCode::kInvalidArgument, index, "crosses the boundary");
     }
-    std::reverse(ring->begin(), ring->end());  // obstacles clockwise, as holes
-    out.field.obstacles.push_back(*ring);
+    std::reverse(ring.begin(), ring.end());  // obstacles clockwise, as holes
+    out.field.obstacles.push_back(ring);
     pieces.push_back(bgx::MultiPolygon{obstacle});
   }
   // Overlapping and touching obstacles are merged: their union blocks the same ground. Merged
@@ -158,7 +204,10 @@ StatusOr<ValidField> ValidateField(const Field& field, const FieldLimits& limits
   bg::difference(boundary_mp, blocked, free_space);
   out.free_area_m2 = bg::area(free_space);
   if (out.free_area_m2 < 1e-6) {
-    return Status::InvalidArgument("obstacles: they cover the whole field, no free area is left");
+    ErrorLocation where;
+    where.part = Part::kObstacles;
+    where.detail = "they cover the whole field, no free area is left";
+    return Status::InvalidArgument("obstacles: " + where.detail).WithLocation(std::move(where));
   }
   out.free_space = bgx::FromBg(free_space);
   return out;

@@ -110,7 +110,13 @@ Status ValidateSegments(const std::vector<Segment>& segments, double step_m, dou
   for (size_t i = 0; i < segments.size(); ++i) {
     const Segment& s = segments[i];
     auto bad = [i](const char* member, const std::string& what) {
-      return Status::InvalidArgument("segment " + std::to_string(i) + ": " + member + " " + what);
+      ErrorLocation where;
+      where.part = ErrorLocation::Part::kSegment;
+      where.index = static_cast<int>(i);
+      where.name = member;
+      where.detail = what;
+      return Status::InvalidArgument("segment " + std::to_string(i) + ": " + member + " " + what)
+          .WithLocation(std::move(where));
     };
     const bool arc = s.kind == SegmentKind::kArc;
     for (const auto& [member, point] : {std::pair<const char*, const Vec2*>{"start", &s.start},

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <string>
 
@@ -56,93 +57,82 @@ Segment ToFieldFrame(Segment s, double angle_rad) {
   return s;
 }
 
-// A route with its real transits (shortest obstacle-free paths, not the GA's straight-line
-// estimates) and its real non-working distance.
-struct RealizedRoute {
-  Route route;
-  std::vector<std::vector<Segment>> transits;  // transits[i] leads into position i (empty at 0)
-  double non_working_m = 0;
-};
+// A failure located at a plan parameter (dotted for a robot member: "robot.clearance_m").
+Status ParameterFailure(Status status, const std::string& name, const std::string& detail) {
+  ErrorLocation where;
+  where.part = ErrorLocation::Part::kParameter;
+  where.name = name;
+  where.detail = detail;
+  return status.WithLocation(std::move(where));
+}
 
-}  // namespace
+// ---- stage 1: validate ----------------------------------------------------------------------
 
-Status ValidatePlanParams(const PlanParams& params) {
-  if (Status s = params.robot.Validate(); !s.ok()) return s;
-  if (Status s = RequirePositive("swath_width_m", params.swath_width_m); !s.ok()) return s;
-  if (params.sweep_angle_deg && !std::isfinite(*params.sweep_angle_deg)) {
-    return Status::InvalidArgument("sweep_angle_deg must be finite");
+StatusOr<ValidField> ValidateStage(const Field& field, const PlanParams& params) {
+  if (Status s = ValidatePlanParams(params); !s.ok()) return s;
+  return ValidateField(field);
+}
+
+// ---- stage 2: sweep angle (radians) ---------------------------------------------------------
+
+StatusOr<double> SweepAngleStage(const ValidField& valid, const PlanParams& params,
+                                 const PlanLimits& limits) {
+  if (params.sweep_angle_deg) return *params.sweep_angle_deg * M_PI / 180;
+  return BestSweepAngleBounded(valid, limits.max_angle_search_trapezoids);
+}
+
+// ---- stage 3: decompose ---------------------------------------------------------------------
+
+// The robot must fit across the field at the sweep, with its margin; the message names the
+// parameter at fault.
+Status CheckAcross(const PlanParams& params, double across_m) {
+  auto wider = [across_m](const std::string& what, double value_m) {
+    return what + " (" + std::to_string(value_m) +
+           " m) is wider than the field across the sweep (" + std::to_string(across_m) + " m)";
+  };
+  if (params.swath_width_m > across_m) {
+    const std::string detail = wider("swath_width_m", params.swath_width_m);
+    return ParameterFailure(Status::InvalidArgument(detail), "swath_width_m", detail);
   }
-  if (!std::isfinite(params.sample_step_m) || params.sample_step_m <= 0 ||
-      params.sample_step_m > PlanParams::kMaxSampleStepM) {
-    std::ostringstream message;
-    message << "sample_step_m must be in (0, " << PlanParams::kMaxSampleStepM << "] m";
-    return Status::InvalidArgument(message.str());
+  const RobotParams& robot = params.robot;
+  if (robot.width_m > across_m) {
+    const std::string detail = wider("robot width_m", robot.width_m);
+    return ParameterFailure(Status::InvalidArgument(detail), "robot.width_m", detail);
   }
-  if (params.ga_population < PlanParams::kMinGaPopulation ||
-      params.ga_population > PlanParams::kMaxGaPopulation) {
-    return Status::OutOfRange("ga_population must be between " +
-                              std::to_string(PlanParams::kMinGaPopulation) + " and " +
-                              std::to_string(PlanParams::kMaxGaPopulation));
-  }
-  if (params.ga_generations < 0 || params.ga_generations > PlanParams::kMaxGaGenerations) {
-    return Status::OutOfRange("ga_generations must be between 0 and " +
-                              std::to_string(PlanParams::kMaxGaGenerations));
+  const double body_m = std::max(robot.width_m, params.swath_width_m);
+  if (body_m + 2 * robot.clearance_m > across_m) {
+    const std::string detail =
+        wider("the robot with its margin (" + std::to_string(body_m) + " m + 2 x clearance_m " +
+                  std::to_string(robot.clearance_m) + " m)",
+              body_m + 2 * robot.clearance_m);
+    return ParameterFailure(Status::InvalidArgument("robot clearance_m: " + detail),
+                            "robot.clearance_m", detail);
   }
   return Status::Ok();
 }
 
-StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const Clock& clock) {
-  return Plan(field, params, PlanLimits{}, clock);
-}
-
-StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const PlanLimits& limits,
-                       const Clock& clock) {
-  const double t0 = clock.NowSeconds();
-  if (Status s = ValidatePlanParams(params); !s.ok()) return s;
-  StatusOr<ValidField> valid = ValidateField(field);
-  if (!valid.ok()) return valid.status();
-
-  double angle = 0;
-  if (params.sweep_angle_deg) {
-    angle = *params.sweep_angle_deg * M_PI / 180;
-  } else {
-    StatusOr<double> best = BestSweepAngleBounded(*valid, limits.max_angle_search_trapezoids);
-    if (!best.ok()) return best.status();
-    angle = *best;
-  }
-  if (Status s = CheckCancelled(limits); !s.ok()) return s;
-  StatusOr<Decomposition> decomposed = DecomposeBounded(*valid, angle, limits.max_trapezoids);
+StatusOr<Decomposition> DecomposeStage(const ValidField& valid, double angle_rad,
+                                       const PlanParams& params, const PlanLimits& limits) {
+  StatusOr<Decomposition> decomposed = DecomposeBounded(valid, angle_rad, limits.max_trapezoids);
   if (!decomposed.ok()) return decomposed.status();
   const Decomposition& dec = *decomposed;
   if (static_cast<double>(dec.cells.size()) > limits.max_cells) {
     return Exhausted("the decomposition", static_cast<double>(dec.cells.size()), "cells",
                      limits.max_cells, "simplify the obstacles or try another sweep_angle_deg");
   }
-
   double y_min = std::numeric_limits<double>::max(), y_max = -y_min, rows = 0;
   for (const SweepCell& c : dec.cells) {
     y_min = std::min(y_min, c.y_bottom);
     y_max = std::max(y_max, c.y_top);
     rows += (c.y_top - c.y_bottom) / params.swath_width_m + 1;
   }
-  const double across_m = y_max - y_min;
-  if (params.swath_width_m > across_m) {
-    return Status::InvalidArgument("swath_width_m (" + std::to_string(params.swath_width_m) +
-                                   " m) is wider than the field across the sweep (" +
-                                   std::to_string(across_m) + " m)");
-  }
-  if (params.robot.width_m > across_m) {
-    return Status::InvalidArgument("robot width_m (" + std::to_string(params.robot.width_m) +
-                                   " m) is wider than the field across the sweep (" +
-                                   std::to_string(across_m) + " m)");
-  }
+  if (Status s = CheckAcross(params, y_max - y_min); !s.ok()) return s;
   if (rows > limits.max_swaths) {
     return Exhausted("the plan", rows, "swaths", limits.max_swaths,
                      "use a wider swath or a smaller field");
   }
-
   std::size_t vertices = 0;
-  for (const Polygon& part : valid->free_space) {
+  for (const Polygon& part : valid.free_space) {
     vertices += part.outer.size();
     for (const Ring& hole : part.holes) vertices += hole.size();
   }
@@ -151,118 +141,193 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const PlanL
                      "free-space vertices (boundary and merged obstacles)",
                      limits.max_free_space_vertices, "simplify the boundary or the obstacles");
   }
-  // The footprint is the wider of the robot's body and its implement.
-  const double half_width = std::max(params.robot.width_m, params.swath_width_m) / 2;
-  const Clearance clearance(dec.free_space_sweep);
-  // Swath ends may sit kTangencySlackM inside the half-width; the transit planner accepts them
-  // (its tolerance) and keeps its own paths within about four tolerances of its clearance: a
-  // straight transit grazing a wall was seen 1.1 mm in with a 0.5 mm tolerance, so use 0.25 mm.
-  StatusOr<TransitPlanner> transit =
-      TransitPlanner::Create(dec.free_space_sweep, half_width - kTangencySlackM, 0.25e-3);
-  if (!transit.ok()) return transit.status();
-  if (static_cast<double>(transit->graph_nodes()) > limits.max_transit_nodes) {
-    return Exhausted("the transit graph", static_cast<double>(transit->graph_nodes()),
-                     "nodes (corners of the space the robot's centre may use)",
-                     limits.max_transit_nodes, "use fewer or simpler obstacles");
-  }
-  const CellPlanner cell_planner(clearance, *transit, params);
-  if (Status s = CheckCancelled(limits); !s.ok()) return s;
+  return decomposed;
+}
 
-  // Patterns of every cell that has room for the robot; the route works on those.
-  std::vector<std::vector<CellPattern>> patterns;
-  std::vector<int> cell_of;                             // routing index -> index in dec.cells
-  std::vector<int> index_of(dec.cells.size() + 1, -1);  // cell number -> routing index
-  // The rows of every cell first, cheap next to the patterns: the swaths are part of the path,
-  // so their length bounds the sampled path from below, and the headland passes' samples are
-  // bounded too; a plan over either limit stops here, before any (eightfold) pattern is built.
-  std::vector<CellPlanner::Rows> cell_rows;
-  cell_rows.reserve(dec.cells.size());
-  double swaths_m = 0, headland_samples = 0;
+// ---- stage 4: cell patterns -----------------------------------------------------------------
+
+// The cell stage's tools, built once per plan: the walls' distance field, the transits through
+// the space the robot's centre may use, the row-end turn shapes and the cell planner on them.
+class CellStage {
+ public:
+  static StatusOr<std::unique_ptr<CellStage>> Create(const Decomposition& dec,
+                                                     const PlanParams& params,
+                                                     const PlanLimits& limits) {
+    // The footprint is the wider of the robot's body and its implement.
+    const double half_width = std::max(params.robot.width_m, params.swath_width_m) / 2;
+    // Swath ends may sit kTangencySlackM inside the half-width; the transit planner accepts them
+    // (its tolerance) and keeps its own paths within about four tolerances of its clearance: a
+    // straight transit grazing a wall was seen 1.1 mm in with a 0.5 mm tolerance, so use 0.25 mm.
+    StatusOr<TransitPlanner> transit =
+        TransitPlanner::Create(dec.free_space_sweep, half_width - kTangencySlackM, 0.25e-3);
+    if (!transit.ok()) return transit.status();
+    if (static_cast<double>(transit->graph_nodes()) > limits.max_transit_nodes) {
+      return Exhausted("the transit graph", static_cast<double>(transit->graph_nodes()),
+                       "nodes (corners of the space the robot's centre may use)",
+                       limits.max_transit_nodes, "use fewer or simpler obstacles");
+    }
+    return std::unique_ptr<CellStage>(new CellStage(dec, std::move(*transit), params));
+  }
+  const CellPlanner& planner() const { return planner_; }
+
+ private:
+  CellStage(const Decomposition& dec, TransitPlanner transit, const PlanParams& params)
+      : clearance_(dec.free_space_sweep),
+        transit_(std::move(transit)),
+        turns_(MakeTurnPlanner(params.robot)),
+        planner_(clearance_, transit_, *turns_, params) {}
+
+  Clearance clearance_;
+  TransitPlanner transit_;
+  std::unique_ptr<TurnPlanner> turns_;
+  CellPlanner planner_;
+};
+
+// The work estimate: every cell's rows (cheap next to its patterns) and what they imply, made
+// before any pattern is built. The swaths are part of the path, so their length bounds the
+// sampled path from below; the headland passes' samples are counted. A plan over either limit
+// stops here, before any (eightfold) pattern is built.
+struct WorkEstimate {
+  std::vector<CellPlanner::Rows> rows;  // per cell of the decomposition
+  double swath_m = 0;                   // a lower bound of the swaths' length
+  double headland_samples = 0;          // counted until over the limit
+  double path_samples() const { return swath_m / sample_step_m; }
+  double sample_step_m = 0;
+};
+
+StatusOr<WorkEstimate> EstimateWork(const Decomposition& dec, const CellPlanner& cell_planner,
+                                    const PlanParams& params, const PlanLimits& limits) {
+  WorkEstimate work;
+  work.sample_step_m = params.sample_step_m;
+  work.rows.reserve(dec.cells.size());
   for (const SweepCell& cell : dec.cells) {
     if (Status s = CheckCancelled(limits); !s.ok()) return s;
-    cell_rows.push_back(cell_planner.RowsOf(cell));
-    swaths_m += cell_rows.back().min_swath_length_m();
-    if (swaths_m / params.sample_step_m > limits.max_path_samples) {
-      return Exhausted("the sampled path", swaths_m / params.sample_step_m, "samples or more",
+    work.rows.push_back(cell_planner.RowsOf(cell));
+    work.swath_m += work.rows.back().min_swath_length_m();
+    if (work.path_samples() > limits.max_path_samples) {
+      return Exhausted("the sampled path", work.path_samples(), "samples or more",
                        limits.max_path_samples, kPathSamplesRemedy);
     }
-    headland_samples += cell_planner.HeadlandSamples(
-        cell, cell_rows.back(), limits.max_headland_samples - headland_samples);
-    if (headland_samples > limits.max_headland_samples) {
-      return Exhausted("headland coverage", headland_samples, "samples or more",
+    work.headland_samples += cell_planner.HeadlandSamples(
+        cell, work.rows.back(), limits.max_headland_samples - work.headland_samples);
+    if (work.headland_samples > limits.max_headland_samples) {
+      return Exhausted("headland coverage", work.headland_samples, "samples or more",
                        limits.max_headland_samples,
                        "use a smaller min_turn_radius_m (the headland passes cover what the "
                        "turns reach), a wider swath or headlands false");
     }
   }
+  return work;
+}
+
+// The patterns of every cell that has room for the robot, which the route works on.
+struct CellPatterns {
+  std::vector<std::vector<CellPattern>> patterns;  // per routing index
+  std::vector<int> cell_of;                        // routing index -> index in dec.cells
+  std::vector<int> index_of;                       // cell number -> routing index, -1 for none
+};
+
+StatusOr<CellPatterns> CellPatternsStage(const Decomposition& dec, const CellPlanner& cell_planner,
+                                         const WorkEstimate& work, const PlanLimits& limits) {
+  CellPatterns out;
+  out.index_of.assign(dec.cells.size() + 1, -1);
   for (size_t i = 0; i < dec.cells.size(); ++i) {
     if (Status s = CheckCancelled(limits); !s.ok()) return s;
-    StatusOr<std::vector<CellPattern>> p = cell_planner.Patterns(dec.cells[i], cell_rows[i]);
+    StatusOr<std::vector<CellPattern>> p = cell_planner.Patterns(dec.cells[i], work.rows[i]);
     if (!p.ok()) {
       return Status(p.status().code(),
                     "cell " + std::to_string(dec.cells[i].number) + ": " + p.status().message());
     }
     if (p->empty()) continue;
-    index_of[dec.cells[i].number] = static_cast<int>(patterns.size());
-    cell_of.push_back(static_cast<int>(i));
-    patterns.push_back(std::move(*p));
+    out.index_of[dec.cells[i].number] = static_cast<int>(out.patterns.size());
+    out.cell_of.push_back(static_cast<int>(i));
+    out.patterns.push_back(std::move(*p));
   }
-  if (patterns.empty()) {
+  if (out.patterns.empty()) {
     return Status::InvalidArgument("no part of the field is wide enough for the robot");
   }
-  if (params.order == CellOrderMethod::kGa) {
-    const double evaluations = static_cast<double>(params.ga_population) * params.ga_generations *
-                               static_cast<double>(patterns.size());
-    if (evaluations > limits.max_ga_cell_evaluations) {
-      return Exhausted("the cell-order GA (ga_population x ga_generations x " +
-                           std::to_string(patterns.size()) + " cells)",
-                       evaluations, "cell evaluations", limits.max_ga_cell_evaluations,
-                       "lower ga_population or ga_generations, or use order \"paper\"");
-    }
-  }
+  return out;
+}
 
+// ---- stage 5: route -------------------------------------------------------------------------
+
+// A route with its real transits (shortest obstacle-free paths, not the GA's straight-line
+// estimates) and its real non-working distance.
+struct RealizedRoute {
+  Route route;
+  std::vector<std::vector<Segment>> transits;  // transits[i] leads into position i (empty at 0)
+  double non_working_m = 0;
+};
+
+// The route chosen: the paper's walk, or the GA's when it is shorter.
+struct ChosenRoute {
+  RealizedRoute route;
+  double paper_non_working_m = 0;
+  double ga_non_working_m = 0;  // 0 when the GA did not run
+};
+
+RoutingProblem MakeRoutingProblem(const Decomposition& dec, const CellPatterns& cells) {
   RoutingProblem problem;
-  for (size_t k = 0; k < patterns.size(); ++k) {
+  for (size_t k = 0; k < cells.patterns.size(); ++k) {
     std::vector<CellVariant> variants;
-    for (const CellPattern& p : patterns[k]) {
+    for (const CellPattern& p : cells.patterns[k]) {
       variants.push_back({p.entry(), p.exit(), p.inner_non_working_m});
     }
     problem.variants.push_back(std::move(variants));
     std::vector<int> adjacent;
-    for (int n : dec.cells[cell_of[k]].neighbours) {
-      if (index_of[n] >= 0) adjacent.push_back(index_of[n]);
+    for (int n : dec.cells[cells.cell_of[k]].neighbours) {
+      if (cells.index_of[n] >= 0) adjacent.push_back(cells.index_of[n]);
     }
     problem.adjacency.push_back(std::move(adjacent));
   }
   // No transit_cost: the GA compares many orders, so it estimates transits by straight lines
-  // (route.h's default). Real transits are planned for the finalists below.
+  // (route.h's default). Real transits are planned for the finalists.
+  return problem;
+}
 
-  auto realize = [&](const Route& route) -> StatusOr<RealizedRoute> {
-    RealizedRoute out;
-    out.route = route;
-    out.transits.resize(route.cells.size());
-    for (size_t i = 0; i < route.cells.size(); ++i) {
-      if (Status s = CheckCancelled(limits); !s.ok()) return s;
-      const CellPattern& p = patterns[route.cells[i]][route.variants[i]];
-      out.non_working_m += p.inner_non_working_m;
-      if (i == 0) continue;
-      const CellPattern& prev = patterns[route.cells[i - 1]][route.variants[i - 1]];
-      StatusOr<double> length =
-          cell_planner.AppendTransit(prev.exit(), p.entry(), 0, &out.transits[i]);
-      if (!length.ok()) {
-        return Status(length.status().code(),
-                      "cell " + std::to_string(dec.cells[cell_of[route.cells[i]]].number) +
-                          " cannot be reached: " + length.status().message());
-      }
-      out.non_working_m += *length;
+StatusOr<RealizedRoute> Realize(const Route& route, const Decomposition& dec,
+                                const CellPatterns& cells, const CellPlanner& cell_planner,
+                                const PlanLimits& limits) {
+  RealizedRoute out;
+  out.route = route;
+  out.transits.resize(route.cells.size());
+  for (size_t i = 0; i < route.cells.size(); ++i) {
+    if (Status s = CheckCancelled(limits); !s.ok()) return s;
+    const CellPattern& p = cells.patterns[route.cells[i]][route.variants[i]];
+    out.non_working_m += p.inner_non_working_m;
+    if (i == 0) continue;
+    const CellPattern& prev = cells.patterns[route.cells[i - 1]][route.variants[i - 1]];
+    StatusOr<double> length =
+        cell_planner.AppendTransit(prev.exit(), p.entry(), 0, &out.transits[i]);
+    if (!length.ok()) {
+      return Status(length.status().code(),
+                    "cell " + std::to_string(dec.cells[cells.cell_of[route.cells[i]]].number) +
+                        " cannot be reached: " + length.status().message());
     }
-    return out;
-  };
+    out.non_working_m += *length;
+  }
+  return out;
+}
 
-  StatusOr<RealizedRoute> paper = realize(PaperWalk(problem, 0));
+StatusOr<ChosenRoute> RouteStage(const Decomposition& dec, const CellPatterns& cells,
+                                 const CellPlanner& cell_planner, const PlanParams& params,
+                                 const PlanLimits& limits) {
+  if (params.order == CellOrderMethod::kGa) {
+    const double evaluations = static_cast<double>(params.ga_population) * params.ga_generations *
+                               static_cast<double>(cells.patterns.size());
+    if (evaluations > limits.max_ga_cell_evaluations) {
+      return Exhausted("the cell-order GA (ga_population x ga_generations x " +
+                           std::to_string(cells.patterns.size()) + " cells)",
+                       evaluations, "cell evaluations", limits.max_ga_cell_evaluations,
+                       "lower ga_population or ga_generations, or use order \"paper\"");
+    }
+  }
+  const RoutingProblem problem = MakeRoutingProblem(dec, cells);
+  StatusOr<RealizedRoute> paper = Realize(PaperWalk(problem, 0), dec, cells, cell_planner, limits);
   if (!paper.ok()) return paper.status();
-  RealizedRoute chosen = *paper;
-  double ga_non_working = 0;
+  ChosenRoute chosen;
+  chosen.route = *paper;
+  chosen.paper_non_working_m = paper->non_working_m;
   if (params.order == CellOrderMethod::kGa) {
     GaParams ga;
     ga.population = params.ga_population;
@@ -271,24 +336,36 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const PlanL
     ga.stop = limits.cancelled;
     const Route genetic_route = GeneticRoute(problem, ga, paper->route);
     if (Status s = CheckCancelled(limits); !s.ok()) return s;
-    StatusOr<RealizedRoute> genetic = realize(genetic_route);
+    StatusOr<RealizedRoute> genetic = Realize(genetic_route, dec, cells, cell_planner, limits);
     if (!genetic.ok()) return genetic.status();
     // The GA's straight-line estimates can mislead it around obstacles; the walk stays a
     // candidate so the GA's answer is never worse than the paper's.
-    if (genetic->non_working_m < paper->non_working_m) chosen = std::move(*genetic);
-    ga_non_working = chosen.non_working_m;
+    if (genetic->non_working_m < paper->non_working_m) chosen.route = std::move(*genetic);
+    chosen.ga_non_working_m = chosen.route.non_working_m;
   }
+  return chosen;
+}
 
+// ---- stage 6: assemble ----------------------------------------------------------------------
+
+// The mission's segments in the field frame, in route order, checked against the limits of the
+// stages after it (the path's samples, the coverage measurement) before they run.
+StatusOr<Mission> AssembleStage(const ValidField& valid, const PlanParams& params, double angle_rad,
+                                const Decomposition& dec, const CellPatterns& cells,
+                                const ChosenRoute& chosen, const PlanLimits& limits) {
   Mission mission;
-  mission.field_name = valid->field.name;
+  mission.field_name = valid.field.name;
   mission.params = params;
-  mission.params.sweep_angle_deg = angle * 180 / M_PI;
+  mission.params.sweep_angle_deg = angle_rad * 180 / M_PI;
   mission.cells = CellsInFieldFrame(dec);
-  for (size_t i = 0; i < chosen.route.cells.size(); ++i) {
-    const CellPattern& p = patterns[chosen.route.cells[i]][chosen.route.variants[i]];
-    mission.order.push_back(dec.cells[cell_of[chosen.route.cells[i]]].number);
-    for (const Segment& s : chosen.transits[i]) mission.segments.push_back(ToFieldFrame(s, angle));
-    for (const Segment& s : p.segments) mission.segments.push_back(ToFieldFrame(s, angle));
+  const Route& route = chosen.route.route;
+  for (size_t i = 0; i < route.cells.size(); ++i) {
+    const CellPattern& p = cells.patterns[route.cells[i]][route.variants[i]];
+    mission.order.push_back(dec.cells[cells.cell_of[route.cells[i]]].number);
+    for (const Segment& s : chosen.route.transits[i]) {
+      mission.segments.push_back(ToFieldFrame(s, angle_rad));
+    }
+    for (const Segment& s : p.segments) mission.segments.push_back(ToFieldFrame(s, angle_rad));
   }
   const double samples = PathSampleCount(mission.segments, params.sample_step_m);
   if (samples > limits.max_path_samples) {
@@ -300,23 +377,114 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const PlanL
     return Exhausted("measuring coverage", static_cast<double>(mission.segments.size()), "segments",
                      limits.max_coverage_segments, "set measure_coverage to false");
   }
-  if (Status s = CheckCancelled(limits); !s.ok()) return s;
-  mission.path = SamplePath(mission.segments, params.robot, params.sample_step_m);
+  return mission;
+}
 
-  MissionStats& stats = mission.stats;
-  stats = SummarizeSegments(mission.segments);
+// ---- stage 7: sample ------------------------------------------------------------------------
+
+// The path's samples with their speed profile, and the statistics of the path and the route.
+void SampleStage(const Decomposition& dec, const ChosenRoute& route, Mission* mission) {
+  mission->path =
+      SamplePath(mission->segments, mission->params.robot, mission->params.sample_step_m);
+  MissionStats& stats = mission->stats;
+  stats = SummarizeSegments(mission->segments);
   stats.cells = static_cast<int>(dec.cells.size());
-  if (Status s = CheckCancelled(limits); !s.ok()) return s;
-  if (params.measure_coverage) {
-    const CoverageReport coverage =
-        MeasureCoverage(valid->free_space, mission.segments, half_width);
-    stats.coverage_ratio = coverage.coverage_ratio;
-    stats.overlap_ratio = coverage.overlap_ratio;
+  stats.planned_duration_s = PathDuration(mission->path);
+  stats.non_working_paper_m = route.paper_non_working_m;
+  stats.non_working_ga_m = route.ga_non_working_m;
+}
+
+// ---- stage 8: verify ------------------------------------------------------------------------
+
+// The mission's own checks before it is returned: its segments join into one path (as a mission
+// read from outside must, path.h's ValidateSegments), and the coverage it achieves when asked.
+// A mission that fails a check is not returned (kInternal: a planner defect, not bad input).
+Status VerifyStage(const ValidField& valid, const PlanLimits& limits, Mission* mission) {
+  const PlanParams& params = mission->params;
+  if (Status s = ValidateSegments(mission->segments, params.sample_step_m, limits.max_path_samples);
+      !s.ok()) {
+    return Status::Internal("the planned path fails its own check: " + s.message());
   }
-  stats.planned_duration_s = PathDuration(mission.path);
-  stats.non_working_paper_m = paper->non_working_m;
-  stats.non_working_ga_m = ga_non_working;
-  stats.planning_ms = (clock.NowSeconds() - t0) * 1000;
+  if (params.measure_coverage) {
+    const double half_width = std::max(params.robot.width_m, params.swath_width_m) / 2;
+    const CoverageReport coverage =
+        MeasureCoverage(valid.free_space, mission->segments, half_width);
+    mission->stats.coverage_ratio = coverage.coverage_ratio;
+    mission->stats.overlap_ratio = coverage.overlap_ratio;
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ValidatePlanParams(const PlanParams& params) {
+  // Each failure is located at its parameter; the detail is the message.
+  auto at = [](const std::string& name, Status status) {
+    const std::string detail = status.message();
+    return ParameterFailure(std::move(status), name, detail);
+  };
+  if (RobotParams::Issue issue = params.robot.Check(); !issue.status.ok()) {
+    return at(std::string("robot.") + issue.member, issue.status);
+  }
+  if (Status s = RequirePositive("swath_width_m", params.swath_width_m); !s.ok()) {
+    return at("swath_width_m", s);
+  }
+  if (params.sweep_angle_deg && !std::isfinite(*params.sweep_angle_deg)) {
+    return at("sweep_angle_deg", Status::InvalidArgument("sweep_angle_deg must be finite"));
+  }
+  if (!std::isfinite(params.sample_step_m) || params.sample_step_m <= 0 ||
+      params.sample_step_m > PlanParams::kMaxSampleStepM) {
+    std::ostringstream message;
+    message << "sample_step_m must be in (0, " << PlanParams::kMaxSampleStepM << "] m";
+    return at("sample_step_m", Status::InvalidArgument(message.str()));
+  }
+  if (params.ga_population < PlanParams::kMinGaPopulation ||
+      params.ga_population > PlanParams::kMaxGaPopulation) {
+    return at("ga_population",
+              Status::OutOfRange("ga_population must be between " +
+                                 std::to_string(PlanParams::kMinGaPopulation) + " and " +
+                                 std::to_string(PlanParams::kMaxGaPopulation)));
+  }
+  if (params.ga_generations < 0 || params.ga_generations > PlanParams::kMaxGaGenerations) {
+    return at("ga_generations", Status::OutOfRange("ga_generations must be between 0 and " +
+                                                   std::to_string(PlanParams::kMaxGaGenerations)));
+  }
+  return Status::Ok();
+}
+
+StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const Clock& clock) {
+  return Plan(field, params, PlanLimits{}, clock);
+}
+
+// The pipeline: each stage's typed output feeds the next; each checks its own limits (and the
+// caller's cancellation) before its work.
+StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const PlanLimits& limits,
+                       const Clock& clock) {
+  const double t0 = clock.NowSeconds();
+  StatusOr<ValidField> valid = ValidateStage(field, params);
+  if (!valid.ok()) return valid.status();
+  StatusOr<double> angle = SweepAngleStage(*valid, params, limits);
+  if (!angle.ok()) return angle.status();
+  if (Status s = CheckCancelled(limits); !s.ok()) return s;
+  StatusOr<Decomposition> dec = DecomposeStage(*valid, *angle, params, limits);
+  if (!dec.ok()) return dec.status();
+  StatusOr<std::unique_ptr<CellStage>> cell_stage = CellStage::Create(*dec, params, limits);
+  if (!cell_stage.ok()) return cell_stage.status();
+  const CellPlanner& cell_planner = (*cell_stage)->planner();
+  if (Status s = CheckCancelled(limits); !s.ok()) return s;
+  StatusOr<WorkEstimate> work = EstimateWork(*dec, cell_planner, params, limits);
+  if (!work.ok()) return work.status();
+  StatusOr<CellPatterns> cells = CellPatternsStage(*dec, cell_planner, *work, limits);
+  if (!cells.ok()) return cells.status();
+  StatusOr<ChosenRoute> route = RouteStage(*dec, *cells, cell_planner, params, limits);
+  if (!route.ok()) return route.status();
+  StatusOr<Mission> mission = AssembleStage(*valid, params, *angle, *dec, *cells, *route, limits);
+  if (!mission.ok()) return mission.status();
+  if (Status s = CheckCancelled(limits); !s.ok()) return s;
+  SampleStage(*dec, *route, &*mission);
+  if (Status s = CheckCancelled(limits); !s.ok()) return s;
+  if (Status s = VerifyStage(*valid, limits, &*mission); !s.ok()) return s;
+  mission->stats.planning_ms = (clock.NowSeconds() - t0) * 1000;
   return mission;
 }
 

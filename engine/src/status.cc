@@ -26,6 +26,12 @@ const char* StatusCodeName(StatusCode code) {
   return "unknown";
 }
 
+Status Status::WithLocation(ErrorLocation location) const {
+  Status out = *this;
+  out.location_ = std::make_shared<const ErrorLocation>(std::move(location));
+  return out;
+}
+
 std::string Status::ToString() const {
   if (ok()) return "ok";
   return std::string(StatusCodeName(code_)) + ": " + message_;

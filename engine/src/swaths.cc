@@ -23,17 +23,6 @@ struct TurnFrame {
   }
 };
 
-// Bulb turn geometry for spacing d below twice the radius R: two small arcs turning away from
-// the next row and one large arc around a centre ahead of the rows.
-struct Bulb {
-  double c, beta;
-  Bulb(double d, double radius) {
-    const double k = d / 2 + radius;
-    c = std::sqrt(std::max(0.0, 4 * radius * radius - k * k));
-    beta = std::atan2(k, c);
-  }
-};
-
 // The normal of the wall a-b pointing into the cell on `side` (-1 left wall, +1 right wall).
 Vec2 Inward(const Vec2& a, const Vec2& b, int side) {
   const Vec2 u = (b - a).normalized();
@@ -71,12 +60,12 @@ std::vector<Segment> Reversed(const std::vector<Segment>& segments) {
 }
 
 CellPlanner::CellPlanner(const Clearance& clearance, const TransitPlanner& transit,
-                         const PlanParams& params)
+                         const TurnPlanner& turns, const PlanParams& params)
     : clearance_(clearance),
       transit_(transit),
+      turns_(turns),
       width_m_(params.swath_width_m),
       clearance_m_(std::max(params.robot.width_m, params.swath_width_m) / 2 - kTangencySlackM),
-      radius_m_(params.robot.min_turn_radius_m),
       headlands_(params.headlands) {}
 
 std::vector<CellPlanner::Span> CellPlanner::FreeSpans(const SweepCell& cell, double y,
@@ -112,20 +101,10 @@ bool CellPlanner::FitTurn(const Span& from, const Span& to, int side, double* x_
   const double d = std::abs(to.y - from.y);
   const double sy = to.y > from.y ? 1 : -1;
   const double sx = side;
-  // Points of the turn (local frame) and the clearance each needs: a full disc around an arc's
-  // centre covers the arc and its footprint.
+  // Points of the turn (local frame) and the clearance each needs.
   std::vector<std::pair<Vec2, double>> checks;
-  if (d >= 2 * radius_m_ - 1e-9) {
-    checks.push_back({Vec2(0, d / 2), d / 2 + clearance_m_});
-  } else {
-    const Bulb bulb(d, radius_m_);
-    checks.push_back({Vec2(bulb.c, d / 2), radius_m_ + clearance_m_});
-    for (double t : {0.25, 0.5, 0.75, 1.0}) {
-      const double a = M_PI / 2 - t * (M_PI / 2 - bulb.beta);
-      const Vec2 p1 = Vec2(0, -radius_m_) + radius_m_ * Vec2(std::cos(a), std::sin(a));
-      checks.push_back({p1, clearance_m_});
-      checks.push_back({Vec2(p1.x(), d - p1.y()), clearance_m_});
-    }
+  for (const TurnShape::Check& check : turns_.Shape(d).checks) {
+    checks.push_back({check.center, check.extra_radius_m + clearance_m_});
   }
   const double start = side > 0 ? std::min(from.hi, to.hi) : std::max(from.lo, to.lo);
   const double limit = side > 0 ? std::max(from.lo, to.lo) : std::min(from.hi, to.hi);
@@ -163,14 +142,12 @@ std::vector<Segment> CellPlanner::TurnSegments(const Span& from, const Span& to,
                                                double x_turn, int cell) const {
   const double d = std::abs(to.y - from.y);
   const TurnFrame frame{x_turn, from.y, static_cast<double>(side), to.y > from.y ? 1.0 : -1.0};
-  if (d >= 2 * radius_m_ - 1e-9) {
-    return {frame.Arc(cell, Vec2(0, d / 2), d / 2, -M_PI / 2, M_PI)};
+  std::vector<Segment> segments;
+  for (const TurnShape::Arc& arc : turns_.Shape(d).arcs) {
+    segments.push_back(
+        frame.Arc(cell, arc.center, arc.radius_m, arc.start_angle_rad, arc.sweep_rad));
   }
-  const Bulb b(d, radius_m_);
-  const double small = M_PI / 2 - b.beta;
-  return {frame.Arc(cell, Vec2(0, -radius_m_), radius_m_, M_PI / 2, -small),
-          frame.Arc(cell, Vec2(b.c, d / 2), radius_m_, b.beta - M_PI, 2 * M_PI - 2 * b.beta),
-          frame.Arc(cell, Vec2(0, d + radius_m_), radius_m_, -b.beta, -small)};
+  return segments;
 }
 
 StatusOr<double> CellPlanner::AppendTransit(const Vec2& a, const Vec2& b, int cell,
@@ -295,9 +272,7 @@ std::vector<std::vector<Vec2>> CellPlanner::Headland(const SweepCell& cell, int 
 }
 
 double CellPlanner::TurnReach() const {
-  const double d = width_m_;
-  if (d >= 2 * radius_m_ - 1e-9) return d / 2 + clearance_m_ + kTangencySlackM;
-  return Bulb(d, radius_m_).c + radius_m_ + clearance_m_ + kTangencySlackM;
+  return turns_.Shape(width_m_).reach_m + clearance_m_ + kTangencySlackM;
 }
 
 double CellPlanner::Rows::min_swath_length_m() const {

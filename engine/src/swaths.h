@@ -3,8 +3,9 @@
 // A pattern is the fold-back: rows parallel to +X, spaced by at most the working width, the
 // outermost max(width/2, robot half-width) inside the cell's bottom and top; each row runs as far
 // as the robot's centre keeps its clearance from the walls; consecutive rows are joined by a turn
-// (the paper's semicircle when the spacing is at least twice the minimum turning radius, else a
-// bulb turn of that radius), moved inward until it fits, or by a transit where no turn fits. Then
+// (its shape from the TurnPlanner, turns.h: today the paper's semicircle when the spacing is at
+// least twice the minimum turning radius, else a bulb turn of that radius), moved inward until
+// it fits, or by a transit where no turn fits. Then
 // headland passes along the cell's left and right walls, at the clearance, cover what the turns
 // leave near the walls. Each cell offers eight patterns: four start corners, each also reversed.
 #pragma once
@@ -16,6 +17,7 @@
 #include "engine/mission.h"
 #include "engine/status.h"
 #include "engine/transit.h"
+#include "turns.h"
 
 namespace furrow {
 
@@ -32,7 +34,8 @@ struct CellPattern {
 
 class CellPlanner {
  public:
-  CellPlanner(const Clearance& clearance, const TransitPlanner& transit, const PlanParams& params);
+  CellPlanner(const Clearance& clearance, const TransitPlanner& transit, const TurnPlanner& turns,
+              const PlanParams& params);
 
   // A stretch of a row (sweep frame, at height y) where the robot's centre may run.
   struct Span {
@@ -93,9 +96,9 @@ class CellPlanner {
 
   const Clearance& clearance_;
   const TransitPlanner& transit_;
+  const TurnPlanner& turns_;
   double width_m_;      // swath spacing
   double clearance_m_;  // robot half-width less half the tangency tolerance
-  double radius_m_;     // minimum turning radius
   bool headlands_;
 };
 

@@ -128,6 +128,49 @@ TEST_F(CliTest, FieldNarrowerThanTheSwathIsBadInput) {
   ExpectBadInput(Run("plan " + ShellQuote(p.string())));
 }
 
+// --robot FILE: the request's robot object, decoded by the same rules; each bad member is rc 2
+// with its pointer; the margin that does not fit across the field is the planner's rc 2.
+TEST_F(CliTest, RobotFileRulesAreBadInput) {
+  const std::pair<const char*, const char*> cases[] = {
+      {R"({"kinematics": "tracked"})", "/robot/kinematics"},
+      {R"({"footprint": [[0.05,-0.15],[0.35,-0.15],[0.35,0.15],[0.05,0.15]]})",
+       "/robot/footprint: robot footprint does not contain the reference point"},
+      {R"({"footprint": [[-0.05,-0.15],[0.35,0.15],[0.35,-0.15],[-0.05,0.15]]})",
+       "self-intersection"},
+      {R"({"width_m": "wide"})", "/robot/width_m"},
+      {R"({"clearance_m": 8})", "robot clearance_m: the robot with its margin"},
+      {R"([1, 2])", "robot must be a JSON object"},
+  };
+  for (const auto& [robot, message] : cases) {
+    SCOPED_TRACE(robot);
+    const fs::path file = Write("robot.json", robot);
+    const RunResult r =
+        Run("plan " + ShellQuote(PaperField()) + " --robot " + ShellQuote(file.string()));
+    ExpectBadInput(r);
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  }
+}
+
+// A hopeless turning radius is refused by the planner's work estimate: the request's fault.
+TEST_F(CliTest, AHopelessTurningRadiusIsBadInputNamingTheLimit) {
+  const RunResult r = Run("plan " + ShellQuote(PaperField()) + " --min-turn-radius 1e6");
+  ExpectBadInput(r);
+  EXPECT_NE(r.err.find("headland coverage needs"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(limit 5000000)"), std::string::npos) << r.err;
+}
+
+TEST_F(CliTest, RobotFilePlansWithItsRobot) {
+  const fs::path file =
+      Write("robot.json", R"({"kinematics": "differential", "clearance_m": 0.1})");
+  const RunResult r =
+      Run("plan " + ShellQuote(PaperField()) + " --json --robot " + ShellQuote(file.string()));
+  ASSERT_EQ(r.rc, 0) << r.err;
+  ApiResult<nlohmann::json> doc = ParseJson(r.out);
+  ASSERT_TRUE(doc.ok()) << doc.error().ToString();
+  EXPECT_EQ((*doc)["params"]["robot"]["kinematics"], "differential");
+  EXPECT_EQ((*doc)["params"]["robot"]["clearance_m"], 0.1);
+}
+
 // Needs the planner (furrow::Plan).
 TEST_F(CliTest, PlansThePaperField) {
   const fs::path out = dir_ / "mission.json", svg = dir_ / "mission.svg";

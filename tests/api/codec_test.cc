@@ -243,23 +243,31 @@ TEST(FieldCodec, UncheckedSkipsGeometry) {
   EXPECT_TRUE(FieldFromJsonUnchecked(J(R"({"boundary": [[0,0],[10,10],[10,0],[0,10]]})")).ok());
 }
 
-TEST(FieldCodec, EngineMessagesMapToPointers) {
-  EXPECT_EQ(FieldErrorFromStatus(Status::InvalidArgument("boundary: vertex 3 has a non-finite "
-                                                         "coordinate"))
-                .pointer,
-            "/boundary/3");
-  const ApiError zero = FieldErrorFromStatus(Status::InvalidArgument("boundary: zero area"));
-  EXPECT_EQ(zero.pointer, "/boundary");
+// The pointer and the detail come from the engine's ErrorLocation, not from its message.
+TEST(FieldCodec, EngineLocationsMapToPointers) {
+  const std::pair<const char*, const char*> cases[] = {
+      {R"({"boundary": [[0,0],[10,0],[10,10],[0,10],[5,1e9]]})", "/boundary/4"},
+      {R"({"boundary": [[0,0],[5,0],[10,0]]})", "/boundary"},
+      {R"({"boundary": [[0,0],[10,0],[10,10],[0,10]],
+           "obstacles": [[[1,1],[2,1],[2,2]], [[4,4],[6,4],[6,6],[4,6],[5,1e9]]]})",
+       "/obstacles/1/4"},
+      {R"({"boundary": [[0,0],[10,0],[10,10],[0,10]], "obstacles": [[[8,4],[12,4],[12,6],[8,6]]]})",
+       "/obstacles/0"},
+      {R"({"boundary": [[0,0],[10,0],[10,10],[0,10]], "obstacles": [[[0,0],[10,0],[10,10],[0,10]]]})",
+       "/obstacles"},
+  };
+  for (const auto& [field, pointer] : cases) {
+    ApiResult<Field> r = FieldFromJson(J(field));
+    ASSERT_FALSE(r.ok()) << field;
+    EXPECT_EQ(r.error().pointer, pointer) << r.error().ToString();
+  }
+  const ApiError zero = FieldFromJson(J(R"({"boundary": [[0,0],[5,0],[10,0]]})")).error();
   EXPECT_EQ(zero.detail, "zero area");
   EXPECT_EQ(zero.ToString(), "/boundary: zero area");
-  EXPECT_EQ(FieldErrorFromStatus(Status::OutOfRange("obstacle 12: vertex 0 lies beyond")).pointer,
-            "/obstacles/12/0");
-  EXPECT_EQ(FieldErrorFromStatus(Status::InvalidArgument("obstacle 2: crosses the boundary (vertex "
-                                                         "(1, 2) is outside)"))
-                .pointer,
-            "/obstacles/2");
-  EXPECT_EQ(FieldErrorFromStatus(Status::InvalidArgument("obstacles: cover the field")).pointer,
-            "/obstacles");
+  // A status without a location keeps its message whole and has no pointer, whatever it reads.
+  const ApiError unlocated = FieldErrorFromStatus(Status::InvalidArgument("boundary: zero area"));
+  EXPECT_EQ(unlocated.pointer, "");
+  EXPECT_EQ(unlocated.detail, "boundary: zero area");
   const ApiError e = FieldErrorFromStatus(Status::OutOfRange("field has 30000 vertices"));
   EXPECT_EQ(e.pointer, "");
   EXPECT_EQ(e.code, StatusCode::kOutOfRange);
@@ -314,6 +322,44 @@ TEST(PlanParamsCodec, ParsesEveryKey) {
   EXPECT_EQ(r->ga_population, 10);
   EXPECT_EQ(r->ga_generations, 20);
   EXPECT_FALSE(r->measure_coverage);
+}
+
+// The robot model's members: kinematics, reverse, steering rate, footprint and margin, read and
+// written back as they were given.
+TEST(PlanParamsCodec, RobotModelMembersRoundTrip) {
+  const json request = J(R"({"robot": {"kinematics": "differential", "reverse_allowed": true,
+      "max_steering_rate_radps": 1.5, "clearance_m": 0.12,
+      "footprint": [[-0.05,-0.15],[0.3,-0.15],[0.35,0],[0.3,0.15],[-0.05,0.15]]}})");
+  ApiResult<PlanParams> r = PlanParamsFromJson(request);
+  ASSERT_TRUE(r.ok()) << r.error().ToString();
+  EXPECT_EQ(r->robot.kinematics, Kinematics::kDifferential);
+  EXPECT_TRUE(r->robot.reverse_allowed);
+  EXPECT_EQ(r->robot.max_steering_rate_radps, 1.5);
+  EXPECT_EQ(r->robot.clearance_m, 0.12);
+  ASSERT_EQ(r->robot.footprint.size(), 5u);
+  EXPECT_EQ(r->robot.footprint[2], Vec2(0.35, 0));
+  const json written = PlanParamsToJson(*r);
+  for (const auto& [name, value] : request["robot"].items()) {
+    EXPECT_EQ(written["robot"][name], value) << name;
+  }
+  ApiResult<PlanParams> again = PlanParamsFromJson(written);
+  ASSERT_TRUE(again.ok()) << again.error().ToString();
+  EXPECT_EQ(again->robot.footprint, r->robot.footprint);
+}
+
+TEST(PlanParamsCodec, BadRobotModelMembers) {
+  ExpectParamsError(J(R"({"robot": {"kinematics": "tracked"}})"), "/robot/kinematics");
+  ExpectParamsError(J(R"({"robot": {"kinematics": 1}})"), "/robot/kinematics");
+  ExpectParamsError(J(R"({"robot": {"reverse_allowed": 1}})"), "/robot/reverse_allowed");
+  ExpectParamsError(J(R"({"robot": {"footprint": [[0, 0], [1]]}})"), "/robot/footprint/1");
+  ExpectParamsError(J(R"({"robot": {"footprint": [[-1,-0.1],[1,-0.1],[1,0.1],[-1,0.1]]}})"),
+                    "/robot/footprint");  // longer than length_m
+  ExpectParamsError(J(R"({"robot": {"clearance_m": -1}})"), "/robot/clearance_m",
+                    StatusCode::kOutOfRange);
+  json many = json::array();
+  for (int k = 0; k <= RobotParams::kMaxFootprintVertices; ++k) many.push_back({0.1, 0.1});
+  ExpectParamsError(json{{"robot", {{"footprint", many}}}}, "/robot/footprint",
+                    StatusCode::kOutOfRange);
 }
 
 TEST(PlanParamsCodec, NotAnObject) {

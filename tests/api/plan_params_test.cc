@@ -31,7 +31,8 @@ json ServedSchemas() {
 }
 
 // A request setting `member` (a top-level key, or "robot/<member>") to `value`, with the other
-// speed keeping the robot's rule cruise <= max true at every bound.
+// speed keeping the robot's rule cruise <= max true at every bound, and the wheelbase the rule
+// wheelbase <= length of a car's box.
 json RequestWith(const std::string& member, const json& value) {
   json request = json::object();
   const std::string robot_prefix = "robot/";
@@ -42,6 +43,7 @@ json RequestWith(const std::string& member, const json& value) {
       request["robot"]["cruise_speed_mps"] = RobotParams::kSpeedRangeMps.min;
     if (name == "cruise_speed_mps")
       request["robot"]["max_speed_mps"] = RobotParams::kSpeedRangeMps.max;
+    if (name == "length_m") request["robot"]["wheelbase_m"] = value;
   } else {
     request[member] = value;
     if (member == "cruise_speed_mps")

@@ -1,5 +1,6 @@
 // Planning time: the paper's field, a 100 ha non-convex field with 40 obstacles at 3 m, and
-// scaling over the number of obstacles and the field's size. Run: build/tests/furrow_bench
+// scaling over the number of obstacles and the field's size, and how fast a hopeless turning
+// radius is refused. Run: build/tests/furrow_bench
 // --benchmark_filter=Plan
 #include <benchmark/benchmark.h>
 
@@ -49,6 +50,22 @@ void BM_PlanPaperFieldNoCoverage(benchmark::State& state) {
   Run(state, PaperField(), p);
 }
 BENCHMARK(BM_PlanPaperFieldNoCoverage)->Unit(benchmark::kMillisecond);
+
+// How long the work estimate takes to refuse a hopeless turning radius on the paper's field
+// (min_turn_radius_m 1e4 and 1e6 m: the headland passes the turns would need).
+void BM_RefuseHopelessTurningRadius(benchmark::State& state) {
+  PlanParams p;
+  p.robot.min_turn_radius_m = static_cast<double>(state.range(0));
+  for (auto _ : state) {
+    StatusOr<Mission> m = Plan(PaperField(), p);
+    if (m.ok() || m.status().code() != StatusCode::kResourceExhausted) {
+      state.SkipWithError("expected the work estimate to refuse the plan");
+      return;
+    }
+    benchmark::DoNotOptimize(m.status().message().data());
+  }
+}
+BENCHMARK(BM_RefuseHopelessTurningRadius)->Arg(10000)->Arg(1000000)->Unit(benchmark::kMillisecond);
 
 void BM_Plan100haObstacles(benchmark::State& state) {
   Run(state, testing::NotchedField(1000, static_cast<int>(state.range(0)), 7), ThreeMetre());

@@ -181,6 +181,11 @@ TEST(FleetLink, MissionRoundTripIsExact) {
   order.robot.max_speed_mps = 2.9999999999999996;
   order.robot.cruise_speed_mps = 0.61;
   order.robot.max_accel_mps2 = 0.45;
+  order.robot.kinematics = Kinematics::kDifferential;  // not the default: each member travels
+  order.robot.reverse_allowed = true;
+  order.robot.max_steering_rate_radps = 2.5;
+  order.robot.footprint = {Vec2(-0.1, -0.15), Vec2(0.3, -0.15), Vec2(0.35, 0), Vec2(-0.1, 0.15)};
+  order.robot.clearance_m = 0.07;
   order.sample_step_m = 0.07;
 
   ASSERT_TRUE(SendUntil([&] { return fleet->SendMission(order); },
@@ -212,6 +217,11 @@ TEST(FleetLink, MissionRoundTripIsExact) {
   EXPECT_EQ(got.robot.min_turn_radius_m, order.robot.min_turn_radius_m);
   EXPECT_EQ(got.robot.cruise_speed_mps, order.robot.cruise_speed_mps);
   EXPECT_EQ(got.robot.max_accel_mps2, order.robot.max_accel_mps2);
+  EXPECT_EQ(got.robot.kinematics, order.robot.kinematics);
+  EXPECT_EQ(got.robot.reverse_allowed, order.robot.reverse_allowed);
+  EXPECT_EQ(got.robot.max_steering_rate_radps, order.robot.max_steering_rate_radps);
+  EXPECT_EQ(got.robot.footprint, order.robot.footprint);
+  EXPECT_EQ(got.robot.clearance_m, order.robot.clearance_m);
   EXPECT_EQ(got.sample_step_m, order.sample_step_m);
 }
 

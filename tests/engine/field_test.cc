@@ -133,5 +133,75 @@ TEST(FieldTest, LimitsObstaclesTimesBoundaryVertices) {
   EXPECT_TRUE(ValidateField(f, limits).ok());
 }
 
+// Each failure carries its location (ring, obstacle index, vertex) and its detail, so that
+// callers point at the place without reading the message.
+TEST(FieldTest, FailuresAreLocated) {
+  using Part = ErrorLocation::Part;
+  struct Case {
+    const char* what;
+    Field field;
+    Part part;
+    int index;
+    int vertex;
+    const char* detail;
+  };
+  Field nan_vertex = Square();
+  nan_vertex.boundary[2].x() = std::numeric_limits<double>::quiet_NaN();
+  Field bow_tie_obstacle = Square();
+  bow_tie_obstacle.obstacles = {Rect(2, 2, 4, 4), {{5, 5}, {7, 7}, {7, 5}, {5, 7}}};
+  Field far_vertex = Square();
+  far_vertex.obstacles = {Rect(2, 2, 4, 4), Rect(5, 5, 6, 6), Rect(7, 7, 8, 8)};
+  far_vertex.obstacles[2][3].y() = 1e9;
+  Field crossing = Square();
+  crossing.obstacles = {Rect(8, 4, 12, 6)};
+  Field covered = Square();
+  covered.obstacles = {Rect(0, 0, 10, 10)};
+  const Case cases[] = {
+      {"non-finite boundary vertex", nan_vertex, Part::kBoundary, -1, 2,
+       "vertex 2 has a non-finite coordinate"},
+      {"self-intersecting boundary",
+       {"", {{0, 0}, {10, 10}, {10, 0}, {0, 10}}, {}},
+       Part::kBoundary,
+       -1,
+       -1,
+       "edges intersect each other (self-intersection)"},
+      {"bow-tie obstacle", bow_tie_obstacle, Part::kObstacle, 1, -1,
+       "edges intersect each other (self-intersection)"},
+      {"obstacle vertex far away", far_vertex, Part::kObstacle, 2, 3, "vertex 3 lies beyond"},
+      {"obstacle crossing the boundary", crossing, Part::kObstacle, 0, -1,
+       "crosses the boundary (vertex"},
+      {"obstacles covering the field", covered, Part::kObstacles, -1, -1,
+       "they cover the whole field, no free area is left"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    const StatusOr<ValidField> v = ValidateField(c.field);
+    ASSERT_FALSE(v.ok());
+    const ErrorLocation* where = v.status().location();
+    ASSERT_NE(where, nullptr) << v.status().ToString();
+    EXPECT_EQ(where->part, c.part);
+    EXPECT_EQ(where->index, c.index);
+    EXPECT_EQ(where->vertex, c.vertex);
+    EXPECT_EQ(where->detail.rfind(c.detail, 0), 0u) << where->detail;
+    // The message still reads "<ring>: <detail>" for people.
+    EXPECT_NE(v.status().message().find(where->detail), std::string::npos);
+  }
+  // A limit over the whole field has no location.
+  FieldLimits limits;
+  limits.max_obstacles = 0;
+  Field one = Square();
+  one.obstacles = {Rect(2, 2, 4, 4)};
+  EXPECT_EQ(ValidateField(one, limits).status().location(), nullptr);
+}
+
+TEST(FieldTest, ValidateSimpleRingNamesTheRing) {
+  const StatusOr<Ring> bow_tie = ValidateSimpleRing({{0, 0}, {1, 1}, {1, 0}, {0, 1}}, "outline");
+  ASSERT_FALSE(bow_tie.ok());
+  EXPECT_EQ(bow_tie.status().message(), "outline: edges intersect each other (self-intersection)");
+  const StatusOr<Ring> clockwise = ValidateSimpleRing({{0, 0}, {0, 1}, {1, 1}, {1, 0}}, "outline");
+  ASSERT_TRUE(clockwise.ok());
+  EXPECT_GT(SignedArea(*clockwise), 0);
+}
+
 }  // namespace
 }  // namespace furrow

@@ -179,8 +179,9 @@ TEST(PathTest, RestToRestPieceHasFiniteDuration) {
   EXPECT_NEAR(t, 2 * (2 * std::sqrt(2 / 0.5)) + 2 * std::sqrt(0.05 / 0.5), 1e-6);
 }
 
-// Each rule of ValidateSegments on one broken copy of LineArcLine(): the status and the
-// message's "segment K: member ..." form that the mission codec turns into a JSON pointer.
+// Each rule of ValidateSegments on one broken copy of LineArcLine(): the status, the message's
+// "segment K: member ..." form, and the location (K, the member) that the mission codec turns
+// into a JSON pointer.
 TEST(ValidateSegmentsTest, EveryRuleNamesTheSegmentAndMember) {
   ASSERT_TRUE(ValidateSegments(LineArcLine(), 0.1, 1e7).ok());
   EXPECT_EQ(ValidateSegments({}, 0.1, 1e7).code(), StatusCode::kInvalidArgument);
@@ -209,11 +210,18 @@ TEST(ValidateSegmentsTest, EveryRuleNamesTheSegmentAndMember) {
     const Status status = ValidateSegments(segments, 0.1, 1e7);
     EXPECT_EQ(status.code(), StatusCode::kInvalidArgument) << c.message;
     EXPECT_EQ(status.message().rfind(c.message, 0), 0u) << status.message();
+    const ErrorLocation* where = status.location();
+    ASSERT_NE(where, nullptr) << c.message;
+    EXPECT_EQ(where->part, ErrorLocation::Part::kSegment);
+    const std::string located =
+        "segment " + std::to_string(where->index) + ": " + where->name + " " + where->detail;
+    EXPECT_EQ(located, status.message());
   }
   // The sample count: about 5 + 0.47 + 5 m at 1 cm is 1,050 samples or so.
   const Status big = ValidateSegments(LineArcLine(), 0.01, 1000);
   EXPECT_EQ(big.code(), StatusCode::kOutOfRange);
   EXPECT_EQ(big.message().rfind("the path they make has 1.0", 0), 0u) << big.message();
+  EXPECT_EQ(big.location(), nullptr);
   EXPECT_TRUE(ValidateSegments(LineArcLine(), 0.01, 1100).ok());
 }
 

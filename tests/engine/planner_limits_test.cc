@@ -177,6 +177,16 @@ TEST(PlannerLimitsTest, HeadlandSamplesRefuseATurningRadiusFarBeyondTheField) {
   EXPECT_TRUE(Plan(PaperField(), no_headlands, none).ok());
 }
 
+// The case: min_turn_radius_m 1e6 on the paper field took 197 s and 790 MB before a
+// 422 when the sample limit was checked at the end; the work estimate refuses it before any
+// pattern is built, naming the limit.
+TEST(PlannerLimitsTest, AMillionMetreTurningRadiusIsRefusedByTheWorkEstimate) {
+  PlanParams p;
+  p.robot.min_turn_radius_m = 1e6;
+  ExpectExhausted(PlanLimits{}, "headland coverage needs", p);
+  ExpectExhausted(PlanLimits{}, "(limit 5000000)", p);
+}
+
 TEST(PlannerLimitsTest, ACancelledPlanStopsWithCancelled) {
   for (CellOrderMethod order : {CellOrderMethod::kPaper, CellOrderMethod::kGa}) {
     PlanParams p;

@@ -121,6 +121,58 @@ TEST(PlannerTest, RejectsBadParameters) {
   EXPECT_FALSE(Plan(PaperField(), p).ok());
 }
 
+// The validate and decompose stages locate their failures at the parameter (a robot member
+// dotted), so that the API points at it without reading the message.
+TEST(PlannerTest, ParameterFailuresAreLocated) {
+  struct Case {
+    const char* what;
+    void (*change)(PlanParams*);
+    const char* name;
+  };
+  const Case cases[] = {
+      {"swath 0", [](PlanParams* p) { p->swath_width_m = 0; }, "swath_width_m"},
+      {"robot width 0", [](PlanParams* p) { p->robot.width_m = 0; }, "robot.width_m"},
+      {"footprint",
+       [](PlanParams* p) {
+         p->robot.footprint = {{1, 1}, {2, 1}, {2, 2}};
+       },
+       "robot.footprint"},
+      {"step", [](PlanParams* p) { p->sample_step_m = 0.5; }, "sample_step_m"},
+      {"generations", [](PlanParams* p) { p->ga_generations = -1; }, "ga_generations"},
+      {"swath wider than the field", [](PlanParams* p) { p->swath_width_m = 16; }, "swath_width_m"},
+      {"margin wider than the field", [](PlanParams* p) { p->robot.clearance_m = 8; },
+       "robot.clearance_m"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    PlanParams p;
+    c.change(&p);
+    const StatusOr<Mission> m = Plan(PaperField(), p);
+    ASSERT_FALSE(m.ok());
+    const ErrorLocation* where = m.status().location();
+    ASSERT_NE(where, nullptr) << m.status().ToString();
+    EXPECT_EQ(where->part, ErrorLocation::Part::kParameter);
+    EXPECT_EQ(where->name, c.name);
+    EXPECT_FALSE(where->detail.empty());
+  }
+}
+
+// The margin is the robot's: it must fit across the field with the body, on both sides. A strip
+// 0.45 m across takes the 0.3 m robot with 5 cm each side, not with 10 cm.
+TEST(PlannerTest, AMarginLargerThanTheFieldAllowsIsRefused) {
+  const Field strip = {"strip", Rect(0, 0, 20, 0.45), {}};
+  PlanParams p;
+  p.headlands = false;
+  p.robot.clearance_m = 0.05;
+  ASSERT_TRUE(Plan(strip, p).ok()) << Plan(strip, p).status().ToString();
+  p.robot.clearance_m = 0.1;
+  const StatusOr<Mission> m = Plan(strip, p);
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(m.status().message().find("robot clearance_m"), std::string::npos)
+      << m.status().message();
+}
+
 TEST(PlannerTest, WorkLimitStopsHugePlans) {
   PlanParams p;
   p.swath_width_m = 0.01;

@@ -61,9 +61,14 @@ ApiResult<nlohmann::json> ParseJson(std::string_view text);
 // acceptable (an overflowing number, a duplicate key), which a member is to blame for.
 bool IsJsonSyntaxError(const ApiError& error);
 
-// Maps an engine Status from ValidateField() to an ApiError, deriving the pointer from the
-// message when it names the ring ("boundary..." -> "/boundary", "obstacle N..." ->
-// "/obstacles/N", with "vertex K" appended as "/K").
+// The JSON pointer of an engine ErrorLocation in the request or document it came from:
+// /boundary, /obstacles, /obstacles/N, /segments/K/<member>, or the parameter's
+// (robot.clearance_m -> /robot/clearance_m). A vertex is not included.
+std::string LocationPointer(const ErrorLocation& where);
+
+// Maps an engine Status from ValidateField() to an ApiError: the pointer from its location
+// ("/boundary", "/obstacles/N", with the vertex K appended as "/K") and the location's detail;
+// a status without a location keeps its message and no pointer.
 ApiError FieldErrorFromStatus(const Status& status);
 
 // Decodes {"name": "...", "boundary": [[x,y],...], "obstacles": [[[x,y],...], ...]} (name and

@@ -26,11 +26,12 @@ inline constexpr double kMinSampleStepM = 1e-3;
 
 // Where a parameter's value lives; its JSON type follows: number, integer, boolean, the seed
 // (an integer), the order ("paper" or "ga"), the sweep angle (a number or "auto"), the robot
-// object, or a number of the robot (a member of robot {...}, or its top-level shorthand).
-using PlanParamTarget = std::variant<double PlanParams::*, int PlanParams::*, bool PlanParams::*,
-                                     std::uint64_t PlanParams::*, CellOrderMethod PlanParams::*,
-                                     std::optional<double> PlanParams::*, RobotParams PlanParams::*,
-                                     double RobotParams::*>;
+// object, or a member of the robot: a number (in robot {...}, or its top-level shorthand), the
+// kinematics ("car" or "differential"), a boolean or the footprint (an array of [x, y]).
+using PlanParamTarget = std::variant<
+    double PlanParams::*, int PlanParams::*, bool PlanParams::*, std::uint64_t PlanParams::*,
+    CellOrderMethod PlanParams::*, std::optional<double> PlanParams::*, RobotParams PlanParams::*,
+    double RobotParams::*, Kinematics RobotParams::*, bool RobotParams::*, Ring RobotParams::*>;
 
 struct ParamBound {
   double value = 0;

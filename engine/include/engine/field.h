@@ -43,4 +43,9 @@ struct ValidField {
 
 StatusOr<ValidField> ValidateField(const Field& field, const FieldLimits& limits = {});
 
+// The checks ValidateField applies to each ring, for any polygon (a robot's outline): finite
+// vertices, three distinct at least, no self-intersection, non-zero area; the message starts
+// with `name`. Returns the ring without repeated vertices, counter-clockwise.
+StatusOr<Ring> ValidateSimpleRing(const Ring& ring, const std::string& name);
+
 }  // namespace furrow

@@ -33,7 +33,8 @@ constexpr double kSegmentToleranceM = 1e-3;
 // segment starts where the previous one ends (all within kSegmentToleranceM); and the path at
 // `step_m` takes at most `max_samples` samples. kInvalidArgument, or kOutOfRange for the sample
 // count, with a message "segment K: <member> <what is wrong>" (K from 0; member one of start,
-// end, length_m, center, radius_m, sweep_rad) or, for the count, one that starts "the path".
+// end, length_m, center, radius_m, sweep_rad; located: kSegment, K, the member and <what is
+// wrong>) or, for the count, one that starts "the path".
 Status ValidateSegments(const std::vector<Segment>& segments, double step_m, double max_samples);
 
 // How many samples SamplePath(segments, robot, step_m) reserves (an upper bound of its output,

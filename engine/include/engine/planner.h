@@ -1,13 +1,19 @@
 // The coverage planner: a field in, a feasible full-coverage mission out.
 //
-// Contract: Plan() validates the field and the parameters (kInvalidArgument / kOutOfRange with
-// a precise message), decomposes the free space, lays fold-back swaths in each cell with
-// feasible turns, headland passes along the cell walls, orders the cells (the paper's walk or the
-// GA, never worse than the walk), joins them with obstacle-free transits, samples the path with a
-// speed profile and measures coverage. Every part of the path keeps the robot's footprint (half
-// its width each side) inside the boundary and out of the obstacles, within 1 mm. Pure and
-// deterministic for a given seed. The work is bounded by PlanLimits (below), and the caller may
-// cancel it (PlanLimits::cancelled).
+// Contract: Plan() runs a pipeline of stages, each with a typed output and its own limit checks
+// (engine/src/planner.cc): validate (the parameters and the field: kInvalidArgument /
+// kOutOfRange with a precise message, located at the parameter or the field's ring and vertex,
+// status.h's ErrorLocation) -> sweep angle -> decompose the free space (the robot, with its
+// clearance_m margin, must fit across it) -> cell patterns (first the work estimate: every
+// cell's rows, the path samples they imply and the headland samples, refused before any pattern
+// is built; then fold-back swaths in each cell with the row-end turns of a TurnPlanner and
+// headland passes along the cell walls) -> route (the paper's walk or the GA, never worse than
+// the walk, joined by obstacle-free transits) -> assemble (field frame, route order) -> sample
+// (the path with its speed profile, the statistics) -> verify (the mission's own checks and the
+// coverage it achieves; a mission that fails is not returned). Every part of the path keeps the
+// robot's footprint (half the wider of its body and its swath each side) inside the boundary
+// and out of the obstacles, within 1 mm. Pure and deterministic for a given seed. The work is
+// bounded by PlanLimits (below), and the caller may cancel it (PlanLimits::cancelled).
 #pragma once
 
 #include <functional>

@@ -3,8 +3,12 @@
 // Contract: engine functions never throw across the library border. A call that can fail returns
 // a Status (ok, or a code plus a one-line message naming the problem) or a StatusOr<T> holding
 // either a value or a non-ok Status. Messages are meant for users: precise and self-contained.
+// A failure about a structured input also carries its location (ErrorLocation: the field's
+// ring and vertex, a mission segment and member, or a parameter), so that callers point at it
+// without reading the message.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <utility>
 #include <variant>
@@ -24,6 +28,22 @@ enum class StatusCode {
 };
 
 const char* StatusCodeName(StatusCode code);
+
+// Where in the input a failure lies.
+struct ErrorLocation {
+  enum class Part {
+    kBoundary,   // the field's boundary ring
+    kObstacles,  // the obstacles as a whole
+    kObstacle,   // one obstacle ring: `index`
+    kSegment,    // a mission segment: `index`, its member `name` ("" for the whole segment)
+    kParameter,  // a plan parameter: `name`, dotted for a robot member ("robot.clearance_m")
+  };
+  Part part = Part::kParameter;
+  int index = -1;      // the obstacle or segment
+  int vertex = -1;     // a vertex of the ring; -1 for the whole ring
+  std::string name;    // the parameter or the segment's member
+  std::string detail;  // the message without the location's own words ("boundary: ")
+};
 
 class Status {
  public:
@@ -48,9 +68,14 @@ class Status {
   const std::string& message() const { return message_; }
   std::string ToString() const;
 
+  // The location, when the failure has one (else nullptr).
+  const ErrorLocation* location() const { return location_.get(); }
+  Status WithLocation(ErrorLocation location) const;
+
  private:
   StatusCode code_ = StatusCode::kOk;
   std::string message_;
+  std::shared_ptr<const ErrorLocation> location_;  // shared: statuses are copied freely
 };
 
 // Holds a T or an error E; the shared core of StatusOr and the api's ApiResult. Accessing

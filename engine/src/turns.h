@@ -1,0 +1,60 @@
+// Private: the row-end turn seam of the cell-patterns stage. A TurnPlanner chooses the shape of
+// the turn between two fold-back rows; the cell planner places it (moving it inward until it
+// fits), draws it and sizes the headlands by its reach. ArcTurnPlanner holds today's shapes;
+// curvature-bounded ones (Dubins, Reeds-Shepp, K-turns) implement the same interface.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "engine/geometry.h"
+#include "engine/robot.h"
+
+namespace furrow {
+
+// A turn in its local frame: it starts at the origin heading +X and ends at (0, spacing)
+// heading -X.
+struct TurnShape {
+  // A disc that must keep its clearance from the walls: the robot's half-width plus
+  // `extra_radius_m` around `center` (a full disc around an arc's centre covers the arc).
+  struct Check {
+    Vec2 center;
+    double extra_radius_m = 0;
+  };
+  // An arc of the path: centre, radius, the angle of the start point seen from the centre and
+  // the signed sweep (counter-clockwise positive).
+  struct Arc {
+    Vec2 center;
+    double radius_m = 0;
+    double start_angle_rad = 0;
+    double sweep_rad = 0;
+  };
+  std::vector<Check> checks;
+  std::vector<Arc> arcs;  // in driving order, each starting where the previous ends
+  // How far the path reaches beyond the row end along +X (the headland passes cover it).
+  double reach_m = 0;
+};
+
+class TurnPlanner {
+ public:
+  virtual ~TurnPlanner() = default;
+  // The turn between rows `spacing_m` apart (positive).
+  virtual TurnShape Shape(double spacing_m) const = 0;
+};
+
+// The paper's semicircle when the spacing is at least twice the minimum turning radius, else a
+// bulb (omega) turn of that radius: two small arcs turning away from the next row and a large
+// one around a centre ahead of the rows.
+class ArcTurnPlanner : public TurnPlanner {
+ public:
+  explicit ArcTurnPlanner(double min_turn_radius_m) : radius_m_(min_turn_radius_m) {}
+  TurnShape Shape(double spacing_m) const override;
+
+ private:
+  double radius_m_;
+};
+
+// The turn planner for a robot.
+std::unique_ptr<TurnPlanner> MakeTurnPlanner(const RobotParams& robot);
+
+}  // namespace furrow
