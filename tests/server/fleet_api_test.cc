@@ -248,6 +248,8 @@ TEST_F(FleetApiTest, PauseAndResumeReachTheRobotAndAreLifecycleEvents) {
   const int64_t mission = NewMission();
   const std::string base = "/v1/missions/" + std::to_string(mission);
   HttpClient events = OpenEvents(mission, "?hz=50");
+  // Subscribed once the stream's first status event is there: the dispatch comes after it.
+  ASSERT_TRUE(events.ReadUntilContains("event: status", 10));
   std::string stream;
   std::thread reader([&] { stream = events.ReadUntilClose(ScaledTimeout(20)); });
 

@@ -425,6 +425,8 @@ TEST_F(FleetIntegrationTest, PauseWaitResumeOverHttpCompletesWithThePauseInTheRe
                            "Authorization: Bearer " +
                            viewer_ + "\r\nAccept: text/event-stream\r\n\r\n")
                   .ok());
+  // Subscribed once the stream's first status event is there: the dispatch comes after it.
+  ASSERT_TRUE(events.ReadUntilContains("event: status", 10));
   std::string stream;
   std::thread reader([&] { stream = events.ReadUntilClose(ScaledTimeout(120)); });
 

@@ -304,6 +304,16 @@ std::string HttpClient::ReadUntilClose(double timeout_s) {
   return bytes;
 }
 
+bool HttpClient::ReadUntilContains(std::string_view marker, double timeout_s) {
+  const Clock::time_point deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                         std::chrono::duration<double>(ScaledTimeout(timeout_s)));
+  while (buffer_.find(marker) == std::string::npos) {
+    if (ReadMore(SecondsLeft(deadline)) <= 0) return false;
+  }
+  return true;
+}
+
 bool HttpClient::WaitForClose(double timeout_s) {
   const Clock::time_point deadline =
       Clock::now() + std::chrono::duration_cast<Clock::duration>(

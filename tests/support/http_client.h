@@ -65,6 +65,9 @@ class HttpClient {
   StatusOr<ClientResponse> ReadResponse();
   // Reads until the server closes the connection or `timeout_s` passes; returns the bytes.
   std::string ReadUntilClose(double timeout_s);
+  // Reads until the bytes read so far contain `marker` (true) or `timeout_s` (scaled) passes or
+  // the connection closes (false). The bytes stay buffered: a later read returns them too.
+  bool ReadUntilContains(std::string_view marker, double timeout_s);
   // True when the server closed (or reset) the connection within `timeout_s`; bytes that
   // arrive meanwhile are discarded.
   bool WaitForClose(double timeout_s);
