@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "api/codec.h"
-#include "routes.h"
 #include "engine/metrics.h"
+#include "routes.h"
 
 namespace furrow::api {
 

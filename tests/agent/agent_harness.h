@@ -84,7 +84,9 @@ inline Mission SmallMission() {
 }
 
 // The run id of an order for `mission_id`: another number, so that a mix-up shows.
-inline int64_t RunFor(int64_t mission_id) { return 100 + mission_id; }
+inline int64_t RunFor(int64_t mission_id) {
+  return 100 + mission_id;
+}
 
 inline fleet::MissionOrder OrderFor(const Mission& mission, int64_t mission_id,
                                     uint32_t dispatch_id) {

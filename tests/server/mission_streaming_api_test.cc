@@ -49,7 +49,7 @@ class MissionStreamingApiTest : public ApiTest {
   static std::string EnvelopeThen(const json& read, const json& document) {
     json envelope = json::object();
     for (const char* key : {"id", "name", "field_id", "status", "robot_id", "current_run_id",
-                             "created_at", "updated_at"}) {
+                            "created_at", "updated_at"}) {
       envelope[key] = read[key];
     }
     std::string body = envelope.dump();
