@@ -71,6 +71,13 @@ FieldRecord FieldFromRow(const Statement& row) {
   return f;
 }
 
+// A stored status column; kInternal naming the row (`what`, "mission 3") when it is unknown.
+StatusOr<MissionStatus> StoredStatus(const std::string& status, const std::string& what) {
+  const std::optional<MissionStatus> parsed = ParseMissionStatus(status);
+  if (!parsed) return Status::Internal(what + ": stored status '" + status + "' is unknown");
+  return *parsed;
+}
+
 // The current run is the latest one, found through runs_by_mission.
 const char kMissionColumns[] =
     "id, field_id, status, robot_id, request_json, document, etag, created_unix_ms, "
@@ -80,12 +87,9 @@ StatusOr<MissionRecord> MissionFromRow(const Statement& row) {
   MissionRecord m;
   m.id = row.Int(0);
   m.field_id = row.Int(1);
-  const std::string status = row.Text(2);
-  const std::optional<MissionStatus> parsed = ParseMissionStatus(status);
-  if (!parsed)
-    return Status::Internal("mission " + std::to_string(m.id) + ": stored status '" + status +
-                            "' is unknown");
-  m.status = *parsed;
+  StatusOr<MissionStatus> status = StoredStatus(row.Text(2), "mission " + std::to_string(m.id));
+  if (!status.ok()) return status.status();
+  m.status = *status;
   m.robot_id = row.Text(3);
   m.request_json = row.Text(4);
   m.document = row.Text(5);
@@ -105,12 +109,9 @@ StatusOr<RunRecord> RunFromRow(const Statement& row) {
   r.id = row.Int(0);
   r.mission_id = row.Int(1);
   r.robot_id = row.Text(2);
-  const std::string status = row.Text(3);
-  const std::optional<MissionStatus> parsed = ParseMissionStatus(status);
-  if (!parsed)
-    return Status::Internal("run " + std::to_string(r.id) + ": stored status '" + status +
-                            "' is unknown");
-  r.status = *parsed;
+  StatusOr<MissionStatus> status = StoredStatus(row.Text(3), "run " + std::to_string(r.id));
+  if (!status.ok()) return status.status();
+  r.status = *status;
   r.created_unix_ms = row.Int(4);
   r.started_unix_ms = row.Int(5);
   r.ended_unix_ms = row.Int(6);

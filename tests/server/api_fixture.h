@@ -12,6 +12,7 @@
 #include <string>
 
 #include "api/http.h"
+#include "storage/store.h"
 #include "support/furrowd_process.h"
 #include "support/http_client.h"
 
@@ -57,6 +58,14 @@ class ApiTest : public ::testing::Test {
   }
 
   virtual FurrowdOptions Options() const { return {}; }
+
+  // A second connection to furrowd's database, for tests that store rows behind its back.
+  std::unique_ptr<storage::Store> OpenStore() {
+    StatusOr<std::unique_ptr<storage::Store>> store =
+        storage::Store::Open({daemon_->database_path()});
+    EXPECT_TRUE(store.ok()) << store.status().ToString();
+    return store.ok() ? std::move(store).value() : nullptr;
+  }
 
   std::string NewToken(const std::string& role) {
     ClientResponse created = Call("POST", "/v1/tokens", admin_, R"({"role":")" + role + "\"}");

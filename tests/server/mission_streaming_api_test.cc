@@ -23,13 +23,6 @@ using nlohmann::json;
 
 class MissionStreamingApiTest : public ApiTest {
  protected:
-  std::unique_ptr<storage::Store> OpenStore() {
-    StatusOr<std::unique_ptr<storage::Store>> store =
-        storage::Store::Open({daemon_->database_path()});
-    EXPECT_TRUE(store.ok()) << store.status().ToString();
-    return store.ok() ? std::move(store).value() : nullptr;
-  }
-
   storage::MissionRecord StoredMission(int64_t id) {
     StatusOr<storage::MissionRecord> record = OpenStore()->GetMission(id);
     EXPECT_TRUE(record.ok()) << record.status().ToString();

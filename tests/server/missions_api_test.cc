@@ -19,13 +19,6 @@ using nlohmann::json;
 
 class MissionsApiTest : public ApiTest {
  protected:
-  std::unique_ptr<storage::Store> OpenStore() {
-    StatusOr<std::unique_ptr<storage::Store>> store =
-        storage::Store::Open({daemon_->database_path()});
-    EXPECT_TRUE(store.ok()) << store.status().ToString();
-    return store.ok() ? std::move(store).value() : nullptr;
-  }
-
   // Simulates the stored mission with the engine and stores the run as telemetry, skipping the
   // seqs in `skip`. Returns the simulated run.
   SimulationResult StoreSimulatedRun(int64_t mission_id, const std::set<int64_t>& skip = {}) {

@@ -38,13 +38,6 @@ class RunsApiTest : public ApiTest {
     base_ = "/v1/missions/" + std::to_string(mission_);
   }
 
-  std::unique_ptr<storage::Store> OpenStore() {
-    StatusOr<std::unique_ptr<storage::Store>> store =
-        storage::Store::Open({daemon_->database_path()});
-    EXPECT_TRUE(store.ok()) << store.status().ToString();
-    return store.ok() ? std::move(store).value() : nullptr;
-  }
-
   // A cancelled first run of 10 samples and a completed second one of 20.
   void StoreTwoRuns() {
     std::unique_ptr<storage::Store> store = OpenStore();
