@@ -12,6 +12,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libcli11-dev libssl-dev curl python3
+  libompl-dev      # the reference for the Dubins curves of car-like joins (tests/engine/dubins_test.cc)
   openssl          # deploy/dds-security/make-certs.sh and its tests
   wrk nginx-light  # HTTP benchmark (tests/bench/http_bench.sh)
   chromium         # the dashboard's browser test (tests/web)

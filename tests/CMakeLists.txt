@@ -9,6 +9,14 @@ add_executable(engine_tests ${FURROW_ENGINE_TESTS})
 # Tests may reach private headers (engine/src/...) to check internals.
 target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(engine_tests PRIVATE furrow_engine GTest::gtest_main)
+# OMPL (libompl-dev) is the reference the Dubins curves are tested against; only dubins_test.cc
+# includes it (its include list also names /usr/include, which breaks include_next, so only its
+# own directory, as a system one).
+find_package(ompl REQUIRED)
+list(GET OMPL_LIBRARIES 0 FURROW_OMPL_LIBRARY)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/engine/dubins_test.cc PROPERTIES
+  COMPILE_OPTIONS "-isystem;${OMPL_INCLUDE_DIR}")
+target_link_libraries(engine_tests PRIVATE ${FURROW_OMPL_LIBRARY})
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS engine)
 
 file(GLOB_RECURSE FURROW_API_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/api/*_test.cc)

@@ -13,6 +13,7 @@
 #include "engine/path.h"
 #include "engine/route.h"
 #include "engine/transit.h"
+#include "joins.h"
 #include "swaths.h"
 
 namespace furrow {
@@ -146,6 +147,9 @@ StatusOr<Decomposition> DecomposeStage(const ValidField& valid, double angle_rad
 
 // ---- stage 4: cell patterns -----------------------------------------------------------------
 
+// How far inside the robot's clearance the transit planner's paths may run (its tolerance).
+constexpr double kTransitToleranceM = 0.25e-3;
+
 // The cell stage's tools, built once per plan: the walls' distance field, the transits through
 // the space the robot's centre may use, the row-end turn shapes and the cell planner on them.
 class CellStage {
@@ -158,8 +162,8 @@ class CellStage {
     // Swath ends may sit kTangencySlackM inside the half-width; the transit planner accepts them
     // (its tolerance) and keeps its own paths within about four tolerances of its clearance: a
     // straight transit grazing a wall was seen 1.1 mm in with a 0.5 mm tolerance, so use 0.25 mm.
-    StatusOr<TransitPlanner> transit =
-        TransitPlanner::Create(dec.free_space_sweep, half_width - kTangencySlackM, 0.25e-3);
+    StatusOr<TransitPlanner> transit = TransitPlanner::Create(
+        dec.free_space_sweep, half_width - kTangencySlackM, kTransitToleranceM);
     if (!transit.ok()) return transit.status();
     if (static_cast<double>(transit->graph_nodes()) > limits.max_transit_nodes) {
       return Exhausted("the transit graph", static_cast<double>(transit->graph_nodes()),
@@ -169,6 +173,7 @@ class CellStage {
     return std::unique_ptr<CellStage>(new CellStage(dec, std::move(*transit), params));
   }
   const CellPlanner& planner() const { return planner_; }
+  const Clearance& clearance() const { return clearance_; }
 
  private:
   CellStage(const Decomposition& dec, TransitPlanner transit, const PlanParams& params)
@@ -352,21 +357,37 @@ StatusOr<ChosenRoute> RouteStage(const Decomposition& dec, const CellPatterns& c
 // stages after it (the path's samples, the coverage measurement) before they run.
 StatusOr<Mission> AssembleStage(const ValidField& valid, const PlanParams& params, double angle_rad,
                                 const Decomposition& dec, const CellPatterns& cells,
-                                const ChosenRoute& chosen, const PlanLimits& limits) {
+                                const ChosenRoute& chosen, const Clearance& walls,
+                                const PlanLimits& limits) {
   Mission mission;
   mission.field_name = valid.field.name;
   mission.params = params;
   mission.params.sweep_angle_deg = angle_rad * 180 / M_PI;
   mission.cells = CellsInFieldFrame(dec);
   const Route& route = chosen.route.route;
+  std::vector<Segment> sweep_frame;
   for (size_t i = 0; i < route.cells.size(); ++i) {
     const CellPattern& p = cells.patterns[route.cells[i]][route.variants[i]];
     mission.order.push_back(dec.cells[cells.cell_of[route.cells[i]]].number);
-    for (const Segment& s : chosen.route.transits[i]) {
-      mission.segments.push_back(ToFieldFrame(s, angle_rad));
-    }
-    for (const Segment& s : p.segments) mission.segments.push_back(ToFieldFrame(s, angle_rad));
+    const std::vector<Segment>& transit = chosen.route.transits[i];
+    sweep_frame.insert(sweep_frame.end(), transit.begin(), transit.end());
+    sweep_frame.insert(sweep_frame.end(), p.segments.begin(), p.segments.end());
   }
+  // A car-like robot cannot follow the corners of transits and headland passes: Dubins joins
+  // replace them (a differential robot turns on the spot there).
+  if (params.robot.kinematics == Kinematics::kCar) {
+    const double half_width = std::max(params.robot.width_m, params.swath_width_m) / 2;
+    // C as the transit planner has it: rows end and paths run up to its tolerance inside the
+    // half-width (CellStage::Create).
+    const double min_distance_m = half_width - kTangencySlackM - kTransitToleranceM;
+    const Joiner joiner(walls, min_distance_m, params.robot.min_turn_radius_m, half_width,
+                        angle_rad);
+    StatusOr<std::vector<Segment>> joined = joiner.Join(std::move(sweep_frame));
+    if (!joined.ok()) return joined.status();
+    sweep_frame = std::move(*joined);
+  }
+  mission.segments.reserve(sweep_frame.size());
+  for (const Segment& s : sweep_frame) mission.segments.push_back(ToFieldFrame(s, angle_rad));
   const double samples = PathSampleCount(mission.segments, params.sample_step_m);
   if (samples > limits.max_path_samples) {
     return Exhausted("the sampled path", samples, "samples", limits.max_path_samples,
@@ -478,7 +499,8 @@ StatusOr<Mission> Plan(const Field& field, const PlanParams& params, const PlanL
   if (!cells.ok()) return cells.status();
   StatusOr<ChosenRoute> route = RouteStage(*dec, *cells, cell_planner, params, limits);
   if (!route.ok()) return route.status();
-  StatusOr<Mission> mission = AssembleStage(*valid, params, *angle, *dec, *cells, *route, limits);
+  StatusOr<Mission> mission = AssembleStage(*valid, params, *angle, *dec, *cells, *route,
+                                            (*cell_stage)->clearance(), limits);
   if (!mission.ok()) return mission.status();
   if (Status s = CheckCancelled(limits); !s.ok()) return s;
   SampleStage(*dec, *route, &*mission);

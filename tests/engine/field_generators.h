@@ -93,6 +93,19 @@ inline Field RandomSmallField(std::mt19937_64& rng) {
   return f;
 }
 
+// The plan parameters of the property tests' trial `trial` (after RandomSmallField(rng)): a 1 m
+// robot turning at 0.5 m, a random sweep angle, a short GA.
+inline PlanParams PropertyParams(std::mt19937_64& rng, int trial) {
+  PlanParams p;
+  p.swath_width_m = 1.0;
+  p.robot.width_m = 1.0;
+  p.robot.min_turn_radius_m = 0.5;
+  p.sweep_angle_deg = static_cast<double>(rng() % 180);
+  p.ga_generations = 30;
+  p.seed = static_cast<std::uint64_t>(trial);
+  return p;
+}
+
 // A non-convex field `side_m` across (a square with a notch cut into one side) with
 // `obstacles` polygonal obstacles spread over a grid, none closer than 5% of the side to
 // another or to the boundary.

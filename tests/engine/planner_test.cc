@@ -163,6 +163,8 @@ TEST(PlannerTest, AMarginLargerThanTheFieldAllowsIsRefused) {
   const Field strip = {"strip", Rect(0, 0, 20, 0.45), {}};
   PlanParams p;
   p.headlands = false;
+  // Too narrow for a car to turn round in (JoinsTest.ACarTooWideToTurnInTheStripIsRefused).
+  p.robot.kinematics = Kinematics::kDifferential;
   p.robot.clearance_m = 0.05;
   ASSERT_TRUE(Plan(strip, p).ok()) << Plan(strip, p).status().ToString();
   p.robot.clearance_m = 0.1;
@@ -184,19 +186,15 @@ TEST(PlannerTest, WorkLimitStopsHugePlans) {
 }
 
 // Property test: random star-shaped fields with random convex obstacles (see
-// field_generators.h), random sweep angles, a 1 m robot.
+// field_generators.h), random sweep angles, a 1 m robot that turns on the spot (the same
+// fields with a car: JoinsTest.PropertyRandomFieldsAreCurvatureBoundedForACar).
 TEST(PlannerTest, PropertyRandomFieldsAreFeasibleAndCovered) {
   std::mt19937_64 rng(2026);
   int planned = 0;
   for (int trial = 0; trial < 200; ++trial) {
     const Field field = testing::RandomSmallField(rng);
-    PlanParams p;
-    p.swath_width_m = 1.0;
-    p.robot.width_m = 1.0;
-    p.robot.min_turn_radius_m = 0.5;
-    p.sweep_angle_deg = static_cast<double>(rng() % 180);
-    p.ga_generations = 30;
-    p.seed = trial;
+    PlanParams p = testing::PropertyParams(rng, trial);
+    p.robot.kinematics = Kinematics::kDifferential;
     const StatusOr<Mission> m = Plan(field, p);
     ASSERT_TRUE(m.ok()) << "trial " << trial << ": " << m.status().ToString();
     ++planned;

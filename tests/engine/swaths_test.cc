@@ -20,10 +20,18 @@ Mission MustPlan(const Field& f, const PlanParams& p) {
   return m.ok() ? *m : Mission{};
 }
 
+// The swath stage's own geometry, as a robot that turns on the spot drives it: a car's joins
+// trim row ends and round pass corners afterwards (joins_test.cc).
+PlanParams Pivoting() {
+  PlanParams p;
+  p.robot.kinematics = Kinematics::kDifferential;
+  return p;
+}
+
 TEST(SwathsTest, CellFourFoldBackMatchesThePaper) {
   // Our cell 2 is the paper's cell (4): x 0..6, y 3..9, 20 swaths 0.3 m apart from y = 8.85 to
   // y = 3.15 (or the reverse, by the chosen order).
-  const Mission m = MustPlan(PaperField(), PlanParams{});
+  const Mission m = MustPlan(PaperField(), Pivoting());
   std::vector<const Segment*> swaths;
   for (const Segment& s : m.segments) {
     if (s.type == SegmentType::kSwath && s.cell == 2) swaths.push_back(&s);
@@ -57,7 +65,7 @@ TEST(SwathsTest, SemicircleTurnsAtThePapersSpacing) {
 }
 
 TEST(SwathsTest, BulbTurnsWhenTheRobotCannotTurnThatTight) {
-  PlanParams p;
+  PlanParams p = Pivoting();
   p.robot.min_turn_radius_m = 0.4;
   const Field field = PaperField();
   const Mission m = MustPlan(field, p);
@@ -76,7 +84,7 @@ TEST(SwathsTest, TurnsMoveInwardAlongAWallNearlyParallelToTheRows) {
   for (double length_m : {40.0, 80.0, 160.0}) {
     SCOPED_TRACE(length_m);
     const Field field{"wedge", {{0, 0}, {length_m, 0}, {0, 4}}, {}};
-    const Mission m = MustPlan(field, PlanParams{});
+    const Mission m = MustPlan(field, Pivoting());
     EXPECT_EQ(m.stats.turns, 11);
     EXPECT_GE(MinClearance(ValidateField(field)->free_space, m.segments), 0.15 - 1e-3);
     EXPECT_GE(m.stats.coverage_ratio, 0.99);
@@ -84,7 +92,7 @@ TEST(SwathsTest, TurnsMoveInwardAlongAWallNearlyParallelToTheRows) {
 }
 
 TEST(SwathsTest, HeadlandsFollowTheSideWalls) {
-  const Mission m = MustPlan(PaperField(), PlanParams{});
+  const Mission m = MustPlan(PaperField(), Pivoting());
   // Cell 2 (x 0..6, y 3..9): one headland pass on each wall, 0.15 m from it, cut line to cut line.
   double left = 0, right = 0;
   for (const Segment& s : m.segments) {
