@@ -613,7 +613,11 @@ TEST(MissionToGeoJson, FarmFieldHasNoShortHeadlandPieces) {
   ASSERT_TRUE(in) << "deploy/examples/farm-field.geojson";
   ApiResult<GeoField> geo = FieldFromGeoJson(json::parse(in));
   ASSERT_TRUE(geo.ok()) << geo.error().ToString();
-  StatusOr<Mission> mission = Plan(geo->field, PlanParams{});
+  // The passes as polylines, many short pieces each: a robot that turns on the spot keeps them
+  // (a car's joins replace their corners with arcs).
+  PlanParams params;
+  params.robot.kinematics = Kinematics::kDifferential;
+  StatusOr<Mission> mission = Plan(geo->field, params);
   ASSERT_TRUE(mission.ok()) << mission.status().message();
   MissionJsonOptions options;
   options.field = &geo->field;
