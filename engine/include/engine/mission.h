@@ -1,8 +1,9 @@
 // The mission: what the planner produces and what the tracking engine follows.
 //
 // Contract: `segments` are contiguous (each starts where the previous ends, within 1 mm) and
-// tangent-continuous except at documented kinks (transit corners, headland corners), where
-// the speed profile comes to rest. `path` samples the segments every at most
+// tangent-continuous, with every arc's radius at least the robot's minimum turning radius; a
+// `differential` robot's missions may have kinks besides (transit corners, headland corners),
+// where the speed profile comes to rest. `path` samples the segments every at most
 // `params.sample_step_m` metres, first and last point included, with the reference speed at
 // each sample: cruise on swaths, speed x |curvature| <= max angular speed, acceleration bounded.
 #pragma once
