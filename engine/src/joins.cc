@@ -316,10 +316,13 @@ Status Joiner::JoinRun(const std::vector<Segment>& run, Segment* prev, Segment* 
     for (size_t level = 0; level < std::size(kPassEndsR); ++level) {
       // Wider windows with the allowance: a pass left out has candidates beyond the first.
       const int window_end = std::min(n - 1, i + (kScanWindow << (2 * level)));
+      // Goals first: the nearest where the row after is trimmed, the farthest where the
+      // mission ends (the least left out either way).
       std::vector<int> options;
       for (int j = i + 1; j < n; ++j) {
-        if (cands[j].goal) options.push_back(j);  // goals first, the nearest first
+        if (cands[j].goal) options.push_back(j);
       }
+      if (next == nullptr) std::reverse(options.begin(), options.end());
       for (int k = 0; k < window_end - i; ++k) {
         const int j = level == 0 ? window_end - k : i + 1 + k;
         if (!cands[j].goal) options.push_back(j);
@@ -337,9 +340,11 @@ Status Joiner::JoinRun(const std::vector<Segment>& run, Segment* prev, Segment* 
     reaches[i] = 0;
     return false;
   };
-  // The latest start first: the row before is trimmed no more than needed.
+  // The latest start first where the row before is trimmed, the earliest where the mission
+  // starts: the least left out.
   int first = -1;
-  for (int i = n - 1; i >= 0 && first < 0; --i) {
+  for (int k = 0; k < n && first < 0; ++k) {
+    const int i = prev == nullptr ? k : n - 1 - k;
     if (cands[i].start && !cands[i].goal && reach(i)) first = i;
   }
   if (first < 0) {

@@ -20,6 +20,21 @@
 namespace furrow::agent {
 namespace {
 
+// The small mission for a robot that turns on the spot: its stops let the unicycle plant stay
+// within the 10 cm the resume checks demand; a car's version ends on a 0.15 m join arc that
+// the sim's controller tracks 13.6 cm wide (a tracking figure, not a resume one).
+Mission ResumeMission() {
+  PlanParams params;
+  params.order = CellOrderMethod::kPaper;
+  params.measure_coverage = false;
+  params.swath_width_m = 0.5;
+  params.robot.kinematics = Kinematics::kDifferential;
+  StatusOr<Mission> mission =
+      Plan(Field{"small", ::furrow::testing::Rect(0, 0, 3, 1.5), {}}, params);
+  EXPECT_TRUE(mission.ok()) << mission.status().message();
+  return *mission;
+}
+
 using fleet::RobotMode;
 using namespace testing_support;
 
@@ -56,7 +71,7 @@ class AgentResumeTest : public ::testing::Test {
   // drops the agent without Shutdown(), as a SIGKILL would.
   std::vector<fleet::TelemetrySample> RunAndCrash(int ticks, int pause_after = -1) {
     Harness h(ConfigWithFile());
-    h.agent.OnMission(OrderFor(SmallMission(), 7, 3));
+    h.agent.OnMission(OrderFor(ResumeMission(), 7, 3));
     for (int i = 0; i < ticks; ++i) {
       if (i == pause_after) h.agent.OnCommand(CommandFor(fleet::CommandKind::kPause, 7, 11));
       h.Tick();
@@ -72,13 +87,13 @@ class AgentResumeTest : public ::testing::Test {
 
 TEST_F(AgentResumeTest, ProgressIsWrittenWhileRunningAndRemovedAtTheEnd) {
   Harness h(ConfigWithFile());
-  h.agent.OnMission(OrderFor(SmallMission(), 7, 3));
+  h.agent.OnMission(OrderFor(ResumeMission(), 7, 3));
   h.Tick();
   StatusOr<AgentProgress> first = ReadProgressFile(path_);
   ASSERT_TRUE(first.ok()) << first.status().message();  // written on acceptance
   EXPECT_EQ(first->mission_id, 7);
   EXPECT_EQ(first->dispatch_id, 3u);
-  EXPECT_EQ(first->path_hash, OrderPathHash(OrderFor(SmallMission(), 7, 3)));
+  EXPECT_EQ(first->path_hash, OrderPathHash(OrderFor(ResumeMission(), 7, 3)));
   h.Tick(5 * 50);  // 5 s at 50 Hz: written once a second
   StatusOr<AgentProgress> later = ReadProgressFile(path_);
   ASSERT_TRUE(later.ok());
@@ -104,7 +119,7 @@ TEST_F(AgentResumeTest, ARestartedAgentResumesTheRunWhereItStopped) {
   EXPECT_EQ(h.link.states.back().mission_id, 7);
   EXPECT_EQ(h.link.states.back().mode, RobotMode::kPaused);
   EXPECT_EQ(h.agent.last_command().speed_mps, 0);
-  h.agent.OnMission(OrderFor(SmallMission(), 7, 3));  // the transient-local order again
+  h.agent.OnMission(OrderFor(ResumeMission(), 7, 3));  // the transient-local order again
   ASSERT_TRUE(h.RunToEnd());
   EXPECT_EQ(h.agent.state().mode, RobotMode::kCompleted);
   ASSERT_EQ(LogsOf("resumed").size(), 1u);
@@ -123,7 +138,7 @@ TEST_F(AgentResumeTest, ARestartedAgentResumesTheRunWhereItStopped) {
 TEST_F(AgentResumeTest, APausedRunResumesPaused) {
   RunAndCrash(10 * 50, 5 * 50);
   Harness h(ConfigWithFile());
-  h.agent.OnMission(OrderFor(SmallMission(), 7, 3));
+  h.agent.OnMission(OrderFor(ResumeMission(), 7, 3));
   h.Tick(100);
   EXPECT_EQ(h.agent.state().mode, RobotMode::kPaused);
   EXPECT_EQ(h.agent.last_command().speed_mps, 0);
@@ -155,7 +170,7 @@ TEST_F(AgentResumeTest, UnusableFilesMakeTheAgentStartClean) {
     ASSERT_EQ(lines.size(), 1u) << why;
     EXPECT_NE(lines[0].find(why), std::string::npos) << lines[0];
     EXPECT_NE(lines[0].find("starting clean"), std::string::npos) << lines[0];
-    h.agent.OnMission(OrderFor(SmallMission(), 7, 3));
+    h.agent.OnMission(OrderFor(ResumeMission(), 7, 3));
     h.Tick(50);
     ASSERT_FALSE(h.link.AllSamples().empty());
     EXPECT_EQ(h.link.AllSamples().front().seq, 0) << why;
@@ -178,7 +193,7 @@ TEST_F(AgentResumeTest, AnOrderOfAnotherMissionOrPathStartsClean) {
   RunAndCrash(5 * 50);
   {
     Harness h(ConfigWithFile());
-    h.agent.OnMission(OrderFor(SmallMission(), 8, 4));  // furrowd assigns another mission
+    h.agent.OnMission(OrderFor(ResumeMission(), 8, 4));  // furrowd assigns another mission
     h.Tick(50);
     ASSERT_EQ(LogsOf("progress").size(), 2u);
     EXPECT_NE(LogsOf("progress")[1].find("furrowd assigns mission 8, not 7"), std::string::npos);
@@ -191,7 +206,7 @@ TEST_F(AgentResumeTest, AnOrderOfAnotherMissionOrPathStartsClean) {
   std::filesystem::remove(path_);
   RunAndCrash(5 * 50);
   Harness h(ConfigWithFile());
-  fleet::MissionOrder other_path = OrderFor(SmallMission(), 7, 3);
+  fleet::MissionOrder other_path = OrderFor(ResumeMission(), 7, 3);
   other_path.sample_step_m /= 2;
   h.agent.OnMission(other_path);
   h.Tick(50);

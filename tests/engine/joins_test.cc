@@ -53,7 +53,7 @@ TEST(JoinsTest, PaperMissionHasNoStopInsideForACar) {
   const StatusOr<Mission> car = Plan(PaperField(), PlanParams{});
   ASSERT_TRUE(car.ok()) << car.status().ToString();
   ExpectCurvatureBounded(PaperField(), *car);
-  EXPECT_GE(car->stats.coverage_ratio, 0.997);
+  EXPECT_GE(car->stats.coverage_ratio, 0.998);
 }
 
 TEST(JoinsTest, ADifferentialRobotKeepsItsPivots) {
