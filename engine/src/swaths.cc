@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <optional>
+#include <tuple>
 
 namespace furrow {
 
@@ -17,9 +19,14 @@ struct TurnFrame {
   double x, y;  // where the turn starts
   double sx, sy;
   Vec2 Map(const Vec2& local) const { return {x + sx * local.x(), y + sy * local.y()}; }
-  Segment Arc(int cell, const Vec2& center, double radius, double start_angle, double sweep) const {
-    const double mapped = std::atan2(sy * std::sin(start_angle), sx * std::cos(start_angle));
-    return Segment::Arc(SegmentType::kTurn, cell, Map(center), radius, mapped, sweep * sx * sy);
+  Segment Place(const Segment& local, int cell) const {
+    Segment s = local;
+    s.cell = cell;
+    s.start = Map(local.start);
+    s.end = Map(local.end);
+    s.center = Map(local.center);
+    s.sweep_rad = local.sweep_rad * sx * sy;
+    return s;
   }
 };
 
@@ -57,6 +64,34 @@ std::vector<Segment> Reversed(const std::vector<Segment>& segments) {
     out.push_back(s);
   }
   return out;
+}
+
+std::vector<size_t> SkipRowOrder(size_t rows, size_t jump) {
+  // The block ("skip") fieldwork pattern, as in the B-patterns of Bochtis & Vougioukas (2008),
+  // "Minimising the non-working distance travelled by machines operating in a headland field
+  // pattern", Biosystems Engineering 101(1): the rows are worked in blocks of 2k (k = jump),
+  // each block as its two halves interleaved, k-1, 2k-1, k-2, 2k-2, ..., 0, k (jumps k and
+  // k+1), the next block entered 2k-1 rows on. The last block takes the rows left over (2k to
+  // 4k-1 of them, n): its halves of h = ceil(n/2) rows interleaved the same way when n is even;
+  // when n is odd, from its first row: 0, h, 1, h+1, ..., h-1 (jumps h and h-1 >= k).
+  std::vector<size_t> order;
+  if (jump < 2 || rows < 2 * jump) return order;
+  order.reserve(rows);
+  size_t base = 0;
+  while (rows - base >= 4 * jump) {
+    for (size_t i = jump; i-- > 0;) order.insert(order.end(), {base + i, base + i + jump});
+    base += 2 * jump;
+  }
+  const size_t n = rows - base, h = (n + 1) / 2;
+  if (n % 2 == 0) {
+    for (size_t i = h; i-- > 0;) order.insert(order.end(), {base + i, base + i + h});
+  } else {
+    for (size_t i = 0; i < h; ++i) {
+      order.push_back(base + i);
+      if (i + 1 < h) order.push_back(base + h + i);
+    }
+  }
+  return order;
 }
 
 CellPlanner::CellPlanner(const Clearance& clearance, const TransitPlanner& transit,
@@ -97,32 +132,42 @@ CellPlanner::Span CellPlanner::FreeSpan(const SweepCell& cell, double y, double 
   return longest;
 }
 
-bool CellPlanner::FitTurn(const Span& from, const Span& to, int side, double* x_turn) const {
+std::vector<std::pair<double, double>> CellPlanner::TurnBlocked(const Span& from, const Span& to,
+                                                                int side, double x_lo,
+                                                                double x_hi) const {
   const double d = std::abs(to.y - from.y);
   const double sy = to.y > from.y ? 1 : -1;
   const double sx = side;
-  // Points of the turn (local frame) and the clearance each needs.
-  std::vector<std::pair<Vec2, double>> checks;
-  for (const TurnShape::Check& check : turns_.Shape(d).checks) {
-    checks.push_back({check.center, check.extra_radius_m + clearance_m_});
-  }
-  const double start = side > 0 ? std::min(from.hi, to.hi) : std::max(from.lo, to.lo);
-  const double limit = side > 0 ? std::max(from.lo, to.lo) : std::min(from.hi, to.hi);
-  if (side > 0 ? start <= limit : start >= limit) return false;
-  // The turn positions x (between limit and start) where some check comes too close to a wall:
-  // each check moves along its own row, so these are ForbiddenOnRow's intervals, shifted. One
+  // Each check moves along its own row, so these are ForbiddenOnRow's intervals, shifted. One
   // query per check, however far inward the turn has to move.
   std::vector<std::pair<double, double>> blocked;
-  const double x_lo = std::min(start, limit), x_hi = std::max(start, limit);
-  for (const auto& [local, need] : checks) {
-    const double shift = sx * local.x();
-    const double y = from.y + sy * local.y();
+  for (const TurnShape::Check& check : turns_.Shape(d).checks) {
+    const double need = check.extra_radius_m + clearance_m_;
+    const double shift = sx * check.center.x();
+    const double y = from.y + sy * check.center.y();
     // ForbiddenOnRow sees the walls within its x-range: widen it by the radius.
     for (const auto& [a, b] :
          clearance_.ForbiddenOnRow(y, x_lo + shift - need, x_hi + shift + need, need)) {
       blocked.emplace_back(a - shift, b - shift);
     }
   }
+  return blocked;
+}
+
+bool CellPlanner::TurnFitsAt(const Span& from, const Span& to, int side, double x) const {
+  for (const auto& [a, b] : TurnBlocked(from, to, side, x, x)) {
+    if (a < x && b > x) return false;
+  }
+  return true;
+}
+
+bool CellPlanner::FitTurn(const Span& from, const Span& to, int side, double* x_turn) const {
+  const double start = side > 0 ? std::min(from.hi, to.hi) : std::max(from.lo, to.lo);
+  const double limit = side > 0 ? std::max(from.lo, to.lo) : std::min(from.hi, to.hi);
+  if (side > 0 ? start <= limit : start >= limit) return false;
+  // The turn positions x (between limit and start) where some check comes too close to a wall.
+  std::vector<std::pair<double, double>> blocked =
+      TurnBlocked(from, to, side, std::min(start, limit), std::max(start, limit));
   // Walk inward from the row ends: the first position outside every interval, a hair beyond the
   // interval's end so that rounding leaves the footprint tangent, not inside.
   constexpr double kBeyondM = 1e-7;
@@ -143,10 +188,7 @@ std::vector<Segment> CellPlanner::TurnSegments(const Span& from, const Span& to,
   const double d = std::abs(to.y - from.y);
   const TurnFrame frame{x_turn, from.y, static_cast<double>(side), to.y > from.y ? 1.0 : -1.0};
   std::vector<Segment> segments;
-  for (const TurnShape::Arc& arc : turns_.Shape(d).arcs) {
-    segments.push_back(
-        frame.Arc(cell, arc.center, arc.radius_m, arc.start_angle_rad, arc.sweep_rad));
-  }
+  for (const Segment& piece : turns_.Shape(d).pieces) segments.push_back(frame.Place(piece, cell));
   return segments;
 }
 
@@ -271,8 +313,26 @@ std::vector<std::vector<Vec2>> CellPlanner::Headland(const SweepCell& cell, int 
   return out;
 }
 
-double CellPlanner::TurnReach() const {
-  return turns_.Shape(width_m_).reach_m + clearance_m_ + kTangencySlackM;
+double CellPlanner::FoldBackReach() const {
+  return turns_.Shape(width_m_).reach_m;
+}
+
+std::vector<size_t> CellPlanner::SkipRows(const Rows& rows) const {
+  const std::vector<Span>& r = rows.fold_back;
+  double spacing = width_m_;
+  for (size_t k = 1; k < r.size(); ++k) spacing = std::min(spacing, r[k].y - r[k - 1].y);
+  return SkipRowOrder(r.size(), static_cast<size_t>(turns_.RowJump(spacing)));
+}
+
+double CellPlanner::SkipRowReach(const Rows& rows) const {
+  // A turn spanning more than one row's spacing meets a slanted wall that much earlier.
+  const std::vector<size_t> order = SkipRows(rows);
+  double reach = 0;
+  for (size_t j = 1; j < order.size(); ++j) {
+    const double d = std::abs(rows.fold_back[order[j]].y - rows.fold_back[order[j - 1]].y);
+    reach = std::max(reach, turns_.Shape(d).reach_m + d - width_m_);
+  }
+  return reach;
 }
 
 double CellPlanner::Rows::min_swath_length_m() const {
@@ -294,7 +354,8 @@ double CellPlanner::HeadlandBand() const {
   return 2 * (clearance_m_ + kTangencySlackM);
 }
 
-double CellPlanner::HeadlandPasses(const SweepCell& cell, const Rows& rows, int side) const {
+double CellPlanner::HeadlandPasses(const SweepCell& cell, const Rows& rows, int side,
+                                   double reach_m) const {
   if (!headlands_ || rows.fold_back.size() < 2) return 0;
   // On a slanted wall a turn's disc touches the wall ahead of the rows' corners, which then lie
   // up to reach * sin(slant) farther out: add passes for that.
@@ -305,14 +366,16 @@ double CellPlanner::HeadlandPasses(const SweepCell& cell, const Rows& rows, int 
     const double dx = side > 0 ? b.x_right - a.x_right : b.x_left - a.x_left;
     sin_slant = std::max(sin_slant, std::abs(dx) / std::hypot(dx, b.y - a.y));
   }
-  const double reach = TurnReach() * (1 + sin_slant);
+  // The turn's footprint reaches the robot's half-width beyond its path.
+  const double reach = (reach_m + clearance_m_ + kTangencySlackM) * (1 + sin_slant);
   return std::max(1.0, std::ceil(reach / HeadlandBand() - 0.02));
 }
 
 double CellPlanner::HeadlandSamples(const SweepCell& cell, const Rows& rows, double budget) const {
   double samples = 0;
+  const double reach_m = std::max(FoldBackReach(), SkipRowReach(rows));
   for (int side : {-1, 1}) {
-    const double passes = HeadlandPasses(cell, rows, side);
+    const double passes = HeadlandPasses(cell, rows, side, reach_m);
     if (passes == 0) continue;
     // Headland()'s samples: those along the edges and where the wall turns towards the cell are
     // the same in every pass; the arcs round the corners where it turns away grow with the
@@ -403,124 +466,294 @@ StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell,
                                                          const Rows& cell_rows) const {
   const std::vector<Span>& rows = cell_rows.fold_back;
   if (rows.empty()) return std::vector<CellPattern>{};
+  const size_t m = rows.size();
+  const std::vector<size_t> skip = SkipRows(cell_rows);
 
-  // Headland passes per wall ([0] left, [1] right), enough to cover what the turns reach.
-  std::vector<std::vector<std::vector<Vec2>>> headlands[2];
-  for (int side : {-1, 1}) {
-    const double passes = HeadlandPasses(cell, cell_rows, side);
-    for (int i = 0; i < passes; ++i) {
-      headlands[side > 0 ? 1 : 0].push_back(
-          Headland(cell, side, clearance_m_ + i * HeadlandBand()));
+  // The turns between rows that are not neighbours, fitted when a pattern first asks.
+  std::map<std::tuple<size_t, size_t, int>, Turn> fitted;
+  const TurnOf turn_of = [&](size_t a, size_t b, int side) {
+    const size_t lo = std::min(a, b), hi = std::max(a, b);
+    if (hi == lo + 1) return cell_rows.turns[side > 0 ? 1 : 0][lo];
+    auto [it, inserted] = fitted.try_emplace({lo, hi, side});
+    if (inserted) it->second.ok = FitTurn(rows[lo], rows[hi], side, &it->second.x);
+    return it->second;
+  };
+  // The fold-backs: four start corners, for the rows one after the other and in skip-row order.
+  struct Candidate {
+    Placement placement;
+    bool skip_rows;
+    int passes[2];
+  };
+  std::vector<Candidate> candidates;
+  for (bool skip_rows : {false, true}) {
+    if (skip_rows && skip.empty()) break;
+    const double reach_m = skip_rows ? SkipRowReach(cell_rows) : FoldBackReach();
+    int max_passes[2];
+    for (int side : {-1, 1}) {
+      max_passes[side > 0 ? 1 : 0] =
+          static_cast<int>(HeadlandPasses(cell, cell_rows, side, reach_m));
+    }
+    for (int corner = 0; corner < 4; ++corner) {
+      const bool upwards = corner < 2;
+      std::vector<size_t> order(m);
+      for (size_t j = 0; j < m; ++j) {
+        const size_t row = skip_rows ? skip[j] : j;
+        order[j] = upwards ? row : m - 1 - row;
+      }
+      Candidate c{
+          Place(cell_rows, std::move(order), corner % 2 == 0 ? 1 : -1, turn_of), skip_rows, {}};
+      PassesNeeded(cell, cell_rows, c.placement, max_passes, c.passes);
+      if (headlands_) AlignRowEnds(cell, cell_rows, c.passes, &c.placement);
+      candidates.push_back(std::move(c));
+    }
+  }
+
+  // Headland passes per wall ([0] left, [1] right), as many as some pattern needs.
+  Passes headlands[2];
+  for (const Candidate& c : candidates) {
+    for (int side : {-1, 1}) {
+      const int s = side > 0 ? 1 : 0;
+      for (int i = static_cast<int>(headlands[s].size()); i < c.passes[s]; ++i) {
+        headlands[s].push_back(Headland(cell, side, clearance_m_ + i * HeadlandBand()));
+      }
     }
   }
 
   std::vector<CellPattern> patterns;
-  for (int corner = 0; corner < 4; ++corner) {
-    const bool upwards = corner < 2;
-    const int first_dir = (corner % 2 == 0) ? 1 : -1;
-    const size_t m = rows.size();
-    std::vector<size_t> order(m);
-    for (size_t j = 0; j < m; ++j) order[j] = upwards ? j : m - 1 - j;
-    auto dir_of = [first_dir](size_t j) { return (j % 2 == 0) ? first_dir : -first_dir; };
-    // Connector j joins order[j] to order[j+1]: a turn when one fits and leaves both rows a
-    // positive length, otherwise a transit between the rows' free ends.
-    std::vector<char> turn(m > 0 ? m - 1 : 0, 1);
-    std::vector<double> start_x(m), end_x(m);
-    for (bool changed = true; changed;) {
-      changed = false;
-      for (size_t j = 0; j < m; ++j) {
-        const Span& s = rows[order[j]];
-        start_x[j] = dir_of(j) > 0 ? s.lo : s.hi;
-        end_x[j] = dir_of(j) > 0 ? s.hi : s.lo;
-      }
-      for (size_t j = 0; j + 1 < m; ++j) {
-        if (!turn[j]) continue;
-        const Turn& fitted =
-            cell_rows.turns[dir_of(j) > 0 ? 1 : 0][std::min(order[j], order[j + 1])];
-        if (!fitted.ok) {
-          turn[j] = 0;
-          continue;
-        }
-        end_x[j] = fitted.x;
-        start_x[j + 1] = fitted.x;
-      }
-      for (size_t j = 0; j < m; ++j) {
-        if (dir_of(j) * (end_x[j] - start_x[j]) > kMinRowLength) continue;
-        if (j > 0 && turn[j - 1]) turn[j - 1] = 0, changed = true;
-        if (j + 1 < m && turn[j]) turn[j] = 0, changed = true;
-      }
-    }
-
-    CellPattern pattern;
-    std::vector<Segment>& segs = pattern.segments;
-    auto add_transit = [&](const Vec2& a, const Vec2& b) -> Status {
-      StatusOr<double> length = AppendTransit(a, b, cell.number, &segs);
-      if (!length.ok()) return length.status();
-      pattern.inner_non_working_m += *length;
-      return Status::Ok();
-    };
-    for (size_t j = 0; j < m; ++j) {
-      const Span& s = rows[order[j]];
-      const Vec2 a(start_x[j], s.y), b(end_x[j], s.y);
-      if (j > 0 && !turn[j - 1]) {
-        if (Status st = add_transit(segs.back().end, a); !st.ok()) return st;
-      }
-      segs.push_back(Segment::Line(SegmentType::kSwath, cell.number, a, b));
-      if (j + 1 < m && turn[j]) {
-        const Span& next = rows[order[j + 1]];
-        for (const Segment& t : TurnSegments(s, next, dir_of(j), end_x[j], cell.number)) {
-          segs.push_back(t);
-          pattern.inner_non_working_m += t.length_m;
-        }
-      }
-    }
-    // Headlands: the wall where the fold-back ended first, walked away from the last row, pass
-    // after pass, then the other wall; each pass reverses the direction of the one before.
-    const int end_side = dir_of(m - 1);
-    bool walk_down = upwards;
-    for (int side : {end_side, -end_side}) {
-      for (auto pieces : headlands[side > 0 ? 1 : 0]) {
-        if (walk_down) {
-          std::reverse(pieces.begin(), pieces.end());
-          for (auto& piece : pieces) std::reverse(piece.begin(), piece.end());
-        }
-        for (const auto& piece : pieces) {
-          if (Status st = add_transit(segs.back().end, piece.front()); !st.ok()) return st;
-          for (size_t k = 1; k < piece.size(); ++k) {
-            segs.push_back(
-                Segment::Line(SegmentType::kHeadland, cell.number, piece[k - 1], piece[k]));
-          }
-        }
-        walk_down = !walk_down;
-      }
-    }
-    // Left-over row pieces, nearest first.
-    std::vector<Span> pending = cell_rows.extra_pieces;
-    while (!pending.empty()) {
-      const Vec2 here = segs.back().end;
-      size_t best = 0;
-      bool from_lo = true;
-      double best_d = std::numeric_limits<double>::max();
-      for (size_t k = 0; k < pending.size(); ++k) {
-        for (bool lo_end : {true, false}) {
-          const double d =
-              (Vec2(lo_end ? pending[k].lo : pending[k].hi, pending[k].y) - here).norm();
-          if (d < best_d) best_d = d, best = k, from_lo = lo_end;
-        }
-      }
-      const Span piece = pending[best];
-      pending.erase(pending.begin() + static_cast<long>(best));
-      const Vec2 a(from_lo ? piece.lo : piece.hi, piece.y),
-          b(from_lo ? piece.hi : piece.lo, piece.y);
-      if (Status st = add_transit(here, a); !st.ok()) return st;
-      segs.push_back(Segment::Line(SegmentType::kSwath, cell.number, a, b));
-    }
-    patterns.push_back(pattern);
-    CellPattern reversed = pattern;
-    reversed.segments = Reversed(pattern.segments);
+  for (const Candidate& c : candidates) {
+    // The headlands are walked away from the last row: down when it is in the upper half.
+    const size_t last = c.placement.order.back();
+    const bool walk_down = c.skip_rows ? 2 * last >= m : last + 1 == m;
+    StatusOr<CellPattern> pattern =
+        FoldBack(cell, cell_rows, c.placement, c.passes, walk_down, headlands);
+    if (!pattern.ok()) return pattern.status();
+    pattern->skip_rows = c.skip_rows;
+    CellPattern reversed = *pattern;
+    reversed.segments = Reversed(pattern->segments);
+    patterns.push_back(std::move(*pattern));
     patterns.push_back(std::move(reversed));
   }
   return patterns;
+}
+
+CellPlanner::Placement CellPlanner::Place(const Rows& cell_rows, std::vector<size_t> order,
+                                          int first_dir, const TurnOf& turn_of) const {
+  const std::vector<Span>& rows = cell_rows.fold_back;
+  Placement p;
+  p.order = std::move(order);
+  p.first_dir = first_dir;
+  const size_t m = p.order.size();
+  p.turn.assign(m > 0 ? m - 1 : 0, 1);
+  p.turn_x.assign(p.turn.size(), 0);
+  p.start_x.resize(m);
+  p.end_x.resize(m);
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (size_t j = 0; j < m; ++j) {
+      const Span& s = rows[p.order[j]];
+      p.start_x[j] = p.dir(j) > 0 ? s.lo : s.hi;
+      p.end_x[j] = p.dir(j) > 0 ? s.hi : s.lo;
+    }
+    for (size_t j = 0; j + 1 < m; ++j) {
+      if (!p.turn[j]) continue;
+      const Turn fitted = turn_of(p.order[j], p.order[j + 1], p.dir(j));
+      if (!fitted.ok) {
+        p.turn[j] = 0;
+        continue;
+      }
+      p.end_x[j] = p.start_x[j + 1] = p.turn_x[j] = fitted.x;
+    }
+    for (size_t j = 0; j < m; ++j) {
+      if (p.dir(j) * (p.end_x[j] - p.start_x[j]) > kMinRowLength) continue;
+      if (j > 0 && p.turn[j - 1]) p.turn[j - 1] = 0, changed = true;
+      if (j + 1 < m && p.turn[j]) p.turn[j] = 0, changed = true;
+    }
+  }
+  return p;
+}
+
+double CellPlanner::ChainDistance(const Ring& chain, const Vec2& p) {
+  if (chain.empty()) return std::numeric_limits<double>::max();
+  auto segment_distance = [&p](const Vec2& a, const Vec2& b) {
+    const Vec2 ab = b - a;
+    const double len2 = ab.squaredNorm();
+    const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    return (a + t * ab - p).norm();
+  };
+  // Edges are visited outwards from p's height; an edge whose nearer end is farther in y than
+  // the best distance so far cannot be nearer.
+  const size_t mid =
+      static_cast<size_t>(std::lower_bound(chain.begin(), chain.end(), p.y(),
+                                           [](const Vec2& v, double y) { return v.y() < y; }) -
+                          chain.begin());
+  double best = (chain[std::min(mid, chain.size() - 1)] - p).norm();
+  for (size_t i = mid; i + 1 < chain.size() && chain[i].y() - p.y() < best; ++i) {
+    best = std::min(best, segment_distance(chain[i], chain[i + 1]));
+  }
+  for (size_t i = std::min(mid, chain.size() - 1); i > 0 && p.y() - chain[i].y() < best; --i) {
+    best = std::min(best, segment_distance(chain[i - 1], chain[i]));
+  }
+  return best;
+}
+
+void CellPlanner::PassesNeeded(const SweepCell& cell, const Rows& cell_rows,
+                               const Placement& placement, const int max_passes[2],
+                               int passes[2]) const {
+  double reach[2] = {0, 0};  // the farthest row-end corner from each wall
+  const double half = clearance_m_ + kTangencySlackM;
+  const Ring chains[2] = {WallChain(cell, -1), WallChain(cell, 1)};
+  for (size_t j = 0; j + 1 < placement.order.size(); ++j) {
+    if (!placement.turn[j]) continue;
+    const int s = placement.dir(j) > 0 ? 1 : 0;
+    for (size_t row : {placement.order[j], placement.order[j + 1]}) {
+      const double y = cell_rows.fold_back[row].y;
+      for (double dy : {-half, half}) {
+        reach[s] = std::max(reach[s], ChainDistance(chains[s], Vec2(placement.end_x[j], y + dy)));
+      }
+    }
+  }
+  for (int s : {0, 1}) {
+    const int needed = static_cast<int>(std::ceil(reach[s] / HeadlandBand() - 0.02));
+    passes[s] = max_passes[s] == 0 ? 0 : std::clamp(needed, 1, max_passes[s]);
+  }
+}
+
+double CellPlanner::InwardToHeadland(const Ring& chain, double x0, int inward, double y,
+                                     double target_m, double max_m) const {
+  const double half = clearance_m_ + kTangencySlackM;
+  // The row end u inward still lies within the headland passes: its corners no farther than
+  // `target_m` from the wall, and no other wall nearer to them than this one (the passes break
+  // there, near the cell's ends).
+  auto within = [&](double u) {
+    for (double dy : {-half, half}) {
+      const Vec2 corner(x0 + inward * u, y + dy);
+      const double d = ChainDistance(chain, corner);
+      if (d > target_m || clearance_.Distance(corner) < d - 1e-6) return false;
+    }
+    return true;
+  };
+  if (max_m <= 0 || !within(0)) return 0;
+  if (within(max_m)) return max_m;
+  double lo = 0, hi = max_m;
+  for (int i = 0; i < 40; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (within(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+void CellPlanner::AlignRowEnds(const SweepCell& cell, const Rows& cell_rows, const int passes[2],
+                               Placement* placement) const {
+  Placement& p = *placement;
+  const size_t m = p.order.size();
+  const Ring chains[2] = {WallChain(cell, -1), WallChain(cell, 1)};
+  auto target = [&](int side) { return passes[side > 0 ? 1 : 0] * HeadlandBand(); };
+  auto chain = [&](int side) -> const Ring& { return chains[side > 0 ? 1 : 0]; };
+  auto length = [&](size_t j) {
+    return p.dir(j) * (p.end_x[j] - p.start_x[j]) - 2 * kMinRowLength;
+  };
+  for (size_t j = 0; j < m; ++j) {
+    const int dir = p.dir(j);
+    if (j + 1 == m || !p.turn[j]) continue;
+    // A turn: each of its row ends moves inward; the turn sits at the outer of the two, and the
+    // other row's end joins it by a straight along its row, tool up. Where the turn does not fit
+    // there (a wall may poke in further along the rows), it stays where it was fitted.
+    const Span &from = cell_rows.fold_back[p.order[j]], &to = cell_rows.fold_back[p.order[j + 1]];
+    const double x0 = p.turn_x[j];
+    const double u_max = std::min(length(j), length(j + 1));
+    const double u_from = InwardToHeadland(chain(dir), x0, -dir, from.y, target(dir), u_max);
+    const double u_to = InwardToHeadland(chain(dir), x0, -dir, to.y, target(dir), u_max);
+    double u_turn = std::min(u_from, u_to);
+    if (u_turn > 0 && !TurnFitsAt(from, to, dir, x0 - dir * u_turn)) u_turn = 0;
+    p.end_x[j] = x0 - dir * u_from;
+    p.start_x[j + 1] = x0 - dir * u_to;
+    p.turn_x[j] = x0 - dir * u_turn;
+  }
+}
+
+StatusOr<CellPattern> CellPlanner::FoldBack(const SweepCell& cell, const Rows& cell_rows,
+                                            const Placement& placement, const int passes[2],
+                                            bool walk_down, const Passes headlands[2]) const {
+  const std::vector<Span>& rows = cell_rows.fold_back;
+  const std::vector<size_t>& order = placement.order;
+  const size_t m = order.size();
+  const std::vector<char>& turn = placement.turn;
+  const std::vector<double>&start_x = placement.start_x, &end_x = placement.end_x;
+  auto dir_of = [&placement](size_t j) { return placement.dir(j); };
+
+  CellPattern pattern;
+  std::vector<Segment>& segs = pattern.segments;
+  auto add_transit = [&](const Vec2& a, const Vec2& b) -> Status {
+    StatusOr<double> length = AppendTransit(a, b, cell.number, &segs);
+    if (!length.ok()) return length.status();
+    pattern.inner_non_working_m += *length;
+    return Status::Ok();
+  };
+  for (size_t j = 0; j < m; ++j) {
+    const Span& s = rows[order[j]];
+    const Vec2 a(start_x[j], s.y), b(end_x[j], s.y);
+    if (j > 0 && !turn[j - 1]) {
+      if (Status st = add_transit(segs.back().end, a); !st.ok()) return st;
+    }
+    segs.push_back(Segment::Line(SegmentType::kSwath, cell.number, a, b));
+    if (j + 1 < m && turn[j]) {
+      const Span& next = rows[order[j + 1]];
+      const double x_turn = placement.turn_x[j];
+      auto lead = [&](double y, double x_from, double x_to) {
+        if (std::abs(x_to - x_from) < 1e-9) return;
+        segs.push_back(
+            Segment::Line(SegmentType::kTurn, cell.number, Vec2(x_from, y), Vec2(x_to, y)));
+        pattern.inner_non_working_m += segs.back().length_m;
+      };
+      lead(s.y, end_x[j], x_turn);
+      for (const Segment& t : TurnSegments(s, next, dir_of(j), x_turn, cell.number)) {
+        segs.push_back(t);
+        pattern.inner_non_working_m += t.length_m;
+      }
+      lead(next.y, x_turn, start_x[j + 1]);
+    }
+  }
+  // Headlands: the wall where the fold-back ended first, pass after pass, then the other wall;
+  // each pass reverses the direction of the one before.
+  const int end_side = dir_of(m - 1);
+  for (int side : {end_side, -end_side}) {
+    const int s = side > 0 ? 1 : 0;
+    for (int i = 0; i < passes[s]; ++i) {
+      std::vector<std::vector<Vec2>> pieces = headlands[s][i];
+      if (walk_down) {
+        std::reverse(pieces.begin(), pieces.end());
+        for (auto& piece : pieces) std::reverse(piece.begin(), piece.end());
+      }
+      for (const auto& piece : pieces) {
+        if (Status st = add_transit(segs.back().end, piece.front()); !st.ok()) return st;
+        for (size_t k = 1; k < piece.size(); ++k) {
+          segs.push_back(
+              Segment::Line(SegmentType::kHeadland, cell.number, piece[k - 1], piece[k]));
+        }
+      }
+      walk_down = !walk_down;
+    }
+  }
+  // Left-over row pieces, nearest first.
+  std::vector<Span> pending = cell_rows.extra_pieces;
+  while (!pending.empty()) {
+    const Vec2 here = segs.back().end;
+    size_t best = 0;
+    bool from_lo = true;
+    double best_d = std::numeric_limits<double>::max();
+    for (size_t k = 0; k < pending.size(); ++k) {
+      for (bool lo_end : {true, false}) {
+        const double d = (Vec2(lo_end ? pending[k].lo : pending[k].hi, pending[k].y) - here).norm();
+        if (d < best_d) best_d = d, best = k, from_lo = lo_end;
+      }
+    }
+    const Span piece = pending[best];
+    pending.erase(pending.begin() + static_cast<long>(best));
+    const Vec2 a(from_lo ? piece.lo : piece.hi, piece.y), b(from_lo ? piece.hi : piece.lo, piece.y);
+    if (Status st = add_transit(here, a); !st.ok()) return st;
+    segs.push_back(Segment::Line(SegmentType::kSwath, cell.number, a, b));
+  }
+  return pattern;
 }
 
 }  // namespace furrow

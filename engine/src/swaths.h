@@ -8,8 +8,12 @@
 // it fits, or by a transit where no turn fits. Then
 // headland passes along the cell's left and right walls, at the clearance, cover what the turns
 // leave near the walls. Each cell offers eight patterns: four start corners, each also reversed.
+// When the turn planner needs a jump of k > 1 rows for a semicircle (spacing below twice the
+// minimum turning radius), the cell offers eight skip-row patterns as well (SkipRowOrder): rows
+// worked k or more apart, joined by semicircles, with the headland passes their reach needs.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "clearance.h"
@@ -28,6 +32,7 @@ constexpr double kTangencySlackM = 0.1e-3;
 struct CellPattern {
   std::vector<Segment> segments;
   double inner_non_working_m = 0;  // turns and transits inside the cell
+  bool skip_rows = false;          // rows worked in SkipRowOrder, not one after the other
   Vec2 entry() const { return segments.front().start; }
   Vec2 exit() const { return segments.back().end; }
 };
@@ -78,21 +83,70 @@ class CellPlanner {
   std::vector<Span> FreeSpans(const SweepCell& cell, double y, double clearance_m) const;
   Span FreeSpan(const SweepCell& cell, double y, double clearance_m) const;
   bool FitTurn(const Span& from, const Span& to, int side, double* x_turn) const;
+  // The start positions in [x_lo, x_hi] where the turn from row `from` to row `to` on `side`
+  // would come too close to a wall (open intervals, unsorted), and whether it fits at x.
+  std::vector<std::pair<double, double>> TurnBlocked(const Span& from, const Span& to, int side,
+                                                     double x_lo, double x_hi) const;
+  bool TurnFitsAt(const Span& from, const Span& to, int side, double x) const;
+  // Where the rows of a fold-back run: over the rows in `order` (indices into rows.fold_back),
+  // the first driven in direction `first_dir` (+1 towards +X); connector j (order[j] to
+  // order[j+1]) is a turn or, where none fits or it would leave a row no length, a transit.
+  struct Placement {
+    std::vector<size_t> order;
+    int first_dir = 1;
+    std::vector<char> turn;
+    std::vector<double> start_x, end_x;
+    std::vector<double> turn_x;  // where the turn's arcs start; the row ends may lie inward
+    int dir(size_t j) const { return j % 2 == 0 ? first_dir : -first_dir; }
+  };
+  using TurnOf = std::function<Turn(size_t a, size_t b, int side)>;  // between rows a and b
+  Placement Place(const Rows& rows, std::vector<size_t> order, int first_dir,
+                  const TurnOf& turn_of) const;
+  // The headland passes each wall ([0] left, [1] right) needs: as many as reach the farthest
+  // corner of a row end at a turn, at least one, at most `max_passes`.
+  void PassesNeeded(const SweepCell& cell, const Rows& rows, const Placement& placement,
+                    const int max_passes[2], int passes[2]) const;
+  // Moves each row end at a turn inward along its row until the farther of its corners reaches
+  // the edge of the `passes` headland passes on its wall (where they do not break), so that the
+  // rows do not seed what the headland passes seed again. The turn moves to the outer of its two
+  // row ends (where it still fits) and the other joins it by a straight along its row with the
+  // tool up. Ends without a turn stay: moving them left gaps where the passes break.
+  void AlignRowEnds(const SweepCell& cell, const Rows& rows, const int passes[2],
+                    Placement* placement) const;
+  // How far (at most max_m) a row end at (x0, y) may move in direction `inward` (+1 or -1 in x)
+  // before the farther of its corners lies `target_m` from the wall chain; 0 when it already
+  // lies farther.
+  double InwardToHeadland(const Ring& chain, double x0, int inward, double y, double target_m,
+                          double max_m) const;
+  // The placed fold-back, then the first `passes[side]` headland passes of `headlands`, walked
+  // down first when `walk_down`, and the extra row pieces.
+  using Passes = std::vector<std::vector<std::vector<Vec2>>>;  // per pass, its pieces
+  StatusOr<CellPattern> FoldBack(const SweepCell& cell, const Rows& rows,
+                                 const Placement& placement, const int passes[2], bool walk_down,
+                                 const Passes headlands[2]) const;
   std::vector<Segment> TurnSegments(const Span& from, const Span& to, int side, double x_turn,
                                     int cell) const;
   // Polylines along the cell's left (side -1) or right (+1) wall at `offset_m` from it.
   std::vector<std::vector<Vec2>> Headland(const SweepCell& cell, int side, double offset_m) const;
   // The cell's left (side -1) or right (+1) wall, bottom to top.
   static Ring WallChain(const SweepCell& cell, int side);
+  // Distance from p to a wall chain (its y non-decreasing).
+  static double ChainDistance(const Ring& chain, const Vec2& p);
   // Into how many pieces a headland pass cuts a wall edge of `length_m` (one sample per end).
   int EdgePieces(double length_m) const;
   // The distance between headland passes.
   double HeadlandBand() const;
-  // How many headland passes the wall on `side` gets: enough to cover what the turns reach,
-  // none without headlands or with fewer than two rows.
-  double HeadlandPasses(const SweepCell& cell, const Rows& rows, int side) const;
-  // How far beyond a swath's end a turn's footprint reaches, which headlands must cover.
-  double TurnReach() const;
+  // How many headland passes the wall on `side` gets: enough to cover what turns reaching
+  // `reach_m` beyond the row ends leave, none without headlands or with fewer than two rows.
+  double HeadlandPasses(const SweepCell& cell, const Rows& rows, int side, double reach_m) const;
+  // How far beyond a swath's end the fold-back's turns reach (their path), and the skip-row
+  // patterns' with their extent across the rows beyond one spacing (0 when the cell has none):
+  // what bounds the headland passes.
+  double FoldBackReach() const;
+  double SkipRowReach(const Rows& rows) const;
+  // The skip-row order over the cell's rows (empty when the turns need no jump or the cell has
+  // too few rows).
+  std::vector<size_t> SkipRows(const Rows& rows) const;
 
   const Clearance& clearance_;
   const TransitPlanner& transit_;
@@ -101,6 +155,11 @@ class CellPlanner {
   double clearance_m_;  // robot half-width less half the tangency tolerance
   bool headlands_;
 };
+
+// The skip-row order of `rows` rows for turns that must jump at least `jump` rows: every row
+// once, consecutive rows at least `jump` apart (and at most about 3 x jump), starting near the
+// first row and ending near the last. Empty when jump < 2 or rows < 2 x jump (no such order).
+std::vector<size_t> SkipRowOrder(size_t rows, size_t jump);
 
 // Reverses a segment list: the same path driven the other way.
 std::vector<Segment> Reversed(const std::vector<Segment>& segments);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "engine/geometry.h"
+#include "engine/mission.h"
 #include "engine/robot.h"
 
 namespace furrow {
@@ -21,16 +22,9 @@ struct TurnShape {
     Vec2 center;
     double extra_radius_m = 0;
   };
-  // An arc of the path: centre, radius, the angle of the start point seen from the centre and
-  // the signed sweep (counter-clockwise positive).
-  struct Arc {
-    Vec2 center;
-    double radius_m = 0;
-    double start_angle_rad = 0;
-    double sweep_rad = 0;
-  };
   std::vector<Check> checks;
-  std::vector<Arc> arcs;  // in driving order, each starting where the previous ends
+  // The path in driving order (type kTurn, cell 0), each piece starting where the previous ends.
+  std::vector<Segment> pieces;
   // How far the path reaches beyond the row end along +X (the headland passes cover it).
   double reach_m = 0;
 };
@@ -40,15 +34,21 @@ class TurnPlanner {
   virtual ~TurnPlanner() = default;
   // The turn between rows `spacing_m` apart (positive).
   virtual TurnShape Shape(double spacing_m) const = 0;
+  // The fewest rows k that a turn may jump, rows `spacing_m` apart, to turn without a loop
+  // (a semicircle): 1 when the spacing allows it. The skip-row patterns work rows k apart.
+  virtual int RowJump(double spacing_m) const = 0;
 };
 
-// The paper's semicircle when the spacing is at least twice the minimum turning radius, else a
-// bulb (omega) turn of that radius: two small arcs turning away from the next row and a large
-// one around a centre ahead of the rows.
+// The paper's semicircle when the spacing is twice the minimum turning radius R; a wider
+// spacing: a flat turn, two quarter circles of radius R joined by a straight (shorter than the
+// semicircle by (d - 2R)(pi/2 - 1), and reaching R); a narrower one: a bulb (omega) turn of
+// radius R, two small arcs turning away from the next row and a large one around a centre ahead
+// of the rows.
 class ArcTurnPlanner : public TurnPlanner {
  public:
   explicit ArcTurnPlanner(double min_turn_radius_m) : radius_m_(min_turn_radius_m) {}
   TurnShape Shape(double spacing_m) const override;
+  int RowJump(double spacing_m) const override;
 
  private:
   double radius_m_;

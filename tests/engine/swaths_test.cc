@@ -44,28 +44,37 @@ TEST(SwathsTest, CellFourFoldBackMatchesThePaper) {
 }
 
 TEST(SwathsTest, SemicircleTurnsAtThePapersSpacing) {
+  // Each turn is one semicircle; where a row end moved inward to the headland's edge, a straight
+  // along the row (tool up) joins it to the turn.
   const Mission m = MustPlan(PaperField(), PlanParams{});
   int arcs = 0;
   for (const Segment& s : m.segments) {
     if (s.type != SegmentType::kTurn) continue;
+    if (s.kind == SegmentKind::kLine) {
+      EXPECT_NEAR(s.start.y(), s.end.y(), 1e-9);
+      continue;
+    }
     ++arcs;
-    EXPECT_EQ(s.kind, SegmentKind::kArc);
     EXPECT_NEAR(s.radius_m, 0.15, 1e-9);
     EXPECT_NEAR(std::abs(s.sweep_rad), M_PI, 1e-9);
   }
   EXPECT_EQ(arcs, m.stats.turns);
 }
 
-TEST(SwathsTest, BulbTurnsWhenTheRobotCannotTurnThatTight) {
+TEST(SwathsTest, BulbOrSkipRowTurnsWhenTheRobotCannotTurnThatTight) {
+  // 0.3 m rows, 0.4 m radius: bulb turns between neighbouring rows, or skip-row patterns with
+  // flat turns between rows three apart; every arc has at least the radius.
   PlanParams p;
   p.robot.min_turn_radius_m = 0.4;
   const Field field = PaperField();
   const Mission m = MustPlan(field, p);
   EXPECT_GE(MinClearance(ValidateField(field)->free_space, m.segments), 0.15 - 1e-3);
   EXPECT_GE(m.stats.coverage_ratio, 0.995);
-  int turn_arcs = 0;
-  for (const Segment& s : m.segments) turn_arcs += s.type == SegmentType::kTurn;
-  EXPECT_EQ(turn_arcs, 3 * m.stats.turns);
+  for (const Segment& s : m.segments) {
+    if (s.type == SegmentType::kTurn && s.kind == SegmentKind::kArc) {
+      EXPECT_GE(s.radius_m, 0.4 - 1e-9);
+    }
+  }
 }
 
 TEST(SwathsTest, TurnsMoveInwardAlongAWallNearlyParallelToTheRows) {

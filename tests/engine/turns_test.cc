@@ -10,24 +10,16 @@
 namespace furrow {
 namespace {
 
-Vec2 PointAt(const TurnShape::Arc& arc, double angle_rad) {
-  return arc.center + arc.radius_m * Vec2(std::cos(angle_rad), std::sin(angle_rad));
-}
-
-// The heading of the path at `angle_rad` of the arc: along its tangent, in the driving sense.
-double HeadingAt(const TurnShape::Arc& arc, double angle_rad) {
-  return WrapAngle(angle_rad + (arc.sweep_rad > 0 ? M_PI / 2 : -M_PI / 2));
-}
-
 void ExpectAConnectedUTurn(const TurnShape& shape, double spacing_m) {
-  ASSERT_FALSE(shape.arcs.empty());
+  ASSERT_FALSE(shape.pieces.empty());
   Vec2 at(0, 0);
   double heading = 0;
-  for (const TurnShape::Arc& arc : shape.arcs) {
-    EXPECT_LT((PointAt(arc, arc.start_angle_rad) - at).norm(), 1e-12);
-    EXPECT_NEAR(WrapAngle(HeadingAt(arc, arc.start_angle_rad) - heading), 0, 1e-12);
-    at = PointAt(arc, arc.start_angle_rad + arc.sweep_rad);
-    heading = HeadingAt(arc, arc.start_angle_rad + arc.sweep_rad);
+  for (const Segment& piece : shape.pieces) {
+    EXPECT_EQ(piece.type, SegmentType::kTurn);
+    EXPECT_LT((piece.start - at).norm(), 1e-12);
+    EXPECT_NEAR(WrapAngle(piece.HeadingAt(0) - heading), 0, 1e-12);
+    at = piece.end;
+    heading = piece.HeadingAt(piece.length_m);
   }
   EXPECT_LT((at - Vec2(0, spacing_m)).norm(), 1e-12);
   EXPECT_NEAR(std::abs(WrapAngle(heading)), M_PI, 1e-12);
@@ -37,9 +29,9 @@ TEST(ArcTurnPlannerTest, TheSemicircleWhenTheSpacingAllowsIt) {
   const ArcTurnPlanner turns(0.15);
   const TurnShape shape = turns.Shape(0.3);
   ExpectAConnectedUTurn(shape, 0.3);
-  ASSERT_EQ(shape.arcs.size(), 1u);
-  EXPECT_EQ(shape.arcs[0].radius_m, 0.15);
-  EXPECT_EQ(shape.arcs[0].sweep_rad, M_PI);
+  ASSERT_EQ(shape.pieces.size(), 1u);
+  EXPECT_EQ(shape.pieces[0].radius_m, 0.15);
+  EXPECT_EQ(shape.pieces[0].sweep_rad, M_PI);
   EXPECT_EQ(shape.reach_m, 0.15);
   ASSERT_EQ(shape.checks.size(), 1u);
   EXPECT_EQ(shape.checks[0].center, Vec2(0, 0.15));
@@ -53,9 +45,9 @@ TEST(ArcTurnPlannerTest, ABulbOfTheMinimumRadiusBelowTwiceTheRadius) {
     SCOPED_TRACE(radius_m);
     const TurnShape shape = ArcTurnPlanner(radius_m).Shape(spacing_m);
     ExpectAConnectedUTurn(shape, spacing_m);
-    ASSERT_EQ(shape.arcs.size(), 3u);
+    ASSERT_EQ(shape.pieces.size(), 3u);
     double turned = 0;
-    for (const TurnShape::Arc& arc : shape.arcs) {
+    for (const Segment& arc : shape.pieces) {
       EXPECT_EQ(arc.radius_m, radius_m);
       turned += arc.sweep_rad;
     }
@@ -63,7 +55,43 @@ TEST(ArcTurnPlannerTest, ABulbOfTheMinimumRadiusBelowTwiceTheRadius) {
     const double k = spacing_m / 2 + radius_m;
     const double c = std::sqrt(4 * radius_m * radius_m - k * k);
     EXPECT_NEAR(shape.reach_m, c + radius_m, 1e-12);
-    EXPECT_LT((shape.arcs[1].center - Vec2(c, spacing_m / 2)).norm(), 1e-12);
+    EXPECT_LT((shape.pieces[1].center - Vec2(c, spacing_m / 2)).norm(), 1e-12);
+  }
+}
+
+// Spacing d above 2R: quarter circles of radius R joined by a straight of d - 2R at x = R, length
+// pi R + d - 2R (shorter than the semicircle's pi d / 2), reach R. The checks' discs, grown by
+// any half-width h, cover the band of half-width h around the straight.
+TEST(ArcTurnPlannerTest, AFlatTurnOfTheMinimumRadiusAboveTwiceTheRadius) {
+  for (const auto& [radius_m, spacing_m] : {std::pair{3.0, 9.0}, {3.0, 6.5}, {0.15, 3.0}}) {
+    SCOPED_TRACE(spacing_m);
+    const TurnShape shape = ArcTurnPlanner(radius_m).Shape(spacing_m);
+    ExpectAConnectedUTurn(shape, spacing_m);
+    ASSERT_EQ(shape.pieces.size(), 3u);
+    EXPECT_EQ(shape.pieces[1].kind, SegmentKind::kLine);
+    EXPECT_NEAR(shape.pieces[1].length_m, spacing_m - 2 * radius_m, 1e-12);
+    double length = 0;
+    for (const Segment& piece : shape.pieces) {
+      length += piece.length_m;
+      if (piece.kind == SegmentKind::kArc) {
+        EXPECT_EQ(piece.radius_m, radius_m);
+      }
+    }
+    EXPECT_NEAR(length, M_PI * radius_m + spacing_m - 2 * radius_m, 1e-12);
+    EXPECT_LT(length, M_PI * spacing_m / 2);
+    EXPECT_EQ(shape.reach_m, radius_m);
+    for (double half_width_m : {0.01, 0.5, 3.0}) {
+      for (double t = 0; t <= 1; t += 1.0 / 64) {
+        for (double across : {-half_width_m, half_width_m}) {
+          const Vec2 p = shape.pieces[1].PointAt(t * shape.pieces[1].length_m) + Vec2(across, 0);
+          bool covered = false;
+          for (const TurnShape::Check& check : shape.checks) {
+            covered |= (p - check.center).norm() <= check.extra_radius_m + half_width_m + 1e-12;
+          }
+          EXPECT_TRUE(covered) << p.transpose();
+        }
+      }
+    }
   }
 }
 
@@ -71,8 +99,8 @@ TEST(ArcTurnPlannerTest, TheRobotsTurnPlannerUsesItsRadius) {
   RobotParams robot;
   robot.min_turn_radius_m = 2;
   const TurnShape shape = MakeTurnPlanner(robot)->Shape(0.3);
-  ASSERT_EQ(shape.arcs.size(), 3u);
-  EXPECT_EQ(shape.arcs[0].radius_m, 2);
+  ASSERT_EQ(shape.pieces.size(), 3u);
+  EXPECT_EQ(shape.pieces[0].radius_m, 2);
 }
 
 }  // namespace
