@@ -21,6 +21,7 @@ Status SimBackend::Reset(const PlantParams& params, const Pose2D& start) {
   rng_ = NormalRng(config_.seed);
   drive_loop_ = MakeVelocityLoop(config_);
   steer_loop_ = MakeVelocityLoop(config_);
+  steering_sense_ = SteeringSense(plant_params.kind);
   engaged_ = false;
   u_ = {};
   Measure();
@@ -32,7 +33,13 @@ Status SimBackend::BeginMission(const Mission& mission, double start_s_m) {
   const PathPoint start = PathCursor(mission.path).At(start_s_m, 0);
   PlantParams params = config_.plant;
   params.wheelbase_m = mission.params.robot.wheelbase_m;
-  return Reset(params, Pose2D{start.position.x(), start.position.y(), start.heading_rad});
+  if (Status s =
+          Reset(params, Pose2D{start.position.x(), start.position.y(), start.body_heading_rad()});
+      !s.ok()) {
+    return s;
+  }
+  steering_sense_ = SteeringSense(params.kind, start.reverse);
+  return Status::Ok();
 }
 
 void SimBackend::SendVelocity(const VelocityCommand& command) {
@@ -42,8 +49,9 @@ void SimBackend::SendVelocity(const VelocityCommand& command) {
   }
   const Measurement& measured = reading_->measured;
   const double e_drive = (command.speed_mps - measured.speed_mps) / config_.speed_scale_mps;
-  const double e_steer =
-      (command.angular_speed_radps - measured.angular_speed_radps) / config_.turn_scale_radps;
+  const double e_steer = steering_sense_.Update(command.speed_mps) *
+                         (command.angular_speed_radps - measured.angular_speed_radps) /
+                         config_.turn_scale_radps;
   if (!engaged_) {
     // Bumpless start from the actuators' resting signals, as Simulate() does.
     drive_loop_->Reset(0, e_drive);

@@ -42,7 +42,8 @@ class SimBackend : public RobotBackend {
   std::optional<Plant> plant_;
   NormalRng rng_;
   std::unique_ptr<VelocityLoop> drive_loop_, steer_loop_;
-  bool engaged_ = false;  // the loops have had their bumpless start
+  SteeringSense steering_sense_{PlantKind::kBicycle};  // the plant's, set by Reset()
+  bool engaged_ = false;                               // the loops have had their bumpless start
   ActuatorCommand u_;
   std::optional<PoseReading> reading_;
   double time_s_ = 0;  // the backend's clock: total simulated time, across missions

@@ -56,6 +56,7 @@ void AppendSegmentSamples(const Segment& seg, int index, double s0_m, double ste
   p.curvature_1pm = k;
   p.segment = index;
   p.speed_mps = limit_mps;
+  p.reverse = seg.reverse;
   if (seg.kind == SegmentKind::kLine) {
     const Vec2 d = seg.end - seg.start;
     p.heading_rad = std::atan2(d.y(), d.x());
@@ -166,6 +167,22 @@ Status ValidateSegments(const std::vector<Segment>& segments, double step_m, dou
   return Status::Ok();
 }
 
+Status ValidateReverse(const std::vector<Segment>& segments, const RobotParams& robot) {
+  if (robot.kinematics == Kinematics::kDifferential || robot.reverse_allowed) return Status::Ok();
+  for (size_t i = 0; i < segments.size(); ++i) {
+    if (!segments[i].reverse) continue;
+    ErrorLocation where;
+    where.part = ErrorLocation::Part::kSegment;
+    where.index = static_cast<int>(i);
+    where.name = "reverse";
+    where.detail =
+        "is true, but the robot may not drive backwards (robot reverse_allowed is false)";
+    return Status::InvalidArgument("segment " + std::to_string(i) + ": reverse " + where.detail)
+        .WithLocation(std::move(where));
+  }
+  return Status::Ok();
+}
+
 double PathSampleCount(const std::vector<Segment>& segments, double step_m) {
   double count = 1;
   for (const Segment& seg : segments) {
@@ -201,6 +218,7 @@ std::vector<PathSample> SamplePath(const std::vector<Segment>& segments, const R
         first.heading_rad = StartHeading(segments[i]);
         first.curvature_1pm = segments[i].Curvature();
         first.segment = static_cast<int>(i);
+        first.reverse = segments[i].reverse;
         break;
       }
     }
@@ -222,8 +240,9 @@ std::vector<PathSample> SamplePath(const std::vector<Segment>& segments, const R
     PathSample& joint = path.back();
     joint.speed_mps = std::min(joint.speed_mps, limit);
     if (prev != nullptr &&
-        std::abs(WrapAngle(StartHeading(seg) - EndHeading(*prev))) > kKinkAngle_rad) {
-      joint.speed_mps = 0;
+        (std::abs(WrapAngle(StartHeading(seg) - EndHeading(*prev))) > kKinkAngle_rad ||
+         seg.reverse != prev->reverse)) {
+      joint.speed_mps = 0;  // a kink or a cusp
     }
     AppendSegmentSamples(seg, static_cast<int>(i), s_m, step_m, limit, &path);
     s_m += seg.length_m;

@@ -60,8 +60,11 @@ struct PathPoint {
   double curvature_1pm = 0;
   double s_m = 0;
   double speed_mps = 0;
-  int index = 0;    // sample at or before the point
-  int segment = 0;  // Mission::segments index
+  int index = 0;         // sample at or before the point
+  int segment = 0;       // Mission::segments index
+  bool reverse = false;  // on a piece driven backwards
+  // Where the body faces: along heading_rad, or against it on a reverse piece.
+  double body_heading_rad() const { return reverse ? WrapAngle(heading_rad + M_PI) : heading_rad; }
 };
 
 // Projection of positions onto a sampled path (polyline through the samples).

@@ -1,8 +1,9 @@
 // The mission: what the planner produces and what the tracking engine follows.
 //
 // Contract: `segments` are contiguous (each starts where the previous ends, within 1 mm) and
-// tangent-continuous except at documented kinks (transit corners, headland corners), where
-// the speed profile comes to rest. `path` samples the segments every at most
+// tangent-continuous except at documented kinks (transit corners, headland corners) and cusps
+// (where the robot changes between driving forwards and backwards), where the speed profile
+// comes to rest. `path` samples the segments every at most
 // `params.sample_step_m` metres, first and last point included, with the reference speed at
 // each sample: cruise on swaths, speed x |curvature| <= max angular speed, acceleration bounded.
 #pragma once
@@ -40,6 +41,9 @@ struct Segment {
   Vec2 center = Vec2::Zero();
   double radius_m = 0;
   double sweep_rad = 0;
+  // Driven backwards: the body faces against the direction of travel (HeadingAt + pi). Only a
+  // robot that may reverse drives such a segment (ValidateReverse, path.h).
+  bool reverse = false;
 
   static Segment Line(SegmentType type, int cell, const Vec2& a, const Vec2& b);
   static Segment Arc(SegmentType type, int cell, const Vec2& center, double radius_m,
@@ -54,9 +58,10 @@ struct PathSample {
   Vec2 position = Vec2::Zero();
   double heading_rad = 0;
   double curvature_1pm = 0;
-  double s_m = 0;  // arc length from the mission start
-  double speed_mps = 0;
-  int segment = 0;  // index into Mission::segments
+  double s_m = 0;        // arc length from the mission start
+  double speed_mps = 0;  // magnitude; the robot drives backwards where `reverse`
+  int segment = 0;       // index into Mission::segments
+  bool reverse = false;  // the segment's: the body faces heading_rad + pi
 };
 
 struct Cell {

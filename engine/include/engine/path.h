@@ -4,9 +4,9 @@
 // Contract: SamplePath() samples every segment at a spacing of at most `step_m` (first and last
 // point of the mission included, no duplicate points at segment joints) and assigns each
 // sample a reference speed: at most `cruise_speed_mps`, at most max_angular_speed / |curvature|
-// on arcs, zero at the mission's ends and at kinks (joints whose heading changes by more than
-// 1 degree), and ramps limited by `max_accel_mps2` (v^2 changes by at most 2 a ds). Durations
-// integrate ds / v over the samples.
+// on arcs, zero at the mission's ends, at kinks (joints whose heading changes by more than
+// 1 degree) and at cusps (joints between a forward and a reverse segment), and ramps limited by
+// `max_accel_mps2` (v^2 changes by at most 2 a ds). Durations integrate ds / v over the samples.
 //
 // Sampling: segment i contributes ceil(length / step_m) equal pieces; its samples cover
 // (start, end], so a joint sample carries the index, heading and curvature of the segment that
@@ -36,6 +36,11 @@ constexpr double kSegmentToleranceM = 1e-3;
 // end, length_m, center, radius_m, sweep_rad; located: kSegment, K, the member and <what is
 // wrong>) or, for the count, one that starts "the path".
 Status ValidateSegments(const std::vector<Segment>& segments, double step_m, double max_samples);
+
+// Checks that only a robot that may drive backwards (`differential`, or `car` with
+// reverse_allowed) gets reverse segments: kInvalidArgument "segment K: reverse ..." located at
+// segment K's member "reverse".
+Status ValidateReverse(const std::vector<Segment>& segments, const RobotParams& robot);
 
 // How many samples SamplePath(segments, robot, step_m) reserves (an upper bound of its output,
 // exact up to the joints), as a double so that absurd lengths do not overflow: callers check it

@@ -57,6 +57,27 @@ struct PlantParams {
   Status Validate() const;
 };
 
+// The sign with which the steering signal acts on the turn rate: on the bicycle, the front wheels
+// turn the robot the other way when it backs up (w = v tan(steer) / wheelbase), so a velocity
+// loop on the turn rate sees its error multiplied by this. It starts in the direction the
+// mission starts in and follows the commanded speed with a hysteresis of kSwitchMps, so that a
+// law easing back near rest does not flip it.
+class SteeringSense {
+ public:
+  static constexpr double kSwitchMps = 0.1;
+  explicit SteeringSense(PlantKind kind, bool backwards = false)
+      : kind_(kind), backwards_(backwards) {}
+  double Update(double commanded_speed_mps) {
+    if (commanded_speed_mps < -kSwitchMps) backwards_ = true;
+    if (commanded_speed_mps > kSwitchMps) backwards_ = false;
+    return kind_ == PlantKind::kBicycle && backwards_ ? -1.0 : 1.0;
+  }
+
+ private:
+  PlantKind kind_;
+  bool backwards_;
+};
+
 struct SensorParams {
   double position_sd_m = 0.01;
   double heading_sd_rad = 0.005;

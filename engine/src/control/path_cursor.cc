@@ -22,6 +22,7 @@ PathPoint PathCursor::Interpolate(int index, double t) const {
   // The piece (index, index + 1) belongs to the segment of its far end.
   p.curvature_1pm = b.curvature_1pm;
   p.segment = b.segment;
+  p.reverse = b.reverse;
   p.s_m = a.s_m + t * (b.s_m - a.s_m);
   p.speed_mps = a.speed_mps + t * (b.speed_mps - a.speed_mps);
   p.index = index;

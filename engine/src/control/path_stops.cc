@@ -44,7 +44,7 @@ PathError ErrorBetweenStops(const PathCursor& cursor, const std::vector<double>&
                                  std::clamp(s - around.behind_s_m - kStopMargin_m, 0.0, window_m),
                                  std::clamp(around.ahead_s_m - s - kStopMargin_m, 0.0, window_m));
   error.lateral_m = LateralError(error.closest, pose.position());
-  error.heading_rad = WrapAngle(pose.theta_rad - error.closest.heading_rad);
+  error.heading_rad = WrapAngle(pose.theta_rad - error.closest.body_heading_rad());
   return error;
 }
 

@@ -36,7 +36,7 @@ int ReferenceSample(const std::vector<PathSample>& path, double s_m);
 struct PathError {
   PathPoint closest;
   double lateral_m = 0;    // + = left of the path
-  double heading_rad = 0;  // pose heading - path heading at `closest`, wrapped
+  double heading_rad = 0;  // pose heading - body heading at `closest`, wrapped
 };
 
 // The error of `pose` against the closest path point within window_m of arc length of sample

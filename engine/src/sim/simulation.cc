@@ -175,8 +175,10 @@ StatusOr<SimulationResult> Simulate(const Mission& mission, const SimulationConf
   if (Status s = ValidateConfig(config); !s.ok()) return s;
   const PathSample& first = mission.path.front();
   const Vec2 start = first.position + Rotate(config.start_offset.position(), first.heading_rad);
+  // The body faces against the travel on a reverse start.
+  const double body_rad = first.reverse ? first.heading_rad + M_PI : first.heading_rad;
   const Pose2D start_pose{start.x(), start.y(),
-                          WrapAngle(first.heading_rad + config.start_offset.theta_rad)};
+                          WrapAngle(body_rad + config.start_offset.theta_rad)};
   PlantParams plant_params = config.plant;
   const bool ideal = config.controller.loop == LoopKind::kIdeal;
   plant_params.ideal_actuators = plant_params.ideal_actuators || ideal;
@@ -187,6 +189,7 @@ StatusOr<SimulationResult> Simulate(const Mission& mission, const SimulationConf
 
   std::unique_ptr<VelocityLoop> drive_loop = MakeVelocityLoop(config);
   std::unique_ptr<VelocityLoop> steer_loop = MakeVelocityLoop(config);
+  SteeringSense steering_sense(config.plant.kind, first.reverse);
   NormalRng rng(config.seed);
 
   SimulationResult result;
@@ -228,7 +231,8 @@ StatusOr<SimulationResult> Simulate(const Mission& mission, const SimulationConf
       u = plant.Inverse(step.command);
     } else {
       const double e_drive = (step.command.speed_mps - measured.speed_mps) / config.speed_scale_mps;
-      const double e_steer = (step.command.angular_speed_radps - measured.angular_speed_radps) /
+      const double e_steer = steering_sense.Update(step.command.speed_mps) *
+                             (step.command.angular_speed_radps - measured.angular_speed_radps) /
                              config.turn_scale_radps;
       if (!engaged) {
         // Bumpless start from the actuators' current (resting) signals.

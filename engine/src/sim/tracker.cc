@@ -93,15 +93,26 @@ TrackStep MissionTracker::Update(const Measurement& measured, const Pose2D& true
   control_ref.angular_speed_radps = control_ref.speed_mps * ref.curvature_1pm;
   control_ref.next_stop_s_m = StopsAround(stops_s_, path[ref_index_].s_m).ahead_s_m;
   control_ref.cursor = &cursor_;
-  const double align_error = WrapAngle(ref.heading_rad - measured.pose.theta_rad);
+  const double align_error = WrapAngle(ref.body_heading_rad() - measured.pose.theta_rad);
   aligning_ = aligning_ && std::abs(align_error) > progress.stop_align_tolerance_rad;
+  const double travel = ref.reverse ? -1 : 1;  // the sign of the speed
   if (aligning_) {
-    // On the spot on the unicycle; forward on the tightest arc on the car-like robot.
+    // On the spot on the unicycle; on the tightest arc on the car-like robot, in the direction
+    // of travel.
     const double align_speed_mps =
-        config_.plant.kind == PlantKind::kUnicycle ? 0.0 : progress.stop_turn_speed_mps;
+        config_.plant.kind == PlantKind::kUnicycle ? 0.0 : travel * progress.stop_turn_speed_mps;
     step.command = {align_speed_mps,
                     std::clamp(progress.stop_align_gain_1ps * align_error,
                                -progress.stop_align_rate_radps, progress.stop_align_rate_radps)};
+  } else if (ref.reverse) {
+    // Backwards at speed v with the body at theta is forwards at -v facing theta + pi, with the
+    // same turn rate: the controller tracks that mirrored robot, and its speed is negated.
+    Measurement mirrored = measured;
+    mirrored.pose.theta_rad = WrapAngle(measured.pose.theta_rad + M_PI);
+    mirrored.speed_mps = -measured.speed_mps;
+    const ControlOutput out = controller_->Compute(mirrored, control_ref);
+    step.command = {-out.command.speed_mps, out.command.angular_speed_radps};
+    step.law_saturated = out.saturated;
   } else {
     const ControlOutput out = controller_->Compute(measured, control_ref);
     step.command = out.command;
