@@ -54,7 +54,33 @@ class ArcTurnPlanner : public TurnPlanner {
   double radius_m_;
 };
 
-// The turn planner for a robot.
+// The three-point (K) turn of radius R for rows d < 2R apart: a forward arc to the left by
+// alpha, a reverse arc (body turning on) by pi - 2 alpha, a forward arc by alpha, with
+// cos(alpha) = (2R - d) / (4R); length pi R, reach R sin(alpha) (less than any other shape's),
+// two cusps.
+TurnShape KTurn(double radius_m, double spacing_m);
+
+// The time a robot takes for a turn shape from and back to `speed_mps` (the row speed): each
+// piece at the speed its curvature allows, and at each cusp the stop and the start again at
+// max_accel_mps2 (speed / accel more than driving through).
+double TurnTime(const TurnShape& shape, const RobotParams& robot);
+
+// For a robot that may back up: the arc planner's shape, or the K-turn where rows are closer
+// than twice the radius and it takes less time (TurnTime), its cusps' stops included.
+class ReversingTurnPlanner : public TurnPlanner {
+ public:
+  explicit ReversingTurnPlanner(const RobotParams& robot)
+      : arcs_(robot.min_turn_radius_m), robot_(robot) {}
+  TurnShape Shape(double spacing_m) const override;
+  int RowJump(double spacing_m) const override { return arcs_.RowJump(spacing_m); }
+
+ private:
+  ArcTurnPlanner arcs_;
+  RobotParams robot_;
+};
+
+// The turn planner for a robot: ReversingTurnPlanner for a car with reverse_allowed, else
+// ArcTurnPlanner.
 std::unique_ptr<TurnPlanner> MakeTurnPlanner(const RobotParams& robot);
 
 }  // namespace furrow

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <iostream>
 
+#include "engine/field_generators.h"
 #include "engine/path.h"
+#include "engine/planner.h"
 #include "engine/simulation.h"
 #include "engine/tracker.h"
 
@@ -129,6 +131,27 @@ TEST_P(ReverseTrackingTest, AForwardPieceACuspAndAReversePieceAreDriven) {
   EXPECT_EQ(run.outcome, RunOutcome::kReachedEnd);
   EXPECT_TRUE(run.drove_backwards);
   EXPECT_LT(run.max_lateral_m, 0.05);
+}
+
+// The paper's field with 0.4 m turns on 0.3 m rows, for a car that may back up and brakes hard
+// enough (1 m/s^2) that K-turns take less time than bulbs: the plan has them (with a stop at
+// each cusp) and keeps its checks.
+TEST(ReversePathTest, APlanForACarThatMayReverseHasKTurns) {
+  PlanParams params;
+  params.robot.min_turn_radius_m = 0.4;
+  params.robot.reverse_allowed = true;
+  params.robot.max_accel_mps2 = 1;
+  StatusOr<Mission> mission = Plan(testing::PaperField(), params);
+  ASSERT_TRUE(mission.ok()) << mission.status().ToString();
+  int reverse = 0;
+  for (const Segment& s : mission->segments) reverse += s.reverse;
+  EXPECT_GT(reverse, 0);
+  EXPECT_GE(mission->stats.coverage_ratio, 0.995);
+  for (size_t i = 1; i < mission->path.size(); ++i) {
+    if (mission->path[i].reverse != mission->path[i - 1].reverse) {
+      EXPECT_EQ(mission->path[i - 1].speed_mps, 0) << i;  // the cusp's joint sample
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(BothPlants, ReverseTrackingTest,
