@@ -363,7 +363,7 @@ MaybeError ReadSegment(const json& j, const std::string& pointer, Segment* out) 
   if (MaybeError e = RequireObject(j, pointer, "a segment")) return e;
   if (MaybeError e = RejectUnknown(j, pointer,
                                    {"type", "kind", "start", "end", "length_m", "cell", "center",
-                                    "radius_m", "sweep_rad"})) {
+                                    "radius_m", "sweep_rad", "reverse"})) {
     return e;
   }
   for (const char* key : {"type", "kind", "start", "end", "length_m", "cell"}) {
@@ -406,6 +406,10 @@ MaybeError ReadSegment(const json& j, const std::string& pointer, Segment* out) 
     if (MaybeError e = ReadNumber(j["sweep_rad"], Child(pointer, "sweep_rad"), &s.sweep_rad)) {
       return e;
     }
+  }
+  if (auto it = j.find("reverse"); it != j.end()) {
+    if (!it->is_boolean()) return Error(Child(pointer, "reverse"), "must be true or false");
+    s.reverse = it->get<bool>();
   }
   // The geometry (lengths, arcs, joints) is checked by ValidateSegments once all are read.
   *out = s;
@@ -796,6 +800,7 @@ json SegmentToJson(const Segment& s) {
     out["radius_m"] = s.radius_m;
     out["sweep_rad"] = s.sweep_rad;
   }
+  if (s.reverse) out["reverse"] = true;
   return out;
 }
 
@@ -940,6 +945,9 @@ static ApiResult<Mission> MissionFromJsonImpl(const json& j, const MissionDecode
   if (Status st = ValidateSegments(mission.segments, mission.params.sample_step_m,
                                    PlanLimits().max_path_samples);
       !st.ok()) {
+    return SegmentsError(st);
+  }
+  if (Status st = ValidateReverse(mission.segments, mission.params.robot); !st.ok()) {
     return SegmentsError(st);
   }
   auto stats_it = j.find("stats");

@@ -233,6 +233,7 @@ Status Agent::StartTracking(const fleet::MissionOrder& order, double start_s_m) 
   if (status.ok()) {
     status = ValidateSegments(order.segments, order.sample_step_m, PlanLimits().max_path_samples);
   }
+  if (status.ok()) status = ValidateReverse(order.segments, order.robot);
   if (!status.ok()) return status;
   PlanParams params;
   params.robot = order.robot;

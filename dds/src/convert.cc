@@ -47,6 +47,7 @@ msg::MissionOrder ToMsg(const MissionOrder& order) {
     m.center(ToPoint(s.center));
     m.radius_m(s.radius_m);
     m.sweep_rad(s.sweep_rad);
+    m.reverse(s.reverse);
     out.segments().push_back(std::move(m));
   }
   msg::RobotParams& r = out.robot();
@@ -87,6 +88,7 @@ Status FromMsg(const msg::MissionOrder& in, MissionOrder* out) {
     s.center = FromPoint(m.center());
     s.radius_m = m.radius_m();
     s.sweep_rad = m.sweep_rad();
+    s.reverse = m.reverse();
     out->segments.push_back(s);
   }
   const msg::RobotParams& r = in.robot();

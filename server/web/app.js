@@ -711,10 +711,12 @@ function segmentD(seg) {
   return d;
 }
 
-// One <path data-testid=planned-path data-type=T> per segment type.
+// One <path data-testid=planned-path data-type=T> per segment type; the pieces driven backwards
+// on top, dashed (drawReverse).
 function drawPlanned(layer, segments, extraClass = '') {
   const byType = new Map();
   for (const seg of segments) {
+    if (seg.reverse) continue;
     if (!byType.has(seg.type)) byType.set(seg.type, []);
     byType.get(seg.type).push(segmentD(seg));
   }
@@ -730,6 +732,19 @@ function drawPlanned(layer, segments, extraClass = '') {
       'data-segments': ds.length
     }));
   }
+  drawReverse(layer, segments, extraClass);
+}
+
+// The segments driven backwards (reverse: true), dashed in one <path data-testid=planned-reverse>.
+function drawReverse(layer, segments, extraClass = '') {
+  const ds = segments.filter((seg) => seg.reverse).map(segmentD);
+  if (ds.length === 0) return;
+  layer.append(s('path', {
+    class: `planned seg-reverse ${extraClass}`,
+    d: ds.join(''),
+    'data-testid': 'planned-reverse',
+    'data-segments': ds.length
+  }));
 }
 
 function binOf(error_m) {

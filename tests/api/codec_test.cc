@@ -792,6 +792,30 @@ TEST(MissionCodec, ArcEndInconsistent) {
   ExpectMissionError(j, "/segments/1/end");
 }
 
+// A reverse segment: refused at its member for the default car (reverse_allowed false),
+// accepted and kept for a robot that may back up; the flag must be a boolean.
+TEST(MissionCodec, ReverseSegmentNeedsARobotThatMayReverse) {
+  json j = MissionToJson(HandBuiltMission());
+  EXPECT_FALSE(j["segments"][3].contains("reverse"));  // forwards: no member
+  j["segments"][3]["reverse"] = true;
+  ApiResult<Mission> refused = MissionFromJson(j);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().pointer, "/segments/3/reverse");
+  EXPECT_EQ(refused.error().code, StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.error().detail.find("reverse_allowed"), std::string::npos)
+      << refused.error().ToString();
+
+  j["params"]["robot"]["reverse_allowed"] = true;
+  ApiResult<Mission> accepted = MissionFromJson(j);
+  ASSERT_TRUE(accepted.ok()) << accepted.error().ToString();
+  EXPECT_TRUE(accepted->segments[3].reverse);
+  EXPECT_FALSE(accepted->segments[2].reverse);
+  EXPECT_EQ(MissionToJson(*accepted)["segments"][3]["reverse"], true);
+
+  j["segments"][3]["reverse"] = "yes";
+  ExpectMissionError(j, "/segments/3/reverse");
+}
+
 TEST(MissionCodec, LineLengthInconsistent) {
   json j = MissionToJson(HandBuiltMission());
   j["segments"][0]["length_m"] = 5;

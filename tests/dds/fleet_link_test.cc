@@ -178,6 +178,7 @@ TEST(FleetLink, MissionRoundTripIsExact) {
                     Vec2(std::nextafter(20.0, 21.0), 5e-324)),
       Segment::Line(SegmentType::kHeadland, 2, Vec2(-1e300, 2), Vec2(3, 4)),
   };
+  order.segments[1].reverse = true;  // the direction travels too
   order.robot.width_m = 0.30000000000000004;
   order.robot.max_speed_mps = 2.9999999999999996;
   order.robot.cruise_speed_mps = 0.61;
@@ -210,6 +211,7 @@ TEST(FleetLink, MissionRoundTripIsExact) {
     EXPECT_EQ(a.center, b.center) << i;
     EXPECT_EQ(a.radius_m, b.radius_m) << i;
     EXPECT_EQ(a.sweep_rad, b.sweep_rad) << i;
+    EXPECT_EQ(a.reverse, b.reverse) << i;
   }
   EXPECT_EQ(got.robot.width_m, order.robot.width_m);
   EXPECT_EQ(got.robot.length_m, order.robot.length_m);
