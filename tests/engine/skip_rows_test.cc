@@ -199,7 +199,10 @@ TEST(SkipRowsTest, FarmFieldDrillPlanReportsCoverageAndSeededTwice) {
             << 100 * m->stats.overlap_ratio << " %, " << m->stats.turns << " turns, " << skip_turns
             << " skip-row turns\n";
   EXPECT_GT(skip_turns, 0);  // the planner chose skip-row patterns
-  EXPECT_GE(m->stats.coverage_ratio, 0.99);
+  EXPECT_GE(m->stats.coverage_ratio, 0.995);
+  // With the headland passes sized by the turns' reach alone and the rows running into them,
+  // 17.5 % was seeded twice; the target is 5 %.
+  EXPECT_LT(report.overlap_ratio, 0.06);
 }
 
 }  // namespace
