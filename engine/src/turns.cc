@@ -26,26 +26,10 @@ TurnShape ArcTurnPlanner::Shape(double spacing_m) const {
     return Segment::Arc(SegmentType::kTurn, 0, center, radius, start, sweep);
   };
   TurnShape shape;
-  if (d <= 2 * r + 1e-9 && d >= 2 * r - 1e-9) {
+  if (d >= 2 * r - 1e-9) {
     shape.checks.push_back({Vec2(0, d / 2), d / 2});
     shape.pieces.push_back(arc(Vec2(0, d / 2), d / 2, -M_PI / 2, M_PI));
     shape.reach_m = d / 2;
-    return shape;
-  }
-  if (d > 2 * r) {
-    // Discs around the arcs' centres, and around points of the line x = 0 between them at most r
-    // apart: a disc of r + half-width + s^2 / (8 r) around each covers the straight's band
-    // between two of them, s apart (sqrt((r + h)^2 + (s/2)^2) <= r + h + s^2 / (8 (r + h))).
-    const double straight = d - 2 * r;
-    const int gaps = std::max(1, static_cast<int>(std::ceil(straight / r)));
-    const double s = straight / gaps;
-    for (int i = 0; i <= gaps; ++i) {
-      shape.checks.push_back({Vec2(0, r + i * s), r + s * s / (8 * r)});
-    }
-    shape.pieces = {arc(Vec2(0, r), r, -M_PI / 2, M_PI / 2),
-                    Segment::Line(SegmentType::kTurn, 0, Vec2(r, r), Vec2(r, d - r)),
-                    arc(Vec2(0, d - r), r, 0, M_PI / 2)};
-    shape.reach_m = r;
     return shape;
   }
   const Bulb bulb(d, r);

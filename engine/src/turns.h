@@ -39,11 +39,9 @@ class TurnPlanner {
   virtual int RowJump(double spacing_m) const = 0;
 };
 
-// The paper's semicircle when the spacing is twice the minimum turning radius R; a wider
-// spacing: a flat turn, two quarter circles of radius R joined by a straight (shorter than the
-// semicircle by (d - 2R)(pi/2 - 1), and reaching R); a narrower one: a bulb (omega) turn of
-// radius R, two small arcs turning away from the next row and a large one around a centre ahead
-// of the rows.
+// The paper's semicircle when the spacing is at least twice the minimum turning radius, else a
+// bulb (omega) turn of that radius: two small arcs turning away from the next row and a large
+// one around a centre ahead of the rows.
 class ArcTurnPlanner : public TurnPlanner {
  public:
   explicit ArcTurnPlanner(double min_turn_radius_m) : radius_m_(min_turn_radius_m) {}

@@ -136,15 +136,15 @@ std::vector<std::pair<Vec2, Vec2>> TurnEnds(const std::vector<Segment>& segments
 }
 
 TEST(SkipRowsTest, FarmFieldDrillSkipRowPatternsTurnWithoutLoopsAndCoverAsFully) {
-  const double radius_m = 3;  // spacing 3 m < 2 x 3 m: rows two (or three) apart
+  const double radius_m = 3;  // spacing just under 3 m < 2 x 3 m: rows three apart
   const FarmCells farm(radius_m);
   int skip_patterns = 0;
   for (const auto& cell : farm.patterns) {
     for (const CellPattern& p : cell) {
       if (!p.skip_rows) continue;
       ++skip_patterns;
-      // Every turn joins rows at least 2 x radius apart, on arcs of the radius (a semicircle,
-      // or quarter circles and a straight), turning by pi in all: no loop, no bulb.
+      // Every turn joins rows at least 2 x radius apart on one semicircle of at least the radius
+      // (and straights along its rows): no loop, no bulb.
       for (const auto& [from, to] : TurnEnds(p.segments)) {
         EXPECT_GE((to - from).norm(), 2 * radius_m - 1e-9);
       }

@@ -63,7 +63,7 @@ TEST(SwathsTest, SemicircleTurnsAtThePapersSpacing) {
 
 TEST(SwathsTest, BulbOrSkipRowTurnsWhenTheRobotCannotTurnThatTight) {
   // 0.3 m rows, 0.4 m radius: bulb turns between neighbouring rows, or skip-row patterns with
-  // flat turns between rows three apart; every arc has at least the radius.
+  // semicircles between rows three apart; every arc has at least the radius.
   PlanParams p;
   p.robot.min_turn_radius_m = 0.4;
   const Field field = PaperField();

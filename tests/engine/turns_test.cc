@@ -59,42 +59,6 @@ TEST(ArcTurnPlannerTest, ABulbOfTheMinimumRadiusBelowTwiceTheRadius) {
   }
 }
 
-// Spacing d above 2R: quarter circles of radius R joined by a straight of d - 2R at x = R, length
-// pi R + d - 2R (shorter than the semicircle's pi d / 2), reach R. The checks' discs, grown by
-// any half-width h, cover the band of half-width h around the straight.
-TEST(ArcTurnPlannerTest, AFlatTurnOfTheMinimumRadiusAboveTwiceTheRadius) {
-  for (const auto& [radius_m, spacing_m] : {std::pair{3.0, 9.0}, {3.0, 6.5}, {0.15, 3.0}}) {
-    SCOPED_TRACE(spacing_m);
-    const TurnShape shape = ArcTurnPlanner(radius_m).Shape(spacing_m);
-    ExpectAConnectedUTurn(shape, spacing_m);
-    ASSERT_EQ(shape.pieces.size(), 3u);
-    EXPECT_EQ(shape.pieces[1].kind, SegmentKind::kLine);
-    EXPECT_NEAR(shape.pieces[1].length_m, spacing_m - 2 * radius_m, 1e-12);
-    double length = 0;
-    for (const Segment& piece : shape.pieces) {
-      length += piece.length_m;
-      if (piece.kind == SegmentKind::kArc) {
-        EXPECT_EQ(piece.radius_m, radius_m);
-      }
-    }
-    EXPECT_NEAR(length, M_PI * radius_m + spacing_m - 2 * radius_m, 1e-12);
-    EXPECT_LT(length, M_PI * spacing_m / 2);
-    EXPECT_EQ(shape.reach_m, radius_m);
-    for (double half_width_m : {0.01, 0.5, 3.0}) {
-      for (double t = 0; t <= 1; t += 1.0 / 64) {
-        for (double across : {-half_width_m, half_width_m}) {
-          const Vec2 p = shape.pieces[1].PointAt(t * shape.pieces[1].length_m) + Vec2(across, 0);
-          bool covered = false;
-          for (const TurnShape::Check& check : shape.checks) {
-            covered |= (p - check.center).norm() <= check.extra_radius_m + half_width_m + 1e-12;
-          }
-          EXPECT_TRUE(covered) << p.transpose();
-        }
-      }
-    }
-  }
-}
-
 // The K-turn: forward arc alpha, reverse arc pi - 2 alpha, forward arc alpha, all of radius R,
 // cos(alpha) = (2R - d) / (4R), ending at (0, d) with the body facing -X; the body's heading is
 // continuous through both cusps (the travel reverses there).
