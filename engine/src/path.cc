@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -26,6 +28,11 @@ double CurvatureLimit(double curvature_1pm, double vmax_mps, double wmax_radps) 
   const double k = std::abs(curvature_1pm);
   if (k <= 0) return vmax_mps;
   return std::min(vmax_mps, wmax_radps / k);
+}
+
+// The profile's top speed: no sample's limit is above it.
+double TopSpeed(const RobotParams& robot) {
+  return std::max(0.0, std::min(robot.cruise_speed_mps, robot.max_speed_mps));
 }
 
 // Heading at the start and at the end of a segment, computed without PointAt's round trip.
@@ -176,92 +183,231 @@ double PathSampleCount(const std::vector<Segment>& segments, double step_m) {
   return count;
 }
 
+namespace detail {
+
+// The samples of a path in order with their speed limits (curvature, kinks, the ends), before
+// the acceleration passes: the first sample, then one segment's samples per AppendNext().
+class LimitedSamples {
+ public:
+  LimitedSamples(const std::vector<Segment>& segments, const RobotParams& robot, double step_m)
+      : segments_(segments),
+        step_m_(step_m),
+        vmax_mps_(TopSpeed(robot)),
+        wmax_radps_(std::max(0.0, robot.max_angular_speed_radps)) {}
+
+  // Appends the next samples to *out, whose last sample must be the last one appended before
+  // (its limit changes with the segment that follows it); false once everything was appended,
+  // the last sample's limit then being zero (the mission ends at rest).
+  bool AppendNext(std::vector<PathSample>* out) {
+    if (!started_) {
+      started_ = true;
+      out->push_back(FirstSample());
+      return true;
+    }
+    for (; next_ < segments_.size(); ++next_) {
+      const Segment& seg = segments_[next_];
+      if (!(seg.length_m > kZeroLength_m) || !std::isfinite(seg.length_m)) {
+        if (seg.length_m > 0 && std::isfinite(seg.length_m)) s_m_ += seg.length_m;  // keep s exact
+        continue;
+      }
+      const double limit = CurvatureLimit(seg.Curvature(), vmax_mps_, wmax_radps_);
+      // The joint sample (the last one emitted) belongs to both segments: it lies on this one
+      // too, so this segment's limit applies to it; a kink stops the robot there.
+      PathSample& joint = out->back();
+      joint.speed_mps = std::min(joint.speed_mps, limit);
+      if (prev_ != nullptr &&
+          std::abs(WrapAngle(StartHeading(seg) - EndHeading(*prev_))) > kKinkAngle_rad) {
+        joint.speed_mps = 0;
+      }
+      AppendSegmentSamples(seg, static_cast<int>(next_), s_m_, step_m_, limit, out);
+      s_m_ += seg.length_m;
+      prev_ = &seg;
+      ++next_;
+      return true;
+    }
+    if (!finished_) out->back().speed_mps = 0;  // the mission ends at rest
+    finished_ = true;
+    return false;
+  }
+
+ private:
+  // The start of the first segment, limited by the first segment that has a length (a leading
+  // zero-length segment says nothing about the speed); the mission starts at rest.
+  PathSample FirstSample() const {
+    PathSample first;
+    first.position = segments_.front().start;
+    first.segment = 0;
+    for (size_t i = 0; i < segments_.size(); ++i) {
+      if (segments_[i].length_m > kZeroLength_m) {
+        first.heading_rad = StartHeading(segments_[i]);
+        first.curvature_1pm = segments_[i].Curvature();
+        first.segment = static_cast<int>(i);
+        break;
+      }
+    }
+    first.speed_mps = 0;
+    return first;
+  }
+
+  const std::vector<Segment>& segments_;
+  const double step_m_;
+  const double vmax_mps_;
+  const double wmax_radps_;
+  bool started_ = false;
+  bool finished_ = false;
+  size_t next_ = 0;                // the next segment to sample
+  double s_m_ = 0;                 // arc length at that segment's start
+  const Segment* prev_ = nullptr;  // last segment with a length, for kink detection
+};
+
+}  // namespace detail
+
+namespace {
+
+// The acceleration bound between two neighbouring samples: the fastest the far one may be when
+// the near one has speed v and they are ds apart (v_far^2 <= v^2 + 2 a ds).
+double Reach(double v_mps, double two_a_mps2, double ds_m) {
+  return std::sqrt(v_mps * v_mps + two_a_mps2 * ds_m);
+}
+
+double TwoA(const RobotParams& robot) {
+  return 2 * std::max(0.0, robot.max_accel_mps2);
+}
+
+// Whether SamplePath() gives any sample.
+bool HasSamples(const std::vector<Segment>& segments, double step_m) {
+  return !segments.empty() && step_m > 0 && std::isfinite(step_m);
+}
+
+// The time from sample a to the next sample b (see PathDuration).
+double PieceDuration(const PathSample& a, const PathSample& b, double max_accel_mps2) {
+  const double ds = b.s_m - a.s_m;
+  if (!(ds > 0)) return 0;
+  const double vsum = a.speed_mps + b.speed_mps;
+  if (vsum > 1e-12) return 2 * ds / vsum;  // exact for constant acceleration between the samples
+  if (max_accel_mps2 > 0) return 2 * std::sqrt(ds / max_accel_mps2);  // rest to rest
+  return std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
+
 std::vector<PathSample> SamplePath(const std::vector<Segment>& segments, const RobotParams& robot,
                                    double step_m) {
   std::vector<PathSample> path;
-  if (segments.empty() || !(step_m > 0) || !std::isfinite(step_m)) return path;
-
-  const double vmax = std::max(0.0, std::min(robot.cruise_speed_mps, robot.max_speed_mps));
-  const double wmax = std::max(0.0, robot.max_angular_speed_radps);
+  if (!HasSamples(segments, step_m)) return path;
 
   // Clamped so that the conversion is defined; reserve() then throws for an absurd count.
   const size_t count = static_cast<size_t>(
       std::min(PathSampleCount(segments, step_m), static_cast<double>(path.max_size())));
   path.reserve(count);
   AdviseHugePages(path.data(), count * sizeof(PathSample));
-
-  // The first sample: the start of the first segment, limited by the first segment that has a
-  // length (a leading zero-length segment says nothing about the speed).
-  {
-    PathSample first;
-    first.position = segments.front().start;
-    first.segment = 0;
-    for (size_t i = 0; i < segments.size(); ++i) {
-      if (segments[i].length_m > kZeroLength_m) {
-        first.heading_rad = StartHeading(segments[i]);
-        first.curvature_1pm = segments[i].Curvature();
-        first.segment = static_cast<int>(i);
-        break;
-      }
-    }
-    first.speed_mps = 0;  // the mission starts at rest
-    path.push_back(first);
+  detail::LimitedSamples limited(segments, robot, step_m);
+  while (limited.AppendNext(&path)) {
   }
-
-  double s_m = 0;
-  const Segment* prev = nullptr;  // last segment with a length, for kink detection
-  for (size_t i = 0; i < segments.size(); ++i) {
-    const Segment& seg = segments[i];
-    if (!(seg.length_m > kZeroLength_m) || !std::isfinite(seg.length_m)) {
-      if (seg.length_m > 0 && std::isfinite(seg.length_m)) s_m += seg.length_m;  // keep s exact
-      continue;
-    }
-    const double limit = CurvatureLimit(seg.Curvature(), vmax, wmax);
-    // The joint sample (the last one emitted) belongs to both segments: it lies on this one
-    // too, so this segment's limit applies to it; a kink stops the robot there.
-    PathSample& joint = path.back();
-    joint.speed_mps = std::min(joint.speed_mps, limit);
-    if (prev != nullptr &&
-        std::abs(WrapAngle(StartHeading(seg) - EndHeading(*prev))) > kKinkAngle_rad) {
-      joint.speed_mps = 0;
-    }
-    AppendSegmentSamples(seg, static_cast<int>(i), s_m, step_m, limit, &path);
-    s_m += seg.length_m;
-    prev = &seg;
-  }
-  path.back().speed_mps = 0;  // the mission ends at rest
 
   // Acceleration bound in both directions: v_{i+1}^2 <= v_i^2 + 2 a ds and the reverse.
-  const double two_a = 2 * std::max(0.0, robot.max_accel_mps2);
+  const double two_a = TwoA(robot);
   for (size_t i = 1; i < path.size(); ++i) {
-    const double ds = path[i].s_m - path[i - 1].s_m;
-    const double v = path[i - 1].speed_mps;
-    const double reach = std::sqrt(v * v + two_a * ds);
+    const double reach = Reach(path[i - 1].speed_mps, two_a, path[i].s_m - path[i - 1].s_m);
     if (path[i].speed_mps > reach) path[i].speed_mps = reach;
   }
   for (size_t i = path.size() - 1; i > 0; --i) {
-    const double ds = path[i].s_m - path[i - 1].s_m;
-    const double v = path[i].speed_mps;
-    const double reach = std::sqrt(v * v + two_a * ds);
+    const double reach = Reach(path[i].speed_mps, two_a, path[i].s_m - path[i - 1].s_m);
     if (path[i - 1].speed_mps > reach) path[i - 1].speed_mps = reach;
   }
   return path;
 }
 
-double PathDuration(const std::vector<PathSample>& path, double max_accel_mps2) {
+// Why a window is exact. Let L_i be the samples' limits, f_i the forward pass's speeds
+// (f_i = min(L_i, reach(f_{i-1}))) and b_i the backward pass's (b_i = min(f_i, reach(b_{i+1}))).
+// The forward pass looks only back, so carrying f over from window to window gives the same
+// doubles. For the backward pass, take a sample i with b_i < f_i and the first p > i with
+// b_p = f_p: b_i is b_p pushed back through the reach steps p-1 .. i, so b_i^2 is 2 a (s_p - s_i)
+// plus b_p^2, up to a few roundings per step. As b_i < f_i <= vmax, s_p - s_i is less than the
+// braking distance D = vmax^2 / (2 a), give or take roundings far below a step. So a backward
+// pass started at any sample e with s_e - s_i > D + step_m, from b'_e = f_e (at least b_e, so
+// b' >= b everywhere), meets b'_p = f_p = b_p at that same p (b' never exceeds f) and from there
+// repeats the full pass's arithmetic exactly down to i; and where b_i = f_i, b'_i is squeezed to
+// f_i as well. Without acceleration (a = 0) every f is zero, and so every b.
+PathWindowSampler::PathWindowSampler(const std::vector<Segment>& segments, const RobotParams& robot,
+                                     double step_m)
+    : limited_(HasSamples(segments, step_m)
+                   ? std::make_unique<detail::LimitedSamples>(segments, robot, step_m)
+                   : nullptr),
+      two_a_mps2_(TwoA(robot)),
+      lookahead_m_(LookaheadM(robot, step_m)) {}
+
+PathWindowSampler::~PathWindowSampler() = default;
+
+double PathWindowSampler::LookaheadM(const RobotParams& robot, double step_m) {
+  const double two_a = TwoA(robot);
+  if (!(two_a > 0)) return 0;
+  const double vmax = TopSpeed(robot);
+  const double lookahead_m = vmax * vmax / two_a + step_m;
+  // A limit that is not a number would end no window early: the whole path is one window.
+  return std::isfinite(lookahead_m) ? lookahead_m : std::numeric_limits<double>::infinity();
+}
+
+bool PathWindowSampler::Next(size_t max_samples, std::vector<PathSample>* window) {
+  window->clear();
+  if (limited_ == nullptr || max_samples == 0) return false;
+  // Samples up to `settled` have their final limits: the last one's changes with the next
+  // segment until there is none.
+  auto settled = [this] { return done_ ? buffer_.size() : buffer_.size() - 1; };
+  auto far_enough = [&] {
+    const size_t n = settled();
+    return n > max_samples && buffer_[n - 1].s_m - buffer_[max_samples - 1].s_m > lookahead_m_;
+  };
+  while (!done_ && (buffer_.empty() || !far_enough())) done_ = !limited_->AppendNext(&buffer_);
+  const size_t limited_end = settled();
+  for (; forwarded_ < limited_end; ++forwarded_) {
+    PathSample& p = buffer_[forwarded_];
+    if (given_ + forwarded_ > 0) {
+      const double reach = Reach(last_forward_mps_, two_a_mps2_, p.s_m - last_forward_s_m_);
+      if (p.speed_mps > reach) p.speed_mps = reach;
+    }
+    last_forward_mps_ = p.speed_mps;
+    last_forward_s_m_ = p.s_m;
+  }
+  const size_t count = std::min(max_samples, limited_end);
+  if (count == 0) return false;
+  // The backward pass starts at the first settled sample beyond the lookahead (or the last).
+  size_t start = count - 1;
+  while (start + 1 < limited_end && !(buffer_[start].s_m - buffer_[count - 1].s_m > lookahead_m_))
+    ++start;
+  backward_mps_.resize(start + 1);
+  backward_mps_[start] = buffer_[start].speed_mps;
+  for (size_t i = start; i > 0; --i) {
+    const double reach = Reach(backward_mps_[i], two_a_mps2_, buffer_[i].s_m - buffer_[i - 1].s_m);
+    backward_mps_[i - 1] = std::min(buffer_[i - 1].speed_mps, reach);
+  }
+  window->assign(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(count));
+  for (size_t i = 0; i < count; ++i) (*window)[i].speed_mps = backward_mps_[i];
+  buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(count));
+  forwarded_ -= count;
+  given_ += count;
+  return true;
+}
+
+double PathDuration(const std::vector<Segment>& segments, const RobotParams& robot, double step_m,
+                    double max_accel_mps2) {
+  PathWindowSampler sampler(segments, robot, step_m);
+  std::vector<PathSample> window;
+  std::optional<PathSample> previous;  // the last sample of the window before
   double t_s = 0;
-  for (size_t i = 1; i < path.size(); ++i) {
-    const double ds = path[i].s_m - path[i - 1].s_m;
-    if (!(ds > 0)) continue;
-    const double vsum = path[i - 1].speed_mps + path[i].speed_mps;
-    if (vsum > 1e-12) {
-      t_s += 2 * ds / vsum;  // exact for constant acceleration between the samples
-    } else if (max_accel_mps2 > 0) {
-      t_s += 2 * std::sqrt(ds / max_accel_mps2);  // rest to rest: accelerate, then brake
-    } else {
-      return std::numeric_limits<double>::infinity();
+  while (sampler.Next(PathWindowSampler::kDefaultWindowSamples, &window)) {
+    for (const PathSample& sample : window) {
+      if (previous) t_s += PieceDuration(*previous, sample, max_accel_mps2);
+      previous = sample;
     }
   }
+  return t_s;
+}
+
+double PathDuration(const std::vector<PathSample>& path, double max_accel_mps2) {
+  double t_s = 0;
+  for (size_t i = 1; i < path.size(); ++i)
+    t_s += PieceDuration(path[i - 1], path[i], max_accel_mps2);
   return t_s;
 }
 

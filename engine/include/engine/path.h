@@ -16,6 +16,8 @@
 // s_m is the sum of the segment lengths. A non-positive step or no segments give an empty path.
 #pragma once
 
+#include <cstddef>
+#include <memory>
 #include <vector>
 
 #include "engine/mission.h"
@@ -45,11 +47,58 @@ double PathSampleCount(const std::vector<Segment>& segments, double step_m);
 std::vector<PathSample> SamplePath(const std::vector<Segment>& segments, const RobotParams& robot,
                                    double step_m);
 
+namespace detail {
+class LimitedSamples;
+}
+
+// SamplePath()'s samples a window at a time, so that a consumer of a long path (a whole farm is
+// millions of samples) holds a window and not the path. Next() gives the samples that follow
+// those given before, at most `max_samples` (at least one), with the same doubles as
+// SamplePath(segments, robot, step_m) has at those indices; false (and an empty window) after
+// the last. The speed profile's backward pass only looks ahead as far as the braking distance
+// cruise^2 / (2 a) plus a step (lookahead_m(), the argument is in path.cc), so the sampler
+// holds the window, that lookahead and the rest of the segment it ends in. `segments` must
+// outlive the sampler.
+class PathWindowSampler {
+ public:
+  // What the server's readers take at a time: a few hundred kilobytes.
+  static constexpr std::size_t kDefaultWindowSamples = 4096;
+
+  PathWindowSampler(const std::vector<Segment>& segments, const RobotParams& robot, double step_m);
+  ~PathWindowSampler();
+  PathWindowSampler(const PathWindowSampler&) = delete;
+  PathWindowSampler& operator=(const PathWindowSampler&) = delete;
+
+  bool Next(std::size_t max_samples, std::vector<PathSample>* window);
+  // Samples given so far (the index of the next window's first sample).
+  std::size_t given() const { return given_; }
+  double lookahead_m() const { return lookahead_m_; }
+
+ private:
+  static double LookaheadM(const RobotParams& robot, double step_m);
+
+  const std::unique_ptr<detail::LimitedSamples> limited_;  // null when there is nothing to sample
+  const double two_a_mps2_;
+  const double lookahead_m_;
+  bool done_ = false;  // every sample is in buffer_ or was given
+  // The samples not given yet: their limits, after the forward pass for the first forwarded_.
+  std::vector<PathSample> buffer_;
+  std::size_t forwarded_ = 0;
+  double last_forward_mps_ = 0;  // the forward pass's last speed and its arc length
+  double last_forward_s_m_ = 0;
+  std::vector<double> backward_mps_;
+  std::size_t given_ = 0;
+};
+
 // Time to drive the sampled path at its speed profile, in seconds. Between two samples the speed
 // is taken to change at constant acceleration (which is what the v^2 ramps are), so a piece
 // takes exactly t = 2 ds / (v_i + v_{i+1}); a piece with both ends at rest (two kinks closer than
 // a step) is driven rest to rest at `max_accel_mps2`: t = 2 sqrt(ds / a).
 double PathDuration(const std::vector<PathSample>& path,
+                    double max_accel_mps2 = RobotParams().max_accel_mps2);
+// The same, PathDuration(SamplePath(segments, robot, step_m), max_accel_mps2) to the bit,
+// computed a window at a time.
+double PathDuration(const std::vector<Segment>& segments, const RobotParams& robot, double step_m,
                     double max_accel_mps2 = RobotParams().max_accel_mps2);
 
 }  // namespace furrow
