@@ -497,7 +497,8 @@ MaybeError ReadCell(const json& j, const std::string& pointer, Cell* out) {
 }
 
 // Stats a mission file did not carry: lengths by type, turns (runs of consecutive turn
-// segments), cells, planned duration.
+// segments), cells, planned duration (from the sampled path, or sampling a window at a time when
+// it was not kept).
 MissionStats ComputeStats(const Mission& mission) {
   MissionStats stats = SummarizeSegments(mission.segments);
   if (!mission.cells.empty()) {
@@ -509,7 +510,10 @@ MissionStats ComputeStats(const Mission& mission) {
     }
     stats.cells = static_cast<int>(cells.size());
   }
-  stats.planned_duration_s = PathDuration(mission.path);
+  const PlanParams& params = mission.params;
+  stats.planned_duration_s =
+      mission.path.empty() ? PathDuration(mission.segments, params.robot, params.sample_step_m)
+                           : PathDuration(mission.path);
   return stats;
 }
 
@@ -943,7 +947,7 @@ static ApiResult<Mission> MissionFromJsonImpl(const json& j, const MissionDecode
     return SegmentsError(st);
   }
   auto stats_it = j.find("stats");
-  if (options.sample_path || stats_it == j.end()) {
+  if (options.sample_path) {
     try {
       mission.path =
           SamplePath(mission.segments, mission.params.robot, mission.params.sample_step_m);
@@ -956,7 +960,6 @@ static ApiResult<Mission> MissionFromJsonImpl(const json& j, const MissionDecode
     if (MaybeError e = ReadStats(*stats_it, "/stats", &mission.stats)) return *e;
   } else {
     mission.stats = ComputeStats(mission);
-    if (!options.sample_path) mission.path.clear();
   }
   return mission;
 }

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "engine/mission.h"
+#include "engine/path.h"
 #include "guard.h"
 
 namespace furrow::api {
@@ -677,13 +678,16 @@ class GeoJsonWriter : public MissionTextWriter {
   std::size_t features_written_ = 0;
 };
 
-// The CSV of MissionPathCsv, kRowsPerPiece rows a piece.
+// The CSV of MissionPathCsv, a window of the path's samples a piece: furrowd holds that window,
+// never the whole path.
 class PathCsvWriter : public MissionTextWriter {
  public:
   static constexpr std::size_t kRowsPerPiece = 1024;
 
   PathCsvWriter(Mission mission, std::string projection)
-      : mission_(std::move(mission)), projection_(std::move(projection)) {}
+      : mission_(std::move(mission)),
+        projection_(std::move(projection)),
+        samples_(mission_.segments, mission_.params.robot, mission_.params.sample_step_m) {}
 
   BodyStep Next(std::string* out) override {
     ApiResult<PositionWriter> writer = PositionWriter::Create(projection_);
@@ -693,12 +697,12 @@ class PathCsvWriter : public MissionTextWriter {
       *out += writer->projected() ? "i,x_m,y_m,speed_mps,segment_type,lon,lat\n"
                                   : "i,x_m,y_m,speed_mps,segment_type\n";
     }
-    const std::size_t end = std::min(mission_.path.size(), next_ + kRowsPerPiece);
-    out->reserve(out->size() + (end - next_) * (writer->projected() ? 72 : 48));
-    char index[24];
-    for (; next_ < end; ++next_) {
-      const PathSample& s = mission_.path[next_];
-      out->append(index, std::to_chars(index, index + sizeof index, next_).ptr);
+    std::size_t index = samples_.given();
+    if (!samples_.Next(kRowsPerPiece, &window_)) return BodyStep::kDone;
+    out->reserve(out->size() + window_.size() * (writer->projected() ? 72 : 48));
+    char digits[24];
+    for (const PathSample& s : window_) {
+      out->append(digits, std::to_chars(digits, digits + sizeof digits, index++).ptr);
       *out += ',';
       AppendFixed(out, s.position.x(), 4);
       *out += ',';
@@ -717,14 +721,15 @@ class PathCsvWriter : public MissionTextWriter {
       }
       *out += '\n';
     }
-    return next_ < mission_.path.size() ? BodyStep::kMore : BodyStep::kDone;
+    return BodyStep::kMore;
   }
 
  private:
-  const Mission mission_;
+  const Mission mission_;  // its segments; the samples come from samples_
   const std::string projection_;
+  PathWindowSampler samples_;
+  std::vector<PathSample> window_;
   bool started_ = false;
-  std::size_t next_ = 0;
 };
 
 ApiResult<std::unique_ptr<MissionTextWriter>> NewGeoJsonWriterImpl(const json& document,
@@ -774,7 +779,9 @@ ApiResult<json> AreasToGeoJsonImpl(const std::vector<GeoJsonArea>& areas,
 
 ApiResult<std::unique_ptr<MissionTextWriter>> NewPathCsvWriterImpl(const json& document,
                                                                    std::string_view projection) {
-  ApiResult<Mission> mission = MissionFromJson(document);
+  MissionDecodeOptions segments_only;
+  segments_only.sample_path = false;
+  ApiResult<Mission> mission = MissionFromJson(document, segments_only);
   if (!mission.ok()) return mission.error();
   ApiResult<PositionWriter> writer = PositionWriter::Create(projection);
   if (!writer.ok()) return writer.error();

@@ -16,6 +16,7 @@
 #include "api/isoxml_export.h"
 #include "api/run_report.h"
 #include "engine/metrics.h"
+#include "engine/path.h"
 #include "engine/planner.h"
 #include "routes.h"
 
@@ -142,7 +143,7 @@ class MissionJsonWriter : public MissionTextWriter {
       *out += envelope_;
     }
     while (out->size() < kPieceBytes) {
-      if (sample_ > 0 || sampled_started_) {
+      if (sampled_started_) {
         AppendSamples(out);
         continue;
       }
@@ -172,32 +173,37 @@ class MissionJsonWriter : public MissionTextWriter {
   static constexpr std::size_t kSamplesPerPiece = 4096;
   static constexpr const char* kSampledMembers[] = {"path", "speeds_mps"};
 
-  // The next samples of the member being written, and its end after the last.
+  // The next samples of the member being written, and its end after the last. Each member
+  // samples the path anew, a window at a time: the path is never whole in memory.
   void AppendSamples(std::string* out) {
-    const std::vector<PathSample>& path = mission_.path;
-    const std::size_t end = std::min(path.size(), sample_ + kSamplesPerPiece);
-    const json items = sampled_next_ == 0 ? PathPointsToJson(path, sample_, end)
-                                          : PathSpeedsToJson(path, sample_, end);
-    if (sample_ > 0 && end > sample_) *out += ',';
-    const std::string text = items.dump();
-    out->append(text, 1, text.size() - 2);  // without the array's brackets
-    sample_ = end;
-    if (sample_ == path.size()) {
-      *out += ']';
-      sample_ = 0;
-      sampled_started_ = false;
-      ++sampled_next_;
+    if (!samples_) {
+      samples_ = std::make_unique<PathWindowSampler>(mission_.segments, mission_.params.robot,
+                                                     mission_.params.sample_step_m);
     }
+    const bool first_window = samples_->given() == 0;
+    if (samples_->Next(kSamplesPerPiece, &window_)) {
+      const json items = sampled_next_ == 0 ? PathPointsToJson(window_, 0, window_.size())
+                                            : PathSpeedsToJson(window_, 0, window_.size());
+      if (!first_window) *out += ',';
+      const std::string text = items.dump();
+      out->append(text, 1, text.size() - 2);  // without the array's brackets
+      return;
+    }
+    *out += ']';
+    samples_.reset();
+    sampled_started_ = false;
+    ++sampled_next_;
   }
 
   std::string envelope_;
   const json document_;
-  const Mission mission_;
+  const Mission mission_;        // its segments; the samples come from samples_
   json::const_iterator member_;  // the next stored member
   bool started_ = false;
   std::size_t sampled_next_ = 0;  // index into kSampledMembers
   bool sampled_started_ = false;
-  std::size_t sample_ = 0;
+  std::unique_ptr<PathWindowSampler> samples_;  // of the member being written
+  std::vector<PathSample> window_;
 };
 
 HttpResponse ProducedResponse(int status, std::shared_ptr<MissionTextWriter> writer,
@@ -227,7 +233,9 @@ HttpResponse MissionJsonResponse(int status, const storage::MissionRecord& recor
     response = JsonResponse(status, MissionBody(record, record.document));
   } else {
     json document = json::parse(record.document);
-    ApiResult<Mission> mission = MissionFromJson(document);
+    MissionDecodeOptions segments_only;  // the writer samples the path a window at a time
+    segments_only.sample_path = false;
+    ApiResult<Mission> mission = MissionFromJson(document, segments_only);
     if (mission.ok()) {
       response = ProducedResponse(
           status,
