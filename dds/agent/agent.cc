@@ -125,6 +125,9 @@ void Agent::Tick(double wall_now_s) {
     resume_deadline_wall_s_ = wall_now_s + config_.resume_wait_s;
   }
   DrainInbox(wall_now_s);
+  // The path of an order is built after its acceptance went out: sampling a whole farm takes
+  // about a second, which furrowd (and whoever dispatched) need not wait for.
+  if (accepted_order_) BuildAcceptedPath();
   if (saved_ && wall_now_s >= resume_deadline_wall_s_) {
     char why[120];
     std::snprintf(why, sizeof why, "no order of mission %lld within %.1f s",
@@ -207,23 +210,34 @@ void Agent::HandleOrder(const fleet::MissionOrder& order, double wall_now_s) {
   state_.detail.clear();
   changed_ = true;
 
-  const Status status = StartTracking(order, 0);
+  const Status status = ValidateOrder(order);
   if (!status.ok()) {
     state_.mode = RobotMode::kAborted;
     state_.detail = "invalid mission: " + status.message();
     Log("rejected", "mission " + std::to_string(order.mission_id) + ": " + state_.detail);
   } else {
     state_.mode = RobotMode::kAccepted;
+    accepted_order_ = order;
+    double length_m = 0;
+    for (const Segment& segment : order.segments) length_m += segment.length_m;
     char what[160];
     std::snprintf(what, sizeof what, "mission %lld (dispatch %u, %zu segments, %.1f m)",
                   static_cast<long long>(order.mission_id), order.dispatch_id,
-                  order.segments.size(), tracker_->length_m());
+                  order.segments.size(), length_m);
     Log("accepted", what);
   }
   Publish(wall_now_s);
 }
 
-Status Agent::StartTracking(const fleet::MissionOrder& order, double start_s_m) {
+void Agent::BuildAcceptedPath() {
+  const fleet::MissionOrder order = std::move(*accepted_order_);
+  accepted_order_.reset();
+  if (Status s = StartTracking(order, 0); !s.ok()) {
+    Finish(RobotMode::kAborted, "invalid mission: " + s.message());
+  }
+}
+
+Status Agent::ValidateOrder(const fleet::MissionOrder& order) const {
   // Any participant on an unsecured domain may publish an order: check it as furrowd checks a
   // mission document, before its path is built.
   Status status = order.robot.Validate();
@@ -233,7 +247,14 @@ Status Agent::StartTracking(const fleet::MissionOrder& order, double start_s_m) 
   if (status.ok()) {
     status = ValidateSegments(order.segments, order.sample_step_m, PlanLimits().max_path_samples);
   }
-  if (!status.ok()) return status;
+  // A tracker needs two samples: a path of segments without length has one.
+  if (status.ok() && PathSampleCount(order.segments, order.sample_step_m) < 2) {
+    status = Status::InvalidArgument("the path has no length");
+  }
+  return status;
+}
+
+Status Agent::StartTracking(const fleet::MissionOrder& order, double start_s_m) {
   PlanParams params;
   params.robot = order.robot;
   params.sample_step_m = order.sample_step_m;
@@ -267,8 +288,10 @@ bool Agent::ResumeFrom(const fleet::MissionOrder& order) {
     DropProgress("the order of mission " + std::to_string(order.mission_id) + " has another path");
     return false;
   }
-  if (Status s = StartTracking(order, saved.path_s_m); !s.ok()) {
-    DropProgress(s.message());
+  Status status = ValidateOrder(order);
+  if (status.ok()) status = StartTracking(order, saved.path_s_m);
+  if (!status.ok()) {
+    DropProgress(status.message());
     return false;
   }
   saved_.reset();
@@ -380,6 +403,7 @@ void Agent::Finish(RobotMode mode, std::string detail) {
   state_.mode = mode;
   state_.detail = std::move(detail);
   tracker_.reset();
+  accepted_order_.reset();
   paused_ = false;
   changed_ = true;
   if (!config_.progress_path.empty()) {

@@ -9,10 +9,13 @@
 //  - Orders: a repeated dispatch_id is ignored; an order for another mission while one is
 //    accepted, running or paused is rejected by staying on the current mission (the state keeps
 //    showing its mission and dispatch ids); a new dispatch of the current mission only updates
-//    the echoed dispatch_id. Otherwise the path is rebuilt with SamplePath(order.segments,
-//    order.robot, order.sample_step_m), the state goes accepted (echoing dispatch_id), then
-//    running on the next Tick(). An order that does not sample into a path is acknowledged with
-//    mode aborted and the reason in `detail`.
+//    the echoed dispatch_id. Otherwise the order is checked as furrowd checks a mission
+//    document (robot, step, segments, a path with length); one that fails is acknowledged
+//    with mode aborted and the reason in `detail`. A sound one is acknowledged accepted
+//    (echoing dispatch_id) at once; the same Tick() then rebuilds the path with
+//    SamplePath(order.segments, order.robot, order.sample_step_m), which takes about a second
+//    for a whole farm, and goes running (or aborted, with the reason, should the backend
+//    refuse the mission).
 //  - Tracking: MissionTracker::Update() every period of mission time; mission time stops while
 //    paused or held. Telemetry samples (seq from 0 per mission, no gaps) are taken at
 //    telemetry_hz of mission time and at the mission's last period, and sent in batches every
@@ -98,6 +101,8 @@ class Agent {
  private:
   void DrainInbox(double wall_now_s);
   void HandleOrder(const fleet::MissionOrder& order, double wall_now_s);
+  Status ValidateOrder(const fleet::MissionOrder& order) const;
+  void BuildAcceptedPath();
   Status StartTracking(const fleet::MissionOrder& order, double start_s_m);
   void LoadProgress();
   bool ResumeFrom(const fleet::MissionOrder& order);
@@ -122,8 +127,9 @@ class Agent {
 
   fleet::RobotState state_;
   std::unique_ptr<MissionTracker> tracker_;
-  bool paused_ = false;  // by command
-  int64_t steps_ = 0;    // control periods of mission time
+  std::optional<fleet::MissionOrder> accepted_order_;  // accepted, its path not built yet
+  bool paused_ = false;                                // by command
+  int64_t steps_ = 0;                                  // control periods of mission time
   std::vector<fleet::TelemetrySample> pending_;
   double last_flush_wall_s_ = 0;
   double last_publish_wall_s_ = -1e9;

@@ -3,6 +3,7 @@
 // and a harness that ticks an agent with a wall clock of one control period per tick.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -45,11 +46,15 @@ class RecordingLink : public fleet::RobotLink {
   double lost_s = 0;
 };
 
-// A real sim backend whose pose can be frozen, as a base whose odometry stops.
+// A real sim backend whose pose can be frozen, as a base whose odometry stops, and which shows
+// the test each mission it begins (a refusal from on_begin_mission is the backend's).
 class FreezableBackend : public RobotBackend {
  public:
   explicit FreezableBackend(std::unique_ptr<SimBackend> sim) : sim_(std::move(sim)) {}
   Status BeginMission(const Mission& m, double start_s_m) override {
+    if (on_begin_mission) {
+      if (Status s = on_begin_mission(m); !s.ok()) return s;
+    }
     return sim_->BeginMission(m, start_s_m);
   }
   void SendVelocity(const VelocityCommand& c) override { sim_->SendVelocity(c); }
@@ -66,6 +71,7 @@ class FreezableBackend : public RobotBackend {
   SimBackend& sim() { return *sim_; }
 
   bool frozen = false;
+  std::function<Status(const Mission&)> on_begin_mission;
 
  private:
   std::unique_ptr<SimBackend> sim_;

@@ -284,6 +284,9 @@ TEST(AgentLoopTest, AnOrderWhosePathCannotBeBuiltIsAbortedAndTheAgentRunsOn) {
   gap.segments.back().end += Vec2(5, 0);
   gap.segments.back().center += Vec2(5, 0);
   orders.emplace_back("start does not join the previous segment's end", gap);
+  fleet::MissionOrder no_length = OrderFor(small, 13, 5);
+  no_length.segments = {Segment::Line(SegmentType::kSwath, 1, Vec2(1, 1), Vec2(1, 1))};
+  orders.emplace_back("the path has no length", no_length);
   Harness h;
   for (const auto& [what, order] : orders) {
     SCOPED_TRACE(what);
@@ -299,6 +302,50 @@ TEST(AgentLoopTest, AnOrderWhosePathCannotBeBuiltIsAbortedAndTheAgentRunsOn) {
   h.Tick();
   EXPECT_EQ(h.agent.state().mission_id, 12);
   EXPECT_TRUE(h.agent.active());
+}
+
+// Sampling a whole farm's path takes about a second: the acceptance goes out before.
+TEST(AgentLoopTest, AnOrderIsAcknowledgedAcceptedBeforeItsPathIsBuilt) {
+  const Mission mission = SmallMission();
+  Harness h;
+  std::optional<RobotMode> published_when_path_built;
+  std::size_t path_samples = 0;
+  h.backend->on_begin_mission = [&](const Mission& begun) {
+    path_samples = begun.path.size();
+    if (!h.link.states.empty()) published_when_path_built = h.link.states.back().mode;
+    return Status::Ok();
+  };
+  h.agent.OnMission(OrderFor(mission, 7, 1));
+  h.Tick();
+  EXPECT_EQ(path_samples, mission.path.size());
+  ASSERT_TRUE(published_when_path_built.has_value());
+  EXPECT_EQ(*published_when_path_built, RobotMode::kAccepted);
+  EXPECT_EQ(h.link.states.back().dispatch_id, 1u);
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kRunning);
+  ASSERT_TRUE(h.RunToEnd());
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kCompleted);
+}
+
+// Accepted, then refused by the robot's base: the run ends aborted with the reason, and the next
+// order runs.
+TEST(AgentLoopTest, AMissionTheBackendRefusesAfterAcceptanceEndsAborted) {
+  const Mission mission = SmallMission();
+  Harness h;
+  h.backend->on_begin_mission = [](const Mission&) {
+    return Status::Unavailable("the base is not ready");
+  };
+  h.agent.OnMission(OrderFor(mission, 7, 1));
+  h.Tick();
+  ASSERT_GE(h.link.states.size(), 2u);
+  EXPECT_EQ(h.link.states[h.link.states.size() - 2].mode, RobotMode::kAccepted);
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kAborted);
+  EXPECT_EQ(h.agent.state().detail, "invalid mission: the base is not ready");
+  EXPECT_EQ(h.agent.last_command().speed_mps, 0);
+  h.backend->on_begin_mission = nullptr;
+  h.agent.OnMission(OrderFor(mission, 8, 2));
+  h.Tick();
+  EXPECT_EQ(h.agent.state().mission_id, 8);
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kRunning);
 }
 
 TEST(AgentLoopTest, ShutdownStopsAndReportsAnActiveMissionAborted) {
