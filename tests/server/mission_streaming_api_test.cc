@@ -4,11 +4,14 @@
 // written chunked as they are produced, equal to the whole render, and bounded by the write
 // deadline for a client that stops reading.
 #include <chrono>
+#include <fstream>
+#include <string>
 #include <thread>
 
 #include "api/codec.h"
 #include "api/geojson.h"
 #include "api/plan_params.h"
+#include "engine/path.h"
 #include "engine/planner.h"
 #include "server/api_fixture.h"
 #include "server/run_support.h"
@@ -215,6 +218,58 @@ TEST_F(MissionStreamingApiTest, TelemetryCsvIsChunked) {
   EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'), 5001);
   EXPECT_EQ(csv.body.substr(csv.body.rfind('\n', csv.body.size() - 2) + 1),
             "4999,499.9,49.99,1,0,0.5,0.001,0,0,249.95\n");
+}
+
+// furrowd's peak resident memory (VmHWM) over a read from a freshly reset peak: writing 5 to
+// /proc/PID/clear_refs sets the peak to the current RSS.
+class ReadPeakKiB {
+ public:
+  explicit ReadPeakKiB(pid_t pid) : pid_(pid) {
+    std::ofstream(Proc("clear_refs")) << "5";
+    before_kib_ = Field("VmRSS:");
+  }
+  // How far the peak rose above the RSS at construction.
+  long RiseKiB() const { return Field("VmHWM:") - before_kib_; }
+  long before_kib() const { return before_kib_; }
+
+ private:
+  std::string Proc(const char* name) const { return "/proc/" + std::to_string(pid_) + "/" + name; }
+  long Field(const std::string& name) const {
+    std::ifstream status(Proc("status"));
+    std::string line;
+    while (std::getline(status, line)) {
+      if (line.rfind(name, 0) == 0) return std::stol(line.substr(name.size()));
+    }
+    ADD_FAILURE() << name << " not in " << Proc("status");
+    return 0;
+  }
+
+  const pid_t pid_;
+  long before_kib_ = 0;
+};
+
+// Over a million path samples are more than 56 MB in memory: furrowd serves them a window at a
+// time, so its peak while serving the JSON with samples or the CSV rises by a few megabytes (a
+// quarter of the path at most here).
+TEST_F(MissionStreamingApiTest, ServingAMillionSamplesKeepsFurrowdsPeakFarBelowThePath) {
+  const int64_t mission = CreateMission(CreateField(PaperFieldJson()), {{"sample_step_m", 0.001}});
+  const json document = json::parse(StoredMission(mission).document);
+  api::MissionDecodeOptions segments_only;
+  segments_only.sample_path = false;
+  const api::ApiResult<Mission> decoded = api::MissionFromJson(document, segments_only);
+  ASSERT_TRUE(decoded.ok());
+  const double samples = PathSampleCount(decoded->segments, decoded->params.sample_step_m);
+  ASSERT_GT(samples, 1e6);
+  const long path_kib = static_cast<long>(samples * sizeof(PathSample) / 1024);
+  for (const char* accept : {"application/json", "text/csv"}) {
+    SCOPED_TRACE(accept);
+    const ReadPeakKiB peak(daemon_->pid());
+    ASSERT_GT(peak.before_kib(), 0);
+    ClientResponse read = Call("GET", Target(mission), viewer_, "", {{"Accept", accept}});
+    ASSERT_EQ(read.status, 200);
+    EXPECT_GT(read.body.size(), 20u * 1000 * 1000);
+    EXPECT_LT(peak.RiseKiB(), path_kib / 4) << "the path is " << path_kib << " KiB";
+  }
 }
 
 // furrowd with a short write deadline and one worker: a client that asks for a render larger

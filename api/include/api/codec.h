@@ -146,9 +146,9 @@ nlohmann::json RunMetricsToJson(const RunMetrics& metrics);
 // `speeds_mps` are ignored and rebuilt; segments whose path would have more samples than a plan
 // may make (PlanLimits::max_path_samples, engine/planner.h) are kOutOfRange at /segments.
 // With sample_path false the path is left empty (its size is still checked): for readers that
-// need the segments alone (a dispatch, a GeoJSON render), sampling a whole-field path is most
-// of the cost. Stats missing from the document are then computed from a sampled path all the
-// same.
+// need the segments alone (a dispatch, a GeoJSON render) or sample them a window at a time (a
+// JSON or CSV read, furrow::PathWindowSampler), sampling a whole-field path is most of the
+// cost. Stats missing from the document are then computed a window at a time, to the same bits.
 struct MissionDecodeOptions {
   bool sample_path = true;
 };
