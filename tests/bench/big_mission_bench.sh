@@ -13,7 +13,7 @@
 #  - GET /v1/missions/{id} as JSON (every path sample), as JSON with ?path=none (when furrowd
 #    has it), as GeoJSON and as CSV: time to first byte, total time, bytes;
 #  - POST /v1/missions/{id}/dispatch until GET /v1/missions?field_id= lists it as accepted
-#    (polled every 10 ms): dispatch-to-accepted.
+#    (polled every 10 ms): dispatch-to-accepted, with the agent's CPU time until then.
 # Prints the planned length, then one line per figure. Everything stops by itself; nothing
 # leaves 127.0.0.1.
 set -euo pipefail
@@ -37,7 +37,8 @@ done
 bench_start_furrowd "$furrowd" "$work/data" "$work/furrowd.log" --domain "$domain" \
   --log-level "${FURROW_BENCH_LOG_LEVEL:-warn}"
 "$agent" --robot-id big-1 --backend sim --domain "$domain" 2>"$work/agent.log" &
-bench_pids+=("$!")
+agent_pid="$!"
+bench_pids+=("$agent_pid")
 
 field_id="$(curl -fsS "${auth[@]}" -H 'Content-Type: application/geo+json' \
   --data-binary @"$field_file" "$api/v1/fields" | bench_json id)"
@@ -94,9 +95,14 @@ done
 [ "$online" = True ] || { echo "$bench_name: the agent did not come online" >&2; exit 1; }
 reset_peak
 cpu_before="$(cpu_ticks)"
-python3 - "$api" "$token" "$mission_id" "$field_id" <<'PY'
-import json, sys, time, urllib.request
+python3 - "$api" "$token" "$mission_id" "$field_id" "$agent_pid" <<'PY'
+import json, os, sys, time, urllib.request
 api, token, mission_id, field_id = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+def agent_cpu_s():  # the agent's user + system time: what it spent before answering
+    with open("/proc/%s/stat" % sys.argv[5]) as stat:
+        fields = stat.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+agent_before_s = agent_cpu_s()
 def call(method, target, body=None):
     request = urllib.request.Request(api + target, method=method,
                                      data=None if body is None else json.dumps(body).encode(),
@@ -114,7 +120,8 @@ while time.monotonic() - start < 120:
     if state not in ("planned", "dispatched"):
         break
     time.sleep(0.01)
-print("%-24s %d  answered %6.2f s  %s after %6.2f s" % ("POST dispatch", status, answered, state,
-                                                        time.monotonic() - start), end="")
+print("%-24s %d  answered %6.2f s  %s after %6.2f s  agent CPU by then %5.2f s" % (
+    "POST dispatch", status, answered, state, time.monotonic() - start,
+    agent_cpu_s() - agent_before_s), end="")
 PY
 printf '  furrowd CPU %6s s  peak RSS %5d MiB\n' "$(cpu_s_since "$cpu_before")" "$(peak_mib)"
