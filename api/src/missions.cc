@@ -125,9 +125,9 @@ bool MayHoldPath(const std::string& document) {
 
 // The mission JSON with every path sample, from a document stored without them: the envelope's
 // and the document's members in json::dump's (sorted) order, `path` and `speeds_mps` rebuilt
-// from the segments and written a few thousand samples a piece, so that the text (tens of
-// megabytes for a whole field) is never whole in memory. Byte for byte what MissionBody() gives
-// for the document with its samples.
+// from the segments and written a window of a few thousand samples a piece, so that neither
+// the text (tens of megabytes for a whole field) nor the samples (a hundred) are ever whole in
+// memory. Byte for byte what MissionBody() gives for the document with its samples.
 class MissionJsonWriter : public MissionTextWriter {
  public:
   MissionJsonWriter(std::string envelope, json document, Mission mission)
