@@ -126,7 +126,7 @@ void Agent::Tick(double wall_now_s) {
   }
   DrainInbox(wall_now_s);
   // The path of an order is built after its acceptance went out: sampling a whole farm takes
-  // about a second, which furrowd (and whoever dispatched) need not wait for.
+  // up to seconds on a loaded machine, which furrowd (and whoever dispatched) need not wait for.
   if (accepted_order_) BuildAcceptedPath();
   if (saved_ && wall_now_s >= resume_deadline_wall_s_) {
     char why[120];

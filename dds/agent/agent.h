@@ -13,9 +13,9 @@
 //    document (robot, step, segments, a path with length); one that fails is acknowledged
 //    with mode aborted and the reason in `detail`. A sound one is acknowledged accepted
 //    (echoing dispatch_id) at once; the same Tick() then rebuilds the path with
-//    SamplePath(order.segments, order.robot, order.sample_step_m), which takes about a second
-//    for a whole farm, and goes running (or aborted, with the reason, should the backend
-//    refuse the mission).
+//    SamplePath(order.segments, order.robot, order.sample_step_m), which takes up to seconds
+//    for a whole farm on a loaded machine, and goes running (or aborted, with the reason, should
+//    the backend refuse the mission).
 //  - Tracking: MissionTracker::Update() every period of mission time; mission time stops while
 //    paused or held. Telemetry samples (seq from 0 per mission, no gaps) are taken at
 //    telemetry_hz of mission time and at the mission's last period, and sent in batches every
