@@ -461,6 +461,7 @@ class Manager : public FleetManager {
                record.ok()) {
       current.status = record->status;
       current.robot_id = record->robot_id;
+      current.run_id = record->current_run_id;
       if (IsTerminal(record->status)) {
         auto robot = robots_.find(record->robot_id);
         if (robot != robots_.end() && robot->second.state.mission_id == mission_id) {

@@ -432,6 +432,8 @@ TEST_F(FleetManagerTest, SubscriptionSeesEveryStatusAndDownsampledTelemetry) {
   auto again = manager_->Subscribe(mission, 5, late.Sink());
   ASSERT_EQ(late.Copy().size(), 1u);
   EXPECT_TRUE(late.Copy()[0].last);
+  // It names the run that ended, as the live events did.
+  EXPECT_EQ(nlohmann::json::parse(late.Copy()[0].data_json)["run_id"], order.run_id);
 }
 
 }  // namespace
