@@ -165,6 +165,13 @@ CREATE TABLE mission_events (
 );
 CREATE INDEX mission_events_by_mission ON mission_events(mission_id, id);
 )sql",
+    // 8: each run's last confirmed path position: the largest path_s_m of its stored samples,
+    // kept by the telemetry writer (as sample_count), so that resuming a run from where it
+    // stopped reads no samples. NULL while none of its samples carries a path position.
+    R"sql(
+ALTER TABLE runs ADD COLUMN confirmed_s_m REAL;
+UPDATE runs SET confirmed_s_m = (SELECT max(t.path_s_m) FROM telemetry t WHERE t.run_id = runs.id);
+)sql",
 };
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion);
 

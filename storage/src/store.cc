@@ -103,7 +103,7 @@ StatusOr<MissionRecord> MissionFromRow(const Statement& row) {
 const char kRunColumns[] =
     "id, mission_id, robot_id, status, created_unix_ms, coalesce(started_unix_ms, 0), "
     "coalesce(ended_unix_ms, 0), start_s_m, coalesce(resumed_from_run_id, 0), sample_count, "
-    "coalesce(report_json, '')";
+    "coalesce(report_json, ''), confirmed_s_m";
 StatusOr<RunRecord> RunFromRow(const Statement& row) {
   RunRecord r;
   r.id = row.Int(0);
@@ -119,6 +119,7 @@ StatusOr<RunRecord> RunFromRow(const Statement& row) {
   r.resumed_from_run_id = row.Int(8);
   r.sample_count = row.Int(9);
   r.report_json = row.Text(10);
+  if (!row.IsNull(11)) r.confirmed_s_m = row.Double(11);
   if (!r.report_json.empty()) r.report_etag = Etag({r.report_json});
   return r;
 }

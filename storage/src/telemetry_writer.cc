@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <unordered_map>
 #include <utility>
 
@@ -166,9 +167,12 @@ Status SqliteTelemetryWriter::WriteBatch(const std::vector<const TelemetryRow*>&
       "lateral_error_m, heading_error_rad, segment, path_s_m) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, "
       "?8, ?9, ?10, ?11)");
   if (!insert.ok()) return insert.status();
-  // A kept report covers the samples it was computed from: new ones clear it.
+  // A kept report covers the samples it was computed from: new ones clear it. The confirmed
+  // position only grows (SQLite's two-argument max() is NULL when either is).
   StatusOr<Statement> count = connection_->Prepare(
-      "UPDATE runs SET sample_count = sample_count + ?2, report_json = NULL WHERE id = ?1");
+      "UPDATE runs SET sample_count = sample_count + ?2, report_json = NULL, "
+      "confirmed_s_m = max(coalesce(confirmed_s_m, ?3), coalesce(?3, confirmed_s_m)) "
+      "WHERE id = ?1");
   if (!count.ok()) return count.status();
 
   // Runs cannot vanish during the batch: we hold the write lock. Looking each run up once
@@ -176,6 +180,7 @@ Status SqliteTelemetryWriter::WriteBatch(const std::vector<const TelemetryRow*>&
   struct Run {
     int64_t mission_id = 0;  // 0: unknown run
     int64_t written = 0;
+    std::optional<double> max_path_s_m;  // of the rows inserted
   };
   std::unordered_map<int64_t, Run> runs;
   std::vector<int64_t> run_order;
@@ -208,7 +213,8 @@ Status SqliteTelemetryWriter::WriteBatch(const std::vector<const TelemetryRow*>&
         .Bind(10, row->segment);
     // NULL also for a non-finite value, which SQLite would store as NULL (NaN) or as a number no
     // path has (infinity).
-    if (row->path_s_m && std::isfinite(*row->path_s_m)) {
+    const bool positioned = row->path_s_m && std::isfinite(*row->path_s_m);
+    if (positioned) {
       insert->Bind(11, *row->path_s_m);
     } else {
       insert->BindNull(11);
@@ -219,11 +225,20 @@ Status SqliteTelemetryWriter::WriteBatch(const std::vector<const TelemetryRow*>&
     const int64_t changes = sqlite3_changes(connection_->db());
     it->second.written += changes;
     written += changes;
+    if (changes > 0 && positioned) {
+      it->second.max_path_s_m =
+          std::max(it->second.max_path_s_m.value_or(*row->path_s_m), *row->path_s_m);
+    }
   }
   for (int64_t run_id : run_order) {
-    const int64_t run_written = runs[run_id].written;
-    if (run_written == 0) continue;
-    count->Bind(1, run_id).Bind(2, run_written);
+    const Run& run = runs[run_id];
+    if (run.written == 0) continue;
+    count->Bind(1, run_id).Bind(2, run.written);
+    if (run.max_path_s_m) {
+      count->Bind(3, *run.max_path_s_m);
+    } else {
+      count->BindNull(3);
+    }
     Status s = count->Run();
     count->Reset();
     if (!s.ok()) return s;

@@ -174,6 +174,71 @@ TEST_F(RunsTest, AKeptReportIsClearedByALateSampleAndAStaleOneIsRefused) {
   EXPECT_EQ(store_->SetRunReport(999, "{}", 0).code(), StatusCode::kNotFound);
 }
 
+TEST_F(RunsTest, TheConfirmedPositionIsTheLargestStoredPathPosition) {
+  const int64_t run = AddRun(AddMission(AddField()));
+  EXPECT_EQ(store_->GetRun(run)->confirmed_s_m, std::nullopt);
+  TelemetryRow unpositioned = Row(run, 0);
+  unpositioned.path_s_m = std::nullopt;
+  StoreRows({unpositioned});
+  EXPECT_EQ(store_->GetRun(run)->confirmed_s_m, std::nullopt);
+  TelemetryRow far = Row(run, 2);
+  far.path_s_m = 31.5;
+  TelemetryRow near = Row(run, 1);
+  near.path_s_m = 30.25;
+  StoreRows({far, near});  // out of order: the largest counts, not the last
+  EXPECT_EQ(store_->GetRun(run)->confirmed_s_m, std::optional<double>(31.5));
+  TelemetryRow redelivered = far;
+  redelivered.path_s_m = 99;  // a duplicate key is not stored, so it confirms nothing
+  TelemetryRow later = Row(run, 3);
+  later.path_s_m = std::nullopt;
+  StoreRows({redelivered, later});
+  EXPECT_EQ(store_->GetRun(run)->confirmed_s_m, std::optional<double>(31.5));
+  TelemetryRow back = Row(run, 4);
+  back.path_s_m = 2;  // a position behind the confirmed one never lowers it
+  StoreRows({back});
+  EXPECT_EQ(store_->GetRun(run)->confirmed_s_m, std::optional<double>(31.5));
+}
+
+// A file of schema 7: each run's confirmed position is its stored samples' largest path
+// position; a run without positioned samples has none.
+TEST(RunsMigration, VersionSevenRunsGainTheirConfirmedPosition) {
+  TempDir dir;
+  const std::string path = dir.File("v7.db");
+  {
+    StatusOr<std::unique_ptr<Connection>> connection =
+        Connection::Open({path, true, false, false, 1000});
+    ASSERT_TRUE(connection.ok());
+    ASSERT_EQ(*Migrate(**connection, 7), 7);
+  }
+  {
+    RawDb raw(path);
+    raw.Exec(
+        "INSERT INTO fields (name, field_json, etag, created_unix_ms) VALUES ('f', '{}', 'e', 1)");
+    raw.Exec(
+        "INSERT INTO missions (field_id, status, robot_id, request_json, document, etag, "
+        "created_unix_ms, updated_unix_ms) VALUES (1, 'aborted', 'r1', '{}', '{}', 'e1', 10, 20)");
+    raw.Exec(
+        "INSERT INTO runs (mission_id, robot_id, status, created_unix_ms, sample_count) VALUES "
+        "(1, 'r1', 'aborted', 10, 3), (1, 'r1', 'cancelled', 15, 1), (1, 'r1', 'aborted', 18, 0)");
+    raw.Exec(
+        "INSERT INTO telemetry (run_id, seq, path_s_m, t_s, x_m, y_m, heading_rad, speed_mps, "
+        "lateral_error_m, heading_error_rad, segment) VALUES "
+        "(1, 0, 4.5, 0, 0, 0, 0, 0, 0, 0, 0), (1, 1, 7.25, 0, 0, 0, 0, 0, 0, 0, 0), "
+        "(1, 2, 6.0, 0, 0, 0, 0, 0, 0, 0, 0), (2, 0, NULL, 0, 0, 0, 0, 0, 0, 0, 0)");
+  }
+  StoreOptions options;
+  options.path = path;
+  StatusOr<std::unique_ptr<Store>> opened = Store::Open(options);
+  ASSERT_TRUE(opened.ok()) << opened.status().ToString();
+  Store& store = **opened;
+  EXPECT_EQ(store.SchemaVersion(), kSchemaVersion);
+  EXPECT_EQ(store.GetRun(1)->confirmed_s_m, std::optional<double>(7.25));
+  EXPECT_EQ(store.GetRun(2)->confirmed_s_m, std::nullopt);
+  EXPECT_EQ(store.GetRun(3)->confirmed_s_m, std::nullopt);
+  EXPECT_EQ(store.GetRun(1)->sample_count, 3);  // the rest of the run is untouched
+  EXPECT_EQ(store.GetRun(2)->status, MissionStatus::kCancelled);
+}
+
 // A file of schema 5 (one telemetry stream per mission): each mission that was dispatched or
 // has telemetry gets one run holding that telemetry; the others get none.
 TEST(RunsMigration, VersionFiveMissionsGetOneRunHoldingTheirTelemetry) {

@@ -106,8 +106,11 @@ struct RunRecord {
   double start_s_m = 0;             // arc length along the mission path the run starts at
   int64_t resumed_from_run_id = 0;  // 0 when the run starts afresh
   int64_t sample_count = 0;         // telemetry rows stored (read, not written)
-  std::string report_json;          // the report kept once the run has ended; "" when there is none
-  std::string report_etag;          // of report_json (read, not written); "" when there is none
+  // The last confirmed path position: the largest path_s_m of the stored samples (read, not
+  // written); none while no stored sample carries one.
+  std::optional<double> confirmed_s_m;
+  std::string report_json;  // the report kept once the run has ended; "" when there is none
+  std::string report_etag;  // of report_json (read, not written); "" when there is none
 };
 
 // What a new run starts from (CreateRun).
