@@ -207,7 +207,7 @@ void Agent::HandleOrder(const fleet::MissionOrder& order, double wall_now_s) {
   state_.detail.clear();
   changed_ = true;
 
-  const Status status = StartTracking(order, 0);
+  const Status status = StartTracking(order, order.start_s_m);
   if (!status.ok()) {
     state_.mode = RobotMode::kAborted;
     state_.detail = "invalid mission: " + status.message();

@@ -64,6 +64,7 @@ msg::MissionOrder ToMsg(const MissionOrder& order) {
   for (const Vec2& p : order.robot.footprint) r.footprint().push_back(ToPoint(p));
   r.clearance_m(order.robot.clearance_m);
   out.sample_step_m(order.sample_step_m);
+  out.start_s_m(order.start_s_m);
   return out;
 }
 
@@ -109,6 +110,7 @@ Status FromMsg(const msg::MissionOrder& in, MissionOrder* out) {
   for (const msg::Point2& p : r.footprint()) out->robot.footprint.push_back(FromPoint(p));
   out->robot.clearance_m = r.clearance_m();
   out->sample_step_m = in.sample_step_m();
+  out->start_s_m = in.start_s_m();
   return Status::Ok();
 }
 

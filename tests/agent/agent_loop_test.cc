@@ -132,6 +132,39 @@ TEST(AgentLoopTest, DuplicateOrdersAreIgnoredAndABusyRobotStaysOnItsMission) {
   EXPECT_EQ(h.agent.state().last_seq, 0);  // seq starts again per mission
 }
 
+// A resumed run's order starts the robot part-way along the path: the first sample is there,
+// seq numbering starts at 0 for the run, and it goes on to the end. An order starting beyond
+// the path is acknowledged as aborted.
+TEST(AgentLoopTest, AnOrderStartingPartWayTracksFromThereToTheEnd) {
+  const Mission mission = SmallMission();
+  const double length_m = mission.path.back().s_m;
+  const double start_s_m = 0.6 * length_m;
+  Harness h;
+  fleet::MissionOrder order = OrderFor(mission, 7, 1);
+  order.start_s_m = start_s_m;
+  h.agent.OnMission(order);
+  ASSERT_TRUE(h.RunToEnd());
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kCompleted);
+  const std::vector<fleet::TelemetrySample> samples = h.link.AllSamples();
+  ASSERT_FALSE(samples.empty());
+  ExpectContiguous(samples);
+  EXPECT_NEAR(samples.front().path_s_m, start_s_m, 0.05);
+  for (const fleet::TelemetrySample& s : samples) ASSERT_GE(s.path_s_m, start_s_m - 0.05);
+  const PathPoint start = PathCursor(mission.path).At(start_s_m, 0);
+  EXPECT_NEAR(samples.front().x_m, start.position.x(), 0.05);
+  EXPECT_NEAR(samples.front().y_m, start.position.y(), 0.05);
+  EXPECT_NEAR(samples.back().path_s_m, length_m, 0.05);
+
+  order = OrderFor(mission, 8, 2);
+  order.start_s_m = length_m + 1;
+  h.agent.OnMission(order);
+  h.Tick();
+  EXPECT_EQ(h.agent.state().mission_id, 8);
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kAborted);
+  EXPECT_NE(h.agent.state().detail.find("invalid mission"), std::string::npos)
+      << h.agent.state().detail;
+}
+
 TEST(AgentLoopTest, PauseStopsTheRobotAndMissionTimeResumeContinuesToTheEnd) {
   const Mission mission = SmallMission();
   Harness h;

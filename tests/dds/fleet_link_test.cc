@@ -188,6 +188,7 @@ TEST(FleetLink, MissionRoundTripIsExact) {
   order.robot.footprint = {Vec2(-0.1, -0.15), Vec2(0.3, -0.15), Vec2(0.35, 0), Vec2(-0.1, 0.15)};
   order.robot.clearance_m = 0.07;
   order.sample_step_m = 0.07;
+  order.start_s_m = 12.345;
 
   ASSERT_TRUE(SendUntil([&] { return fleet->SendMission(order); },
                         [&] { return robot_rec.MissionCount() > 0; }));
@@ -225,6 +226,7 @@ TEST(FleetLink, MissionRoundTripIsExact) {
   EXPECT_EQ(got.robot.footprint, order.robot.footprint);
   EXPECT_EQ(got.robot.clearance_m, order.robot.clearance_m);
   EXPECT_EQ(got.sample_step_m, order.sample_step_m);
+  EXPECT_EQ(got.start_s_m, order.start_s_m);
 }
 
 TEST(FleetLink, LateJoinerGetsTheLastOrderUnlessItWasRetracted) {

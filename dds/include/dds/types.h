@@ -26,6 +26,8 @@ struct MissionOrder {
   std::vector<Segment> segments;
   RobotParams robot;
   double sample_step_m = 0.1;
+  // Arc length along the path the run starts at: 0, or where a resumed run goes on from.
+  double start_s_m = 0;
 };
 
 enum class CommandKind { kCancel, kPause, kResume };
