@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <cstdlib>
 #include <vector>
 
 #ifndef FURROW_WEB_DIR
@@ -49,6 +51,7 @@ constexpr EnvOption kEnvOptions[] = {
     {"--domain", "FURROW_DOMAIN"},
     {"--robot-lease-s", "FURROW_ROBOT_LEASE_S"},
     {"--dispatch-resend-s", "FURROW_DISPATCH_RESEND_S"},
+    {"--resume-overlap-m", "FURROW_RESUME_OVERLAP_M"},
     {"--web-dir", "FURROW_WEB_DIR"},
     {"--session-lifetime-s", "FURROW_SESSION_LIFETIME_S"},
 };
@@ -285,6 +288,15 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
   AddOption(app, "--dispatch-resend-s", "SECONDS", c.dispatch_resend_s,
             "re-send an unacknowledged mission or command this often")
       ->check(CLI::PositiveNumber);
+  AddOption(app, "--resume-overlap-m", "METRES", c.resume_overlap_m,
+            "POST /v1/missions/{id}/resume of an aborted or cancelled run starts the new run this "
+            "far before the last confirmed position, so that no strip is left unseeded")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->check([](const std::string& value) {
+        // CLI::Range lets NaN through (every comparison with it is false).
+        return std::isfinite(std::strtod(value.c_str(), nullptr)) ? std::string()
+                                                                  : std::string("not finite");
+      });
   AddOption(app, "--web-dir", "DIR", c.web_dir,
             "the dashboard's files (index.html, login.html, assets) served at /")
       ->check([](const std::string& value) {

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdint>
+#include <cstdio>
 #include <deque>
 #include <limits>
 #include <map>
@@ -333,19 +335,10 @@ class Manager : public FleetManager {
     if (!record.ok()) return record.status();
     StatusOr<fleet::MissionOrder> order = BuildOrder(*record);
     if (!order.ok()) return order.status();
-    order->robot_id = robot_id;
 
     std::lock_guard<std::mutex> lock(mu_);
     if (stopped_ || link_ == nullptr) return Status::Internal("the fleet link is not running");
-    auto robot = robots_.find(robot_id);
-    if (robot == robots_.end()) {
-      return Status::NotFound("robot '" + robot_id + "' is not known (furrowd has never seen it)");
-    }
-    const std::string robot_status = StatusOf(robot->second);
-    if (robot_status != "online") {
-      return FailedPrecondition("robot '" + robot_id + "' is " + robot_status +
-                                BusyDetail(robot->second));
-    }
+    if (Status s = RequireOnline(robot_id); !s.ok()) return s;
     // Read again under the lock: a concurrent dispatch or cancel may have changed it.
     record = store_.GetMission(mission_id);
     if (!record.ok()) return record.status();
@@ -356,29 +349,48 @@ class Manager : public FleetManager {
                                 storage::MissionStatusName(status) +
                                 "; only planned, aborted or cancelled missions can be dispatched");
     }
-    StatusOr<storage::RunRecord> run = store_.CreateRun(mission_id, storage::RunStart{robot_id});
-    if (!run.ok()) return run.status();
-    SetOwner(run->id, mission_id, robot_id);
+    return StartRun(std::move(order).value(), storage::RunStart{robot_id}).status();
+  }
 
-    Tracked& tracked = tracked_[mission_id];
-    tracked = Tracked{};
-    tracked.mission_id = mission_id;
-    tracked.run_id = run->id;
-    tracked.robot_id = robot_id;
-    tracked.dispatch_id = NextId();
-    order->dispatch_id = tracked.dispatch_id;
-    order->run_id = run->id;
-    tracked.order = std::move(order).value();
-    SendDue(tracked, SteadyClock::now());
-    EmitStatus(tracked);
-    Record(tracked, storage::MissionEventKind::kDispatched);
-    Log(LogLevel::kInfo, "mission_dispatched",
-        {{"mission_id", mission_id},
-         {"run_id", run->id},
-         {"robot_id", robot_id},
-         {"dispatch_id", tracked.dispatch_id}});
-    Persist(robot->second);
-    return Status::Ok();
+  StatusOr<int64_t> ResumeRun(int64_t mission_id, const api::RunResume& resume) override {
+    StatusOr<storage::MissionRecord> record = store_.GetMission(mission_id);
+    if (!record.ok()) return record.status();
+    StatusOr<fleet::MissionOrder> order = BuildOrder(*record);
+    if (!order.ok()) return order.status();
+    const double length_m = PathLength(order->segments);
+    if (resume.from_s_m && *resume.from_s_m > length_m) {
+      const std::string detail = "must be at most the path's length, " + Metres(length_m) +
+                                 " (it is " + Metres(*resume.from_s_m) + ")";
+      ErrorLocation where;
+      where.name = "from_s_m";
+      where.detail = detail;
+      return Status::InvalidArgument("from_s_m " + detail).WithLocation(where);
+    }
+
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopped_ || link_ == nullptr) return Status::Internal("the fleet link is not running");
+    // Read under the lock: a concurrent dispatch or resume may have made another run since.
+    record = store_.GetMission(mission_id);
+    if (!record.ok()) return record.status();
+    StatusOr<storage::RunRecord> from = ResumableRun(*record);
+    if (!from.ok()) return from.status();
+    if (!resume.robot_id.empty() && resume.robot_id != from->robot_id) {
+      return FailedPrecondition("run " + std::to_string(from->id) + " of mission " +
+                                std::to_string(mission_id) + " was dispatched to robot '" +
+                                from->robot_id + "', not to robot '" + resume.robot_id +
+                                "': a run is resumed by the robot that drove it");
+    }
+    if (Status s = RequireOnline(from->robot_id); !s.ok()) return s;
+    // Where the run stopped, as far as its stored samples confirm it, less the overlap; at its
+    // own start when it confirmed nothing.
+    const double start_s_m =
+        resume.from_s_m
+            ? *resume.from_s_m
+            : std::clamp(from->confirmed_s_m ? *from->confirmed_s_m - options_.resume_overlap_m
+                                             : from->start_s_m,
+                         0.0, length_m);
+    return StartRun(std::move(order).value(),
+                    storage::RunStart{from->robot_id, start_s_m, from->id});
   }
 
   Status Cancel(int64_t mission_id) override {
@@ -486,6 +498,96 @@ class Manager : public FleetManager {
   }
 
  private:
+  // A robot that may take an order now (under mu_).
+  Status RequireOnline(const std::string& robot_id) {
+    auto robot = robots_.find(robot_id);
+    if (robot == robots_.end()) {
+      return Status::NotFound("robot '" + robot_id + "' is not known (furrowd has never seen it)");
+    }
+    const std::string robot_status = StatusOf(robot->second);
+    if (robot_status != "online") {
+      return FailedPrecondition("robot '" + robot_id + "' is " + robot_status +
+                                BusyDetail(robot->second));
+    }
+    return Status::Ok();
+  }
+
+  // Creates the mission's new run and sends its order (under mu_, the robot online): what a
+  // dispatch and the resume of a run share. Returns the run's id.
+  StatusOr<int64_t> StartRun(fleet::MissionOrder order, const storage::RunStart& start) {
+    const int64_t mission_id = order.mission_id;
+    StatusOr<storage::RunRecord> run = store_.CreateRun(mission_id, start);
+    if (!run.ok()) return run.status();
+    SetOwner(run->id, mission_id, start.robot_id);
+
+    Tracked& tracked = tracked_[mission_id];
+    tracked = Tracked{};
+    tracked.mission_id = mission_id;
+    tracked.run_id = run->id;
+    tracked.robot_id = start.robot_id;
+    tracked.progress = ProgressAt(order.segments, start.start_s_m);
+    tracked.dispatch_id = NextId();
+    order.robot_id = start.robot_id;
+    order.dispatch_id = tracked.dispatch_id;
+    order.run_id = run->id;
+    order.start_s_m = start.start_s_m;
+    tracked.order = std::move(order);
+    SendDue(tracked, SteadyClock::now());
+    EmitStatus(tracked);
+    Record(tracked, storage::MissionEventKind::kDispatched);
+    json fields = {{"mission_id", mission_id},
+                   {"run_id", run->id},
+                   {"robot_id", start.robot_id},
+                   {"dispatch_id", tracked.dispatch_id}};
+    if (start.resumed_from_run_id != 0) {
+      fields["resumed_from_run_id"] = start.resumed_from_run_id;
+      fields["start_s_m"] = start.start_s_m;
+    }
+    Log(LogLevel::kInfo, "mission_dispatched", fields);
+    Persist(robots_.at(start.robot_id));
+    return run->id;
+  }
+
+  // The latest run of the mission when it can be resumed: aborted or cancelled.
+  StatusOr<storage::RunRecord> ResumableRun(const storage::MissionRecord& record) {
+    const std::string mission = "mission " + std::to_string(record.id);
+    if (record.current_run_id == 0) {
+      return FailedPrecondition(mission + " has no run to resume: it was never dispatched");
+    }
+    StatusOr<storage::RunRecord> run = store_.GetRun(record.current_run_id);
+    if (!run.ok()) return run.status();
+    const std::string latest = mission + "'s latest run " + std::to_string(run->id) + " is " +
+                               storage::MissionStatusName(run->status);
+    if (run->status == MissionStatus::kCompleted) {
+      return FailedPrecondition(latest + ": it reached the end, there is nothing to resume");
+    }
+    if (storage::IsActive(run->status)) {
+      return FailedPrecondition(latest +
+                                ": a run still active is paused and resumed by POST "
+                                "/v1/missions/" +
+                                std::to_string(record.id) + "/pause and /resume without a body");
+    }
+    return run;
+  }
+
+  static double PathLength(const std::vector<Segment>& segments) {
+    double length_m = 0;
+    for (const Segment& s : segments) length_m += s.length_m;
+    return length_m;
+  }
+
+  // The share of the path before `s_m`: a resumed run's progress before it moves.
+  static double ProgressAt(const std::vector<Segment>& segments, double s_m) {
+    const double length_m = PathLength(segments);
+    return length_m > 0 ? std::clamp(s_m / length_m, 0.0, 1.0) : 0.0;
+  }
+
+  static std::string Metres(double value_m) {
+    char text[48];
+    std::snprintf(text, sizeof text, "%.2f m", value_m);
+    return text;
+  }
+
   // Pause and resume (under mu_ from AskPause on).
   Status AskPause(int64_t mission_id, bool pause) {
     std::lock_guard<std::mutex> lock(mu_);
@@ -632,6 +734,11 @@ class Manager : public FleetManager {
     order.segments = std::move(mission->segments);
     order.robot = mission->params.robot;
     order.sample_step_m = mission->params.sample_step_m;
+    if (record.current_run_id > 0) {
+      StatusOr<storage::RunRecord> run = store_.GetRun(record.current_run_id);
+      if (!run.ok()) return run.status();
+      order.start_s_m = run->start_s_m;
+    }
     return order;
   }
 
@@ -1080,6 +1187,9 @@ StatusOr<std::unique_ptr<FleetManager>> FleetManager::Create(const FleetManagerO
   if (options.store == nullptr) return Status::InvalidArgument("FleetManager needs a store");
   if (!(options.dispatch_resend_s > 0) || !(options.persist_interval_s > 0)) {
     return Status::InvalidArgument("dispatch_resend_s and persist_interval_s must be positive");
+  }
+  if (!(options.resume_overlap_m >= 0) || !std::isfinite(options.resume_overlap_m)) {
+    return Status::InvalidArgument("resume_overlap_m must be a finite number of metres, 0 or more");
   }
   auto manager = std::make_unique<Manager>(options);
   if (Status status = manager->Load(); !status.ok()) return status;

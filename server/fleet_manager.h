@@ -27,6 +27,10 @@
 //    or of a run dispatched to another robot, is dropped (logged once per robot and run).
 //  - Telemetry acks: after the writer commits rows of a run, the worker reads the run's
 //    contiguous seq and sends it to the robot (at most once per ack_interval_s per run).
+//  - ResumeRun() (api/fleet.h) starts a new run of a mission whose latest run was aborted or
+//    cancelled, from that run's last confirmed path position less resume_overlap_m (so the
+//    stretch around the stop is driven twice rather than left unseeded), on the same robot;
+//    the order carries the start (MissionOrder::start_s_m), here and when re-built at restart.
 //  - A run that ends has its report computed and kept (RunReports, report_settle_s after its
 //    end or its last stored sample).
 //  - Stop() ends the worker and makes later link callbacks no-ops; call it before destroying the
@@ -52,6 +56,8 @@ struct FleetManagerOptions {
   double ack_interval_s = 0.2;
   double resume_grace_s = 10;
   double report_settle_s = 1;
+  // How far before a run's last confirmed path position a resumed run starts, metres.
+  double resume_overlap_m = 0.5;
   // The DDS Security folder ("" = off): robot views then carry their certificate's expiry,
   // read from the folder on each request (so enroll and revoke show without a reload).
   std::string dds_security_dir;

@@ -2,8 +2,11 @@
 // "as_seeded" member and GET /v1/missions/{id}/as-seeded, the as-applied export as GeoJSON.
 #include "engine/as_seeded.h"
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
+#include <limits>
+#include <set>
 
 #include "api/codec.h"
 #include "api/geojson.h"
@@ -17,17 +20,64 @@ using nlohmann::json;
 constexpr char kGeoJson[] = "application/geo+json";
 constexpr double kM2PerHa = 1e4;
 
+// The stored telemetry an as-seeded map covers: a run's and that of the runs it resumes,
+// oldest first, one entry per run.
+struct SeededRuns {
+  std::vector<int64_t> run_ids;
+  std::vector<std::vector<storage::TelemetryRow>> rows;  // parallel to run_ids
+
+  bool empty() const {
+    for (const auto& run_rows : rows) {
+      if (!run_rows.empty()) return false;
+    }
+    return true;
+  }
+};
+
+// `run` (whose rows are given) and the runs it resumes: its resumed_from_run_id chain, within
+// its mission (a run that is gone, or seen twice, ends it).
+StatusOr<SeededRuns> ReadSeededRuns(storage::Store& store, const storage::RunRecord* run,
+                                    std::vector<storage::TelemetryRow> rows) {
+  SeededRuns chain;
+  if (run == nullptr) return chain;
+  chain.run_ids.push_back(run->id);
+  chain.rows.push_back(std::move(rows));
+  std::set<int64_t> seen = {run->id};
+  for (int64_t from = run->resumed_from_run_id; from > 0 && seen.insert(from).second;) {
+    StatusOr<storage::RunRecord> earlier = store.GetRun(from);
+    if (!earlier.ok() || earlier->mission_id != run->mission_id) break;
+    storage::TelemetryQuery all;
+    all.limit = INT_MAX;
+    StatusOr<std::vector<storage::TelemetryRow>> read = store.ReadTelemetry(earlier->id, all);
+    if (!read.ok()) return read.status();
+    chain.run_ids.push_back(earlier->id);
+    chain.rows.push_back(std::move(*read));
+    from = earlier->resumed_from_run_id;
+  }
+  std::reverse(chain.run_ids.begin(), chain.run_ids.end());
+  std::reverse(chain.rows.begin(), chain.rows.end());
+  return chain;
+}
+
 // The tool's state at each stored pose: down on the segments the robot was tracking that work
-// the ground (a row naming no segment of the mission has it up).
-std::vector<SeedingPose> TrackedSeedingPoses(const Mission& mission,
-                                             const std::vector<storage::TelemetryRow>& rows) {
+// the ground (a row naming no segment of the mission has it up). A non-finite pose between two
+// runs keeps each run a stretch of its own: the ground a resumed run drives again (the overlap
+// back from where the earlier one stopped) counts as seeded twice, and no piece joins the
+// earlier run's last pose to the later one's first.
+std::vector<SeedingPose> TrackedSeedingPoses(const Mission& mission, const SeededRuns& runs) {
   std::vector<SeedingPose> poses;
-  poses.reserve(rows.size());
+  std::size_t count = runs.rows.size();
+  for (const auto& run_rows : runs.rows) count += run_rows.size();
+  poses.reserve(count);
   const int segments = static_cast<int>(mission.segments.size());
-  for (const storage::TelemetryRow& row : rows) {
-    const bool known = row.segment >= 0 && row.segment < segments;
-    poses.push_back({Pose2D{row.x_m, row.y_m, row.heading_rad},
-                     known && IsToolDown(mission.segments[row.segment].type)});
+  const double gap = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& run_rows : runs.rows) {
+    if (!poses.empty()) poses.push_back({Pose2D{gap, gap, 0}, false});
+    for (const storage::TelemetryRow& row : run_rows) {
+      const bool known = row.segment >= 0 && row.segment < segments;
+      poses.push_back({Pose2D{row.x_m, row.y_m, row.heading_rad},
+                       known && IsToolDown(mission.segments[row.segment].type)});
+    }
   }
   return poses;
 }
@@ -36,13 +86,13 @@ struct MissionMap {
   AsSeededMap map;
   double tool_width_m = 0;
   std::string projection;
+  std::vector<int64_t> run_ids;  // the runs mapped, oldest first
 };
 
 // The map of the rows on the mission's field: the tool is the mission's working width, the
 // grid runs along its swaths, and the intended area is what its path covers.
 StatusOr<MissionMap> BuildMap(storage::Store& store, const storage::MissionRecord& record,
-                              const Mission& mission,
-                              const std::vector<storage::TelemetryRow>& rows) {
+                              const Mission& mission, const SeededRuns& runs) {
   StatusOr<storage::FieldRecord> stored = store.GetField(record.field_id);
   if (!stored.ok()) return stored.status();
   ApiResult<Field> field = FieldFromJson(json::parse(stored->field_json, nullptr, false));
@@ -54,10 +104,10 @@ StatusOr<MissionMap> BuildMap(storage::Store& store, const storage::MissionRecor
   AsSeededParams params;
   params.tool_width_m = mission.params.swath_width_m;
   params.grid_angle_rad = mission.params.sweep_angle_deg.value_or(0) * M_PI / 180;
-  StatusOr<AsSeededMap> map = MapAsSeeded(TrackedSeedingPoses(mission, rows), valid->free_space,
+  StatusOr<AsSeededMap> map = MapAsSeeded(TrackedSeedingPoses(mission, runs), valid->free_space,
                                           params, PlannedSeedingPoses(mission));
   if (!map.ok()) return Status::Internal(map.status().message());
-  return MissionMap{std::move(map).value(), params.tool_width_m, stored->projection};
+  return MissionMap{std::move(map).value(), params.tool_width_m, stored->projection, runs.run_ids};
 }
 
 double Rounded(double value, double scale) {
@@ -93,7 +143,8 @@ json SummaryJson(const MissionMap& m) {
           {"seeded", AreaJson(map.seeded_m2, map.free_area_m2)},
           {"missed", AreaJson(map.missed_m2, map.free_area_m2)},
           {"seeded_twice", AreaJson(map.seeded_twice_m2, map.free_area_m2)},
-          {"largest_skip", SkipJson(map.largest_skip, m.projection)}};
+          {"largest_skip", SkipJson(map.largest_skip, m.projection)},
+          {"runs", m.run_ids}};
 }
 
 HttpResponse GetAsSeeded(const ServiceContext& context, const RoutedRequest& request) {
@@ -121,14 +172,17 @@ HttpResponse GetAsSeeded(const ServiceContext& context, const RoutedRequest& req
     if (!read.ok()) return StoreProblem(read.status(), request);
     rows = std::move(*read);
   }
-  if (rows.empty()) {
+  const storage::RunRecord* run = selected->run ? &*selected->run : nullptr;
+  StatusOr<SeededRuns> runs = ReadSeededRuns(context.store(), run, std::move(rows));
+  if (!runs.ok()) return StoreProblem(runs.status(), request);
+  if (runs->empty()) {
     return ProblemResponse(409,
                            "mission " + std::to_string(record.id) +
                                " has no telemetry: nothing has been seeded to map yet (dispatch "
                                "it to a robot first)",
                            request.http.target);
   }
-  StatusOr<MissionMap> map = BuildMap(context.store(), record, *mission, rows);
+  StatusOr<MissionMap> map = BuildMap(context.store(), record, *mission, *runs);
   if (!map.ok()) return StoreProblem(map.status(), request);
   const json summary = SummaryJson(*map);
   const AsSeededMap& m = map->map;
@@ -152,10 +206,12 @@ HttpResponse GetAsSeeded(const ServiceContext& context, const RoutedRequest& req
 }  // namespace
 
 StatusOr<json> AsSeededSummary(storage::Store& store, const storage::MissionRecord& record,
-                               const Mission& mission,
-                               const std::vector<storage::TelemetryRow>& rows) {
-  if (rows.empty()) return json();
-  StatusOr<MissionMap> map = BuildMap(store, record, mission, rows);
+                               const Mission& mission, const storage::RunRecord* run,
+                               std::vector<storage::TelemetryRow> rows) {
+  StatusOr<SeededRuns> runs = ReadSeededRuns(store, run, std::move(rows));
+  if (!runs.ok()) return runs.status();
+  if (runs->empty()) return json();
+  StatusOr<MissionMap> map = BuildMap(store, record, mission, *runs);
   if (!map.ok()) return map.status();
   return SummaryJson(*map);
 }

@@ -1,5 +1,6 @@
 // The fleet routes: robots, dispatch and cancel of missions, and a mission's live event stream
 // (Server-Sent Events), all over the Fleet interface (api/fleet.h).
+#include <cmath>
 #include <map>
 
 #include "api/fleet.h"
@@ -86,6 +87,74 @@ HttpResponse MissionCommand(const ServiceContext& context, const RoutedRequest& 
   Status status = (context.options.fleet->*command)(*id);
   if (!status.ok()) return StoreProblem(status, request);
   return Accepted(context, *id, request);
+}
+
+// The optional body of POST /resume: {"from_s_m": X, "robot_id": R}, both optional.
+std::optional<RunResume> ReadRunResume(const RoutedRequest& request, HttpResponse* problem) {
+  RunResume resume;
+  if (request.http.body.empty()) return resume;
+  std::optional<json> body = ReadJsonBody(request, {"application/json"}, problem);
+  if (!body) return std::nullopt;
+  auto fail = [&](const std::string& pointer, const std::string& detail) {
+    *problem = InvalidProblem({StatusCode::kInvalidArgument, pointer, detail}, request);
+    return std::nullopt;
+  };
+  if (!body->is_object()) return fail("", "expected a JSON object");
+  for (const auto& [key, value] : body->items()) {
+    if (key == "from_s_m") {
+      if (!value.is_number() || !std::isfinite(value.get<double>()) || value.get<double>() < 0) {
+        return fail("/from_s_m", "must be a finite number of metres along the path, 0 or more");
+      }
+      resume.from_s_m = value.get<double>();
+    } else if (key == "robot_id") {
+      if (!value.is_string() || value.get_ref<const std::string&>().empty()) {
+        return fail("/robot_id", "must be a non-empty string");
+      }
+      resume.robot_id = value.get<std::string>();
+    } else {
+      return fail("/" + key, "is not a known member (from_s_m, robot_id)");
+    }
+  }
+  return resume;
+}
+
+// POST /resume. A mission whose latest run was aborted or cancelled, or a request with a body:
+// a new run resumed from that one (202 with the mission's summary and the new run). Otherwise
+// the paused run goes on (as MissionCommand).
+HttpResponse Resume(const ServiceContext& context, const RoutedRequest& request) {
+  HttpResponse problem;
+  std::optional<int64_t> id = PathId(request, &problem);
+  if (!id) return problem;
+  std::optional<RunResume> resume = ReadRunResume(request, &problem);
+  if (!resume) return problem;
+  Fleet* fleet = context.options.fleet;
+  if (!fleet) return NoFleet(request);
+  StatusOr<storage::MissionRecord> record = context.store().GetMission(*id);
+  if (!record.ok()) return StoreProblem(record.status(), request);
+  const bool ended_early = record->status == storage::MissionStatus::kAborted ||
+                           record->status == storage::MissionStatus::kCancelled;
+  if (!ended_early && !resume->from_s_m && resume->robot_id.empty()) {
+    return MissionCommand(context, request, &Fleet::Resume);
+  }
+  StatusOr<int64_t> run_id = fleet->ResumeRun(*id, *resume);
+  if (!run_id.ok()) {
+    const ErrorLocation* where = run_id.status().location();
+    if (run_id.status().code() == StatusCode::kInvalidArgument && where != nullptr) {
+      return InvalidProblem({StatusCode::kInvalidArgument, "/" + where->name, where->detail},
+                            request);
+    }
+    return StoreProblem(run_id.status(), request);
+  }
+  record = context.store().GetMission(*id);
+  if (!record.ok()) return StoreProblem(record.status(), request);
+  StatusOr<storage::RunRecord> run = context.store().GetRun(*run_id);
+  if (!run.ok()) return StoreProblem(run.status(), request);
+  json body = MissionEnvelope(*record);
+  body["run"] = RunToJson(*run);
+  HttpResponse response = JsonResponse(202, body.dump());
+  response.SetHeader("Location",
+                     "/v1/missions/" + std::to_string(*id) + "/runs/" + std::to_string(*run_id));
+  return response;
 }
 
 // The projection of the robot's mission's field; "" without a mission or when it is gone (a
@@ -188,16 +257,17 @@ void AddFleetRoutes(const ServiceContext& context, std::vector<Route>* routes) {
        "MissionSummary",
        {},
        [context](const RoutedRequest& r) { return MissionCommand(context, r, &Fleet::Pause); }});
-  routes->push_back(
-      {"POST",
-       "/v1/missions/{id}/resume",
-       Role::kOperator,
-       "Ask the robot of a paused mission to go on (idempotent)",
-       {202, 401, 403, 404, 409, 503},
-       "",
-       "MissionSummary",
-       {},
-       [context](const RoutedRequest& r) { return MissionCommand(context, r, &Fleet::Resume); }});
+  routes->push_back({"POST",
+                     "/v1/missions/{id}/resume",
+                     Role::kOperator,
+                     "Ask the robot of a paused mission to go on (idempotent); or resume an "
+                     "aborted or cancelled latest run as a new run from its last confirmed "
+                     "position (or from_s_m) on the same robot",
+                     {202, 400, 401, 403, 404, 409, 415, 422, 503},
+                     "ResumeRequest",
+                     "ResumeAnswer",
+                     {},
+                     [context](const RoutedRequest& r) { return Resume(context, r); }});
   routes->push_back({"GET",
                      "/v1/missions/{id}/events",
                      Role::kViewer,

@@ -218,7 +218,15 @@ constexpr const char* kSchemas = R"json({
         "duration_s": {"type": ["number", "null"]}}}},
       "resumed_after_restart": {"type": "integer", "description": "times the agent restarted and went on from its progress file"}}},
     "as_seeded": {"oneOf": [{"$ref": "#/components/schemas/AsSeeded"}, {"type": "null"}],
-      "description": "the as-seeded map's figures; null while there is no telemetry"}}},
+      "description": "the as-seeded map's figures (of the run and the runs it resumes); null while there is no telemetry"},
+    "resumed_from_run_id": {"type": ["integer", "null"], "description": "the run this one resumes; null when it started afresh"},
+    "path_progress": {"type": "object", "additionalProperties": false,
+      "required": ["path_length_m", "start_s_m", "reached_s_m", "share_of_run"],
+      "description": "how far along the path the run got, measured from where it started",
+      "properties": {"path_length_m": {"type": "number"},
+        "start_s_m": {"type": "number", "description": "arc length the run started at (0, or part-way for a resumed run)"},
+        "reached_s_m": {"type": ["number", "null"], "description": "the largest path position of its stored samples; null before any"},
+        "share_of_run": {"type": "number", "minimum": 0, "maximum": 1, "description": "(reached - start) / (length - start)"}}}}},
   "AsSeededArea": {"type": "object", "required": ["m2", "ha", "percent_of_field"],
     "additionalProperties": false,
     "properties": {"m2": {"type": "number", "minimum": 0}, "ha": {"type": "number", "minimum": 0},
@@ -226,7 +234,7 @@ constexpr const char* kSchemas = R"json({
         "description": "of the field's free area (boundary minus obstacles)"}}},
   "AsSeeded": {"type": "object", "additionalProperties": false,
     "required": ["tool_width_m", "resolution_m", "field_free_area_m2", "intended_m2", "seeded",
-      "missed", "seeded_twice", "largest_skip"],
+      "missed", "seeded_twice", "largest_skip", "runs"],
     "description": "areas counted on a grid of resolution_m cells along the swaths, from the stored poses, the tool width and the tool-down state (down on swaths and headland passes)",
     "properties": {"tool_width_m": {"type": "number"}, "resolution_m": {"type": "number"},
       "field_free_area_m2": {"type": "number"},
@@ -238,7 +246,8 @@ constexpr const char* kSchemas = R"json({
         "required": ["width_m", "x_m", "y_m"], "additionalProperties": false,
         "properties": {"width_m": {"type": "number"}, "x_m": {"type": "number"},
           "y_m": {"type": "number"}, "lon": {"type": "number"}, "lat": {"type": "number"}}}],
-        "description": "the widest skip (null when nothing was missed) and its place; lon/lat for a field posted as GeoJSON"}}},
+        "description": "the widest skip (null when nothing was missed) and its place; lon/lat for a field posted as GeoJSON"},
+      "runs": {"type": "array", "items": {"type": "integer"}, "description": "the runs mapped, oldest first: the run and those it resumes (resumed_from_run_id), so the map of a resumed run shows the whole field"}}},
   "AsSeededFeatureCollection": {"type": "object",
     "required": ["type", "features", "crs_note", "mission_id", "as_seeded"],
     "description": "RFC 7946 FeatureCollection: three Features with MultiPolygon geometry, properties.layer seeded, missed and seeded_twice with their m2, ha and percent_of_field; [lon, lat] for a field posted as GeoJSON (with projection), else local [x, y] metres",
@@ -257,7 +266,7 @@ constexpr const char* kSchemas = R"json({
               "enum": ["seeded", "missed", "seeded_twice"]}}}}}}}},
   "Run": {"type": "object", "additionalProperties": false,
     "required": ["id", "mission_id", "status", "robot_id", "created_at", "started_at", "ended_at",
-      "start_s_m", "sample_count", "resumed_from_run_id", "lateral_rms_m"],
+      "start_s_m", "sample_count", "resumed_from_run_id", "lateral_rms_m", "confirmed_s_m"],
     "description": "one dispatch of a mission",
     "properties": {"id": {"type": "integer"}, "mission_id": {"type": "integer"},
       "status": {"type": "string", "enum": ["planned", "dispatched", "accepted", "running",
@@ -269,12 +278,20 @@ constexpr const char* kSchemas = R"json({
       "start_s_m": {"type": "number", "description": "arc length along the mission path the run starts at, m"},
       "sample_count": {"type": "integer", "minimum": 0, "description": "telemetry samples stored"},
       "resumed_from_run_id": {"type": ["integer", "null"], "description": "the run it continues; null when it starts afresh"},
-      "lateral_rms_m": {"type": ["number", "null"], "description": "lateral error RMS of the kept report; null until the run has ended and its report is kept"}}},
+      "lateral_rms_m": {"type": ["number", "null"], "description": "lateral error RMS of the kept report; null until the run has ended and its report is kept"},
+      "confirmed_s_m": {"type": ["number", "null"], "description": "the last confirmed path position: the largest path_s_m of the stored samples, m; null while none carries one"}}},
   "RunList": {"type": "object", "required": ["mission_id", "runs"], "properties": {
     "mission_id": {"type": "integer"},
     "runs": {"type": "array", "items": {"$ref": "#/components/schemas/Run"}}}},
   "DispatchRequest": {"type": "object", "required": ["robot_id"], "additionalProperties": false,
     "properties": {"robot_id": {"type": "string", "minLength": 1}}},
+  "ResumeRequest": {"type": "object", "additionalProperties": false,
+    "description": "optional; resuming an aborted or cancelled run: where and by whom (a body makes the request a resume of the run, never the unpause of a paused one)",
+    "properties": {"from_s_m": {"type": "number", "minimum": 0, "description": "start at this arc length along the path (at most its length) instead of the last confirmed position less the resume overlap, m"},
+      "robot_id": {"type": "string", "minLength": 1, "description": "the run's robot (a run is resumed by the robot that drove it)"}}},
+  "ResumeAnswer": {"allOf": [{"$ref": "#/components/schemas/MissionSummary"},
+    {"type": "object", "description": "run: the new run when an aborted or cancelled run was resumed; absent for the unpause of a paused run",
+      "properties": {"run": {"$ref": "#/components/schemas/Run"}}}]},
   "Robot": {"type": "object",
     "required": ["id", "status", "last_seen", "mission_id", "mode", "progress", "pose", "speed_mps"],
     "properties": {"id": {"type": "string"},
@@ -421,7 +438,9 @@ json Operation(const Route& route) {
         if (!content.contains(type)) content[type] = json::object();
       }
     }
-    operation["requestBody"] = {{"required", true}, {"content", content}};
+    // POST /resume takes a body only to resume an ended run.
+    operation["requestBody"] = {{"required", route.request_schema != "ResumeRequest"},
+                                {"content", content}};
   }
   json responses = json::object();
   for (int status : DocumentedStatuses(route)) {

@@ -78,12 +78,14 @@ void AddRunRoutes(const ServiceContext& context, std::vector<Route>* routes);
 void AddTokenRoutes(const ServiceContext& context, std::vector<Route>* routes);
 // GET /v1/missions/{id}/as-seeded: the as-seeded map as GeoJSON (api/src/as_seeded.cc).
 void AddAsSeededRoutes(const ServiceContext& context, std::vector<Route>* routes);
-// The report's "as_seeded" member for a run's telemetry rows: null without rows; the Store's
-// errors, kInternal when the mission's stored field does not decode.
+// The report's "as_seeded" member for a run (its telemetry rows given, `run` null for a mission
+// never dispatched): the map of the run and of the runs it resumes (its resumed_from_run_id
+// chain), their ids in "runs"; null without rows in any of them. The Store's errors, kInternal
+// when the mission's stored field does not decode.
 StatusOr<nlohmann::json> AsSeededSummary(storage::Store& store,
                                          const storage::MissionRecord& record,
-                                         const Mission& mission,
-                                         const std::vector<storage::TelemetryRow>& rows);
+                                         const Mission& mission, const storage::RunRecord* run,
+                                         std::vector<storage::TelemetryRow> rows);
 // Robots, dispatch, cancel and the mission event stream (over ServiceOptions::fleet).
 void AddFleetRoutes(const ServiceContext& context, std::vector<Route>* routes);
 
@@ -208,6 +210,8 @@ struct RunSelection {
 };
 std::optional<RunSelection> SelectRun(const ServiceContext& context, const RoutedRequest& request,
                                       HttpResponse* problem);
+// A run as served (GET /v1/missions/{id}/runs/{run}).
+nlohmann::json RunToJson(const storage::RunRecord& run);
 // A mission's summary: id, name (null when the request gave none), field_id, status, robot_id,
 // current_run_id, created_at, updated_at.
 nlohmann::json MissionEnvelope(const storage::MissionRecord& record);

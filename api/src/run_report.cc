@@ -1,5 +1,6 @@
 #include "api/run_report.h"
 
+#include <algorithm>
 #include <climits>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -77,6 +78,22 @@ StatusOr<std::vector<storage::MissionEventRecord>> RunEvents(storage::Store& sto
   return during;
 }
 
+// How far along the path the run got, measured from where it started (a resumed run starts
+// part-way): its start, the largest path position its stored samples confirm (null before any),
+// and the share of the path from its start to the end that it covered.
+json PathProgressJson(const Mission& planned, const storage::RunRecord* run,
+                      std::optional<double> reached_s_m) {
+  const double length_m = planned.path.empty() ? 0 : planned.path.back().s_m;
+  const double start_s_m = run != nullptr ? run->start_s_m : 0;
+  const double ahead_m = length_m - start_s_m;
+  const double share =
+      reached_s_m && ahead_m > 0 ? std::clamp((*reached_s_m - start_s_m) / ahead_m, 0.0, 1.0) : 0;
+  return {{"path_length_m", length_m},
+          {"start_s_m", start_s_m},
+          {"reached_s_m", reached_s_m ? json(*reached_s_m) : json()},
+          {"share_of_run", share}};
+}
+
 }  // namespace
 
 StatusOr<RunReport> ComputeRunReport(storage::Store& store, const storage::MissionRecord& mission,
@@ -101,10 +118,12 @@ StatusOr<RunReport> ComputeRunReport(storage::Store& store, const storage::Missi
   std::vector<TrackedPose> track;
   track.reserve(rows.size());
   int64_t path_positions = 0;
+  std::optional<double> reached_s_m;  // the largest stored path position
   for (const storage::TelemetryRow& row : rows) {
     track.push_back(
         {row.t_s, Pose2D{row.x_m, row.y_m, row.heading_rad}, row.speed_mps, row.path_s_m});
     path_positions += row.path_s_m.has_value();
+    if (row.path_s_m) reached_s_m = std::max(reached_s_m.value_or(*row.path_s_m), *row.path_s_m);
   }
   const storage::MissionStatus status = run != nullptr ? run->status : mission.status;
   json out = {{"mission_id", mission.id},
@@ -125,10 +144,14 @@ StatusOr<RunReport> ComputeRunReport(storage::Store& store, const storage::Missi
     events = std::move(*during);
   }
   out["pauses"] = PausesJson(events);
-  StatusOr<json> as_seeded = AsSeededSummary(store, mission, *planned, rows);
+  out["path_progress"] = PathProgressJson(*planned, run, reached_s_m);
+  out["resumed_from_run_id"] =
+      run != nullptr && run->resumed_from_run_id > 0 ? json(run->resumed_from_run_id) : json();
+  const int64_t covered_sample_count = static_cast<int64_t>(rows.size());
+  StatusOr<json> as_seeded = AsSeededSummary(store, mission, *planned, run, std::move(rows));
   if (!as_seeded.ok()) return as_seeded.status();
   out["as_seeded"] = std::move(*as_seeded);
-  return RunReport{out.dump(), static_cast<int64_t>(rows.size())};
+  return RunReport{out.dump(), covered_sample_count};
 }
 
 }  // namespace furrow::api

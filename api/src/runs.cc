@@ -21,21 +21,6 @@ json KeptLateralRms(const storage::RunRecord& run) {
   return report.is_object() && report.contains(rms) ? report.at(rms) : json();
 }
 
-json RunToJson(const storage::RunRecord& run) {
-  return {
-      {"id", run.id},
-      {"mission_id", run.mission_id},
-      {"status", storage::MissionStatusName(run.status)},
-      {"robot_id", run.robot_id.empty() ? json() : json(run.robot_id)},
-      {"created_at", IsoTime(run.created_unix_ms)},
-      {"started_at", OptionalTime(run.started_unix_ms)},
-      {"ended_at", OptionalTime(run.ended_unix_ms)},
-      {"start_s_m", run.start_s_m},
-      {"sample_count", run.sample_count},
-      {"resumed_from_run_id", run.resumed_from_run_id > 0 ? json(run.resumed_from_run_id) : json()},
-      {"lateral_rms_m", KeptLateralRms(run)}};
-}
-
 HttpResponse ListRuns(const ServiceContext& context, const RoutedRequest& request) {
   HttpResponse problem;
   std::optional<int64_t> id = PathId(request, &problem);
@@ -55,6 +40,22 @@ HttpResponse GetRun(const ServiceContext& context, const RoutedRequest& request)
 }
 
 }  // namespace
+
+json RunToJson(const storage::RunRecord& run) {
+  return {
+      {"id", run.id},
+      {"mission_id", run.mission_id},
+      {"status", storage::MissionStatusName(run.status)},
+      {"robot_id", run.robot_id.empty() ? json() : json(run.robot_id)},
+      {"created_at", IsoTime(run.created_unix_ms)},
+      {"started_at", OptionalTime(run.started_unix_ms)},
+      {"ended_at", OptionalTime(run.ended_unix_ms)},
+      {"start_s_m", run.start_s_m},
+      {"sample_count", run.sample_count},
+      {"resumed_from_run_id", run.resumed_from_run_id > 0 ? json(run.resumed_from_run_id) : json()},
+      {"lateral_rms_m", KeptLateralRms(run)},
+      {"confirmed_s_m", run.confirmed_s_m ? json(*run.confirmed_s_m) : json()}};
+}
 
 std::optional<RunSelection> SelectRun(const ServiceContext& context, const RoutedRequest& request,
                                       HttpResponse* problem) {

@@ -1398,7 +1398,8 @@ function runsTable(id, runs, shownId) {
               },
               h('td', {},
                 shown ? h('strong', {}, label) :
-                        h('a', {href: `#/missions/${id}?run=${run.id}`}, label)),
+                        h('a', {href: `#/missions/${id}?run=${run.id}`}, label),
+                resumedFromNote(run)),
               h('td', {}, statusBadge(run.status)), h('td', {}, run.robot_id || '—'),
               h('td', {}, when(run.started_at ?? run.created_at)),
               h('td', {}, runDuration(run)), h('td', {}, String(run.sample_count)),
@@ -1413,16 +1414,59 @@ function runsPanel(ctx, id, shownId) {
   api(`/v1/missions/${id}/runs`, {signal: ctx.signal})
       .then(({runs}) => {
         if (!ctx.alive) return;
-        panel.replaceChildren(
-            h('h2', {}, 'Runs'),
-            runs.length ? runsTable(id, runs, shownId) :
-                          note('Not dispatched yet: no run.'),
-            runs.length > 1 ? note('Choose a run to see its track, charts and report.') : null);
+        // replaceChildren() would show a null as the text "null".
+        panel.replaceChildren(...[
+          h('h2', {}, 'Runs'),
+          runs.length ? runsTable(id, runs, shownId) : note('Not dispatched yet: no run.'),
+          runs.length > 1 ? note('Choose a run to see its track, charts and report.') : null,
+          runs.length ? resumeRunControl(id, runs[runs.length - 1]) : null,
+        ].filter(Boolean));
       })
       .catch((error) => {
         if (!isQuiet(error) && ctx.alive) panel.replaceChildren(h('h2', {}, 'Runs'), errorBox(error));
       });
   return panel;
+}
+
+// "resumed from run N at X m" under a run that continues another one.
+function resumedFromNote(run) {
+  if (!run.resumed_from_run_id) return null;
+  return h('div', {class: 'muted small', 'data-testid': 'run-resumed-from'},
+    `resumed from run ${run.resumed_from_run_id} at ${withUnit(run.start_s_m, 1, 'm')}`);
+}
+
+// "Resume from here" under an aborted or cancelled latest run (operator role): POST /resume
+// starts a new run on the same robot from the run's last confirmed position (less furrowd's
+// overlap); the page then shows the new run, or the problem's detail beside the button.
+function resumeRunControl(id, latest) {
+  if (latest.status !== 'aborted' && latest.status !== 'cancelled') return null;
+  const result = h('span', {class: 'muted small', 'data-testid': 'resume-run-result', 'aria-live': 'polite'});
+  const where = Number.isFinite(latest.confirmed_s_m) ?
+      ` (stopped at ${withUnit(latest.confirmed_s_m, 1, 'm')})` : '';
+  const send = async () => {
+    result.textContent = 'resuming…';
+    try {
+      const response = await fetch(`/v1/missions/${id}/resume`, {
+        method: 'POST',
+        credentials: 'same-origin',
+        headers: {Accept: 'application/json'},
+      });
+      if (response.status === 401) toLogin();
+      const body = await response.json().catch(() => ({}));
+      if (response.ok && body.run) {
+        location.hash = `#/missions/${id}?run=${body.run.id}`;
+        return;
+      }
+      result.textContent = body.detail || body.title || response.statusText;
+    } catch (error) {
+      if (!isQuiet(error)) result.textContent = error.message;
+    }
+  };
+  return h('p', {class: 'resume-run', 'data-testid': 'resume-run'},
+    `Run ${latest.id} is ${latest.status}${where}. `,
+    h('button', {type: 'button', 'data-testid': 'resume-run-button', onclick: send},
+      'Resume from here'),
+    ' ', result);
 }
 
 // Pause and Resume for an active mission (operator role): each POSTs the wish, which furrowd

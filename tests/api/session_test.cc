@@ -39,6 +39,9 @@ class StoreFleet : public Fleet {
   }
   Status Pause(int64_t) override { return Status(StatusCode::kFailedPrecondition, "no robots"); }
   Status Resume(int64_t) override { return Status(StatusCode::kFailedPrecondition, "no robots"); }
+  StatusOr<int64_t> ResumeRun(int64_t, const RunResume&) override {
+    return Status(StatusCode::kFailedPrecondition, "no robots");
+  }
   std::vector<RobotView> ListRobots() override { return {}; }
   StatusOr<RobotView> GetRobot(const std::string& id) override {
     return Status::NotFound("robot " + id + " not found");

@@ -85,6 +85,24 @@ TEST_F(ConfigTest, SessionLifetimeHasADefaultAFlagAnEnvironmentVariableAndBounds
   EXPECT_NE(Parse({"--help"})->help_text.find("FURROW_SESSION_LIFETIME_S"), std::string::npos);
 }
 
+TEST_F(ConfigTest, ResumeOverlapHasADefaultAFlagAnEnvironmentVariableAndBounds) {
+  EXPECT_EQ(Parse({})->config.resume_overlap_m, FleetManagerOptions{}.resume_overlap_m);
+  EXPECT_EQ(Parse({"--resume-overlap-m", "0"})->config.resume_overlap_m, 0);
+  env_["FURROW_RESUME_OVERLAP_M"] = "1.25";
+  EXPECT_EQ(Parse({})->config.resume_overlap_m, 1.25);
+  EXPECT_EQ(Parse({"--config", WriteConfig("resume-overlap-m = 2\n")})->config.resume_overlap_m,
+            1.25);  // the environment over the file
+  env_.clear();
+  for (const char* bad : {"-0.1", "1001", "nan", "half"}) {
+    auto inv = Parse({"--resume-overlap-m", bad});
+    EXPECT_FALSE(inv.ok()) << bad;
+    if (!inv.ok()) {
+      EXPECT_NE(inv.status().message().find("resume-overlap-m"), std::string::npos)
+          << inv.status().message();
+    }
+  }
+}
+
 TEST_F(ConfigTest, PrecedenceIsFlagThenEnvironmentThenFileThenDefault) {
   const std::string file = WriteConfig(
       "listen = \"127.0.0.1:1111\"\nthreads = 3\nidle-timeout-s = 7\nsync = \"full\"\n");
@@ -274,6 +292,7 @@ TEST_F(ConfigTest, ExampleConfigFileUncommentedGivesTheDefaults) {
   EXPECT_EQ(a.domain, b.domain);
   EXPECT_EQ(a.robot_lease_s, b.robot_lease_s);
   EXPECT_EQ(a.dispatch_resend_s, b.dispatch_resend_s);
+  EXPECT_EQ(a.resume_overlap_m, b.resume_overlap_m);
   EXPECT_EQ(a.session_lifetime_s, b.session_lifetime_s);
   EXPECT_EQ(a.unauthenticated_idle_timeout_s, b.unauthenticated_idle_timeout_s);
   EXPECT_EQ(a.unauthenticated_max_body_bytes, b.unauthenticated_max_body_bytes);

@@ -457,5 +457,131 @@ TEST_F(FleetIntegrationTest, PauseWaitResumeOverHttpCompletesWithThePauseInTheRe
                                                  "resume_requested", "resumed"}));
 }
 
+// The widest skip of the as-seeded map's missed layer (frame=local) within `radius_m` of
+// `near`: each missed polygon's width is the smaller side of its bounding box; 0 when none.
+double WidestSkipNear(const json& collection, double near_x_m, double near_y_m, double radius_m) {
+  double widest_m = 0;
+  for (const json& feature : collection["features"]) {
+    if (feature["properties"]["layer"] != "missed") continue;
+    for (const json& polygon : feature["geometry"]["coordinates"]) {
+      double min_x = INFINITY, min_y = INFINITY, max_x = -INFINITY, max_y = -INFINITY;
+      for (const json& point : polygon[0]) {
+        min_x = std::min(min_x, point[0].get<double>());
+        max_x = std::max(max_x, point[0].get<double>());
+        min_y = std::min(min_y, point[1].get<double>());
+        max_y = std::max(max_y, point[1].get<double>());
+      }
+      const double dx = std::max({min_x - near_x_m, 0.0, near_x_m - max_x});
+      const double dy = std::max({min_y - near_y_m, 0.0, near_y_m - max_y});
+      if (std::hypot(dx, dy) > radius_m) continue;
+      widest_m = std::max(widest_m, std::min(max_x - min_x, max_y - min_y));
+    }
+  }
+  return widest_m;
+}
+
+// A run cancelled part-way and resumed over HTTP: the new run starts on the same agent a
+// little before where the first one's stored samples got, completes, and together the two runs
+// leave nothing of the path, or of the ground, uncovered at the junction; the first run's
+// telemetry is not touched.
+TEST_F(FleetIntegrationTest, ACancelledRunResumedOverHttpCompletesWithoutAGapAtTheJunction) {
+  // Telemetry every control period (50 Hz): a sample every 2 cm or less.
+  auto agent = StartAgent("r1", "10", {"--telemetry-hz", "50"});
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
+  const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
+  const std::string base = "/v1/missions/" + std::to_string(mission);
+  ASSERT_EQ(Dispatch(mission, "r1").status, 202);
+  const int64_t first = Json(Call("GET", base, viewer_))["current_run_id"];
+  ASSERT_TRUE(WaitFor([&] { return Robot("r1").value("progress", 0.0) >= 0.4; }, 60))
+      << Robot("r1").dump();
+  ASSERT_EQ(Call("POST", base + "/cancel", operator_).status, 202);
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(mission) == "cancelled"; }, 10));
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 10));
+  const std::string first_telemetry =
+      base + "/runs/" + std::to_string(first) + "/telemetry?limit=100000";
+  auto first_samples = [&] { return Json(Call("GET", first_telemetry, viewer_))["samples"]; };
+  // Every sample the agent made for the first run is stored before it is resumed.
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        const std::vector<int64_t> produced = EndedSampleCounts(agent->StderrText());
+        return produced.size() == 1 && static_cast<int64_t>(first_samples().size()) == produced[0];
+      },
+      10))
+      << agent->StderrText();
+  const json before = first_samples();
+  const json first_run = Json(Call("GET", base + "/runs/" + std::to_string(first), viewer_));
+  const double confirmed_s_m = first_run["confirmed_s_m"].get<double>();
+
+  ClientResponse resumed = Call("POST", base + "/resume", operator_);
+  ASSERT_EQ(resumed.status, 202) << resumed.body;
+  const json second_run = Json(resumed)["run"];
+  const int64_t second = second_run["id"];
+  EXPECT_EQ(second_run["resumed_from_run_id"], first);
+  const double start_s_m = second_run["start_s_m"].get<double>();
+  EXPECT_DOUBLE_EQ(start_s_m, confirmed_s_m - 0.5);  // furrowd's default overlap
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(mission) == "completed"; }, 90))
+      << MissionStatus(mission) << "\n"
+      << agent->StderrText();
+  const std::string second_telemetry =
+      base + "/runs/" + std::to_string(second) + "/telemetry?limit=100000";
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        const std::vector<int64_t> produced = EndedSampleCounts(agent->StderrText());
+        return produced.size() == 2 &&
+               static_cast<int64_t>(
+                   Json(Call("GET", second_telemetry, viewer_))["samples"].size()) == produced[1];
+      },
+      10))
+      << agent->StderrText();
+  EXPECT_EQ(first_samples(), before);  // the first run's telemetry is unchanged
+
+  // The resumed run's own report: it reached the end, measured from where it started.
+  const json report = Report(mission);
+  SCOPED_TRACE(report.dump().substr(0, 600));
+  EXPECT_EQ(report["run_id"], second);
+  EXPECT_EQ(report["metrics"]["outcome"], "reached_end");
+  EXPECT_EQ(report["resumed_from_run_id"], first);
+  EXPECT_DOUBLE_EQ(report["path_progress"]["start_s_m"].get<double>(), start_s_m);
+  EXPECT_NEAR(report["path_progress"]["share_of_run"].get<double>(), 1.0, 0.01);
+  EXPECT_EQ(report["seq"]["min"], 0);  // the new run's seqs start again
+  EXPECT_EQ(report["seq"]["missing"], 0);
+  const double planned_m = report["metrics"]["planned_length_m"].get<double>();
+  EXPECT_NEAR(report["metrics"]["tracked_length_m"].get<double>(), planned_m - start_s_m,
+              0.05 * planned_m);
+  EXPECT_EQ(report["as_seeded"]["runs"], json::array({first, second}));
+
+  // Around the junction, from a metre before the new run's start to a metre past where the
+  // first run got: the two runs' stored positions, sorted, step by at most 5 cm.
+  const json after = Json(Call("GET", second_telemetry, viewer_))["samples"];
+  std::vector<double> positions;
+  for (const json* samples : {&before, &after}) {
+    for (const auto& [seq, s_m] : PathPositions(*samples)) {
+      if (s_m >= start_s_m - 1 && s_m <= confirmed_s_m + 1) positions.push_back(s_m);
+    }
+  }
+  std::sort(positions.begin(), positions.end());
+  ASSERT_GT(positions.size(), 40u);
+  double widest_m = 0;
+  for (size_t i = 1; i < positions.size(); ++i) {
+    widest_m = std::max(widest_m, positions[i] - positions[i - 1]);
+  }
+  EXPECT_LE(widest_m, 0.05);
+  EXPECT_GE(after[0]["path_s_m"].get<double>(), start_s_m - 0.05);
+  EXPECT_LE(after[0]["path_s_m"].get<double>(), start_s_m + 0.05);
+
+  // The chained as-seeded map leaves no skip wider than its 5 cm cells near the junction (the
+  // first run's last pose), while the first run's map alone misses what the resumed one drove.
+  const json last_pose = before.back();
+  const json chained = Json(Call("GET", base + "/as-seeded?frame=local", viewer_));
+  EXPECT_EQ(chained["as_seeded"]["runs"], json::array({first, second}));
+  EXPECT_EQ(chained["as_seeded"]["resolution_m"], 0.05);
+  EXPECT_LE(WidestSkipNear(chained, last_pose["x_m"], last_pose["y_m"], 1.0), 0.05)
+      << chained["as_seeded"].dump();
+  const json first_alone = Json(
+      Call("GET", base + "/runs/" + std::to_string(first) + "/as-seeded?frame=local", viewer_));
+  EXPECT_GT(first_alone["as_seeded"]["missed"]["m2"].get<double>(),
+            chained["as_seeded"]["missed"]["m2"].get<double>() + 1);
+}
+
 }  // namespace
 }  // namespace furrow::testing

@@ -574,3 +574,44 @@ test('the compare view shows both runs', async () => {
   assertNoErrors(page);
   await page.close();
 });
+
+test('a cancelled run is resumed from the runs panel and the new run says where from', async () => {
+  const plan = { field_id: state.fieldId, swath_width_m: 0.5, order: 'paper' };
+  const id = (await api('POST', '/v1/missions', plan)).id;
+  await api('POST', `/v1/missions/${id}/dispatch`, { robot_id: 'r1' });
+  await waitFor('the run part-way', async () => {
+    const { runs } = await api('GET', `/v1/missions/${id}/runs`);
+    return runs[0]?.confirmed_s_m > 20;
+  }, 60000, 100);
+  await api('POST', `/v1/missions/${id}/cancel`);
+  await waitFor('the run cancelled and its robot free', async () =>
+    (await missionStatus(id)) === 'cancelled' &&
+    (await api('GET', '/v1/robots/r1')).status === 'online', 20000, 100);
+  const page = await newPage();
+  await page.goto(`${state.base}/#/missions/${id}`);
+  const button = page.locator('[data-testid=resume-run-button]');
+  await button.waitFor();
+  const [cancelled] = (await api('GET', `/v1/missions/${id}/runs`)).runs;
+  assert.equal((await page.locator('[data-testid=resume-run]').textContent()).trim(),
+    `Run ${cancelled.id} is cancelled (stopped at ${cancelled.confirmed_s_m.toFixed(1)} m). ` +
+    'Resume from here');
+  await shoot(page, 'mission-resume-button');
+  await button.click();
+  await waitFor('the new run shown', async () => page.url().includes('?run='), 10000, 50);
+  const resumedFrom = page.locator('[data-testid=run-resumed-from]');
+  await resumedFrom.waitFor();
+  const { runs } = await api('GET', `/v1/missions/${id}/runs`);
+  assert.equal(runs.length, 2);
+  assert.equal(runs[1].resumed_from_run_id, runs[0].id);
+  assert.ok(page.url().endsWith(`?run=${runs[1].id}`), page.url());
+  assert.equal((await resumedFrom.textContent()).trim(),
+    `resumed from run ${runs[0].id} at ${runs[1].start_s_m.toFixed(1)} m`);
+  assert.equal(await page.locator('[data-testid=resume-run-button]').count(), 0,
+    'the latest run is the resumed one, which is not resumable');
+  assert.ok(!(await page.locator('[data-testid=runs-panel]').textContent()).includes('null'));
+  await shoot(page, 'mission-resumed');
+  assertNoErrors(page);
+  await page.close();
+  await waitFor('the resumed run completed', async () => (await missionStatus(id)) === 'completed',
+    120000, 250);
+});

@@ -12,6 +12,14 @@
 // Asking for the state already asked for is a no-op (idempotent). kFailedPrecondition: the
 // mission has no run (never dispatched), its run ended (completed, aborted, cancelled), or it
 // is being cancelled.
+// ResumeRun() resumes a mission whose latest run was aborted or cancelled: a new run of the
+// mission, resumed from that one, dispatched to the same robot and starting at `from_s_m` or,
+// without it, at that run's last confirmed path position (its largest stored path_s_m) less the
+// resume overlap, clamped at 0 (at the run's own start when it confirmed none). It returns the
+// new run's id. kFailedPrecondition: the mission has no run, its latest run is completed or
+// still active, `robot_id` is not the run's robot, the robot is offline or busy (nothing is
+// written then); kInvalidArgument located at the parameter "from_s_m": a start beyond the
+// path's length.
 // Subscribe() calls `on_event` from the fleet manager's threads for every status change of the
 // mission and for its telemetry, downsampled to at most `max_telemetry_hz` samples per second
 // of mission time, and for each mission event ("lifecycle"). The first event is the mission's
@@ -51,6 +59,12 @@ struct FleetEvent {
   bool last = false;  // a terminal status: the subscription sends nothing after it
 };
 
+// What ResumeRun() starts from.
+struct RunResume {
+  std::optional<double> from_s_m;  // none: the run's last confirmed position less the overlap
+  std::string robot_id;            // "" = the run's robot
+};
+
 class Fleet {
  public:
   virtual ~Fleet() = default;
@@ -58,6 +72,7 @@ class Fleet {
   virtual Status Cancel(int64_t mission_id) = 0;
   virtual Status Pause(int64_t mission_id) = 0;
   virtual Status Resume(int64_t mission_id) = 0;
+  virtual StatusOr<int64_t> ResumeRun(int64_t mission_id, const RunResume& resume) = 0;
   virtual std::vector<RobotView> ListRobots() = 0;
   virtual StatusOr<RobotView> GetRobot(const std::string& robot_id) = 0;
 
