@@ -549,6 +549,17 @@ TEST_F(FleetIntegrationTest, ACancelledRunResumedOverHttpCompletesWithoutAGapAtT
   EXPECT_NEAR(report["metrics"]["tracked_length_m"].get<double>(), planned_m - start_s_m,
               0.05 * planned_m);
   EXPECT_EQ(report["as_seeded"]["runs"], json::array({first, second}));
+  // The turns it left are those the path leaves after its start: none before it counts.
+  const json segments = Json(Call("GET", base, viewer_))["segments"];
+  int turns_after_start = 0;
+  double segment_end_m = 0;
+  for (size_t i = 0; i + 1 < segments.size(); ++i) {
+    segment_end_m += segments[i]["length_m"].get<double>();
+    const bool exit = segments[i]["type"] == "turn" && segments[i + 1]["type"] != "turn";
+    turns_after_start += exit && segment_end_m > start_s_m;
+  }
+  EXPECT_GT(turns_after_start, 0);
+  EXPECT_EQ(report["metrics"]["turns_left"], turns_after_start);
 
   // Around the junction, from a metre before the new run's start to a metre past where the
   // first run got: the two runs' stored positions, sorted, step by at most 5 cm.
