@@ -21,10 +21,11 @@ constexpr char kGeoJson[] = "application/geo+json";
 
 class AsSeededApiTest : public ApiTest {
  protected:
-  // Simulates the stored mission and stores the samples that `keep` accepts as its telemetry.
-  // Returns the mission.
-  Mission StoreRun(int64_t mission_id,
-                   const std::function<bool(const SimSample&)>& keep = nullptr) {
+  // Simulates the stored mission: the samples that `keep` accepts as telemetry rows, seq
+  // numbered from `first_seq` in order (`first_seq` -1: the sample's own index).
+  std::vector<storage::TelemetryRow> SimulatedRows(
+      int64_t mission_id, const std::function<bool(const SimSample&)>& keep = nullptr,
+      int64_t first_seq = -1, Mission* mission_out = nullptr) {
     api::ApiResult<Mission> mission = api::MissionFromJson(
         Json(Call("GET", "/v1/missions/" + std::to_string(mission_id), viewer_)));
     EXPECT_TRUE(mission.ok());
@@ -37,15 +38,48 @@ class AsSeededApiTest : public ApiTest {
     for (std::size_t i = 0; i < run->samples.size(); ++i) {
       const SimSample& s = run->samples[i];
       if (keep && !keep(s)) continue;
-      rows.push_back({mission_id, static_cast<int64_t>(i), s.t_s, s.pose.x_m, s.pose.y_m,
-                      s.pose.theta_rad, s.speed_mps, s.lateral_error_m, s.heading_error_rad,
-                      s.segment, s.ref_s_m});
+      const int64_t seq = first_seq < 0 ? static_cast<int64_t>(i) : first_seq + rows.size();
+      rows.push_back({mission_id, seq, s.t_s, s.pose.x_m, s.pose.y_m, s.pose.theta_rad, s.speed_mps,
+                      s.lateral_error_m, s.heading_error_rad, s.segment, s.ref_s_m});
     }
-    StatusOr<std::unique_ptr<storage::Store>> store =
-        storage::Store::Open({daemon_->database_path()});
-    EXPECT_TRUE(store.ok()) << store.status().ToString();
-    testing::StoreEndedRun(**store, mission_id, std::move(rows));
-    return *mission;
+    if (mission_out != nullptr) *mission_out = *mission;
+    return rows;
+  }
+
+  // Simulates the stored mission and stores the samples that `keep` accepts as its telemetry.
+  // Returns the mission.
+  Mission StoreRun(int64_t mission_id,
+                   const std::function<bool(const SimSample&)>& keep = nullptr) {
+    Mission mission;
+    std::vector<storage::TelemetryRow> rows = SimulatedRows(mission_id, keep, -1, &mission);
+    std::unique_ptr<storage::Store> store = OpenStore();
+    testing::StoreEndedRun(*store, mission_id, std::move(rows));
+    return mission;
+  }
+
+  // Stores a run of `mission_id` cancelled where its samples reach `stop_s_m`, and the run
+  // that resumes it from `start_s_m`, completed: the two run ids.
+  std::pair<int64_t, int64_t> StoreResumedRuns(storage::Store& store, int64_t mission_id,
+                                               double stop_s_m, double start_s_m) {
+    const int64_t first = testing::StoreEndedRun(
+        store, mission_id,
+        SimulatedRows(mission_id, [&](const SimSample& s) { return s.ref_s_m <= stop_s_m; }),
+        storage::MissionStatus::kCancelled);
+    StatusOr<storage::RunRecord> second =
+        store.CreateRun(mission_id, storage::RunStart{"r-stored", start_s_m, first});
+    EXPECT_TRUE(second.ok()) << second.status().ToString();
+    if (!second.ok()) return {first, 0};
+    for (storage::MissionStatus to :
+         {storage::MissionStatus::kAccepted, storage::MissionStatus::kRunning,
+          storage::MissionStatus::kCompleted}) {
+      EXPECT_TRUE(store.UpdateRunStatus(second->id, to).ok());
+    }
+    std::vector<storage::TelemetryRow> rows = SimulatedRows(
+        mission_id, [&](const SimSample& s) { return s.ref_s_m >= start_s_m; }, 0);
+    for (storage::TelemetryRow& row : rows) row.run_id = second->id;
+    store.telemetry_writer().Enqueue(std::move(rows));
+    EXPECT_TRUE(store.telemetry_writer().Flush().ok());
+    return {first, second->id};
   }
 
   json Report(int64_t mission) {
@@ -141,6 +175,57 @@ TEST_F(AsSeededApiTest, LostStretchOfASwathIsASkip) {
   EXPECT_GT(along_m, gap_from_m - 0.5);
   EXPECT_LT(along_m, gap_to_m + 0.5);
   EXPECT_LT(std::abs((place - swath->start).dot(Vec2(-direction.y(), direction.x()))), tool_m);
+}
+
+// A run cancelled part-way and resumed 0.5 m back from where its samples got: the resumed
+// run's map covers both runs (as_seeded.runs), so it seeds what one whole run seeds, with the
+// overlap seeded twice; the first run's map alone misses what the resumed one drove. Resumed
+// 0.8 m ahead instead, the ground between is a skip: no piece joins one run's last pose to the
+// next one's first.
+TEST_F(AsSeededApiTest, AResumedRunsMapCoversTheRunsItContinues) {
+  const int64_t field = CreateField(PaperFieldJson());
+  const int64_t whole = CreateMission(field);
+  const Mission mission = StoreRun(whole);
+  // The middle of a long swath past the first third of the path: the tool is down around it.
+  double stop_s_m = 0, segment_start_m = 0;
+  for (const Segment& segment : mission.segments) {
+    if (segment.type == SegmentType::kSwath && segment.length_m > 8 &&
+        segment_start_m > mission.path.back().s_m / 3) {
+      stop_s_m = segment_start_m + segment.length_m / 2;
+      break;
+    }
+    segment_start_m += segment.length_m;
+  }
+  ASSERT_GT(stop_s_m, 0);
+  const double overlap_m = 0.5, ahead_m = 0.8;
+  const int64_t resumed = CreateMission(field), skipped = CreateMission(field);
+  std::unique_ptr<storage::Store> store = OpenStore();
+  const auto [first, second] = StoreResumedRuns(*store, resumed, stop_s_m, stop_s_m - overlap_m);
+  StoreResumedRuns(*store, skipped, stop_s_m, stop_s_m + ahead_m);
+
+  const json one_run = Report(whole)["as_seeded"];
+  const json chained = Report(resumed)["as_seeded"];
+  SCOPED_TRACE(one_run.dump() + "\n" + chained.dump());
+  EXPECT_EQ(chained["runs"], json::array({first, second}));
+  EXPECT_EQ(Json(Map(resumed))["as_seeded"], chained);  // the map route maps the same chain
+  EXPECT_NEAR(chained["seeded"]["m2"].get<double>(), one_run["seeded"]["m2"].get<double>(), 0.1);
+  EXPECT_NEAR(chained["missed"]["m2"].get<double>(), one_run["missed"]["m2"].get<double>(), 0.1);
+  const double tool_m = 0.3;
+  EXPECT_NEAR(
+      chained["seeded_twice"]["m2"].get<double>() - one_run["seeded_twice"]["m2"].get<double>(),
+      overlap_m * tool_m, 0.06);
+  const json first_alone = Json(
+      Call("GET",
+           "/v1/missions/" + std::to_string(resumed) + "/runs/" + std::to_string(first) + "/report",
+           viewer_))["as_seeded"];
+  EXPECT_EQ(first_alone["runs"], json::array({first}));
+  EXPECT_GT(first_alone["missed"]["m2"].get<double>(),
+            chained["missed"]["m2"].get<double>() + 0.5 * one_run["seeded"]["m2"].get<double>());
+
+  const json with_skip = Report(skipped)["as_seeded"];
+  EXPECT_NEAR(with_skip["missed"]["m2"].get<double>() - one_run["missed"]["m2"].get<double>(),
+              ahead_m * tool_m, 0.06)
+      << with_skip.dump();
 }
 
 TEST_F(AsSeededApiTest, GeoReferencedFieldGivesLonLat) {
