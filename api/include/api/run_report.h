@@ -5,6 +5,9 @@
 // dispatched) it reports no samples. The body is the JSON served by the report routes
 // (schema Report); covered_sample_count is the number of samples it was computed from, which
 // Store::SetRunReport checks so that a report is kept only while it covers every sample.
+// A resumed run's report measures its progress from its start_s_m, and its as-seeded map also
+// covers the runs it resumes (their samples are not in covered_sample_count: they ended before
+// it started).
 // Errors: the Store's, and kInternal for a stored mission document that does not decode.
 #pragma once
 
