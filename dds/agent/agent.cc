@@ -232,7 +232,7 @@ void Agent::HandleOrder(const fleet::MissionOrder& order, double wall_now_s) {
 void Agent::BuildAcceptedPath() {
   const fleet::MissionOrder order = std::move(*accepted_order_);
   accepted_order_.reset();
-  if (Status s = StartTracking(order, 0); !s.ok()) {
+  if (Status s = StartTracking(order, order.start_s_m); !s.ok()) {
     Finish(RobotMode::kAborted, "invalid mission: " + s.message());
   }
 }
