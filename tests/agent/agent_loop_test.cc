@@ -320,6 +320,12 @@ TEST(AgentLoopTest, AnOrderWhosePathCannotBeBuiltIsAbortedAndTheAgentRunsOn) {
   fleet::MissionOrder no_length = OrderFor(small, 13, 5);
   no_length.segments = {Segment::Line(SegmentType::kSwath, 1, Vec2(1, 1), Vec2(1, 1))};
   orders.emplace_back("the path has no length", no_length);
+  fleet::MissionOrder beyond = OrderFor(small, 14, 6);
+  beyond.start_s_m = 1e6;
+  orders.emplace_back("start position 1000000.000000 m is not on the path", beyond);
+  fleet::MissionOrder no_start = OrderFor(small, 15, 7);
+  no_start.start_s_m = std::nan("");
+  orders.emplace_back("start position nan m is not on the path", no_start);
   Harness h;
   for (const auto& [what, order] : orders) {
     SCOPED_TRACE(what);
