@@ -49,6 +49,7 @@ constexpr EnvOption kEnvOptions[] = {
     {"--domain", "FURROW_DOMAIN"},
     {"--robot-lease-s", "FURROW_ROBOT_LEASE_S"},
     {"--dispatch-resend-s", "FURROW_DISPATCH_RESEND_S"},
+    {"--robot-lost-grace-s", "FURROW_ROBOT_LOST_GRACE_S"},
     {"--web-dir", "FURROW_WEB_DIR"},
     {"--session-lifetime-s", "FURROW_SESSION_LIFETIME_S"},
 };
@@ -279,12 +280,16 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
   AddOption(app, "--domain", "N", c.domain, "DDS domain id of the fleet link")
       ->check(CLI::Range(0, 232));
   AddOption(app, "--robot-lease-s", "SECONDS", c.robot_lease_s,
-            "a robot silent this long is offline and its mission aborted (agents must offer "
-            "--liveliness-lease-s at most this)")
+            "a robot silent this long is offline (agents must offer --liveliness-lease-s at "
+            "most this)")
       ->check(CLI::PositiveNumber);
   AddOption(app, "--dispatch-resend-s", "SECONDS", c.dispatch_resend_s,
             "re-send an unacknowledged mission or command this often")
       ->check(CLI::PositiveNumber);
+  AddOption(app, "--robot-lost-grace-s", "SECONDS", c.robot_lost_grace_s,
+            "an offline robot keeps its active run this long (link_lost event), then the run "
+            "is aborted; 0 aborts at once")
+      ->check(CLI::NonNegativeNumber);
   AddOption(app, "--web-dir", "DIR", c.web_dir,
             "the dashboard's files (index.html, login.html, assets) served at /")
       ->check([](const std::string& value) {

@@ -19,6 +19,7 @@
 #include "api/service.h"
 #include "dds/robot_certificates.h"
 #include "engine/status.h"
+#include "server/fleet_manager.h"
 #include "server/http_server.h"
 #include "server/log.h"
 
@@ -67,6 +68,8 @@ struct ServerConfig {
   // A robot silent this long is offline; robots must offer a liveliness lease at most this.
   double robot_lease_s = 2;
   double dispatch_resend_s = 1;  // period of re-sending an unacknowledged order or command
+  // A robot offline (or not seen since the start) this long loses its active run (aborted).
+  double robot_lost_grace_s = FleetManagerOptions{}.robot_lost_grace_s;
   // The dashboard's files; by default those of the source tree furrowd was built from.
   std::string web_dir = DefaultWebDir();
   // A browser's sign-in lasts this long (a working day), whatever it does meanwhile.

@@ -120,7 +120,11 @@ struct Tracked {
   // Taken over from the Store at start: the robot's report of this mission counts as the echo
   // whatever its dispatch id (the order may predate this process).
   bool resumed = false;
-  std::optional<SteadyClock::time_point> resume_deadline;  // until the robot is seen
+  // The robot is away (offline, or not seen since furrowd started): the run is aborted at this
+  // time unless the robot is seen before.
+  std::optional<SteadyClock::time_point> lost_deadline;
+  bool link_lost = false;      // a link_lost event is logged and no link_restored after it
+  uint32_t restarts_seen = 0;  // the robot's restart_count already logged for this run
 };
 
 struct Subscriber {
@@ -223,7 +227,8 @@ class Manager : public FleetManager {
       }
       SeeIds(s);
     }
-    const auto deadline = SteadyClock::now() + Seconds(options_.resume_grace_s);
+    // Every robot not seen yet gets the full grace from now (see the header).
+    const auto deadline = Now() + Seconds(options_.robot_lost_grace_s);
     for (MissionStatus status :
          {MissionStatus::kDispatched, MissionStatus::kAccepted, MissionStatus::kRunning}) {
       storage::MissionFilter filter;
@@ -240,7 +245,7 @@ class Manager : public FleetManager {
           tracked.robot_id = record.robot_id;
           tracked.status = record.status;
           tracked.resumed = true;
-          tracked.resume_deadline = deadline;
+          tracked.lost_deadline = deadline;
           if (status == MissionStatus::kDispatched) {
             StatusOr<fleet::MissionOrder> order = BuildOrder(record);
             if (!order.ok()) return order.status();
@@ -248,7 +253,7 @@ class Manager : public FleetManager {
             tracked.dispatch_id = NextId();
             tracked.order->dispatch_id = tracked.dispatch_id;
           }
-          if (Status s = RestorePause(tracked); !s.ok()) return s;
+          if (Status s = RestoreFromEvents(tracked); !s.ok()) return s;
           Robot& robot = robots_[record.robot_id];
           robot.id = record.robot_id;
           SetOwner(record.current_run_id, record.id, record.robot_id);
@@ -369,7 +374,7 @@ class Manager : public FleetManager {
     order->dispatch_id = tracked.dispatch_id;
     order->run_id = run->id;
     tracked.order = std::move(order).value();
-    SendDue(tracked, SteadyClock::now());
+    SendDue(tracked, Now());
     EmitStatus(tracked);
     Record(tracked, storage::MissionEventKind::kDispatched);
     Log(LogLevel::kInfo, "mission_dispatched",
@@ -410,7 +415,7 @@ class Manager : public FleetManager {
     t.order.reset();                    // a cancel supersedes an unacknowledged order
     t.cancel = fleet::Command{t.robot_id, NextId(), mission_id, fleet::CommandKind::kCancel};
     t.next_send = {};
-    SendDue(t, SteadyClock::now());
+    SendDue(t, Now());
     Log(LogLevel::kInfo, "mission_cancel_sent",
         {{"mission_id", mission_id},
          {"robot_id", t.robot_id},
@@ -524,16 +529,17 @@ class Manager : public FleetManager {
         fleet::Command{t.robot_id, NextId(), t.mission_id,
                        t.pause_wanted ? fleet::CommandKind::kPause : fleet::CommandKind::kResume};
     t.next_send = {};
-    SendDue(t, SteadyClock::now());
+    SendDue(t, Now());
     Log(LogLevel::kInfo, t.pause_wanted ? "mission_pause_sent" : "mission_resume_sent",
         {{"mission_id", t.mission_id},
          {"robot_id", t.robot_id},
          {"command_id", t.pause->command_id}});
   }
 
-  // The pause wish of a mission taken over at start: the last request since its last dispatch,
-  // sent again unless the robot had confirmed it.
-  Status RestorePause(Tracked& t) {
+  // What the log of a mission taken over at start says since its last dispatch: the pause wish
+  // (the last request, sent again unless the robot had confirmed it), whether the robot's link
+  // was lost and not restored, and the agent restarts already logged.
+  Status RestoreFromEvents(Tracked& t) {
     StatusOr<std::vector<storage::MissionEventRecord>> events =
         store_.ListMissionEvents(t.mission_id);
     if (!events.ok()) return events.status();
@@ -543,6 +549,8 @@ class Manager : public FleetManager {
         case storage::MissionEventKind::kDispatched:
           asked.reset();
           confirmed.reset();
+          t.link_lost = false;
+          t.restarts_seen = 0;
           break;
         case storage::MissionEventKind::kPauseRequested:
         case storage::MissionEventKind::kResumeRequested:
@@ -554,6 +562,11 @@ class Manager : public FleetManager {
           confirmed = e.kind;
           break;
         case storage::MissionEventKind::kResumedAfterRestart:
+          ++t.restarts_seen;
+          break;
+        case storage::MissionEventKind::kLinkLost:
+        case storage::MissionEventKind::kLinkRestored:
+          t.link_lost = e.kind == storage::MissionEventKind::kLinkLost;
           break;
       }
     }
@@ -577,10 +590,12 @@ class Manager : public FleetManager {
   }
 
   // Appends a mission event to the Store and to the mission's event streams.
-  Status Record(const Tracked& t, storage::MissionEventKind kind) {
+  Status Record(const Tracked& t, storage::MissionEventKind kind,
+                std::optional<double> path_s_m = std::nullopt) {
     storage::MissionEventRecord event;
     event.mission_id = t.mission_id;
     event.kind = kind;
+    event.path_s_m = path_s_m;
     StatusOr<storage::MissionEventRecord> stored = store_.AppendMissionEvent(event);
     if (!stored.ok()) {
       Log(LogLevel::kError, "mission_event_failed",
@@ -600,6 +615,8 @@ class Manager : public FleetManager {
     }
     return Status::Ok();
   }
+
+  SteadyClock::time_point Now() const { return options_.steady_now(); }
 
   void Log(LogLevel level, std::string_view event, const json& fields) {
     if (options_.logger) options_.logger->Log(level, event, fields);
@@ -710,7 +727,7 @@ class Manager : public FleetManager {
           {{"robot_id", robot.id}, {"error", s.ToString()}});
     }
     robot.persisted_status = status;
-    robot.last_persist = SteadyClock::now();
+    robot.last_persist = Now();
     robot.dirty = false;
   }
 
@@ -803,6 +820,7 @@ class Manager : public FleetManager {
       return;
     }
     if (!on_it) return;  // still on an older mission or run, or rejected ours
+    LogRestarts(t, s);
     std::optional<MissionStatus> target = StatusForMode(s.mode);
     if (!target) return;
     if (t.status == MissionStatus::kDispatched) {
@@ -818,6 +836,26 @@ class Manager : public FleetManager {
     }
   }
 
+  // One resumed_after_restart event per step of the robot's restart count; only the last
+  // restart's arc length is known.
+  void LogRestarts(Tracked& t, const fleet::RobotState& s) {
+    while (t.restarts_seen < s.restart_count) {
+      ++t.restarts_seen;
+      const bool last = t.restarts_seen == s.restart_count;
+      Record(t, storage::MissionEventKind::kResumedAfterRestart,
+             last ? std::optional<double>(s.resumed_at_s_m) : std::nullopt);
+    }
+  }
+
+  // The robot of a tracked run was seen (alive or a state): the run is its own again.
+  void RobotBack(Tracked& t) {
+    t.lost_deadline.reset();
+    if (!t.link_lost) return;
+    t.link_lost = false;
+    Record(t, storage::MissionEventKind::kLinkRestored);
+    t.next_send = {};  // an unconfirmed order or command goes out at once
+  }
+
   void ApplyState(const Inbox::Item& item) {
     const fleet::RobotState& s = item.state;
     if (s.robot_id.empty()) return;
@@ -830,7 +868,7 @@ class Manager : public FleetManager {
     robot.dirty = true;
     SeeIds(s);
     if (Tracked* t = TrackedFor(s.robot_id)) {
-      t->resume_deadline.reset();
+      RobotBack(*t);
       Follow(*t, s);
       if (IsTerminal(t->status)) tracked_.erase(t->mission_id);
     } else if (IsWorking(s.mode)) {
@@ -851,13 +889,25 @@ class Manager : public FleetManager {
     robot.dirty = true;
     if (item.alive) {
       robot.last_seen_unix_ms = item.at_unix_ms;
-      if (Tracked* t = TrackedFor(item.robot_id)) t->resume_deadline.reset();
+      if (Tracked* t = TrackedFor(item.robot_id)) RobotBack(*t);
       Log(LogLevel::kInfo, "robot_online", {{"robot_id", item.robot_id}});
     } else {
       Log(LogLevel::kWarn, "robot_offline", {{"robot_id", item.robot_id}});
-      if (Tracked* t = TrackedFor(item.robot_id)) AbortLost(*t, "robot_lost");
+      if (Tracked* t = TrackedFor(item.robot_id)) LinkLost(*t);
     }
     if (StatusOf(robot) != robot.persisted_status) Persist(robot);
+  }
+
+  // The run waits for its robot for the grace; the pause wish and any command stay pending.
+  void LinkLost(Tracked& t) {
+    t.lost_deadline = Now() + Seconds(options_.robot_lost_grace_s);
+    Log(LogLevel::kWarn, "robot_link_lost",
+        {{"robot_id", t.robot_id},
+         {"mission_id", t.mission_id},
+         {"grace_s", options_.robot_lost_grace_s}});
+    if (t.link_lost) return;  // logged already (before a restart of furrowd)
+    t.link_lost = true;
+    Record(t, storage::MissionEventKind::kLinkLost);
   }
 
   void AbortLost(Tracked& t, std::string_view why) {
@@ -893,9 +943,12 @@ class Manager : public FleetManager {
   void Tick(SteadyClock::time_point now) {
     std::vector<int64_t> expired;
     for (auto& [id, t] : tracked_) {
-      if (t.resume_deadline && now >= *t.resume_deadline) expired.push_back(id);
+      if (t.lost_deadline && now >= *t.lost_deadline) expired.push_back(id);
     }
-    for (int64_t id : expired) AbortLost(tracked_.at(id), "robot_not_seen_after_restart");
+    for (int64_t id : expired) {
+      Tracked& t = tracked_.at(id);
+      AbortLost(t, t.link_lost ? "robot_lost" : "robot_not_seen_after_restart");
+    }
     for (auto& [id, t] : tracked_) SendDue(t, now);
     for (auto& [id, robot] : robots_) {
       if (robot.dirty && now - robot.last_persist >= Seconds(options_.persist_interval_s)) {
@@ -949,7 +1002,7 @@ class Manager : public FleetManager {
         inbox_->committed.clear();
         if (!acks_due.empty()) run_senders = inbox_->run_senders;
       }
-      const SteadyClock::time_point now = SteadyClock::now();
+      const SteadyClock::time_point now = Now();
       {
         std::lock_guard<std::mutex> lock(mu_);
         for (const Inbox::Item& item : items) {
@@ -1078,8 +1131,11 @@ SubscriptionImpl::~SubscriptionImpl() {
 
 StatusOr<std::unique_ptr<FleetManager>> FleetManager::Create(const FleetManagerOptions& options) {
   if (options.store == nullptr) return Status::InvalidArgument("FleetManager needs a store");
-  if (!(options.dispatch_resend_s > 0) || !(options.persist_interval_s > 0)) {
-    return Status::InvalidArgument("dispatch_resend_s and persist_interval_s must be positive");
+  if (!(options.dispatch_resend_s > 0) || !(options.persist_interval_s > 0) ||
+      !(options.robot_lost_grace_s >= 0) || !options.steady_now) {
+    return Status::InvalidArgument(
+        "dispatch_resend_s and persist_interval_s must be positive, robot_lost_grace_s not "
+        "negative, and steady_now set");
   }
   auto manager = std::make_unique<Manager>(options);
   if (Status status = manager->Load(); !status.ok()) return status;

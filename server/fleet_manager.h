@@ -7,7 +7,8 @@
 //    that are active in the Store (dispatched, accepted, running), which it resumes: it waits for
 //    their robots' state (transient-local, so it arrives soon after discovery) and follows it; a
 //    resumed mission still `dispatched` gets its order again. A resumed mission whose robot is
-//    not seen within resume_grace_s is aborted.
+//    not seen within robot_lost_grace_s of the start is aborted (the full grace, whatever part
+//    of it had passed before the restart).
 //  - LinkCallbacks() are what FleetLink::Create() needs; they only queue (states, liveliness)
 //    or enqueue to the telemetry writer and feed subscribers, so DDS listener threads never
 //    wait for the database. Start(link) begins the worker thread that applies the queue, writes
@@ -15,8 +16,12 @@
 //  - Mission status follows the robot: dispatched -> accepted when the state echoes the order's
 //    dispatch_id; running, completed, aborted, cancelled from the robot's mode for that mission
 //    (intermediate steps are written when the robot skipped them). A robot that loses
-//    liveliness goes offline and its active mission is aborted; if it comes back still running
-//    that mission, the mission stays aborted (logged).
+//    liveliness goes offline at once; its active mission keeps its status, with a `link_lost`
+//    event, for robot_lost_grace_s: seen again within it, the mission goes on (`link_restored`,
+//    then unconfirmed commands are sent again); not seen, the mission is aborted. If it comes
+//    back later still running that mission, the mission stays aborted (logged).
+//  - A robot whose restart_count for the tracked run grows has a `resumed_after_restart` event
+//    logged per step, the last one at its resumed_at_s_m.
 //  - Dispatch ids and command ids grow across restarts: each is max(previous + 1, seconds since
 //    2020-01-01, highest id seen in any robot's state + 1).
 //  - Robots are persisted (Store::UpsertRobot) on every status change and at most once per
@@ -33,6 +38,8 @@
 //    link, and destroy the manager after the link. Every public method is thread-safe.
 #pragma once
 
+#include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -50,12 +57,17 @@ struct FleetManagerOptions {
   double dispatch_resend_s = 1;
   double persist_interval_s = 1;
   double ack_interval_s = 0.2;
-  double resume_grace_s = 10;
+  // How long a robot that went offline (or, after a restart of furrowd, has not been seen yet)
+  // keeps its active run before the run is aborted (docs/runs.md says why a minute).
+  double robot_lost_grace_s = 60;
   double report_settle_s = 1;
   // The DDS Security folder ("" = off): robot views then carry their certificate's expiry,
   // read from the folder on each request (so enroll and revoke show without a reload).
   std::string dds_security_dir;
   storage::UnixMsClock now_unix_ms = storage::SystemUnixMsClock();
+  // The clock of deadlines and re-sends (grace, dispatch_resend_s); tests move it ahead.
+  std::function<std::chrono::steady_clock::time_point()> steady_now =
+      std::chrono::steady_clock::now;
 };
 
 class FleetManager : public api::Fleet {

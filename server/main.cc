@@ -171,6 +171,7 @@ int Serve(const ServerConfig& config) {
   fleet_options.store = store->get();
   fleet_options.logger = &logger;
   fleet_options.dispatch_resend_s = config.dispatch_resend_s;
+  fleet_options.robot_lost_grace_s = config.robot_lost_grace_s;
   fleet_options.dds_security_dir = config.dds_security;
   auto fleet_manager = FleetManager::Create(fleet_options);
   if (!fleet_manager.ok()) return Fail(logger, "fleet_manager", fleet_manager.status());

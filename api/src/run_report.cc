@@ -48,6 +48,8 @@ json PausesJson(const std::vector<storage::MissionEventRecord>& events) {
         break;
       case storage::MissionEventKind::kPauseRequested:
       case storage::MissionEventKind::kResumeRequested:
+      case storage::MissionEventKind::kLinkLost:
+      case storage::MissionEventKind::kLinkRestored:
         break;
     }
   }
@@ -60,6 +62,19 @@ json PausesJson(const std::vector<storage::MissionEventRecord>& events) {
           {"paused_now", paused_at.has_value()},
           {"intervals", intervals},
           {"resumed_after_restart", restarts}};
+}
+
+// The agent restarts the run went on after: when furrowd saw each and the arc length it went on
+// from (null when the robot restarted more than once between two of its reports).
+json RestartsJson(const std::vector<storage::MissionEventRecord>& events) {
+  json restarts = json::array();
+  for (const storage::MissionEventRecord& e : events) {
+    if (e.kind == storage::MissionEventKind::kDispatched) restarts = json::array();
+    if (e.kind != storage::MissionEventKind::kResumedAfterRestart) continue;
+    restarts.push_back(
+        {{"at", IsoTime(e.at_unix_ms)}, {"path_s_m", e.path_s_m ? json(*e.path_s_m) : json()}});
+  }
+  return {{"count", restarts.size()}, {"list", restarts}};
 }
 
 // The mission's lifecycle entries during `run`: from its dispatch to its end.
@@ -125,6 +140,7 @@ StatusOr<RunReport> ComputeRunReport(storage::Store& store, const storage::Missi
     events = std::move(*during);
   }
   out["pauses"] = PausesJson(events);
+  out["restarts"] = RestartsJson(events);
   StatusOr<json> as_seeded = AsSeededSummary(store, mission, *planned, rows);
   if (!as_seeded.ok()) return as_seeded.status();
   out["as_seeded"] = std::move(*as_seeded);

@@ -54,6 +54,7 @@ void Agent::LoadProgress() {
   state_.progress = saved_->progress;
   state_.last_seq = saved_->last_seq;
   state_.mission_time_s = saved_->mission_time_s;
+  state_.restart_count = saved_->restart_count;
   paused_ = saved_->paused;
   char what[160];
   std::snprintf(what, sizeof what, "mission %lld at %.2f m (seq %lld)%s: waiting for its order",
@@ -77,6 +78,7 @@ void Agent::DropProgress(const std::string& why) {
     state_.last_seq = -1;
     state_.progress = 0;
     state_.mission_time_s = 0;
+    state_.restart_count = 0;
     state_.detail.clear();
     paused_ = false;
     changed_ = true;
@@ -98,6 +100,7 @@ void Agent::SaveProgress(double wall_now_s) {
   p.mission_time_s = state_.mission_time_s;
   p.progress = state_.progress;
   p.paused = paused_;
+  p.restart_count = state_.restart_count;
   if (Status s = WriteProgressFile(config_.progress_path, p); !s.ok()) {
     Log("error", "progress file: " + s.message());
   }
@@ -204,6 +207,8 @@ void Agent::HandleOrder(const fleet::MissionOrder& order, double wall_now_s) {
   state_.progress = 0;
   state_.last_seq = -1;
   state_.mission_time_s = 0;
+  state_.restart_count = 0;
+  state_.resumed_at_s_m = 0;
   state_.detail.clear();
   changed_ = true;
 
@@ -275,6 +280,9 @@ bool Agent::ResumeFrom(const fleet::MissionOrder& order) {
   steps_ = saved.steps;
   paused_ = saved.paused;
   state_.dispatch_id = order.dispatch_id;
+  // furrowd logs a resumed_after_restart event when the count grows.
+  state_.restart_count = saved.restart_count + 1;
+  state_.resumed_at_s_m = saved.path_s_m;
   // Running (Control() turns it to paused when it was): furrowd's run goes on. Accepted would
   // read as a step back in the mission's lifecycle.
   state_.mode = RobotMode::kRunning;

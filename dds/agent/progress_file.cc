@@ -114,7 +114,8 @@ Status WriteProgressFile(const std::string& path, const AgentProgress& p) {
                          {"steps", p.steps},
                          {"mission_time_s", p.mission_time_s},
                          {"progress", p.progress},
-                         {"paused", p.paused}};
+                         {"paused", p.paused},
+                         {"restart_count", p.restart_count}};
   const std::string temp = path + ".tmp";
   const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return Errno("open " + temp);
@@ -165,6 +166,13 @@ StatusOr<AgentProgress> ReadProgressFile(const std::string& path) {
                    Member(j, "progress", is_number, "a number", &p.progress),
                    Member(j, "paused", &json::is_boolean, "a boolean", &p.paused)}) {
     if (!s.ok()) return s;
+  }
+  if (j.contains("restart_count")) {
+    if (Status s =
+            Member(j, "restart_count", is_unsigned, "a non-negative integer", &p.restart_count);
+        !s.ok()) {
+      return s;
+    }
   }
   char* end = nullptr;
   p.path_hash = std::strtoull(hash.c_str(), &end, 16);

@@ -36,6 +36,9 @@ struct AgentProgress {
   double mission_time_s = 0;  // steps x period
   double progress = 0;
   bool paused = false;  // by command
+  // Times an agent went on with this run from the file; optional in the file (0 when absent,
+  // as in files written before it was kept).
+  uint32_t restart_count = 0;
 };
 
 Status WriteProgressFile(const std::string& path, const AgentProgress& progress);

@@ -144,6 +144,8 @@ msg::RobotState ToMsg(const RobotState& state) {
   out.last_seq(state.last_seq);
   out.detail(state.detail);
   out.mission_time_s(state.mission_time_s);
+  out.restart_count(state.restart_count);
+  out.resumed_at_s_m(state.resumed_at_s_m);
   return out;
 }
 
@@ -161,6 +163,8 @@ Status FromMsg(const msg::RobotState& in, RobotState* out) {
   out->last_seq = in.last_seq();
   out->detail = in.detail();
   out->mission_time_s = in.mission_time_s();
+  out->restart_count = in.restart_count();
+  out->resumed_at_s_m = in.resumed_at_s_m();
   return EnumFromWire(in.mode(), RobotMode::kCancelled, "robot mode", &out->mode);
 }
 

@@ -64,15 +64,19 @@ const char* MissionEventKindName(MissionEventKind kind) {
       return "resumed";
     case MissionEventKind::kResumedAfterRestart:
       return "resumed_after_restart";
+    case MissionEventKind::kLinkLost:
+      return "link_lost";
+    case MissionEventKind::kLinkRestored:
+      return "link_restored";
   }
   return "unknown";
 }
 
 std::optional<MissionEventKind> ParseMissionEventKind(std::string_view name) {
-  for (MissionEventKind kind :
-       {MissionEventKind::kDispatched, MissionEventKind::kPauseRequested,
-        MissionEventKind::kResumeRequested, MissionEventKind::kPaused, MissionEventKind::kResumed,
-        MissionEventKind::kResumedAfterRestart}) {
+  for (MissionEventKind kind : {MissionEventKind::kDispatched, MissionEventKind::kPauseRequested,
+                                MissionEventKind::kResumeRequested, MissionEventKind::kPaused,
+                                MissionEventKind::kResumed, MissionEventKind::kResumedAfterRestart,
+                                MissionEventKind::kLinkLost, MissionEventKind::kLinkRestored}) {
     if (name == MissionEventKindName(kind)) return kind;
   }
   return std::nullopt;

@@ -165,6 +165,25 @@ CREATE TABLE mission_events (
 );
 CREATE INDEX mission_events_by_mission ON mission_events(mission_id, id);
 )sql",
+    // 8: the fleet link's losses and returns in the lifecycle log: a run outlives a link loss
+    // shorter than furrowd's grace, and its log says when the robot was away. SQLite cannot
+    // widen a CHECK in place, so the table is rebuilt with its rows and ids.
+    R"sql(
+CREATE TABLE mission_events_v8 (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  mission_id INTEGER NOT NULL REFERENCES missions(id) ON DELETE CASCADE,
+  kind TEXT NOT NULL CHECK (kind IN ('dispatched', 'pause_requested', 'resume_requested',
+                                     'paused', 'resumed', 'resumed_after_restart',
+                                     'link_lost', 'link_restored')),
+  at_unix_ms INTEGER NOT NULL,
+  path_s_m REAL
+);
+INSERT INTO mission_events_v8 (id, mission_id, kind, at_unix_ms, path_s_m)
+SELECT id, mission_id, kind, at_unix_ms, path_s_m FROM mission_events;
+DROP TABLE mission_events;
+ALTER TABLE mission_events_v8 RENAME TO mission_events;
+CREATE INDEX mission_events_by_mission ON mission_events(mission_id, id);
+)sql",
 };
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion);
 

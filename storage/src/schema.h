@@ -11,7 +11,7 @@
 namespace furrow::storage {
 
 // The newest schema version this build knows.
-inline constexpr int kSchemaVersion = 7;
+inline constexpr int kSchemaVersion = 8;
 
 // Migrates the file to `target_version` (at most kSchemaVersion; tests stop early to build old
 // files) and returns the version it is at afterwards.

@@ -120,6 +120,37 @@ TEST_F(AgentResumeTest, ARestartedAgentResumesTheRunWhereItStopped) {
   for (const fleet::TelemetrySample& s : after) ASSERT_LT(std::abs(s.lateral_error_m), 0.1);
 }
 
+// Each restart that goes on with the run counts once, in the state (for furrowd's
+// resumed_after_restart event, with where it went on from) and in the file (for the next one).
+TEST_F(AgentResumeTest, EachResumeCountsARestartAndSaysWhereItWentOn) {
+  RunAndCrash(10 * 50);
+  double resumed_at_s_m = 0;
+  for (uint32_t restart = 1; restart <= 2; ++restart) {
+    StatusOr<AgentProgress> saved = ReadProgressFile(path_);
+    ASSERT_TRUE(saved.ok());
+    EXPECT_EQ(saved->restart_count, restart - 1);
+    Harness h(ConfigWithFile());
+    h.Tick();
+    EXPECT_EQ(h.agent.state().restart_count, restart - 1);  // not yet: waiting for the order
+    h.agent.OnMission(OrderFor(SmallMission(), 7, 3));
+    h.Tick(5 * 50);
+    EXPECT_EQ(h.agent.state().restart_count, restart);
+    EXPECT_EQ(h.agent.state().resumed_at_s_m, saved->path_s_m);
+    EXPECT_GT(saved->path_s_m, resumed_at_s_m);
+    resumed_at_s_m = saved->path_s_m;
+    StatusOr<AgentProgress> written = ReadProgressFile(path_);
+    ASSERT_TRUE(written.ok());
+    EXPECT_EQ(written->restart_count, restart);
+  }  // each harness is dropped without Shutdown(), as SIGKILL leaves it
+  // A fresh order starts the count again.
+  std::filesystem::remove(path_);
+  Harness h(ConfigWithFile());
+  h.agent.OnMission(OrderFor(SmallMission(), 8, 4));
+  h.Tick(50);
+  EXPECT_EQ(h.agent.state().restart_count, 0u);
+  EXPECT_EQ(h.agent.state().resumed_at_s_m, 0);
+}
+
 TEST_F(AgentResumeTest, APausedRunResumesPaused) {
   RunAndCrash(10 * 50, 5 * 50);
   Harness h(ConfigWithFile());
@@ -230,6 +261,7 @@ TEST(ProgressFileTest, RoundTripsAndReplacesWhole) {
   p.mission_time_s = 10;
   p.progress = 0.25;
   p.paused = true;
+  p.restart_count = 2;
   ASSERT_TRUE(WriteProgressFile(path, p).ok());
   p.last_seq = 100;
   ASSERT_TRUE(WriteProgressFile(path, p).ok());
@@ -239,6 +271,7 @@ TEST(ProgressFileTest, RoundTripsAndReplacesWhole) {
   EXPECT_EQ(read->last_seq, 100);
   EXPECT_EQ(read->path_s_m, 12.5);
   EXPECT_TRUE(read->paused);
+  EXPECT_EQ(read->restart_count, 2u);
   EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
   ASSERT_TRUE(RemoveProgressFile(path).ok());
   EXPECT_EQ(ReadProgressFile(path).status().code(), StatusCode::kNotFound);

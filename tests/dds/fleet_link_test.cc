@@ -320,6 +320,8 @@ TEST(FleetLink, StateArrivesAndRobotGoesOfflineWhenItsLinkCloses) {
   state.last_seq = 999;
   state.detail = "on swath 4";
   state.mission_time_s = 61.5;
+  state.restart_count = 2;
+  state.resumed_at_s_m = 17.25;
   ASSERT_TRUE(robot->PublishState(state).ok());
   ASSERT_TRUE(WaitUntil(
       [&] {
@@ -341,6 +343,8 @@ TEST(FleetLink, StateArrivesAndRobotGoesOfflineWhenItsLinkCloses) {
     EXPECT_EQ(got.last_seq, 999);
     EXPECT_EQ(got.detail, "on swath 4");
     EXPECT_EQ(got.mission_time_s, 61.5);
+    EXPECT_EQ(got.restart_count, 2u);
+    EXPECT_EQ(got.resumed_at_s_m, 17.25);
   }
   EXPECT_TRUE(fleet_rec.HasAlive("r1", true));
 

@@ -274,6 +274,7 @@ TEST_F(ConfigTest, ExampleConfigFileUncommentedGivesTheDefaults) {
   EXPECT_EQ(a.domain, b.domain);
   EXPECT_EQ(a.robot_lease_s, b.robot_lease_s);
   EXPECT_EQ(a.dispatch_resend_s, b.dispatch_resend_s);
+  EXPECT_EQ(a.robot_lost_grace_s, b.robot_lost_grace_s);
   EXPECT_EQ(a.session_lifetime_s, b.session_lifetime_s);
   EXPECT_EQ(a.unauthenticated_idle_timeout_s, b.unauthenticated_idle_timeout_s);
   EXPECT_EQ(a.unauthenticated_max_body_bytes, b.unauthenticated_max_body_bytes);

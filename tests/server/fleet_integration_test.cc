@@ -1,6 +1,7 @@
 // The whole fleet as real processes on loopback: furrowd plus simulated furrow-agent robots on
 // a DDS domain of this test process's own. Missions are planned and dispatched over HTTP,
 // tracked by the agents, and their telemetry reported back and stored.
+#include <signal.h>
 #include <stdlib.h>
 
 #include <algorithm>
@@ -15,6 +16,8 @@
 #include <thread>
 #include <vector>
 
+#include "api/codec.h"
+#include "engine/as_seeded.h"
 #include "server/api_fixture.h"
 #include "server/fleet_support.h"
 #include "support/child_process.h"
@@ -187,7 +190,18 @@ TEST_F(FleetIntegrationTest, MissionCompletesAcrossAFurrowdCrash) {
   ExpectCompleteTelemetry(mission);
 }
 
-TEST_F(FleetIntegrationTest, KilledAgentGoesOfflineAndItsMissionAborts) {
+// furrowd with a short grace for an offline robot's run.
+class FleetIntegrationShortGraceTest : public FleetIntegrationTest {
+ protected:
+  static constexpr double kGraceS = 3;
+  FurrowdOptions Options() const override {
+    FurrowdOptions options = FleetIntegrationTest::Options();
+    options.args.insert(options.args.end(), {"--robot-lost-grace-s", std::to_string(kGraceS)});
+    return options;
+  }
+};
+
+TEST_F(FleetIntegrationShortGraceTest, KilledAgentGoesOfflineAndItsMissionAbortsAfterTheGrace) {
   auto agent = StartAgent("r1", "2");
   ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
   const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
@@ -196,9 +210,12 @@ TEST_F(FleetIntegrationTest, KilledAgentGoesOfflineAndItsMissionAborts) {
   agent->Kill();
   const auto killed = Clock::now();
   ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "offline"); }, 10 * kLeaseS));
-  const double seen_offline_s = std::chrono::duration<double>(Clock::now() - killed).count();
+  const auto offline_at = Clock::now();
+  const double seen_offline_s = std::chrono::duration<double>(offline_at - killed).count();
   EXPECT_LT(seen_offline_s, kLeaseS + 2.0);
-  EXPECT_TRUE(WaitFor([&] { return MissionStatus(mission) == "aborted"; }, 5));
+  EXPECT_EQ(MissionStatus(mission), "running");  // the run waits for the robot's return
+  EXPECT_TRUE(WaitFor([&] { return MissionStatus(mission) == "aborted"; }, kGraceS + 5));
+  EXPECT_GE(std::chrono::duration<double>(Clock::now() - offline_at).count(), kGraceS - 0.5);
   const json offline = Robot("r1");
   EXPECT_FALSE(offline.value("last_seen", "").empty());
   // The same robot id comes back online and can be dispatched again.
@@ -344,6 +361,34 @@ std::vector<std::pair<int64_t, double>> PathPositions(const json& samples) {
   return out;
 }
 
+// The as-seeded map of the stored samples on a 1 cm grid over a 2 m square centred on
+// `centre` (the grid along `angle_rad`), against what the mission's path meant to seed there.
+AsSeededMap MapAround(const Mission& mission, const json& samples, const Vec2& centre,
+                      double angle_rad) {
+  std::vector<SeedingPose> poses;
+  const int segments = static_cast<int>(mission.segments.size());
+  for (const json& s : samples) {
+    const int segment = s["segment"].get<int>();
+    poses.push_back(
+        {Pose2D{s["x_m"].get<double>(), s["y_m"].get<double>(), s["heading_rad"].get<double>()},
+         segment >= 0 && segment < segments && IsToolDown(mission.segments[segment].type)});
+  }
+  const Vec2 along(std::cos(angle_rad), std::sin(angle_rad));
+  const Vec2 across(-along.y(), along.x());
+  Polygon square;
+  for (const auto& [a, c] : {std::pair{-1.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {-1.0, 1.0}}) {
+    square.outer.push_back(centre + a * along + c * across);
+  }
+  AsSeededParams params;
+  params.tool_width_m = mission.params.swath_width_m;
+  params.resolution_m = 0.01;
+  params.grid_angle_rad = angle_rad;
+  StatusOr<AsSeededMap> map =
+      MapAsSeeded(poses, MultiPolygon{square}, params, PlannedSeedingPoses(mission));
+  EXPECT_TRUE(map.ok()) << map.status().ToString();
+  return map.ok() ? *map : AsSeededMap{};
+}
+
 // The test: SIGKILL the agent at a seeded random point of the run, start it again over
 // the same state folder; the run goes on from the progress file and completes, and the stored
 // path positions leave no stretch of the path uncovered at the restart point.
@@ -410,6 +455,34 @@ TEST_F(FleetIntegrationTest, SigkilledAgentResumesItsRunWithoutAGap) {
   EXPECT_LE(widest_m, 0.05) << "at " << widest_at_m << " m; restart from " << saved_s_m
                             << " m, old run reached " << old_max_s_m << " m";
   EXPECT_FALSE(std::filesystem::exists(progress_file));  // removed at the end
+
+  // furrowd logged the restart, with the arc length the new process went on from.
+  const json report = Report(mission);
+  ASSERT_EQ(report["restarts"]["count"], 1) << report["restarts"].dump();
+  EXPECT_DOUBLE_EQ(report["restarts"]["list"][0]["path_s_m"].get<double>(), saved_s_m);
+  EXPECT_EQ(report["pauses"]["resumed_after_restart"], 1);
+
+  // The as-seeded map at the restart point (the first pose of the new process), on a grid
+  // finer than the 5 cm asked: no skip there wider than 5 cm.
+  const json* restart = nullptr;
+  for (const json& s : samples) {
+    if (s["seq"].get<int64_t>() > saved_seq) {
+      restart = &s;
+      break;
+    }
+  }
+  ASSERT_NE(restart, nullptr);
+  api::ApiResult<Mission> planned =
+      api::MissionFromJson(Json(Call("GET", "/v1/missions/" + std::to_string(mission), viewer_)));
+  ASSERT_TRUE(planned.ok());
+  const AsSeededMap map = MapAround(
+      *planned, samples, Vec2((*restart)["x_m"].get<double>(), (*restart)["y_m"].get<double>()),
+      (*restart)["heading_rad"].get<double>());
+  EXPECT_GT(map.intended_area_m2, 0.5);  // the plan seeds there: the check is not vacuous
+  EXPECT_TRUE(!map.largest_skip || map.largest_skip->width_m <= 0.05)
+      << "a skip " << map.largest_skip->width_m << " m wide at (" << map.largest_skip->place.x()
+      << ", " << map.largest_skip->place.y() << "); restart at (" << (*restart)["x_m"] << ", "
+      << (*restart)["y_m"] << ")";
 }
 
 TEST_F(FleetIntegrationTest, PauseWaitResumeOverHttpCompletesWithThePauseInTheReport) {
@@ -455,6 +528,67 @@ TEST_F(FleetIntegrationTest, PauseWaitResumeOverHttpCompletesWithThePauseInTheRe
   }
   EXPECT_EQ(lifecycle, (std::vector<std::string>{"dispatched", "pause_requested", "paused",
                                                  "resume_requested", "resumed"}));
+}
+
+// A link loss longer than the liveliness lease while paused: the agent is SIGSTOPped past its
+// 1 s lease and past the 6 s participant lease (dds/src/participant.cc), so furrowd sees it
+// offline and forgets its participant; SIGCONT within furrowd's grace (60 s by default) and
+// the run is still there, still paused, and completes once resumed over HTTP.
+TEST_F(FleetIntegrationTest, APausedRunOutlastsALinkLossLongerThanTheLease) {
+  auto agent = StartAgent("r1", "10");
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
+  const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
+  const std::string base = "/v1/missions/" + std::to_string(mission);
+  HttpClient events = daemon_->Client(10);
+  ASSERT_TRUE(events.Connect().ok());
+  ASSERT_TRUE(events
+                  .SendRaw("GET " + base +
+                           "/events?hz=1 HTTP/1.1\r\nHost: t\r\n"
+                           "Authorization: Bearer " +
+                           viewer_ + "\r\nAccept: text/event-stream\r\n\r\n")
+                  .ok());
+  ASSERT_TRUE(events.ReadUntilContains("event: status", 10));
+  std::string stream;
+  std::thread reader([&] { stream = events.ReadUntilClose(ScaledTimeout(150)); });
+
+  ASSERT_EQ(Dispatch(mission, "r1").status, 202);
+  ASSERT_TRUE(WaitFor([&] { return Report(mission)["sample_count"].get<int64_t>() > 20; }, 30));
+  ASSERT_EQ(Call("POST", base + "/pause", operator_).status, 202);
+  ASSERT_TRUE(WaitFor([&] { return Robot("r1").value("mode", "") == "paused"; }, 10));
+
+  ASSERT_EQ(::kill(agent->pid(), SIGSTOP), 0);
+  const auto stopped = Clock::now();
+  const bool offline = WaitFor([&] { return RobotIs("r1", "offline"); }, 10 * kLeaseS);
+  std::this_thread::sleep_until(stopped + std::chrono::seconds(8));
+  const std::string status_while_away = MissionStatus(mission);
+  ASSERT_EQ(::kill(agent->pid(), SIGCONT), 0);
+  ASSERT_TRUE(offline) << Robot("r1").dump();
+  EXPECT_EQ(status_while_away, "running");
+
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "busy"); }, 20)) << Robot("r1").dump();
+  EXPECT_EQ(MissionStatus(mission), "running");
+  EXPECT_EQ(Robot("r1").value("mode", ""), "paused");
+  EXPECT_TRUE(Report(mission)["pauses"]["paused_now"].get<bool>());
+  ASSERT_EQ(Call("POST", base + "/resume", operator_).status, 202);
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(mission) == "completed"; }, 90))
+      << MissionStatus(mission) << "\n"
+      << agent->StderrText();
+  reader.join();
+  ASSERT_TRUE(WaitFor([&] { return Report(mission)["seq"]["missing"] == 0; }, 10));
+  ExpectCompleteTelemetry(mission);
+
+  // One pause, from before the stop to the resume after it.
+  const json pauses = Report(mission)["pauses"];
+  ASSERT_EQ(pauses["count"], 1) << pauses.dump();
+  EXPECT_GE(pauses["time_paused_s"].get<double>(), 8.0) << pauses.dump();
+  EXPECT_FALSE(pauses["paused_now"].get<bool>());
+  std::vector<std::string> lifecycle;
+  for (const auto& [event, data] : ParseEvents(stream)) {
+    if (event == "lifecycle") lifecycle.push_back(data["event"]);
+  }
+  EXPECT_EQ(lifecycle,
+            (std::vector<std::string>{"dispatched", "pause_requested", "paused", "link_lost",
+                                      "link_restored", "resume_requested", "resumed"}));
 }
 
 }  // namespace

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -45,7 +47,10 @@ class FleetManagerTest : public ::testing::Test {
     FleetManagerOptions options;
     options.store = store_.get();
     options.dispatch_resend_s = 0.2;
-    options.resume_grace_s = resume_grace_s_;
+    options.robot_lost_grace_s = robot_lost_grace_s_;
+    options.steady_now = [this] {
+      return std::chrono::steady_clock::now() + std::chrono::milliseconds(clock_ahead_ms_.load());
+    };
     auto manager = FleetManager::Create(options);
     ASSERT_TRUE(manager.ok()) << manager.status().ToString();
     manager_ = std::move(manager).value();
@@ -113,8 +118,30 @@ class FleetManagerTest : public ::testing::Test {
     return *order;
   }
 
+  // Moves the manager's deadline clock ahead (the grace runs out without waiting for it).
+  void AdvanceClock(double s) { clock_ahead_ms_ += static_cast<int64_t>(s * 1000); }
+
+  std::vector<storage::MissionEventKind> EventKinds(int64_t mission_id) {
+    std::vector<storage::MissionEventKind> kinds;
+    auto events = store_->ListMissionEvents(mission_id);
+    EXPECT_TRUE(events.ok()) << events.status().ToString();
+    if (events.ok()) {
+      for (const auto& e : *events) kinds.push_back(e.kind);
+    }
+    return kinds;
+  }
+  bool WaitForEvent(int64_t mission_id, storage::MissionEventKind kind, double timeout_s = 10) {
+    return WaitUntil(
+        [&] {
+          std::vector<storage::MissionEventKind> kinds = EventKinds(mission_id);
+          return !kinds.empty() && kinds.back() == kind;
+        },
+        timeout_s);
+  }
+
   std::string dir_;
-  double resume_grace_s_ = 10;
+  double robot_lost_grace_s_ = 30;
+  std::atomic<int64_t> clock_ahead_ms_{0};
   std::unique_ptr<storage::Store> store_;
   std::unique_ptr<FleetManager> manager_;
   std::unique_ptr<fleet::FleetLink> link_;
@@ -264,19 +291,130 @@ TEST_F(FleetManagerTest, CancelPlannedDirectlyAndActiveThroughTheRobot) {
   EXPECT_TRUE(manager_->Dispatch(active, "r1").ok());
 }
 
-TEST_F(FleetManagerTest, LostRobotGoesOfflineAndItsMissionIsAborted) {
+TEST_F(FleetManagerTest, LostRobotGoesOfflineAndItsMissionIsAbortedAfterTheGrace) {
   auto robot = OnlineRobot("r1");
   const int64_t mission = NewMission();
   Run(*robot, mission);
   const auto lost_at = std::chrono::steady_clock::now();
   robot.reset();  // the robot's participant disappears
   ASSERT_TRUE(WaitForRobot("r1", "offline", 5));
-  ASSERT_TRUE(WaitForStatus(mission, MissionStatus::kAborted, 5));
   // Lease 1 s: seen within the lease plus discovery slack.
   EXPECT_LT(std::chrono::steady_clock::now() - lost_at, std::chrono::seconds(4));
-  // The same id comes back: online again, the mission stays aborted.
+  ASSERT_TRUE(WaitForEvent(mission, storage::MissionEventKind::kLinkLost));
+  // Within the grace the run keeps its status.
+  AdvanceClock(robot_lost_grace_s_ - 2);
+  EXPECT_FALSE(WaitForStatus(mission, MissionStatus::kAborted, 1));
+  EXPECT_EQ(StoredStatus(mission), MissionStatus::kRunning);
+  AdvanceClock(2);
+  ASSERT_TRUE(WaitForStatus(mission, MissionStatus::kAborted, 5));
+  // The same id comes back: online again, the mission stays aborted and nothing is restored.
   auto back = OnlineRobot("r1");
   EXPECT_EQ(StoredStatus(mission), MissionStatus::kAborted);
+  EXPECT_EQ(EventKinds(mission),
+            (std::vector<storage::MissionEventKind>{storage::MissionEventKind::kDispatched,
+                                                    storage::MissionEventKind::kLinkLost}));
+}
+
+TEST_F(FleetManagerTest, ARobotBackWithinTheGraceGoesOnWithItsRunAndThePauseAskedMeanwhile) {
+  auto robot = OnlineRobot("r1");
+  const int64_t mission = NewMission();
+  const fleet::MissionOrder order = Run(*robot, mission);
+  robot.reset();
+  ASSERT_TRUE(WaitForRobot("r1", "offline", 5));
+  ASSERT_TRUE(WaitForEvent(mission, storage::MissionEventKind::kLinkLost));
+  // Dispatching the offline robot is refused; a pause asked now is stored and waits for it.
+  EXPECT_EQ(manager_->Dispatch(NewMission(), "r1").code(), StatusCode::kFailedPrecondition);
+  ASSERT_TRUE(manager_->Pause(mission).ok());
+  ASSERT_TRUE(WaitForEvent(mission, storage::MissionEventKind::kPauseRequested));
+  AdvanceClock(robot_lost_grace_s_ - 2);
+
+  // The robot is back (a new participant, as after a radio shadow), still on the run.
+  auto back = std::make_unique<ScriptedRobot>("r1");
+  back->Work(order, RobotMode::kRunning, 0.5);
+  ASSERT_TRUE(WaitForRobot("r1", "busy"));
+  std::optional<fleet::Command> pause = back->WaitForCommandOf(fleet::CommandKind::kPause);
+  ASSERT_TRUE(pause);
+  EXPECT_EQ(pause->mission_id, mission);
+  back->Report([&](fleet::RobotState& s) {
+    s.command_id = pause->command_id;
+    s.mode = RobotMode::kPaused;
+  });
+  ASSERT_TRUE(WaitForEvent(mission, storage::MissionEventKind::kPaused));
+  // What it drove while away reaches the store.
+  std::vector<fleet::TelemetrySample> samples(30);
+  for (int seq = 0; seq < 30; ++seq) samples[seq].seq = seq;
+  ASSERT_TRUE(back->link().SendTelemetry(mission, order.run_id, samples).ok());
+  EXPECT_TRUE(WaitUntil(
+      [&] { return store_->SummarizeTelemetry(order.run_id)->contiguous_seq == 29; }, 10));
+  // The grace ended with the robot's return: time passing now aborts nothing.
+  AdvanceClock(robot_lost_grace_s_);
+  EXPECT_FALSE(WaitForStatus(mission, MissionStatus::kAborted, 1));
+  EXPECT_EQ(StoredStatus(mission), MissionStatus::kRunning);
+  EXPECT_EQ(EventKinds(mission),
+            (std::vector<storage::MissionEventKind>{
+                storage::MissionEventKind::kDispatched, storage::MissionEventKind::kLinkLost,
+                storage::MissionEventKind::kPauseRequested,
+                storage::MissionEventKind::kLinkRestored, storage::MissionEventKind::kPaused}));
+  back->Work(order, RobotMode::kCompleted, 1.0);
+  EXPECT_TRUE(WaitForStatus(mission, MissionStatus::kCompleted));
+}
+
+TEST_F(FleetManagerTest, ARestartedFurrowdGivesARobotStillAwayTheFullGraceAgain) {
+  auto robot = OnlineRobot("r1");
+  const int64_t mission = NewMission();
+  const fleet::MissionOrder order = Run(*robot, mission);
+  robot.reset();
+  ASSERT_TRUE(WaitForEvent(mission, storage::MissionEventKind::kLinkLost));
+  AdvanceClock(robot_lost_grace_s_ - 5);
+  StopManager();
+  StartManager();
+  // Past the grace since the loss, within it since the restart: the run waits.
+  AdvanceClock(robot_lost_grace_s_ - 5);
+  EXPECT_FALSE(WaitForStatus(mission, MissionStatus::kAborted, 1));
+  auto back = std::make_unique<ScriptedRobot>("r1");
+  back->Work(order, RobotMode::kRunning, 0.5);
+  // The loss logged before the restart is closed now, once.
+  ASSERT_TRUE(WaitForEvent(mission, storage::MissionEventKind::kLinkRestored));
+  AdvanceClock(robot_lost_grace_s_);
+  EXPECT_FALSE(WaitForStatus(mission, MissionStatus::kAborted, 1));
+  EXPECT_EQ(EventKinds(mission),
+            (std::vector<storage::MissionEventKind>{storage::MissionEventKind::kDispatched,
+                                                    storage::MissionEventKind::kLinkLost,
+                                                    storage::MissionEventKind::kLinkRestored}));
+}
+
+TEST_F(FleetManagerTest, AnAgentRestartIsLoggedOnceWithWhereItWentOn) {
+  auto robot = OnlineRobot("r1");
+  const int64_t mission = NewMission();
+  const fleet::MissionOrder order = Run(*robot, mission);
+  robot->Report([](fleet::RobotState& s) {
+    s.restart_count = 1;
+    s.resumed_at_s_m = 3.25;
+  });
+  ASSERT_TRUE(WaitForEvent(mission, storage::MissionEventKind::kResumedAfterRestart));
+  robot->Report([](fleet::RobotState& s) { s.progress = 0.3; });  // the same count again
+  // Two restarts between reports: two events, only the last one's place is known.
+  robot->Report([](fleet::RobotState& s) {
+    s.restart_count = 3;
+    s.resumed_at_s_m = 7.5;
+  });
+  ASSERT_TRUE(WaitUntil([&] { return EventKinds(mission).size() == 4; }, 10));
+  // A restarted furrowd counts the restarts it logged: the same count adds nothing.
+  StopManager();
+  StartManager();
+  robot->Report([](fleet::RobotState& s) { s.progress = 0.4; });
+  ASSERT_TRUE(WaitForRobot("r1", "busy"));
+  robot->Work(order, RobotMode::kCompleted, 1.0);
+  ASSERT_TRUE(WaitForStatus(mission, MissionStatus::kCompleted));
+  auto events = store_->ListMissionEvents(mission);
+  ASSERT_TRUE(events.ok());
+  ASSERT_EQ(events->size(), 4u);
+  for (int i = 1; i < 4; ++i) {
+    EXPECT_EQ((*events)[i].kind, storage::MissionEventKind::kResumedAfterRestart);
+  }
+  EXPECT_EQ((*events)[1].path_s_m, 3.25);
+  EXPECT_FALSE((*events)[2].path_s_m.has_value());
+  EXPECT_EQ((*events)[3].path_s_m, 7.5);
 }
 
 TEST_F(FleetManagerTest, RestartResumesActiveMissionsAndRemembersRobots) {
@@ -307,14 +445,15 @@ TEST_F(FleetManagerTest, RestartResumesActiveMissionsAndRemembersRobots) {
   EXPECT_GT(second->dispatch_id, order.dispatch_id);
 }
 
-TEST_F(FleetManagerTest, ResumedMissionWhoseRobotNeverReturnsIsAborted) {
-  resume_grace_s_ = 0.5;
+TEST_F(FleetManagerTest, ResumedMissionWhoseRobotNeverReturnsIsAbortedAfterTheGrace) {
   auto robot = OnlineRobot("r1");
   const int64_t mission = NewMission();
   Run(*robot, mission);
   StopManager();
   robot.reset();
   StartManager();
+  EXPECT_FALSE(WaitForStatus(mission, MissionStatus::kAborted, 1));
+  AdvanceClock(robot_lost_grace_s_);
   EXPECT_TRUE(WaitForStatus(mission, MissionStatus::kAborted, 5));
 }
 

@@ -237,5 +237,59 @@ TEST(Migrations, VersionFiveMissionsGainAnEmptyEventLog) {
   EXPECT_EQ((*events)[0].at_unix_ms, 1234);
 }
 
+TEST(Migrations, VersionSevenEventLogKeepsItsRowsAndTakesLinkEvents) {
+  TempDir dir;
+  const std::string path = dir.File("v7.db");
+  {
+    StatusOr<std::unique_ptr<Connection>> connection =
+        Connection::Open({path, true, false, false, 1000});
+    ASSERT_TRUE(connection.ok());
+    ASSERT_TRUE(Migrate(**connection, 7).ok());
+  }
+  {
+    RawDb raw(path);
+    raw.Exec(
+        "INSERT INTO fields (name, field_json, etag, created_unix_ms) VALUES ('f', '{}', 'e', 1);"
+        "INSERT INTO missions (field_id, status, robot_id, request_json, document, etag, "
+        "created_unix_ms, updated_unix_ms) VALUES (1, 'running', 'r1', '{}', '{}', 'm', 1, 1);"
+        "INSERT INTO mission_events (mission_id, kind, at_unix_ms, path_s_m) VALUES "
+        "(1, 'dispatched', 10, NULL), (1, 'paused', 20, 3.5)");
+    // Schema 7 refuses the link events: the migration is what lets them in.
+    EXPECT_EQ(sqlite3_exec(raw.db(),
+                           "INSERT INTO mission_events (mission_id, kind, at_unix_ms) VALUES "
+                           "(1, 'link_lost', 30)",
+                           nullptr, nullptr, nullptr),
+              SQLITE_CONSTRAINT);
+  }
+  StoreOptions options;
+  options.path = path;
+  StatusOr<std::unique_ptr<Store>> store = Store::Open(options);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  StatusOr<std::vector<MissionEventRecord>> kept = (*store)->ListMissionEvents(1);
+  ASSERT_TRUE(kept.ok()) << kept.status().ToString();
+  ASSERT_EQ(kept->size(), 2u);
+  EXPECT_EQ((*kept)[0].kind, MissionEventKind::kDispatched);
+  EXPECT_EQ((*kept)[1].kind, MissionEventKind::kPaused);
+  EXPECT_EQ((*kept)[1].at_unix_ms, 20);
+  EXPECT_EQ((*kept)[1].path_s_m, 3.5);
+  for (MissionEventKind kind : {MissionEventKind::kLinkLost, MissionEventKind::kLinkRestored}) {
+    MissionEventRecord e;
+    e.mission_id = 1;
+    e.kind = kind;
+    StatusOr<MissionEventRecord> stored = (*store)->AppendMissionEvent(e);
+    ASSERT_TRUE(stored.ok()) << stored.status().ToString();
+    EXPECT_GT(stored->id, (*kept)[1].id);  // ids go on growing after the rebuild
+  }
+  StatusOr<std::vector<MissionEventRecord>> events = (*store)->ListMissionEvents(1);
+  ASSERT_TRUE(events.ok());
+  ASSERT_EQ(events->size(), 4u);
+  EXPECT_EQ((*events)[2].kind, MissionEventKind::kLinkLost);
+  EXPECT_EQ((*events)[3].kind, MissionEventKind::kLinkRestored);
+  // The log still goes with its mission (the foreign key survived the rebuild).
+  ASSERT_TRUE((*store)->UpdateMissionStatus(1, MissionStatus::kAborted).ok());
+  ASSERT_TRUE((*store)->DeleteField(1).ok());
+  EXPECT_EQ(RawDb(path).Int("SELECT count(*) FROM mission_events"), 0);
+}
+
 }  // namespace
 }  // namespace furrow::storage

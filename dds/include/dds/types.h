@@ -54,6 +54,10 @@ struct RobotState {
   int64_t last_seq = -1;  // last telemetry seq produced for run_id
   std::string detail;     // why a mission aborted, "" otherwise
   double mission_time_s = 0;
+  // Times the agent restarted and went on with this run from its progress file, and the arc
+  // length the last of those restarts went on from (0 while there was none).
+  uint32_t restart_count = 0;
+  double resumed_at_s_m = 0;
 };
 
 struct TelemetrySample {

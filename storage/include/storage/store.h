@@ -178,12 +178,14 @@ struct TelemetryRow {
 
 // One entry of a mission's lifecycle log.
 enum class MissionEventKind {
-  kDispatched,          // a dispatch: the entries before it belong to earlier ones
-  kPauseRequested,      // by an operator; the robot is paused once it confirms
-  kResumeRequested,     // by an operator
-  kPaused,              // the robot confirmed the pause
-  kResumed,             // the robot confirmed the resume
-  kResumedAfterRestart  // the robot's agent restarted and went on from its progress file
+  kDispatched,           // a dispatch: the entries before it belong to earlier ones
+  kPauseRequested,       // by an operator; the robot is paused once it confirms
+  kResumeRequested,      // by an operator
+  kPaused,               // the robot confirmed the pause
+  kResumed,              // the robot confirmed the resume
+  kResumedAfterRestart,  // the robot's agent restarted and went on from its progress file
+  kLinkLost,             // the robot's liveliness was lost; the run waits for it (a grace)
+  kLinkRestored          // the robot was seen again within the grace
 };
 const char* MissionEventKindName(MissionEventKind kind);  // "dispatched", "pause_requested", ...
 std::optional<MissionEventKind> ParseMissionEventKind(std::string_view name);
