@@ -237,14 +237,15 @@ TEST(Migrations, VersionFiveMissionsGainAnEmptyEventLog) {
   EXPECT_EQ((*events)[0].at_unix_ms, 1234);
 }
 
-TEST(Migrations, VersionSevenEventLogKeepsItsRowsAndTakesLinkEvents) {
+// The link events' migration is the newest: the file is made by the schema before it.
+TEST(Migrations, AnEventLogOfThePreviousSchemaKeepsItsRowsAndTakesLinkEvents) {
   TempDir dir;
-  const std::string path = dir.File("v7.db");
+  const std::string path = dir.File("previous.db");
   {
     StatusOr<std::unique_ptr<Connection>> connection =
         Connection::Open({path, true, false, false, 1000});
     ASSERT_TRUE(connection.ok());
-    ASSERT_TRUE(Migrate(**connection, 7).ok());
+    ASSERT_TRUE(Migrate(**connection, kSchemaVersion - 1).ok());
   }
   {
     RawDb raw(path);
@@ -254,7 +255,7 @@ TEST(Migrations, VersionSevenEventLogKeepsItsRowsAndTakesLinkEvents) {
         "created_unix_ms, updated_unix_ms) VALUES (1, 'running', 'r1', '{}', '{}', 'm', 1, 1);"
         "INSERT INTO mission_events (mission_id, kind, at_unix_ms, path_s_m) VALUES "
         "(1, 'dispatched', 10, NULL), (1, 'paused', 20, 3.5)");
-    // Schema 7 refuses the link events: the migration is what lets them in.
+    // The previous schema refuses the link events: the migration is what lets them in.
     EXPECT_EQ(sqlite3_exec(raw.db(),
                            "INSERT INTO mission_events (mission_id, kind, at_unix_ms) VALUES "
                            "(1, 'link_lost', 30)",
