@@ -165,11 +165,18 @@ CREATE TABLE mission_events (
 );
 CREATE INDEX mission_events_by_mission ON mission_events(mission_id, id);
 )sql",
-    // 8: the fleet link's losses and returns in the lifecycle log: a run outlives a link loss
+    // 8: each run's last confirmed path position: the largest path_s_m of its stored samples,
+    // kept by the telemetry writer (as sample_count), so that resuming a run from where it
+    // stopped reads no samples. NULL while none of its samples carries a path position.
+    R"sql(
+ALTER TABLE runs ADD COLUMN confirmed_s_m REAL;
+UPDATE runs SET confirmed_s_m = (SELECT max(t.path_s_m) FROM telemetry t WHERE t.run_id = runs.id);
+)sql",
+    // 9: the fleet link's losses and returns in the lifecycle log: a run outlives a link loss
     // shorter than furrowd's grace, and its log says when the robot was away. SQLite cannot
     // widen a CHECK in place, so the table is rebuilt with its rows and ids.
     R"sql(
-CREATE TABLE mission_events_v8 (
+CREATE TABLE mission_events_v9 (
   id INTEGER PRIMARY KEY AUTOINCREMENT,
   mission_id INTEGER NOT NULL REFERENCES missions(id) ON DELETE CASCADE,
   kind TEXT NOT NULL CHECK (kind IN ('dispatched', 'pause_requested', 'resume_requested',
@@ -178,10 +185,10 @@ CREATE TABLE mission_events_v8 (
   at_unix_ms INTEGER NOT NULL,
   path_s_m REAL
 );
-INSERT INTO mission_events_v8 (id, mission_id, kind, at_unix_ms, path_s_m)
+INSERT INTO mission_events_v9 (id, mission_id, kind, at_unix_ms, path_s_m)
 SELECT id, mission_id, kind, at_unix_ms, path_s_m FROM mission_events;
 DROP TABLE mission_events;
-ALTER TABLE mission_events_v8 RENAME TO mission_events;
+ALTER TABLE mission_events_v9 RENAME TO mission_events;
 CREATE INDEX mission_events_by_mission ON mission_events(mission_id, id);
 )sql",
 };

@@ -132,6 +132,39 @@ TEST(AgentLoopTest, DuplicateOrdersAreIgnoredAndABusyRobotStaysOnItsMission) {
   EXPECT_EQ(h.agent.state().last_seq, 0);  // seq starts again per mission
 }
 
+// A resumed run's order starts the robot part-way along the path: the first sample is there,
+// seq numbering starts at 0 for the run, and it goes on to the end. An order starting beyond
+// the path is acknowledged as aborted.
+TEST(AgentLoopTest, AnOrderStartingPartWayTracksFromThereToTheEnd) {
+  const Mission mission = SmallMission();
+  const double length_m = mission.path.back().s_m;
+  const double start_s_m = 0.6 * length_m;
+  Harness h;
+  fleet::MissionOrder order = OrderFor(mission, 7, 1);
+  order.start_s_m = start_s_m;
+  h.agent.OnMission(order);
+  ASSERT_TRUE(h.RunToEnd());
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kCompleted);
+  const std::vector<fleet::TelemetrySample> samples = h.link.AllSamples();
+  ASSERT_FALSE(samples.empty());
+  ExpectContiguous(samples);
+  EXPECT_NEAR(samples.front().path_s_m, start_s_m, 0.05);
+  for (const fleet::TelemetrySample& s : samples) ASSERT_GE(s.path_s_m, start_s_m - 0.05);
+  const PathPoint start = PathCursor(mission.path).At(start_s_m, 0);
+  EXPECT_NEAR(samples.front().x_m, start.position.x(), 0.05);
+  EXPECT_NEAR(samples.front().y_m, start.position.y(), 0.05);
+  EXPECT_NEAR(samples.back().path_s_m, length_m, 0.05);
+
+  order = OrderFor(mission, 8, 2);
+  order.start_s_m = length_m + 1;
+  h.agent.OnMission(order);
+  h.Tick();
+  EXPECT_EQ(h.agent.state().mission_id, 8);
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kAborted);
+  EXPECT_NE(h.agent.state().detail.find("invalid mission"), std::string::npos)
+      << h.agent.state().detail;
+}
+
 TEST(AgentLoopTest, PauseStopsTheRobotAndMissionTimeResumeContinuesToTheEnd) {
   const Mission mission = SmallMission();
   Harness h;
@@ -284,6 +317,9 @@ TEST(AgentLoopTest, AnOrderWhosePathCannotBeBuiltIsAbortedAndTheAgentRunsOn) {
   gap.segments.back().end += Vec2(5, 0);
   gap.segments.back().center += Vec2(5, 0);
   orders.emplace_back("start does not join the previous segment's end", gap);
+  fleet::MissionOrder no_length = OrderFor(small, 13, 5);
+  no_length.segments = {Segment::Line(SegmentType::kSwath, 1, Vec2(1, 1), Vec2(1, 1))};
+  orders.emplace_back("the path has no length", no_length);
   Harness h;
   for (const auto& [what, order] : orders) {
     SCOPED_TRACE(what);
@@ -299,6 +335,50 @@ TEST(AgentLoopTest, AnOrderWhosePathCannotBeBuiltIsAbortedAndTheAgentRunsOn) {
   h.Tick();
   EXPECT_EQ(h.agent.state().mission_id, 12);
   EXPECT_TRUE(h.agent.active());
+}
+
+// Sampling a whole farm's path takes about a second: the acceptance goes out before.
+TEST(AgentLoopTest, AnOrderIsAcknowledgedAcceptedBeforeItsPathIsBuilt) {
+  const Mission mission = SmallMission();
+  Harness h;
+  std::optional<RobotMode> published_when_path_built;
+  std::size_t path_samples = 0;
+  h.backend->on_begin_mission = [&](const Mission& begun) {
+    path_samples = begun.path.size();
+    if (!h.link.states.empty()) published_when_path_built = h.link.states.back().mode;
+    return Status::Ok();
+  };
+  h.agent.OnMission(OrderFor(mission, 7, 1));
+  h.Tick();
+  EXPECT_EQ(path_samples, mission.path.size());
+  ASSERT_TRUE(published_when_path_built.has_value());
+  EXPECT_EQ(*published_when_path_built, RobotMode::kAccepted);
+  EXPECT_EQ(h.link.states.back().dispatch_id, 1u);
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kRunning);
+  ASSERT_TRUE(h.RunToEnd());
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kCompleted);
+}
+
+// Accepted, then refused by the robot's base: the run ends aborted with the reason, and the next
+// order runs.
+TEST(AgentLoopTest, AMissionTheBackendRefusesAfterAcceptanceEndsAborted) {
+  const Mission mission = SmallMission();
+  Harness h;
+  h.backend->on_begin_mission = [](const Mission&) {
+    return Status::Unavailable("the base is not ready");
+  };
+  h.agent.OnMission(OrderFor(mission, 7, 1));
+  h.Tick();
+  ASSERT_GE(h.link.states.size(), 2u);
+  EXPECT_EQ(h.link.states[h.link.states.size() - 2].mode, RobotMode::kAccepted);
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kAborted);
+  EXPECT_EQ(h.agent.state().detail, "invalid mission: the base is not ready");
+  EXPECT_EQ(h.agent.last_command().speed_mps, 0);
+  h.backend->on_begin_mission = nullptr;
+  h.agent.OnMission(OrderFor(mission, 8, 2));
+  h.Tick();
+  EXPECT_EQ(h.agent.state().mission_id, 8);
+  EXPECT_EQ(h.agent.state().mode, RobotMode::kRunning);
 }
 
 TEST(AgentLoopTest, ShutdownStopsAndReportsAnActiveMissionAborted) {
