@@ -51,6 +51,7 @@ constexpr EnvOption kEnvOptions[] = {
     {"--domain", "FURROW_DOMAIN"},
     {"--robot-lease-s", "FURROW_ROBOT_LEASE_S"},
     {"--dispatch-resend-s", "FURROW_DISPATCH_RESEND_S"},
+    {"--robot-lost-grace-s", "FURROW_ROBOT_LOST_GRACE_S"},
     {"--resume-overlap-m", "FURROW_RESUME_OVERLAP_M"},
     {"--web-dir", "FURROW_WEB_DIR"},
     {"--session-lifetime-s", "FURROW_SESSION_LIFETIME_S"},
@@ -282,12 +283,16 @@ StatusOr<Invocation> ParseInvocation(int argc, const char* const* argv, const En
   AddOption(app, "--domain", "N", c.domain, "DDS domain id of the fleet link")
       ->check(CLI::Range(0, 232));
   AddOption(app, "--robot-lease-s", "SECONDS", c.robot_lease_s,
-            "a robot silent this long is offline and its mission aborted (agents must offer "
-            "--liveliness-lease-s at most this)")
+            "a robot silent this long is offline (agents must offer --liveliness-lease-s at "
+            "most this)")
       ->check(CLI::PositiveNumber);
   AddOption(app, "--dispatch-resend-s", "SECONDS", c.dispatch_resend_s,
             "re-send an unacknowledged mission or command this often")
       ->check(CLI::PositiveNumber);
+  AddOption(app, "--robot-lost-grace-s", "SECONDS", c.robot_lost_grace_s,
+            "an offline robot keeps its active run this long (link_lost event), then the run "
+            "is aborted; 0 aborts at once")
+      ->check(CLI::NonNegativeNumber);
   AddOption(app, "--resume-overlap-m", "METRES", c.resume_overlap_m,
             "POST /v1/missions/{id}/resume of an aborted or cancelled run starts the new run this "
             "far before the last confirmed position, so that no strip is left unseeded")

@@ -68,6 +68,8 @@ struct ServerConfig {
   // A robot silent this long is offline; robots must offer a liveliness lease at most this.
   double robot_lease_s = 2;
   double dispatch_resend_s = 1;  // period of re-sending an unacknowledged order or command
+  // A robot offline (or not seen since the start) this long loses its active run (aborted).
+  double robot_lost_grace_s = FleetManagerOptions{}.robot_lost_grace_s;
   // A resumed run starts this far before the last confirmed position of the run it resumes.
   double resume_overlap_m = FleetManagerOptions{}.resume_overlap_m;
   // The dashboard's files; by default those of the source tree furrowd was built from.
