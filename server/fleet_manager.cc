@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdint>
+#include <cstdio>
 #include <deque>
 #include <limits>
 #include <map>
@@ -120,7 +122,11 @@ struct Tracked {
   // Taken over from the Store at start: the robot's report of this mission counts as the echo
   // whatever its dispatch id (the order may predate this process).
   bool resumed = false;
-  std::optional<SteadyClock::time_point> resume_deadline;  // until the robot is seen
+  // The robot is away (offline, or not seen since furrowd started): the run is aborted at this
+  // time unless the robot is seen before.
+  std::optional<SteadyClock::time_point> lost_deadline;
+  bool link_lost = false;      // a link_lost event is logged and no link_restored after it
+  uint32_t restarts_seen = 0;  // the robot's restart_count already logged for this run
 };
 
 struct Subscriber {
@@ -223,7 +229,8 @@ class Manager : public FleetManager {
       }
       SeeIds(s);
     }
-    const auto deadline = SteadyClock::now() + Seconds(options_.resume_grace_s);
+    // Every robot not seen yet gets the full grace from now (see the header).
+    const auto deadline = Now() + Seconds(options_.robot_lost_grace_s);
     for (MissionStatus status :
          {MissionStatus::kDispatched, MissionStatus::kAccepted, MissionStatus::kRunning}) {
       storage::MissionFilter filter;
@@ -240,7 +247,7 @@ class Manager : public FleetManager {
           tracked.robot_id = record.robot_id;
           tracked.status = record.status;
           tracked.resumed = true;
-          tracked.resume_deadline = deadline;
+          tracked.lost_deadline = deadline;
           if (status == MissionStatus::kDispatched) {
             StatusOr<fleet::MissionOrder> order = BuildOrder(record);
             if (!order.ok()) return order.status();
@@ -248,7 +255,7 @@ class Manager : public FleetManager {
             tracked.dispatch_id = NextId();
             tracked.order->dispatch_id = tracked.dispatch_id;
           }
-          if (Status s = RestorePause(tracked); !s.ok()) return s;
+          if (Status s = RestoreFromEvents(tracked); !s.ok()) return s;
           Robot& robot = robots_[record.robot_id];
           robot.id = record.robot_id;
           SetOwner(record.current_run_id, record.id, record.robot_id);
@@ -333,19 +340,10 @@ class Manager : public FleetManager {
     if (!record.ok()) return record.status();
     StatusOr<fleet::MissionOrder> order = BuildOrder(*record);
     if (!order.ok()) return order.status();
-    order->robot_id = robot_id;
 
     std::lock_guard<std::mutex> lock(mu_);
     if (stopped_ || link_ == nullptr) return Status::Internal("the fleet link is not running");
-    auto robot = robots_.find(robot_id);
-    if (robot == robots_.end()) {
-      return Status::NotFound("robot '" + robot_id + "' is not known (furrowd has never seen it)");
-    }
-    const std::string robot_status = StatusOf(robot->second);
-    if (robot_status != "online") {
-      return FailedPrecondition("robot '" + robot_id + "' is " + robot_status +
-                                BusyDetail(robot->second));
-    }
+    if (Status s = RequireOnline(robot_id); !s.ok()) return s;
     // Read again under the lock: a concurrent dispatch or cancel may have changed it.
     record = store_.GetMission(mission_id);
     if (!record.ok()) return record.status();
@@ -356,29 +354,48 @@ class Manager : public FleetManager {
                                 storage::MissionStatusName(status) +
                                 "; only planned, aborted or cancelled missions can be dispatched");
     }
-    StatusOr<storage::RunRecord> run = store_.CreateRun(mission_id, storage::RunStart{robot_id});
-    if (!run.ok()) return run.status();
-    SetOwner(run->id, mission_id, robot_id);
+    return StartRun(std::move(order).value(), storage::RunStart{robot_id}).status();
+  }
 
-    Tracked& tracked = tracked_[mission_id];
-    tracked = Tracked{};
-    tracked.mission_id = mission_id;
-    tracked.run_id = run->id;
-    tracked.robot_id = robot_id;
-    tracked.dispatch_id = NextId();
-    order->dispatch_id = tracked.dispatch_id;
-    order->run_id = run->id;
-    tracked.order = std::move(order).value();
-    SendDue(tracked, SteadyClock::now());
-    EmitStatus(tracked);
-    Record(tracked, storage::MissionEventKind::kDispatched);
-    Log(LogLevel::kInfo, "mission_dispatched",
-        {{"mission_id", mission_id},
-         {"run_id", run->id},
-         {"robot_id", robot_id},
-         {"dispatch_id", tracked.dispatch_id}});
-    Persist(robot->second);
-    return Status::Ok();
+  StatusOr<int64_t> ResumeRun(int64_t mission_id, const api::RunResume& resume) override {
+    StatusOr<storage::MissionRecord> record = store_.GetMission(mission_id);
+    if (!record.ok()) return record.status();
+    StatusOr<fleet::MissionOrder> order = BuildOrder(*record);
+    if (!order.ok()) return order.status();
+    const double length_m = PathLength(order->segments);
+    if (resume.from_s_m && *resume.from_s_m > length_m) {
+      const std::string detail = "must be at most the path's length, " + Metres(length_m) +
+                                 " (it is " + Metres(*resume.from_s_m) + ")";
+      ErrorLocation where;
+      where.name = "from_s_m";
+      where.detail = detail;
+      return Status::InvalidArgument("from_s_m " + detail).WithLocation(where);
+    }
+
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopped_ || link_ == nullptr) return Status::Internal("the fleet link is not running");
+    // Read under the lock: a concurrent dispatch or resume may have made another run since.
+    record = store_.GetMission(mission_id);
+    if (!record.ok()) return record.status();
+    StatusOr<storage::RunRecord> from = ResumableRun(*record);
+    if (!from.ok()) return from.status();
+    if (!resume.robot_id.empty() && resume.robot_id != from->robot_id) {
+      return FailedPrecondition("run " + std::to_string(from->id) + " of mission " +
+                                std::to_string(mission_id) + " was dispatched to robot '" +
+                                from->robot_id + "', not to robot '" + resume.robot_id +
+                                "': a run is resumed by the robot that drove it");
+    }
+    if (Status s = RequireOnline(from->robot_id); !s.ok()) return s;
+    // Where the run stopped, as far as its stored samples confirm it, less the overlap; at its
+    // own start when it confirmed nothing.
+    const double start_s_m =
+        resume.from_s_m
+            ? *resume.from_s_m
+            : std::clamp(from->confirmed_s_m ? *from->confirmed_s_m - options_.resume_overlap_m
+                                             : from->start_s_m,
+                         0.0, length_m);
+    return StartRun(std::move(order).value(),
+                    storage::RunStart{from->robot_id, start_s_m, from->id});
   }
 
   Status Cancel(int64_t mission_id) override {
@@ -410,7 +427,7 @@ class Manager : public FleetManager {
     t.order.reset();                    // a cancel supersedes an unacknowledged order
     t.cancel = fleet::Command{t.robot_id, NextId(), mission_id, fleet::CommandKind::kCancel};
     t.next_send = {};
-    SendDue(t, SteadyClock::now());
+    SendDue(t, Now());
     Log(LogLevel::kInfo, "mission_cancel_sent",
         {{"mission_id", mission_id},
          {"robot_id", t.robot_id},
@@ -461,6 +478,7 @@ class Manager : public FleetManager {
                record.ok()) {
       current.status = record->status;
       current.robot_id = record->robot_id;
+      current.run_id = record->current_run_id;
       if (IsTerminal(record->status)) {
         auto robot = robots_.find(record->robot_id);
         if (robot != robots_.end() && robot->second.state.mission_id == mission_id) {
@@ -486,6 +504,96 @@ class Manager : public FleetManager {
   }
 
  private:
+  // A robot that may take an order now (under mu_).
+  Status RequireOnline(const std::string& robot_id) {
+    auto robot = robots_.find(robot_id);
+    if (robot == robots_.end()) {
+      return Status::NotFound("robot '" + robot_id + "' is not known (furrowd has never seen it)");
+    }
+    const std::string robot_status = StatusOf(robot->second);
+    if (robot_status != "online") {
+      return FailedPrecondition("robot '" + robot_id + "' is " + robot_status +
+                                BusyDetail(robot->second));
+    }
+    return Status::Ok();
+  }
+
+  // Creates the mission's new run and sends its order (under mu_, the robot online): what a
+  // dispatch and the resume of a run share. Returns the run's id.
+  StatusOr<int64_t> StartRun(fleet::MissionOrder order, const storage::RunStart& start) {
+    const int64_t mission_id = order.mission_id;
+    StatusOr<storage::RunRecord> run = store_.CreateRun(mission_id, start);
+    if (!run.ok()) return run.status();
+    SetOwner(run->id, mission_id, start.robot_id);
+
+    Tracked& tracked = tracked_[mission_id];
+    tracked = Tracked{};
+    tracked.mission_id = mission_id;
+    tracked.run_id = run->id;
+    tracked.robot_id = start.robot_id;
+    tracked.progress = ProgressAt(order.segments, start.start_s_m);
+    tracked.dispatch_id = NextId();
+    order.robot_id = start.robot_id;
+    order.dispatch_id = tracked.dispatch_id;
+    order.run_id = run->id;
+    order.start_s_m = start.start_s_m;
+    tracked.order = std::move(order);
+    SendDue(tracked, Now());
+    EmitStatus(tracked);
+    Record(tracked, storage::MissionEventKind::kDispatched);
+    json fields = {{"mission_id", mission_id},
+                   {"run_id", run->id},
+                   {"robot_id", start.robot_id},
+                   {"dispatch_id", tracked.dispatch_id}};
+    if (start.resumed_from_run_id != 0) {
+      fields["resumed_from_run_id"] = start.resumed_from_run_id;
+      fields["start_s_m"] = start.start_s_m;
+    }
+    Log(LogLevel::kInfo, "mission_dispatched", fields);
+    Persist(robots_.at(start.robot_id));
+    return run->id;
+  }
+
+  // The latest run of the mission when it can be resumed: aborted or cancelled.
+  StatusOr<storage::RunRecord> ResumableRun(const storage::MissionRecord& record) {
+    const std::string mission = "mission " + std::to_string(record.id);
+    if (record.current_run_id == 0) {
+      return FailedPrecondition(mission + " has no run to resume: it was never dispatched");
+    }
+    StatusOr<storage::RunRecord> run = store_.GetRun(record.current_run_id);
+    if (!run.ok()) return run.status();
+    const std::string latest = mission + "'s latest run " + std::to_string(run->id) + " is " +
+                               storage::MissionStatusName(run->status);
+    if (run->status == MissionStatus::kCompleted) {
+      return FailedPrecondition(latest + ": it reached the end, there is nothing to resume");
+    }
+    if (storage::IsActive(run->status)) {
+      return FailedPrecondition(latest +
+                                ": a run still active is paused and resumed by POST "
+                                "/v1/missions/" +
+                                std::to_string(record.id) + "/pause and /resume without a body");
+    }
+    return run;
+  }
+
+  static double PathLength(const std::vector<Segment>& segments) {
+    double length_m = 0;
+    for (const Segment& s : segments) length_m += s.length_m;
+    return length_m;
+  }
+
+  // The share of the path before `s_m`: a resumed run's progress before it moves.
+  static double ProgressAt(const std::vector<Segment>& segments, double s_m) {
+    const double length_m = PathLength(segments);
+    return length_m > 0 ? std::clamp(s_m / length_m, 0.0, 1.0) : 0.0;
+  }
+
+  static std::string Metres(double value_m) {
+    char text[48];
+    std::snprintf(text, sizeof text, "%.2f m", value_m);
+    return text;
+  }
+
   // Pause and resume (under mu_ from AskPause on).
   Status AskPause(int64_t mission_id, bool pause) {
     std::lock_guard<std::mutex> lock(mu_);
@@ -524,16 +632,17 @@ class Manager : public FleetManager {
         fleet::Command{t.robot_id, NextId(), t.mission_id,
                        t.pause_wanted ? fleet::CommandKind::kPause : fleet::CommandKind::kResume};
     t.next_send = {};
-    SendDue(t, SteadyClock::now());
+    SendDue(t, Now());
     Log(LogLevel::kInfo, t.pause_wanted ? "mission_pause_sent" : "mission_resume_sent",
         {{"mission_id", t.mission_id},
          {"robot_id", t.robot_id},
          {"command_id", t.pause->command_id}});
   }
 
-  // The pause wish of a mission taken over at start: the last request since its last dispatch,
-  // sent again unless the robot had confirmed it.
-  Status RestorePause(Tracked& t) {
+  // What the log of a mission taken over at start says since its last dispatch: the pause wish
+  // (the last request, sent again unless the robot had confirmed it), whether the robot's link
+  // was lost and not restored, and the agent restarts already logged.
+  Status RestoreFromEvents(Tracked& t) {
     StatusOr<std::vector<storage::MissionEventRecord>> events =
         store_.ListMissionEvents(t.mission_id);
     if (!events.ok()) return events.status();
@@ -543,6 +652,8 @@ class Manager : public FleetManager {
         case storage::MissionEventKind::kDispatched:
           asked.reset();
           confirmed.reset();
+          t.link_lost = false;
+          t.restarts_seen = 0;
           break;
         case storage::MissionEventKind::kPauseRequested:
         case storage::MissionEventKind::kResumeRequested:
@@ -554,6 +665,11 @@ class Manager : public FleetManager {
           confirmed = e.kind;
           break;
         case storage::MissionEventKind::kResumedAfterRestart:
+          ++t.restarts_seen;
+          break;
+        case storage::MissionEventKind::kLinkLost:
+        case storage::MissionEventKind::kLinkRestored:
+          t.link_lost = e.kind == storage::MissionEventKind::kLinkLost;
           break;
       }
     }
@@ -577,10 +693,12 @@ class Manager : public FleetManager {
   }
 
   // Appends a mission event to the Store and to the mission's event streams.
-  Status Record(const Tracked& t, storage::MissionEventKind kind) {
+  Status Record(const Tracked& t, storage::MissionEventKind kind,
+                std::optional<double> path_s_m = std::nullopt) {
     storage::MissionEventRecord event;
     event.mission_id = t.mission_id;
     event.kind = kind;
+    event.path_s_m = path_s_m;
     StatusOr<storage::MissionEventRecord> stored = store_.AppendMissionEvent(event);
     if (!stored.ok()) {
       Log(LogLevel::kError, "mission_event_failed",
@@ -600,6 +718,8 @@ class Manager : public FleetManager {
     }
     return Status::Ok();
   }
+
+  SteadyClock::time_point Now() const { return options_.steady_now(); }
 
   void Log(LogLevel level, std::string_view event, const json& fields) {
     if (options_.logger) options_.logger->Log(level, event, fields);
@@ -632,6 +752,11 @@ class Manager : public FleetManager {
     order.segments = std::move(mission->segments);
     order.robot = mission->params.robot;
     order.sample_step_m = mission->params.sample_step_m;
+    if (record.current_run_id > 0) {
+      StatusOr<storage::RunRecord> run = store_.GetRun(record.current_run_id);
+      if (!run.ok()) return run.status();
+      order.start_s_m = run->start_s_m;
+    }
     return order;
   }
 
@@ -710,7 +835,7 @@ class Manager : public FleetManager {
           {{"robot_id", robot.id}, {"error", s.ToString()}});
     }
     robot.persisted_status = status;
-    robot.last_persist = SteadyClock::now();
+    robot.last_persist = Now();
     robot.dirty = false;
   }
 
@@ -803,6 +928,7 @@ class Manager : public FleetManager {
       return;
     }
     if (!on_it) return;  // still on an older mission or run, or rejected ours
+    LogRestarts(t, s);
     std::optional<MissionStatus> target = StatusForMode(s.mode);
     if (!target) return;
     if (t.status == MissionStatus::kDispatched) {
@@ -818,6 +944,26 @@ class Manager : public FleetManager {
     }
   }
 
+  // One resumed_after_restart event per step of the robot's restart count; only the last
+  // restart's arc length is known.
+  void LogRestarts(Tracked& t, const fleet::RobotState& s) {
+    while (t.restarts_seen < s.restart_count) {
+      ++t.restarts_seen;
+      const bool last = t.restarts_seen == s.restart_count;
+      Record(t, storage::MissionEventKind::kResumedAfterRestart,
+             last ? std::optional<double>(s.resumed_at_s_m) : std::nullopt);
+    }
+  }
+
+  // The robot of a tracked run was seen (alive or a state): the run is its own again.
+  void RobotBack(Tracked& t) {
+    t.lost_deadline.reset();
+    if (!t.link_lost) return;
+    t.link_lost = false;
+    Record(t, storage::MissionEventKind::kLinkRestored);
+    t.next_send = {};  // an unconfirmed order or command goes out at once
+  }
+
   void ApplyState(const Inbox::Item& item) {
     const fleet::RobotState& s = item.state;
     if (s.robot_id.empty()) return;
@@ -830,7 +976,7 @@ class Manager : public FleetManager {
     robot.dirty = true;
     SeeIds(s);
     if (Tracked* t = TrackedFor(s.robot_id)) {
-      t->resume_deadline.reset();
+      RobotBack(*t);
       Follow(*t, s);
       if (IsTerminal(t->status)) tracked_.erase(t->mission_id);
     } else if (IsWorking(s.mode)) {
@@ -851,13 +997,25 @@ class Manager : public FleetManager {
     robot.dirty = true;
     if (item.alive) {
       robot.last_seen_unix_ms = item.at_unix_ms;
-      if (Tracked* t = TrackedFor(item.robot_id)) t->resume_deadline.reset();
+      if (Tracked* t = TrackedFor(item.robot_id)) RobotBack(*t);
       Log(LogLevel::kInfo, "robot_online", {{"robot_id", item.robot_id}});
     } else {
       Log(LogLevel::kWarn, "robot_offline", {{"robot_id", item.robot_id}});
-      if (Tracked* t = TrackedFor(item.robot_id)) AbortLost(*t, "robot_lost");
+      if (Tracked* t = TrackedFor(item.robot_id)) LinkLost(*t);
     }
     if (StatusOf(robot) != robot.persisted_status) Persist(robot);
+  }
+
+  // The run waits for its robot for the grace; the pause wish and any command stay pending.
+  void LinkLost(Tracked& t) {
+    t.lost_deadline = Now() + Seconds(options_.robot_lost_grace_s);
+    Log(LogLevel::kWarn, "robot_link_lost",
+        {{"robot_id", t.robot_id},
+         {"mission_id", t.mission_id},
+         {"grace_s", options_.robot_lost_grace_s}});
+    if (t.link_lost) return;  // logged already (before a restart of furrowd)
+    t.link_lost = true;
+    Record(t, storage::MissionEventKind::kLinkLost);
   }
 
   void AbortLost(Tracked& t, std::string_view why) {
@@ -893,9 +1051,12 @@ class Manager : public FleetManager {
   void Tick(SteadyClock::time_point now) {
     std::vector<int64_t> expired;
     for (auto& [id, t] : tracked_) {
-      if (t.resume_deadline && now >= *t.resume_deadline) expired.push_back(id);
+      if (t.lost_deadline && now >= *t.lost_deadline) expired.push_back(id);
     }
-    for (int64_t id : expired) AbortLost(tracked_.at(id), "robot_not_seen_after_restart");
+    for (int64_t id : expired) {
+      Tracked& t = tracked_.at(id);
+      AbortLost(t, t.link_lost ? "robot_lost" : "robot_not_seen_after_restart");
+    }
     for (auto& [id, t] : tracked_) SendDue(t, now);
     for (auto& [id, robot] : robots_) {
       if (robot.dirty && now - robot.last_persist >= Seconds(options_.persist_interval_s)) {
@@ -949,7 +1110,7 @@ class Manager : public FleetManager {
         inbox_->committed.clear();
         if (!acks_due.empty()) run_senders = inbox_->run_senders;
       }
-      const SteadyClock::time_point now = SteadyClock::now();
+      const SteadyClock::time_point now = Now();
       {
         std::lock_guard<std::mutex> lock(mu_);
         for (const Inbox::Item& item : items) {
@@ -1078,8 +1239,14 @@ SubscriptionImpl::~SubscriptionImpl() {
 
 StatusOr<std::unique_ptr<FleetManager>> FleetManager::Create(const FleetManagerOptions& options) {
   if (options.store == nullptr) return Status::InvalidArgument("FleetManager needs a store");
-  if (!(options.dispatch_resend_s > 0) || !(options.persist_interval_s > 0)) {
-    return Status::InvalidArgument("dispatch_resend_s and persist_interval_s must be positive");
+  if (!(options.dispatch_resend_s > 0) || !(options.persist_interval_s > 0) ||
+      !(options.robot_lost_grace_s >= 0) || !options.steady_now) {
+    return Status::InvalidArgument(
+        "dispatch_resend_s and persist_interval_s must be positive, robot_lost_grace_s not "
+        "negative, and steady_now set");
+  }
+  if (!(options.resume_overlap_m >= 0) || !std::isfinite(options.resume_overlap_m)) {
+    return Status::InvalidArgument("resume_overlap_m must be a finite number of metres, 0 or more");
   }
   auto manager = std::make_unique<Manager>(options);
   if (Status status = manager->Load(); !status.ok()) return status;

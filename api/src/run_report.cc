@@ -1,5 +1,6 @@
 #include "api/run_report.h"
 
+#include <algorithm>
 #include <climits>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -48,6 +49,8 @@ json PausesJson(const std::vector<storage::MissionEventRecord>& events) {
         break;
       case storage::MissionEventKind::kPauseRequested:
       case storage::MissionEventKind::kResumeRequested:
+      case storage::MissionEventKind::kLinkLost:
+      case storage::MissionEventKind::kLinkRestored:
         break;
     }
   }
@@ -60,6 +63,19 @@ json PausesJson(const std::vector<storage::MissionEventRecord>& events) {
           {"paused_now", paused_at.has_value()},
           {"intervals", intervals},
           {"resumed_after_restart", restarts}};
+}
+
+// The agent restarts the run went on after: when furrowd saw each and the arc length it went on
+// from (null when the robot restarted more than once between two of its reports).
+json RestartsJson(const std::vector<storage::MissionEventRecord>& events) {
+  json restarts = json::array();
+  for (const storage::MissionEventRecord& e : events) {
+    if (e.kind == storage::MissionEventKind::kDispatched) restarts = json::array();
+    if (e.kind != storage::MissionEventKind::kResumedAfterRestart) continue;
+    restarts.push_back(
+        {{"at", IsoTime(e.at_unix_ms)}, {"path_s_m", e.path_s_m ? json(*e.path_s_m) : json()}});
+  }
+  return {{"count", restarts.size()}, {"list", restarts}};
 }
 
 // The mission's lifecycle entries during `run`: from its dispatch to its end.
@@ -75,6 +91,22 @@ StatusOr<std::vector<storage::MissionEventRecord>> RunEvents(storage::Store& sto
     if (after_start && before_end) during.push_back(std::move(e));
   }
   return during;
+}
+
+// How far along the path the run got, measured from where it started (a resumed run starts
+// part-way): its start, the largest path position its stored samples confirm (null before any),
+// and the share of the path from its start to the end that it covered.
+json PathProgressJson(const Mission& planned, const storage::RunRecord* run,
+                      std::optional<double> reached_s_m) {
+  const double length_m = planned.path.empty() ? 0 : planned.path.back().s_m;
+  const double start_s_m = run != nullptr ? run->start_s_m : 0;
+  const double ahead_m = length_m - start_s_m;
+  const double share =
+      reached_s_m && ahead_m > 0 ? std::clamp((*reached_s_m - start_s_m) / ahead_m, 0.0, 1.0) : 0;
+  return {{"path_length_m", length_m},
+          {"start_s_m", start_s_m},
+          {"reached_s_m", reached_s_m ? json(*reached_s_m) : json()},
+          {"share_of_run", share}};
 }
 
 }  // namespace
@@ -101,10 +133,12 @@ StatusOr<RunReport> ComputeRunReport(storage::Store& store, const storage::Missi
   std::vector<TrackedPose> track;
   track.reserve(rows.size());
   int64_t path_positions = 0;
+  std::optional<double> reached_s_m;  // the largest stored path position
   for (const storage::TelemetryRow& row : rows) {
     track.push_back(
         {row.t_s, Pose2D{row.x_m, row.y_m, row.heading_rad}, row.speed_mps, row.path_s_m});
     path_positions += row.path_s_m.has_value();
+    if (row.path_s_m) reached_s_m = std::max(reached_s_m.value_or(*row.path_s_m), *row.path_s_m);
   }
   const storage::MissionStatus status = run != nullptr ? run->status : mission.status;
   json out = {{"mission_id", mission.id},
@@ -125,10 +159,15 @@ StatusOr<RunReport> ComputeRunReport(storage::Store& store, const storage::Missi
     events = std::move(*during);
   }
   out["pauses"] = PausesJson(events);
-  StatusOr<json> as_seeded = AsSeededSummary(store, mission, *planned, rows);
+  out["restarts"] = RestartsJson(events);
+  out["path_progress"] = PathProgressJson(*planned, run, reached_s_m);
+  out["resumed_from_run_id"] =
+      run != nullptr && run->resumed_from_run_id > 0 ? json(run->resumed_from_run_id) : json();
+  const int64_t covered_sample_count = static_cast<int64_t>(rows.size());
+  StatusOr<json> as_seeded = AsSeededSummary(store, mission, *planned, run, std::move(rows));
   if (!as_seeded.ok()) return as_seeded.status();
   out["as_seeded"] = std::move(*as_seeded);
-  return RunReport{out.dump(), static_cast<int64_t>(rows.size())};
+  return RunReport{out.dump(), covered_sample_count};
 }
 
 }  // namespace furrow::api

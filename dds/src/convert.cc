@@ -65,6 +65,7 @@ msg::MissionOrder ToMsg(const MissionOrder& order) {
   for (const Vec2& p : order.robot.footprint) r.footprint().push_back(ToPoint(p));
   r.clearance_m(order.robot.clearance_m);
   out.sample_step_m(order.sample_step_m);
+  out.start_s_m(order.start_s_m);
   return out;
 }
 
@@ -111,6 +112,7 @@ Status FromMsg(const msg::MissionOrder& in, MissionOrder* out) {
   for (const msg::Point2& p : r.footprint()) out->robot.footprint.push_back(FromPoint(p));
   out->robot.clearance_m = r.clearance_m();
   out->sample_step_m = in.sample_step_m();
+  out->start_s_m = in.start_s_m();
   return Status::Ok();
 }
 
@@ -146,6 +148,8 @@ msg::RobotState ToMsg(const RobotState& state) {
   out.last_seq(state.last_seq);
   out.detail(state.detail);
   out.mission_time_s(state.mission_time_s);
+  out.restart_count(state.restart_count);
+  out.resumed_at_s_m(state.resumed_at_s_m);
   return out;
 }
 
@@ -163,6 +167,8 @@ Status FromMsg(const msg::RobotState& in, RobotState* out) {
   out->last_seq = in.last_seq();
   out->detail = in.detail();
   out->mission_time_s = in.mission_time_s();
+  out->restart_count = in.restart_count();
+  out->resumed_at_s_m = in.resumed_at_s_m();
   return EnumFromWire(in.mode(), RobotMode::kCancelled, "robot mode", &out->mode);
 }
 

@@ -189,6 +189,7 @@ TEST(FleetLink, MissionRoundTripIsExact) {
   order.robot.footprint = {Vec2(-0.1, -0.15), Vec2(0.3, -0.15), Vec2(0.35, 0), Vec2(-0.1, 0.15)};
   order.robot.clearance_m = 0.07;
   order.sample_step_m = 0.07;
+  order.start_s_m = 12.345;
 
   ASSERT_TRUE(SendUntil([&] { return fleet->SendMission(order); },
                         [&] { return robot_rec.MissionCount() > 0; }));
@@ -227,6 +228,7 @@ TEST(FleetLink, MissionRoundTripIsExact) {
   EXPECT_EQ(got.robot.footprint, order.robot.footprint);
   EXPECT_EQ(got.robot.clearance_m, order.robot.clearance_m);
   EXPECT_EQ(got.sample_step_m, order.sample_step_m);
+  EXPECT_EQ(got.start_s_m, order.start_s_m);
 }
 
 TEST(FleetLink, LateJoinerGetsTheLastOrderUnlessItWasRetracted) {
@@ -322,6 +324,8 @@ TEST(FleetLink, StateArrivesAndRobotGoesOfflineWhenItsLinkCloses) {
   state.last_seq = 999;
   state.detail = "on swath 4";
   state.mission_time_s = 61.5;
+  state.restart_count = 2;
+  state.resumed_at_s_m = 17.25;
   ASSERT_TRUE(robot->PublishState(state).ok());
   ASSERT_TRUE(WaitUntil(
       [&] {
@@ -343,6 +347,8 @@ TEST(FleetLink, StateArrivesAndRobotGoesOfflineWhenItsLinkCloses) {
     EXPECT_EQ(got.last_seq, 999);
     EXPECT_EQ(got.detail, "on swath 4");
     EXPECT_EQ(got.mission_time_s, 61.5);
+    EXPECT_EQ(got.restart_count, 2u);
+    EXPECT_EQ(got.resumed_at_s_m, 17.25);
   }
   EXPECT_TRUE(fleet_rec.HasAlive("r1", true));
 

@@ -1,6 +1,7 @@
 // The whole fleet as real processes on loopback: furrowd plus simulated furrow-agent robots on
 // a DDS domain of this test process's own. Missions are planned and dispatched over HTTP,
 // tracked by the agents, and their telemetry reported back and stored.
+#include <signal.h>
 #include <stdlib.h>
 
 #include <algorithm>
@@ -15,6 +16,8 @@
 #include <thread>
 #include <vector>
 
+#include "api/codec.h"
+#include "engine/as_seeded.h"
 #include "server/api_fixture.h"
 #include "server/fleet_support.h"
 #include "support/child_process.h"
@@ -187,7 +190,18 @@ TEST_F(FleetIntegrationTest, MissionCompletesAcrossAFurrowdCrash) {
   ExpectCompleteTelemetry(mission);
 }
 
-TEST_F(FleetIntegrationTest, KilledAgentGoesOfflineAndItsMissionAborts) {
+// furrowd with a short grace for an offline robot's run.
+class FleetIntegrationShortGraceTest : public FleetIntegrationTest {
+ protected:
+  static constexpr double kGraceS = 3;
+  FurrowdOptions Options() const override {
+    FurrowdOptions options = FleetIntegrationTest::Options();
+    options.args.insert(options.args.end(), {"--robot-lost-grace-s", std::to_string(kGraceS)});
+    return options;
+  }
+};
+
+TEST_F(FleetIntegrationShortGraceTest, KilledAgentGoesOfflineAndItsMissionAbortsAfterTheGrace) {
   auto agent = StartAgent("r1", "2");
   ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
   const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
@@ -196,9 +210,12 @@ TEST_F(FleetIntegrationTest, KilledAgentGoesOfflineAndItsMissionAborts) {
   agent->Kill();
   const auto killed = Clock::now();
   ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "offline"); }, 10 * kLeaseS));
-  const double seen_offline_s = std::chrono::duration<double>(Clock::now() - killed).count();
+  const auto offline_at = Clock::now();
+  const double seen_offline_s = std::chrono::duration<double>(offline_at - killed).count();
   EXPECT_LT(seen_offline_s, kLeaseS + 2.0);
-  EXPECT_TRUE(WaitFor([&] { return MissionStatus(mission) == "aborted"; }, 5));
+  EXPECT_EQ(MissionStatus(mission), "running");  // the run waits for the robot's return
+  EXPECT_TRUE(WaitFor([&] { return MissionStatus(mission) == "aborted"; }, kGraceS + 5));
+  EXPECT_GE(std::chrono::duration<double>(Clock::now() - offline_at).count(), kGraceS - 0.5);
   const json offline = Robot("r1");
   EXPECT_FALSE(offline.value("last_seen", "").empty());
   // The same robot id comes back online and can be dispatched again.
@@ -344,6 +361,34 @@ std::vector<std::pair<int64_t, double>> PathPositions(const json& samples) {
   return out;
 }
 
+// The as-seeded map of the stored samples on a 1 cm grid over a 2 m square centred on
+// `centre` (the grid along `angle_rad`), against what the mission's path meant to seed there.
+AsSeededMap MapAround(const Mission& mission, const json& samples, const Vec2& centre,
+                      double angle_rad) {
+  std::vector<SeedingPose> poses;
+  const int segments = static_cast<int>(mission.segments.size());
+  for (const json& s : samples) {
+    const int segment = s["segment"].get<int>();
+    poses.push_back(
+        {Pose2D{s["x_m"].get<double>(), s["y_m"].get<double>(), s["heading_rad"].get<double>()},
+         segment >= 0 && segment < segments && IsToolDown(mission.segments[segment].type)});
+  }
+  const Vec2 along(std::cos(angle_rad), std::sin(angle_rad));
+  const Vec2 across(-along.y(), along.x());
+  Polygon square;
+  for (const auto& [a, c] : {std::pair{-1.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {-1.0, 1.0}}) {
+    square.outer.push_back(centre + a * along + c * across);
+  }
+  AsSeededParams params;
+  params.tool_width_m = mission.params.swath_width_m;
+  params.resolution_m = 0.01;
+  params.grid_angle_rad = angle_rad;
+  StatusOr<AsSeededMap> map =
+      MapAsSeeded(poses, MultiPolygon{square}, params, PlannedSeedingPoses(mission));
+  EXPECT_TRUE(map.ok()) << map.status().ToString();
+  return map.ok() ? *map : AsSeededMap{};
+}
+
 // The test: SIGKILL the agent at a seeded random point of the run, start it again over
 // the same state folder; the run goes on from the progress file and completes, and the stored
 // path positions leave no stretch of the path uncovered at the restart point.
@@ -410,6 +455,34 @@ TEST_F(FleetIntegrationTest, SigkilledAgentResumesItsRunWithoutAGap) {
   EXPECT_LE(widest_m, 0.05) << "at " << widest_at_m << " m; restart from " << saved_s_m
                             << " m, old run reached " << old_max_s_m << " m";
   EXPECT_FALSE(std::filesystem::exists(progress_file));  // removed at the end
+
+  // furrowd logged the restart, with the arc length the new process went on from.
+  const json report = Report(mission);
+  ASSERT_EQ(report["restarts"]["count"], 1) << report["restarts"].dump();
+  EXPECT_DOUBLE_EQ(report["restarts"]["list"][0]["path_s_m"].get<double>(), saved_s_m);
+  EXPECT_EQ(report["pauses"]["resumed_after_restart"], 1);
+
+  // The as-seeded map at the restart point (the first pose of the new process), on a grid
+  // finer than the 5 cm asked: no skip there wider than 5 cm.
+  const json* restart = nullptr;
+  for (const json& s : samples) {
+    if (s["seq"].get<int64_t>() > saved_seq) {
+      restart = &s;
+      break;
+    }
+  }
+  ASSERT_NE(restart, nullptr);
+  api::ApiResult<Mission> planned =
+      api::MissionFromJson(Json(Call("GET", "/v1/missions/" + std::to_string(mission), viewer_)));
+  ASSERT_TRUE(planned.ok());
+  const AsSeededMap map = MapAround(
+      *planned, samples, Vec2((*restart)["x_m"].get<double>(), (*restart)["y_m"].get<double>()),
+      (*restart)["heading_rad"].get<double>());
+  EXPECT_GT(map.intended_area_m2, 0.5);  // the plan seeds there: the check is not vacuous
+  EXPECT_TRUE(!map.largest_skip || map.largest_skip->width_m <= 0.05)
+      << "a skip " << map.largest_skip->width_m << " m wide at (" << map.largest_skip->place.x()
+      << ", " << map.largest_skip->place.y() << "); restart at (" << (*restart)["x_m"] << ", "
+      << (*restart)["y_m"] << ")";
 }
 
 TEST_F(FleetIntegrationTest, PauseWaitResumeOverHttpCompletesWithThePauseInTheReport) {
@@ -455,6 +528,204 @@ TEST_F(FleetIntegrationTest, PauseWaitResumeOverHttpCompletesWithThePauseInTheRe
   }
   EXPECT_EQ(lifecycle, (std::vector<std::string>{"dispatched", "pause_requested", "paused",
                                                  "resume_requested", "resumed"}));
+}
+
+// A link loss longer than the liveliness lease while paused: the agent is SIGSTOPped past its
+// 1 s lease and past the 6 s participant lease (dds/src/participant.cc), so furrowd sees it
+// offline and forgets its participant; SIGCONT within furrowd's grace (60 s by default) and
+// the run is still there, still paused, and completes once resumed over HTTP.
+TEST_F(FleetIntegrationTest, APausedRunOutlastsALinkLossLongerThanTheLease) {
+  auto agent = StartAgent("r1", "10");
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
+  const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
+  const std::string base = "/v1/missions/" + std::to_string(mission);
+  HttpClient events = daemon_->Client(10);
+  ASSERT_TRUE(events.Connect().ok());
+  ASSERT_TRUE(events
+                  .SendRaw("GET " + base +
+                           "/events?hz=1 HTTP/1.1\r\nHost: t\r\n"
+                           "Authorization: Bearer " +
+                           viewer_ + "\r\nAccept: text/event-stream\r\n\r\n")
+                  .ok());
+  ASSERT_TRUE(events.ReadUntilContains("event: status", 10));
+  std::string stream;
+  std::thread reader([&] { stream = events.ReadUntilClose(ScaledTimeout(150)); });
+
+  ASSERT_EQ(Dispatch(mission, "r1").status, 202);
+  ASSERT_TRUE(WaitFor([&] { return Report(mission)["sample_count"].get<int64_t>() > 20; }, 30));
+  ASSERT_EQ(Call("POST", base + "/pause", operator_).status, 202);
+  ASSERT_TRUE(WaitFor([&] { return Robot("r1").value("mode", "") == "paused"; }, 10));
+
+  ASSERT_EQ(::kill(agent->pid(), SIGSTOP), 0);
+  const auto stopped = Clock::now();
+  const bool offline = WaitFor([&] { return RobotIs("r1", "offline"); }, 10 * kLeaseS);
+  std::this_thread::sleep_until(stopped + std::chrono::seconds(8));
+  const std::string status_while_away = MissionStatus(mission);
+  ASSERT_EQ(::kill(agent->pid(), SIGCONT), 0);
+  ASSERT_TRUE(offline) << Robot("r1").dump();
+  EXPECT_EQ(status_while_away, "running");
+
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "busy"); }, 20)) << Robot("r1").dump();
+  EXPECT_EQ(MissionStatus(mission), "running");
+  EXPECT_EQ(Robot("r1").value("mode", ""), "paused");
+  EXPECT_TRUE(Report(mission)["pauses"]["paused_now"].get<bool>());
+  ASSERT_EQ(Call("POST", base + "/resume", operator_).status, 202);
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(mission) == "completed"; }, 90))
+      << MissionStatus(mission) << "\n"
+      << agent->StderrText();
+  reader.join();
+  ASSERT_TRUE(WaitFor([&] { return Report(mission)["seq"]["missing"] == 0; }, 10));
+  ExpectCompleteTelemetry(mission);
+
+  // One pause, from before the stop to the resume after it.
+  const json pauses = Report(mission)["pauses"];
+  ASSERT_EQ(pauses["count"], 1) << pauses.dump();
+  EXPECT_GE(pauses["time_paused_s"].get<double>(), 8.0) << pauses.dump();
+  EXPECT_FALSE(pauses["paused_now"].get<bool>());
+  std::vector<std::string> lifecycle;
+  for (const auto& [event, data] : ParseEvents(stream)) {
+    if (event == "lifecycle") lifecycle.push_back(data["event"]);
+  }
+  EXPECT_EQ(lifecycle,
+            (std::vector<std::string>{"dispatched", "pause_requested", "paused", "link_lost",
+                                      "link_restored", "resume_requested", "resumed"}));
+}
+
+// The widest skip of the as-seeded map's missed layer (frame=local) within `radius_m` of
+// `near`: each missed polygon's width is the smaller side of its bounding box; 0 when none.
+double WidestSkipNear(const json& collection, double near_x_m, double near_y_m, double radius_m) {
+  double widest_m = 0;
+  for (const json& feature : collection["features"]) {
+    if (feature["properties"]["layer"] != "missed") continue;
+    for (const json& polygon : feature["geometry"]["coordinates"]) {
+      double min_x = INFINITY, min_y = INFINITY, max_x = -INFINITY, max_y = -INFINITY;
+      for (const json& point : polygon[0]) {
+        min_x = std::min(min_x, point[0].get<double>());
+        max_x = std::max(max_x, point[0].get<double>());
+        min_y = std::min(min_y, point[1].get<double>());
+        max_y = std::max(max_y, point[1].get<double>());
+      }
+      const double dx = std::max({min_x - near_x_m, 0.0, near_x_m - max_x});
+      const double dy = std::max({min_y - near_y_m, 0.0, near_y_m - max_y});
+      if (std::hypot(dx, dy) > radius_m) continue;
+      widest_m = std::max(widest_m, std::min(max_x - min_x, max_y - min_y));
+    }
+  }
+  return widest_m;
+}
+
+// A run cancelled part-way and resumed over HTTP: the new run starts on the same agent a
+// little before where the first one's stored samples got, completes, and together the two runs
+// leave nothing of the path, or of the ground, uncovered at the junction; the first run's
+// telemetry is not touched.
+TEST_F(FleetIntegrationTest, ACancelledRunResumedOverHttpCompletesWithoutAGapAtTheJunction) {
+  // Telemetry every control period (50 Hz): a sample every 2 cm or less.
+  auto agent = StartAgent("r1", "10", {"--telemetry-hz", "50"});
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
+  const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
+  const std::string base = "/v1/missions/" + std::to_string(mission);
+  ASSERT_EQ(Dispatch(mission, "r1").status, 202);
+  const int64_t first = Json(Call("GET", base, viewer_))["current_run_id"];
+  ASSERT_TRUE(WaitFor([&] { return Robot("r1").value("progress", 0.0) >= 0.4; }, 60))
+      << Robot("r1").dump();
+  ASSERT_EQ(Call("POST", base + "/cancel", operator_).status, 202);
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(mission) == "cancelled"; }, 10));
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 10));
+  const std::string first_telemetry =
+      base + "/runs/" + std::to_string(first) + "/telemetry?limit=100000";
+  auto first_samples = [&] { return Json(Call("GET", first_telemetry, viewer_))["samples"]; };
+  // Every sample the agent made for the first run is stored before it is resumed.
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        const std::vector<int64_t> produced = EndedSampleCounts(agent->StderrText());
+        return produced.size() == 1 && static_cast<int64_t>(first_samples().size()) == produced[0];
+      },
+      10))
+      << agent->StderrText();
+  const json before = first_samples();
+  const json first_run = Json(Call("GET", base + "/runs/" + std::to_string(first), viewer_));
+  const double confirmed_s_m = first_run["confirmed_s_m"].get<double>();
+
+  ClientResponse resumed = Call("POST", base + "/resume", operator_);
+  ASSERT_EQ(resumed.status, 202) << resumed.body;
+  const json second_run = Json(resumed)["run"];
+  const int64_t second = second_run["id"];
+  EXPECT_EQ(second_run["resumed_from_run_id"], first);
+  const double start_s_m = second_run["start_s_m"].get<double>();
+  EXPECT_DOUBLE_EQ(start_s_m, confirmed_s_m - 0.5);  // furrowd's default overlap
+  ASSERT_TRUE(WaitFor([&] { return MissionStatus(mission) == "completed"; }, 90))
+      << MissionStatus(mission) << "\n"
+      << agent->StderrText();
+  const std::string second_telemetry =
+      base + "/runs/" + std::to_string(second) + "/telemetry?limit=100000";
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        const std::vector<int64_t> produced = EndedSampleCounts(agent->StderrText());
+        return produced.size() == 2 &&
+               static_cast<int64_t>(
+                   Json(Call("GET", second_telemetry, viewer_))["samples"].size()) == produced[1];
+      },
+      10))
+      << agent->StderrText();
+  EXPECT_EQ(first_samples(), before);  // the first run's telemetry is unchanged
+
+  // The resumed run's own report: it reached the end, measured from where it started.
+  const json report = Report(mission);
+  SCOPED_TRACE(report.dump().substr(0, 600));
+  EXPECT_EQ(report["run_id"], second);
+  EXPECT_EQ(report["metrics"]["outcome"], "reached_end");
+  EXPECT_EQ(report["resumed_from_run_id"], first);
+  EXPECT_DOUBLE_EQ(report["path_progress"]["start_s_m"].get<double>(), start_s_m);
+  EXPECT_NEAR(report["path_progress"]["share_of_run"].get<double>(), 1.0, 0.01);
+  EXPECT_EQ(report["seq"]["min"], 0);  // the new run's seqs start again
+  EXPECT_EQ(report["seq"]["missing"], 0);
+  const double planned_m = report["metrics"]["planned_length_m"].get<double>();
+  EXPECT_NEAR(report["metrics"]["tracked_length_m"].get<double>(), planned_m - start_s_m,
+              0.05 * planned_m);
+  EXPECT_EQ(report["as_seeded"]["runs"], json::array({first, second}));
+  // The turns it left are those the path leaves after its start: none before it counts.
+  const json segments = Json(Call("GET", base, viewer_))["segments"];
+  int turns_after_start = 0;
+  double segment_end_m = 0;
+  for (size_t i = 0; i + 1 < segments.size(); ++i) {
+    segment_end_m += segments[i]["length_m"].get<double>();
+    const bool exit = segments[i]["type"] == "turn" && segments[i + 1]["type"] != "turn";
+    turns_after_start += exit && segment_end_m > start_s_m;
+  }
+  EXPECT_GT(turns_after_start, 0);
+  EXPECT_EQ(report["metrics"]["turns_left"], turns_after_start);
+
+  // Around the junction, from a metre before the new run's start to a metre past where the
+  // first run got: the two runs' stored positions, sorted, step by at most 5 cm.
+  const json after = Json(Call("GET", second_telemetry, viewer_))["samples"];
+  std::vector<double> positions;
+  for (const json* samples : {&before, &after}) {
+    for (const auto& [seq, s_m] : PathPositions(*samples)) {
+      if (s_m >= start_s_m - 1 && s_m <= confirmed_s_m + 1) positions.push_back(s_m);
+    }
+  }
+  std::sort(positions.begin(), positions.end());
+  ASSERT_GT(positions.size(), 40u);
+  double widest_m = 0;
+  for (size_t i = 1; i < positions.size(); ++i) {
+    widest_m = std::max(widest_m, positions[i] - positions[i - 1]);
+  }
+  EXPECT_LE(widest_m, 0.05);
+  EXPECT_GE(after[0]["path_s_m"].get<double>(), start_s_m - 0.05);
+  EXPECT_LE(after[0]["path_s_m"].get<double>(), start_s_m + 0.05);
+
+  // The chained as-seeded map leaves no skip wider than its 5 cm cells near the junction (the
+  // first run's last pose), while the first run's map alone misses what the resumed one drove.
+  const json last_pose = before.back();
+  const json chained = Json(Call("GET", base + "/as-seeded?frame=local", viewer_));
+  EXPECT_EQ(chained["as_seeded"]["runs"], json::array({first, second}));
+  EXPECT_EQ(chained["as_seeded"]["resolution_m"], 0.05);
+  EXPECT_LE(WidestSkipNear(chained, last_pose["x_m"], last_pose["y_m"], 1.0), 0.05)
+      << chained["as_seeded"].dump();
+  const json first_alone = Json(
+      Call("GET", base + "/runs/" + std::to_string(first) + "/as-seeded?frame=local", viewer_));
+  EXPECT_GT(first_alone["as_seeded"]["missed"]["m2"].get<double>(),
+            chained["as_seeded"]["missed"]["m2"].get<double>() + 1);
 }
 
 }  // namespace
