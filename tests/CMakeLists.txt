@@ -100,6 +100,7 @@ if(benchmark_FOUND)
   file(GLOB FURROW_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cc)
   # The field-file bench is a program of its own (below), timing reads and memory per read.
   list(FILTER FURROW_BENCH_SOURCES EXCLUDE REGEX "field_import_bench\\.cc$")
+  list(FILTER FURROW_BENCH_SOURCES EXCLUDE REGEX "body_invariant_bench\\.cc$")
   if(FURROW_BENCH_SOURCES)
     add_executable(furrow_bench ${FURROW_BENCH_SOURCES})
     target_include_directories(furrow_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -112,6 +113,12 @@ endif()
 add_executable(field_import_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/field_import_bench.cc)
 target_include_directories(field_import_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(field_import_bench PRIVATE furrow_api GDAL::GDAL)
+
+# The body invariant on the paper field and the property-test fields, planned and simulated
+# (tests/bench/body_invariant_bench.cc).
+add_executable(body_invariant_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/body_invariant_bench.cc)
+target_include_directories(body_invariant_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(body_invariant_bench PRIVATE furrow_engine)
 
 # The DDS layer: real participants on the loopback profile, each test process on its own domain
 # (tests/support/dds_domain.h). Tests reach dds/src for the participant internals.

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "clearance.h"
+#include "engine/body_clearance.h"
 #include "engine/coverage.h"
 #include "engine/decomposition.h"
 #include "engine/path.h"
@@ -153,13 +154,13 @@ class CellStage {
   static StatusOr<std::unique_ptr<CellStage>> Create(const Decomposition& dec,
                                                      const PlanParams& params,
                                                      const PlanLimits& limits) {
-    // The footprint is the wider of the robot's body and its implement.
-    const double half_width = std::max(params.robot.width_m, params.swath_width_m) / 2;
-    // Swath ends may sit kTangencySlackM inside the half-width; the transit planner accepts them
+    // The reference point keeps the body (at any heading) and the margin clear of every wall.
+    // Swath ends may sit kTangencySlackM inside that clearance; the transit planner accepts them
     // (its tolerance) and keeps its own paths within about four tolerances of its clearance: a
     // straight transit grazing a wall was seen 1.1 mm in with a 0.5 mm tolerance, so use 0.25 mm.
-    StatusOr<TransitPlanner> transit =
-        TransitPlanner::Create(dec.free_space_sweep, half_width - kTangencySlackM, 0.25e-3);
+    StatusOr<TransitPlanner> transit = TransitPlanner::Create(
+        dec.free_space_sweep, CentreClearance(params.robot, params.swath_width_m) - kTangencySlackM,
+        0.25e-3);
     if (!transit.ok()) return transit.status();
     if (static_cast<double>(transit->graph_nodes()) > limits.max_transit_nodes) {
       return Exhausted("the transit graph", static_cast<double>(transit->graph_nodes()),
@@ -396,15 +397,40 @@ void SampleStage(const Decomposition& dec, const ChosenRoute& route, Mission* mi
 
 // ---- stage 8: verify ------------------------------------------------------------------------
 
+// The body invariant: the body swept along the whole mission keeps the robot's clearance_m from
+// every wall, or the mission is not returned; the message names the place (a planning failure
+// of the field, not of a parameter: no location).
+Status VerifyBody(const ValidField& valid, Mission* mission) {
+  const RobotParams& robot = mission->params.robot;
+  const BodyClearance body =
+      MeasureBodyClearance(valid.free_space, robot.Outline(), mission->segments);
+  MissionStats& stats = mission->stats;
+  stats.min_clearance_m = body.min_clearance_m;
+  stats.min_clearance_at = body.where;
+  stats.min_clearance_segment = body.segment;
+  if (body.Holds(robot.clearance_m)) return Status::Ok();
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "the robot's body would come %.4f m from a wall (clearance_m %.3f m) at (%.2f, "
+                "%.2f), on segment %d (%s) %.2f m into the mission: the planner found no "
+                "pattern that keeps body and margin inside there",
+                body.min_clearance_m, robot.clearance_m, body.where.x(), body.where.y(),
+                body.segment, SegmentTypeName(mission->segments[body.segment].type), body.s_m);
+  return Status::InvalidArgument(text);
+}
+
 // The mission's own checks before it is returned: its segments join into one path (as a mission
-// read from outside must, path.h's ValidateSegments), and the coverage it achieves when asked.
-// A mission that fails a check is not returned (kInternal: a planner defect, not bad input).
+// read from outside must, path.h's ValidateSegments), the body invariant (VerifyBody), and the
+// coverage it achieves when asked. A mission whose path fails its check is not returned
+// (kInternal: a planner defect, not bad input).
 Status VerifyStage(const ValidField& valid, const PlanLimits& limits, Mission* mission) {
   const PlanParams& params = mission->params;
   if (Status s = ValidateSegments(mission->segments, params.sample_step_m, limits.max_path_samples);
       !s.ok()) {
     return Status::Internal("the planned path fails its own check: " + s.message());
   }
+  if (Status s = CheckCancelled(limits); !s.ok()) return s;
+  if (Status s = VerifyBody(valid, mission); !s.ok()) return s;
   if (params.measure_coverage) {
     const double half_width = std::max(params.robot.width_m, params.swath_width_m) / 2;
     const CoverageReport coverage =

@@ -5,6 +5,8 @@
 #include <limits>
 #include <optional>
 
+#include "engine/body_clearance.h"
+
 namespace furrow {
 
 namespace {
@@ -65,7 +67,7 @@ CellPlanner::CellPlanner(const Clearance& clearance, const TransitPlanner& trans
       transit_(transit),
       turns_(turns),
       width_m_(params.swath_width_m),
-      clearance_m_(std::max(params.robot.width_m, params.swath_width_m) / 2 - kTangencySlackM),
+      clearance_m_(CentreClearance(params.robot, params.swath_width_m) - kTangencySlackM),
       headlands_(params.headlands) {}
 
 std::vector<CellPlanner::Span> CellPlanner::FreeSpans(const SweepCell& cell, double y,
@@ -291,7 +293,8 @@ double CellPlanner::Rows::min_swath_length_m() const {
 }
 
 double CellPlanner::HeadlandBand() const {
-  return 2 * (clearance_m_ + kTangencySlackM);
+  // The tool covers its width; the body's clearance may be wider than that.
+  return std::min(width_m_, 2 * (clearance_m_ + kTangencySlackM));
 }
 
 double CellPlanner::HeadlandPasses(const SweepCell& cell, const Rows& rows, int side) const {
@@ -345,9 +348,10 @@ double CellPlanner::HeadlandSamples(const SweepCell& cell, const Rows& rows, dou
 }
 
 CellPlanner::Rows CellPlanner::RowsOf(const SweepCell& cell) const {
-  // Row heights, bottom to top: the outermost `margin` inside the cell, or, where the cell ends
-  // in a point the robot cannot reach, as far out as a row still fits.
-  const double margin = std::max(width_m_ / 2, clearance_m_ + kTangencySlackM);
+  // Row heights, bottom to top: the outermost half a swath inside the cell (where a neighbour's
+  // rows continue), or, where a wall or a point the robot cannot reach bounds the cell, as far
+  // out as a row still keeps the body's clearance.
+  const double margin = width_m_ / 2;
   auto fits = [&](double y) { return FreeSpan(cell, y, clearance_m_).ok; };
   double y_lo = cell.y_bottom + margin, y_hi = cell.y_top - margin;
   // A cell thinner than one swath gets one row, wherever in it the robot fits.

@@ -5,15 +5,19 @@
 #include <cmath>
 #include <random>
 
+#include "engine/body_clearance.h"
 #include "engine/coverage.h"
 #include "engine/field.h"
 #include "engine/field_generators.h"
+#include "engine/workable_coverage.h"
 
 namespace furrow {
 namespace {
 
+using testing::kMinWorkableCoverage;
 using testing::PaperField;
 using testing::Rect;
+using testing::WorkableCoverage;
 
 Mission MustPlan(const Field& f, const PlanParams& p) {
   StatusOr<Mission> m = Plan(f, p);
@@ -39,6 +43,13 @@ void ExpectFeasible(const Field& field, const Mission& m) {
   }
   const double clearance = MinClearance(FreeSpace(field), m.segments);
   EXPECT_GE(clearance, m.params.robot.width_m / 2 - 1e-3) << "footprint leaves the field";
+  // The body invariant, measured independently of the planner's own verify stage.
+  const BodyClearance body =
+      MeasureBodyClearance(FreeSpace(field), m.params.robot.Outline(), m.segments);
+  EXPECT_TRUE(body.Holds(m.params.robot.clearance_m))
+      << "body + margin leaves the free area: " << body.min_clearance_m << " m at ("
+      << body.where.x() << ", " << body.where.y() << "), segment " << body.segment;
+  EXPECT_NEAR(m.stats.min_clearance_m, body.min_clearance_m, 1e-9);
   for (size_t i = 1; i < m.path.size(); ++i) {
     EXPECT_LE((m.path[i].position - m.path[i - 1].position).norm(), m.params.sample_step_m + 1e-9);
   }
@@ -50,7 +61,7 @@ TEST(PlannerTest, PaperFieldMissionIsFeasibleAndCovers) {
   ExpectFeasible(field, m);
   EXPECT_EQ(m.stats.cells, 5);
   EXPECT_EQ(m.order.size(), 5u);
-  EXPECT_GE(m.stats.coverage_ratio, 0.995);
+  EXPECT_GE(WorkableCoverage(field, m), kMinWorkableCoverage);
   // 297 m^2 at 0.3 m is 990 m of work; turns cut the swaths short by their reach and headlands
   // give most of it back.
   EXPECT_NEAR(m.stats.working_length_m, 990, 40);
@@ -94,7 +105,7 @@ TEST(PlannerTest, RotatedSweepStaysFeasible) {
   const Field field = {"", Rect(0, 0, 30, 20), {Rect(10, 6, 14, 12)}};
   const Mission m = MustPlan(field, p);
   ExpectFeasible(field, m);
-  EXPECT_GE(m.stats.coverage_ratio, 0.99);
+  EXPECT_GE(WorkableCoverage(field, m), kMinWorkableCoverage);
 }
 
 TEST(PlannerTest, RejectsBadParameters) {
@@ -202,7 +213,7 @@ TEST(PlannerTest, PropertyRandomFieldsAreFeasibleAndCovered) {
     ++planned;
     SCOPED_TRACE("trial " + std::to_string(trial));
     ExpectFeasible(field, *m);
-    EXPECT_GE(m->stats.coverage_ratio, 0.995);
+    EXPECT_GE(WorkableCoverage(field, *m), kMinWorkableCoverage);
     EXPECT_LE(m->stats.non_working_ga_m, m->stats.non_working_paper_m + 1e-9);
   }
   EXPECT_EQ(planned, 200);

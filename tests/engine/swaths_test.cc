@@ -7,6 +7,7 @@
 #include "engine/field.h"
 #include "engine/field_generators.h"
 #include "engine/planner.h"
+#include "engine/workable_coverage.h"
 
 namespace furrow {
 namespace {
@@ -36,24 +37,31 @@ TEST(SwathsTest, CellFourFoldBackMatchesThePaper) {
     EXPECT_NEAR(std::abs(swaths[i]->start.y() - swaths[i - 1]->start.y()), 0.3, 1e-9);
   }
   // The first and last swaths start and end on the same wall (x = 0 or x = 6, whichever the
-  // order enters by), at the robot's half-width from it: the paper's x = 0.0 would put half the
-  // robot outside the field.
+  // order enters by), at the body's clearance from it (its half-diagonal and the margin): the
+  // paper's x = 0.0 would put half the robot outside the field.
   const double start_x = swaths.front()->start.x(), end_x = swaths.back()->end.x();
-  EXPECT_NEAR(std::min(std::abs(start_x - 0.15), std::abs(start_x - 5.85)), 0, 1e-3);
+  const double clearance = CentreClearance(m.params.robot, m.params.swath_width_m);
+  EXPECT_NEAR(std::min(std::abs(start_x - clearance), std::abs(start_x - (6 - clearance))), 0,
+              1e-3);
   EXPECT_NEAR(start_x, end_x, 1e-9);
 }
 
+// In cell 2, between two cut lines, the rows keep the paper's 0.3 m spacing, twice the turning
+// radius: every turn there is one semicircle.
 TEST(SwathsTest, SemicircleTurnsAtThePapersSpacing) {
   const Mission m = MustPlan(PaperField(), PlanParams{});
-  int arcs = 0;
-  for (const Segment& s : m.segments) {
-    if (s.type != SegmentType::kTurn) continue;
+  int arcs = 0, turns = 0;
+  for (size_t i = 0; i < m.segments.size(); ++i) {
+    const Segment& s = m.segments[i];
+    if (s.type != SegmentType::kTurn || s.cell != 2) continue;
+    turns += i == 0 || m.segments[i - 1].type != SegmentType::kTurn;
     ++arcs;
     EXPECT_EQ(s.kind, SegmentKind::kArc);
     EXPECT_NEAR(s.radius_m, 0.15, 1e-9);
     EXPECT_NEAR(std::abs(s.sweep_rad), M_PI, 1e-9);
   }
-  EXPECT_EQ(arcs, m.stats.turns);
+  EXPECT_EQ(arcs, turns);
+  EXPECT_EQ(arcs, 19);  // 20 rows
 }
 
 TEST(SwathsTest, BulbTurnsWhenTheRobotCannotTurnThatTight) {
@@ -61,8 +69,8 @@ TEST(SwathsTest, BulbTurnsWhenTheRobotCannotTurnThatTight) {
   p.robot.min_turn_radius_m = 0.4;
   const Field field = PaperField();
   const Mission m = MustPlan(field, p);
-  EXPECT_GE(MinClearance(ValidateField(field)->free_space, m.segments), 0.15 - 1e-3);
-  EXPECT_GE(m.stats.coverage_ratio, 0.995);
+  EXPECT_GE(m.stats.min_clearance_m, m.params.robot.clearance_m - kBodyClearanceToleranceM);
+  EXPECT_GE(testing::WorkableCoverage(field, m), testing::kMinWorkableCoverage);
   int turn_arcs = 0;
   for (const Segment& s : m.segments) turn_arcs += s.type == SegmentType::kTurn;
   EXPECT_EQ(turn_arcs, 3 * m.stats.turns);
@@ -73,25 +81,30 @@ TEST(SwathsTest, TurnsMoveInwardAlongAWallNearlyParallelToTheRows) {
   // must move metres inward before it clears that wall. Every triangle gets the same turns (an
   // iterative fit used to give up on the flatter two and drive transits instead), and they keep
   // the footprint inside.
+  int first_turns = -1;
   for (double length_m : {40.0, 80.0, 160.0}) {
     SCOPED_TRACE(length_m);
     const Field field{"wedge", {{0, 0}, {length_m, 0}, {0, 4}}, {}};
     const Mission m = MustPlan(field, PlanParams{});
-    EXPECT_EQ(m.stats.turns, 11);
-    EXPECT_GE(MinClearance(ValidateField(field)->free_space, m.segments), 0.15 - 1e-3);
-    EXPECT_GE(m.stats.coverage_ratio, 0.99);
+    EXPECT_GE(m.stats.turns, 10);  // of the rows that keep the body's clearance in the wedge
+    if (first_turns < 0) first_turns = m.stats.turns;
+    EXPECT_EQ(m.stats.turns, first_turns);
+    EXPECT_GE(m.stats.min_clearance_m, m.params.robot.clearance_m - kBodyClearanceToleranceM);
+    EXPECT_GE(testing::WorkableCoverage(field, m), testing::kMinWorkableCoverage);
   }
 }
 
 TEST(SwathsTest, HeadlandsFollowTheSideWalls) {
   const Mission m = MustPlan(PaperField(), PlanParams{});
-  // Cell 2 (x 0..6, y 3..9): one headland pass on each wall, 0.15 m from it, cut line to cut line.
+  // Cell 2 (x 0..6, y 3..9): a headland pass on each wall at the body's clearance from it, cut
+  // line to cut line.
+  const double clearance = CentreClearance(m.params.robot, m.params.swath_width_m);
   double left = 0, right = 0;
   for (const Segment& s : m.segments) {
     if (s.type != SegmentType::kHeadland || s.cell != 2) continue;
     EXPECT_NEAR(s.start.x(), s.end.x(), 1e-9);
-    if (std::abs(s.start.x() - 0.15) < 1e-3) left += s.length_m;
-    if (std::abs(s.start.x() - 5.85) < 1e-3) right += s.length_m;
+    if (std::abs(s.start.x() - clearance) < 1e-3) left += s.length_m;
+    if (std::abs(s.start.x() - (6 - clearance)) < 1e-3) right += s.length_m;
   }
   EXPECT_NEAR(left, 6, 1e-3);
   EXPECT_NEAR(right, 6, 1e-3);

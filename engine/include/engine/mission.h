@@ -101,6 +101,12 @@ struct MissionStats {
   double planning_ms = 0;
   double non_working_paper_m = 0;  // turns + transits with the paper's cell walk
   double non_working_ga_m = 0;     // the same with the GA's order (<= paper), 0 if not run
+  // The body invariant (engine/body_clearance.h): the smallest distance from the body swept
+  // along the mission to a wall, where the body comes that close and on which segment. At least
+  // robot.clearance_m (within kBodyClearanceToleranceM) on every mission Plan() returns.
+  double min_clearance_m = 0;
+  Vec2 min_clearance_at = Vec2::Zero();
+  int min_clearance_segment = 0;
 };
 
 // Lengths by segment type and the number of turns (runs of consecutive turn segments: a bulb

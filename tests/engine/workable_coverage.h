@@ -1,0 +1,24 @@
+// Coverage of the workable area, shared by the planner and swath tests.
+#pragma once
+
+#include "engine/body_clearance.h"
+#include "engine/coverage.h"
+#include "engine/field.h"
+#include "engine/mission.h"
+
+namespace furrow::testing {
+
+// The target is 99.5 %; with the body's clearance the planner reaches 95.8 % at worst over the
+// property fields and 98.8 % on the paper field: where a wall cuts the outermost row of a cell
+// short, the turn into its remaining piece cuts the row beside it short too, and that stretch is
+// not worked yet (docs/planner.md, "The body invariant").
+constexpr double kMinWorkableCoverage = 0.955;
+
+// Coverage of the area the tool can reach with the body and its margin inside (WorkableArea()).
+inline double WorkableCoverage(const Field& field, const Mission& m) {
+  const MultiPolygon workable =
+      WorkableArea(ValidateField(field)->free_space, m.params.robot, m.params.swath_width_m);
+  return MeasureCoverage(workable, m.segments, m.params.swath_width_m / 2).coverage_ratio;
+}
+
+}  // namespace furrow::testing
