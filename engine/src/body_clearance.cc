@@ -228,6 +228,18 @@ double BodyRadius(const Ring& body) {
   return r;
 }
 
+double BodyReach(const Ring& body) {
+  double x = 0;
+  for (const Vec2& p : body) x = std::max(x, std::abs(p.x()));
+  return x;
+}
+
+double LaneClearance(const RobotParams& robot, double tool_width_m) {
+  double y = 0;
+  for (const Vec2& p : robot.Outline()) y = std::max(y, std::abs(p.y()));
+  return std::max(y, tool_width_m / 2) + robot.clearance_m;
+}
+
 double CentreClearance(const RobotParams& robot, double tool_width_m) {
   return std::max(BodyRadius(robot.Outline()), tool_width_m / 2) + robot.clearance_m;
 }

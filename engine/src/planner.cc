@@ -247,6 +247,19 @@ StatusOr<CellPatterns> CellPatternsStage(const Decomposition& dec, const CellPla
   if (out.patterns.empty()) {
     return Status::InvalidArgument("no part of the field is wide enough for the robot");
   }
+  // A lane's ends are no place to start a transit: with other cells to reach, lanes are left
+  // out (their area is not worked).
+  if (out.patterns.size() > 1) {
+    CellPatterns joined;
+    joined.index_of.assign(out.index_of.size(), -1);
+    for (size_t k = 0; k < out.patterns.size(); ++k) {
+      if (out.patterns[k].front().lane) continue;
+      joined.index_of[dec.cells[out.cell_of[k]].number] = static_cast<int>(joined.patterns.size());
+      joined.cell_of.push_back(out.cell_of[k]);
+      joined.patterns.push_back(std::move(out.patterns[k]));
+    }
+    if (!joined.patterns.empty()) return joined;
+  }
   return out;
 }
 

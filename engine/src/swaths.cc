@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <tuple>
 
 #include "engine/body_clearance.h"
 
@@ -68,14 +69,18 @@ CellPlanner::CellPlanner(const Clearance& clearance, const TransitPlanner& trans
       turns_(turns),
       width_m_(params.swath_width_m),
       clearance_m_(CentreClearance(params.robot, params.swath_width_m) - kTangencySlackM),
+      lane_clearance_m_(LaneClearance(params.robot, params.swath_width_m) - kTangencySlackM),
+      lane_reach_m_(BodyReach(params.robot.Outline())),
       headlands_(params.headlands) {}
 
 std::vector<CellPlanner::Span> CellPlanner::FreeSpans(const SweepCell& cell, double y,
-                                                      double clearance_m) const {
+                                                      double clearance_m, double reach_m) const {
   std::vector<Span> spans;
   const double xl = cell.XLeftAt(y), xr = cell.XRightAt(y);
   if (xr - xl < kMinRowLength) return spans;
-  auto forbidden = clearance_.ForbiddenOnRow(y, xl - clearance_m, xr + clearance_m, clearance_m);
+  const double look_m = clearance_m + reach_m;
+  auto forbidden = clearance_.ForbiddenOnRow(y, xl - look_m, xr + look_m, clearance_m);
+  for (auto& [a, b] : forbidden) a -= reach_m, b += reach_m;
   std::sort(forbidden.begin(), forbidden.end());
   double cursor = xl;
   auto consider = [&spans, y](double a, double b) {
@@ -106,7 +111,8 @@ bool CellPlanner::FitTurn(const Span& from, const Span& to, int side, double* x_
   // Points of the turn (local frame) and the clearance each needs.
   std::vector<std::pair<Vec2, double>> checks;
   for (const TurnShape::Check& check : turns_.Shape(d).checks) {
-    checks.push_back({check.center, check.extra_radius_m + clearance_m_});
+    // A turn from a row that grazes a wall at its clearance grazes it too: tangency is allowed.
+    checks.push_back({check.center, check.extra_radius_m + clearance_m_ - kTangencySlackM});
   }
   const double start = side > 0 ? std::min(from.hi, to.hi) : std::max(from.lo, to.lo);
   const double limit = side > 0 ? std::max(from.lo, to.lo) : std::min(from.hi, to.hi);
@@ -347,6 +353,79 @@ double CellPlanner::HeadlandSamples(const SweepCell& cell, const Rows& rows, dou
   return samples;
 }
 
+namespace {
+
+// The gaps between the spans of `to` (left to right, disjoint) where a span of `from` runs:
+// where a wall between two rows blocks one of them in the middle and not the other. (Where a
+// row is only shorter than its neighbour, a wall slants across the rows' ends: headlands.)
+std::vector<std::pair<double, double>> Gaps(const std::vector<CellPlanner::Span>& from,
+                                            const std::vector<CellPlanner::Span>& to) {
+  std::vector<std::pair<double, double>> out;
+  for (size_t k = 0; k + 1 < to.size(); ++k) {
+    for (const CellPlanner::Span& f : from) {
+      const double lo = std::max(f.lo, to[k].hi), hi = std::min(f.hi, to[k + 1].lo);
+      if (hi > lo) out.emplace_back(lo, hi);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<CellPlanner::Span> CellPlanner::ShadowRows(const SweepCell& cell,
+                                                       const std::vector<Span>& lower,
+                                                       const std::vector<Span>& upper) const {
+  // Where a wall between two rows blocks one of them (an obstacle's flat side across the rows),
+  // the other row's band leaves a strip up to the wall uncovered: a row piece as close to that
+  // wall as the body's clearance allows covers it. `toward` is +1 when the upper row is blocked.
+  std::vector<Span> out;
+  if (lower.empty() || upper.empty()) return out;
+  const double y_lower = lower.front().y, y_upper = upper.front().y;
+  for (int toward : {1, -1}) {
+    const auto& [runs, blocked] = toward > 0 ? std::tie(lower, upper) : std::tie(upper, lower);
+    for (const auto& [a, b] : Gaps(runs, blocked)) {
+      if (b - a < width_m_ / 2) continue;  // a wall's corner, not a side: headlands cover it
+      // The piece of the row at height y over [a, b], if it runs along at least half of it.
+      auto piece = [&](double y) {
+        Span best;
+        best.y = y;
+        for (const Span& s : FreeSpans(cell, y, clearance_m_)) {
+          const double lo = std::max(a, s.lo), hi = std::min(b, s.hi);
+          if (hi - lo > std::max(best.hi - best.lo, (b - a) / 2)) best = {y, lo, hi, true};
+        }
+        return best;
+      };
+      double ok = toward > 0 ? y_lower : y_upper, bad = toward > 0 ? y_upper : y_lower;
+      for (int i = 0; i < 40; ++i) {
+        const double mid = 0.5 * (ok + bad);
+        (piece(mid).ok ? ok : bad) = mid;
+      }
+      // Closer to the running row than a tenth of a swath: that row already covers the strip.
+      if (std::abs(ok - (toward > 0 ? y_lower : y_upper)) < width_m_ / 10) continue;
+      const Span fill = piece(ok);
+      if (fill.ok) out.push_back(fill);
+    }
+  }
+  return out;
+}
+
+CellPlanner::Rows CellPlanner::LaneOf(const SweepCell& cell) const {
+  // The body driven straight along the row: the capsule of the lane's half-width around the
+  // row, lengthened by the body's reach ahead and behind, keeps it and its margin clear.
+  Rows out;
+  for (int k = 0; k <= 64 && out.fold_back.empty(); ++k) {
+    const double t = k == 0 ? 0.5 : k * 0.618034 - std::floor(k * 0.618034);
+    const double y = cell.y_bottom + (cell.y_top - cell.y_bottom) * t;
+    Span longest;
+    for (const Span& s : FreeSpans(cell, y, lane_clearance_m_, lane_reach_m_)) {
+      if (!longest.ok || s.hi - s.lo > longest.hi - longest.lo) longest = s;
+    }
+    if (longest.ok) out.fold_back.push_back(longest);
+  }
+  out.lane = !out.fold_back.empty();
+  return out;
+}
+
 CellPlanner::Rows CellPlanner::RowsOf(const SweepCell& cell) const {
   // Row heights, bottom to top: the outermost half a swath inside the cell (where a neighbour's
   // rows continue), or, where a wall or a point the robot cannot reach bounds the cell, as far
@@ -361,7 +440,7 @@ CellPlanner::Rows CellPlanner::RowsOf(const SweepCell& cell) const {
   for (int k = 1; !fits(anchor) && k <= 64; ++k) {
     anchor = y_lo + (y_hi - y_lo) * ((k * 0.618034) - std::floor(k * 0.618034));
   }
-  if (!fits(anchor)) return {};
+  if (!fits(anchor)) return LaneOf(cell);
   if (thin) y_lo = y_hi = anchor;
   auto edge = [&](double inside, double outside) {
     if (fits(outside)) return outside;
@@ -382,15 +461,38 @@ CellPlanner::Rows CellPlanner::RowsOf(const SweepCell& cell) const {
     for (int k = 0; k < n; ++k) ys.push_back(y_lo + k * spacing);
   }
   Rows out;
-  for (double y : ys) {
-    std::vector<Span> spans = FreeSpans(cell, y, clearance_m_);
+  std::vector<std::vector<Span>> spans_of_row;
+  for (double y : ys) spans_of_row.push_back(FreeSpans(cell, y, clearance_m_));
+  // An outermost row that a point on the cell's edge (an obstacle's corner on the cut line)
+  // splits is worked piece by piece: in the fold-back, the turn at the split would cut the row
+  // beside it short in the middle of the cell, far from the headlands.
+  size_t first = 0, last = spans_of_row.size();
+  auto split = [&](size_t k) { return spans_of_row[k].size() > 1; };
+  while (first < last && (spans_of_row[first].empty() || split(first))) ++first;
+  while (last > first && (spans_of_row[last - 1].empty() || split(last - 1))) --last;
+  if (first == last) {  // every row is split: the one with the longest piece starts the pattern
+    double longest_m = 0;
+    for (size_t k = 0; k < spans_of_row.size(); ++k) {
+      for (const Span& s : spans_of_row[k]) {
+        if (s.hi - s.lo > longest_m) longest_m = s.hi - s.lo, first = k, last = k + 1;
+      }
+    }
+  }
+  for (size_t k = 0; k < spans_of_row.size(); ++k) {
+    const std::vector<Span>& spans = spans_of_row[k];
     if (spans.empty()) continue;
     auto longest = std::max_element(spans.begin(), spans.end(), [](const Span& a, const Span& b) {
       return a.hi - a.lo < b.hi - b.lo;
     });
-    out.fold_back.push_back(*longest);
+    const bool in_fold_back = k >= first && k < last;
+    if (in_fold_back) out.fold_back.push_back(*longest);
     for (auto it = spans.begin(); it != spans.end(); ++it) {
-      if (it != longest) out.extra_pieces.push_back(*it);
+      if (it != longest || !in_fold_back) out.extra_pieces.push_back(*it);
+    }
+  }
+  for (size_t k = 0; k + 1 < spans_of_row.size(); ++k) {
+    for (const Span& fill : ShadowRows(cell, spans_of_row[k], spans_of_row[k + 1])) {
+      out.extra_pieces.push_back(fill);
     }
   }
   for (size_t k = 0; k + 1 < out.fold_back.size(); ++k) {
@@ -519,6 +621,7 @@ StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell,
       if (Status st = add_transit(here, a); !st.ok()) return st;
       segs.push_back(Segment::Line(SegmentType::kSwath, cell.number, a, b));
     }
+    pattern.lane = cell_rows.lane;
     patterns.push_back(pattern);
     CellPattern reversed = pattern;
     reversed.segments = Reversed(pattern.segments);

@@ -28,6 +28,8 @@ constexpr double kTangencySlackM = 0.1e-3;
 struct CellPattern {
   std::vector<Segment> segments;
   double inner_non_working_m = 0;  // turns and transits inside the cell
+  // A lane: one row where the body fits only driven straight along it (Rows::lane).
+  bool lane = false;
   Vec2 entry() const { return segments.front().start; }
   Vec2 exit() const { return segments.back().end; }
 };
@@ -53,6 +55,9 @@ class CellPlanner {
   struct Rows {
     std::vector<Span> fold_back, extra_pieces;
     std::vector<Turn> turns[2];
+    // One row in a cell where the body fits at no heading but along the rows: it keeps its
+    // clearance driven straight (LaneOf), but its ends are no place to turn or start a transit.
+    bool lane = false;
     // A lower bound of the swath length of every pattern: each row is driven once, from its
     // end or from where one of the turns beside it starts.
     double min_swath_length_m() const;
@@ -60,6 +65,7 @@ class CellPlanner {
   // The first stage, cheap next to the patterns: the planner checks its limits on the bound
   // between the two.
   Rows RowsOf(const SweepCell& cell) const;
+  Rows LaneOf(const SweepCell& cell) const;
   // The points that the headland passes of Patterns(cell, rows) test against the walls (each
   // pass's samples, over as many passes as the turns reach across), counted without building
   // them, and only until the count exceeds `budget`: the planner checks its limit on it before
@@ -74,9 +80,15 @@ class CellPlanner {
 
  private:
   // The stretches of the row at height y inside the cell where the centre keeps `clearance_m`
-  // from every wall, left to right; FreeSpan() is the longest of them.
-  std::vector<Span> FreeSpans(const SweepCell& cell, double y, double clearance_m) const;
+  // from every wall, left to right, and `reach_m` farther along the row (the body's reach ahead
+  // and behind); FreeSpan() is the longest of them.
+  std::vector<Span> FreeSpans(const SweepCell& cell, double y, double clearance_m,
+                              double reach_m = 0) const;
   Span FreeSpan(const SweepCell& cell, double y, double clearance_m) const;
+  // Row pieces between two neighbouring rows (their spans, at their heights) that cover what a
+  // wall blocking one of them leaves out beside the other.
+  std::vector<Span> ShadowRows(const SweepCell& cell, const std::vector<Span>& lower,
+                               const std::vector<Span>& upper) const;
   bool FitTurn(const Span& from, const Span& to, int side, double* x_turn) const;
   std::vector<Segment> TurnSegments(const Span& from, const Span& to, int side, double x_turn,
                                     int cell) const;
@@ -97,8 +109,10 @@ class CellPlanner {
   const Clearance& clearance_;
   const TransitPlanner& transit_;
   const TurnPlanner& turns_;
-  double width_m_;      // swath spacing
-  double clearance_m_;  // robot half-width less half the tangency tolerance
+  double width_m_;           // swath spacing
+  double clearance_m_;       // CentreClearance() less the tangency slack
+  double lane_clearance_m_;  // LaneClearance() less the tangency slack
+  double lane_reach_m_;      // BodyReach() of the outline
   bool headlands_;
 };
 

@@ -88,8 +88,8 @@ void Print(const char* name, const Tally& t, bool simulate) {
   std::printf(
       "== %s: %d missions (%d refused); planned body + %.2f m margin outside on %d; "
       "min planned clearance %.3f m; planned area outside %.3f m2\n",
-      name, t.missions, t.refused, RobotParams{}.clearance_m, t.planned_outside,
-      t.planned_min_m, t.planned_area_m2);
+      name, t.missions, t.refused, RobotParams{}.clearance_m, t.planned_outside, t.planned_min_m,
+      t.planned_area_m2);
   if (!simulate) return;
   std::printf(
       "== %s, bicycle + %s: %d runs, %d completed, tracked body outside on %d, min "

@@ -86,7 +86,10 @@ TEST(SwathsTest, TurnsMoveInwardAlongAWallNearlyParallelToTheRows) {
     SCOPED_TRACE(length_m);
     const Field field{"wedge", {{0, 0}, {length_m, 0}, {0, 4}}, {}};
     const Mission m = MustPlan(field, PlanParams{});
-    EXPECT_GE(m.stats.turns, 10);  // of the rows that keep the body's clearance in the wedge
+    // 12 rows keep the body's clearance in the wedge; their spacing (0.28 m) asks for bulb
+    // turns, and the bulb beside the bottom row would bulge into the wall below it, so that
+    // pair and the point-like top row are joined by transits: 9 turns.
+    EXPECT_EQ(m.stats.turns, 9);
     if (first_turns < 0) first_turns = m.stats.turns;
     EXPECT_EQ(m.stats.turns, first_turns);
     EXPECT_GE(m.stats.min_clearance_m, m.params.robot.clearance_m - kBodyClearanceToleranceM);
@@ -117,6 +120,27 @@ TEST(SwathsTest, WithoutHeadlandsTheTurnsLeaveScallops) {
   const Mission with = MustPlan(PaperField(), PlanParams{});
   EXPECT_LT(without.stats.coverage_ratio, 0.995);  // below the 99.5 % requirement
   EXPECT_GT(with.stats.coverage_ratio, without.stats.coverage_ratio);
+}
+
+}  // namespace
+}  // namespace furrow
+
+namespace furrow {
+namespace {
+
+// Under the paper field's first obstacle (x 6..9, from y = 3) the rows of the cell below are
+// spaced up to its cut line at y = 3; the two nearest it cannot pass under the obstacle with
+// the body's clearance. A row piece at the body's limit below the obstacle's flat side works the
+// strip they leave.
+TEST(SwathsTest, AnObstaclesSideAcrossTheRowsGetsARowAtTheBodysLimit) {
+  const Mission m = MustPlan(PaperField(), PlanParams{});
+  const double limit_y = 3 - CentreClearance(m.params.robot, m.params.swath_width_m);
+  bool found = false;
+  for (const Segment& s : m.segments) {
+    if (s.type != SegmentType::kSwath || std::abs(s.start.y() - limit_y) > 1e-3) continue;
+    found |= std::min(s.start.x(), s.end.x()) <= 6 && std::max(s.start.x(), s.end.x()) >= 9;
+  }
+  EXPECT_TRUE(found) << "no swath under the obstacle at y = " << limit_y;
 }
 
 }  // namespace

@@ -8,11 +8,9 @@
 
 namespace furrow::testing {
 
-// The target is 99.5 %; with the body's clearance the planner reaches 95.8 % at worst over the
-// property fields and 98.8 % on the paper field: where a wall cuts the outermost row of a cell
-// short, the turn into its remaining piece cuts the row beside it short too, and that stretch is
-// not worked yet (docs/planner.md, "The body invariant").
-constexpr double kMinWorkableCoverage = 0.955;
+// The target is 99.5 %; the planner reaches 99.9 % on the paper field and at least 99.06 % on
+// each of the 200 property fields (docs/planner.md, "The body invariant").
+constexpr double kMinWorkableCoverage = 0.99;
 
 // Coverage of the area the tool can reach with the body and its margin inside (WorkableArea()).
 inline double WorkableCoverage(const Field& field, const Mission& m) {

@@ -69,6 +69,14 @@ double BodyRadius(const Ring& body);
 // (robot.Outline()) at any heading (or half the tool, if wider), plus the robot's clearance_m.
 double CentreClearance(const RobotParams& robot, double tool_width_m);
 
+// How far the body reaches ahead of or behind the reference point (the largest |x| of its
+// outline).
+double BodyReach(const Ring& body);
+
+// How far a row keeps the reference point from the walls beside it when the body is driven
+// straight along the row: the body's (or, if wider, the tool's) half-width plus clearance_m.
+double LaneClearance(const RobotParams& robot, double tool_width_m);
+
 // The workable area: the free space less the band along every wall that the tool cannot reach
 // while the body keeps CentreClearance() (the free space eroded by CentreClearance() less half
 // the tool width). Coverage of the free space cannot exceed this area's share of it.
