@@ -89,6 +89,13 @@ for part in ("straights", "turns"):
     e = m["lateral_%s_m" % part]
     print("lateral error on %-9s RMS %.2f cm, P95 %.2f cm, max %.2f cm" %
           (part + ":", 100 * e["rms"], 100 * e["p95"], 100 * e["max"]))
+c = r.get("clearance")
+if c:
+    print("closest approach of the robot's body to an obstacle or the boundary: %.1f cm at "
+          "t %.1f s, (%.2f, %.2f) m%s" %
+          (100 * c["min_clearance_m"], c["t_s"], c["at"][0], c["at"][1],
+           ", INSIDE: %.3f m2 outside the free area" % c["area_outside_m2"]
+           if c["incursion"] else ""))
 EOF
 echo "outputs: out/paper-mission.{json,geojson}, out/paper-path.csv, out/paper-telemetry.csv,"
 echo "         out/paper-report.json; logs out/furrowd.log, out/agent.log"

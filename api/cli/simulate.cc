@@ -10,6 +10,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "api/codec.h"
 #include "cli_support.h"
 #include "commands.h"
+#include "engine/body_clearance.h"
 #include "engine/metrics.h"
 #include "engine/simulation.h"
 #include "engine/tracker.h"
@@ -95,18 +97,50 @@ void PrintSummary(const std::string& controller, const SimulationConfig& config,
   out << buf;
 }
 
+// The tracked body's clearance against the field the mission document carries (furrow plan
+// writes it), none without one.
+std::optional<BodyClearance> TrackedClearance(const nlohmann::json& document,
+                                              const Mission& mission, const SimulationResult& run) {
+  const auto field_json = document.find("field");
+  if (field_json == document.end()) return std::nullopt;
+  const api::ApiResult<Field> field = api::FieldFromJson(*field_json);
+  if (!field.ok()) return std::nullopt;
+  const StatusOr<ValidField> valid = ValidateField(*field);
+  if (!valid.ok()) return std::nullopt;
+  return MeasureBodyClearance(valid->free_space, mission.params.robot.Outline(),
+                              BodyPosesOfRun(run));
+}
+
+void PrintClearance(const BodyClearance& c, std::ostream& out) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "closest approach of the body to the boundary or an obstacle: %.3f m at t %.1f s, "
+                "(%.2f, %.2f)%s\n",
+                c.min_clearance_m, c.t_s, c.where.x(), c.where.y(),
+                c.min_clearance_m < 0 ? " (INSIDE: incursion)" : "");
+  out << buf;
+  if (c.min_clearance_m < 0) {
+    std::snprintf(buf, sizeof buf, "body outside the free area: %.3f m2\n", c.area_outside_m2);
+    out << buf;
+  }
+}
+
 }  // namespace
 
 int RunSimulate(const std::vector<std::string>& args) {
   CLI::App app{"Drive a planned mission with the tracking engine in simulation.",
                "furrow simulate"};
-  std::string mission_path, controller = "improved-pid", plant = "unicycle", csv_path, seed = "1";
+  // The agent's controller by default, and the plant of the mission's robot (bicycle for a car).
+  std::string mission_path, controller = kDefaultControllerName, plant, csv_path, seed = "1";
   bool print_json = false;
   app.add_option("MISSION", mission_path, "mission JSON file (from furrow plan --out)")->required();
   app.add_option("--controller", controller,
                  "pid | improved-pid | improved-pid-filtered | ideal | pure-pursuit | stanley "
-                 "| PATH+LOOP (default improved-pid)");
-  app.add_option("--plant", plant, "unicycle | bicycle (default unicycle)");
+                 "| PATH+LOOP (default " +
+                     controller + ", furrow-agent's)");
+  app.add_option("--plant", plant,
+                 "unicycle | bicycle (default: the mission robot's, bicycle for kinematics car, "
+                 "unicycle for differential)");
   app.add_option("--seed", seed, "sensor noise seed, integer >= 0 (default 1)");
   app.add_option("--csv", csv_path, "write the per-sample CSV here");
   app.add_flag("--json", print_json, "print the metrics as JSON");
@@ -120,9 +154,12 @@ int RunSimulate(const std::vector<std::string>& args) {
     StatusOr<ControllerSpec> spec = ParseController(controller);
     if (!spec.ok()) return Fail(2, "--controller: " + spec.status().message());
     config.controller = *spec;
-    StatusOr<PlantKind> kind = ParsePlantKind(plant);
-    if (!kind.ok()) return Fail(2, "--plant: " + kind.status().message());
-    config.plant.kind = *kind;
+    std::optional<PlantKind> plant_kind;
+    if (!plant.empty()) {
+      StatusOr<PlantKind> kind = ParsePlantKind(plant);
+      if (!kind.ok()) return Fail(2, "--plant: " + kind.status().message());
+      plant_kind = *kind;
+    }
 
     StatusOr<std::string> text = ReadTextFile(mission_path);
     if (!text.ok()) return Fail(2, text.status().message());
@@ -130,8 +167,11 @@ int RunSimulate(const std::vector<std::string>& args) {
     if (!doc.ok()) return Fail(2, mission_path + ": " + doc.error().ToString());
     api::ApiResult<Mission> mission = api::MissionFromJson(*doc);
     if (!mission.ok()) return Fail(2, mission_path + ": " + mission.error().ToString());
+    const RobotParams& robot = mission->params.robot;
+    config.plant.kind = plant_kind.value_or(
+        robot.kinematics == Kinematics::kCar ? PlantKind::kBicycle : PlantKind::kUnicycle);
     // The mission's robot bounds the law and the Stanley geometry.
-    config = ConfigForRobot(config, mission->params.robot);
+    config = ConfigForRobot(config, robot);
 
     StatusOr<SimulationResult> run = Simulate(*mission, config);
     if (!run.ok()) {
@@ -139,6 +179,7 @@ int RunSimulate(const std::vector<std::string>& args) {
       return Fail(bad_input ? 2 : 1, run.status().message());
     }
     const RunMetrics metrics = ComputeMetrics(*mission, *run);
+    const std::optional<BodyClearance> clearance = TrackedClearance(*doc, *mission, *run);
     if (!csv_path.empty()) {
       if (Status s = WriteTextFile(csv_path, RunCsv(*mission, *run, 1)); !s.ok()) {
         return Fail(2, s.message());
@@ -149,9 +190,11 @@ int RunSimulate(const std::vector<std::string>& args) {
       j["controller"] = ControllerName(config.controller);
       j["plant"] = PlantKindName(config.plant.kind);
       j["seed"] = config.seed;
+      j["clearance"] = clearance ? api::BodyClearanceToJson(*clearance) : nlohmann::json();
       std::cout << j.dump(2) << "\n";
     } else {
       PrintSummary(ControllerName(config.controller), config, metrics, std::cout);
+      if (clearance) PrintClearance(*clearance, std::cout);
       if (!csv_path.empty()) std::cout << "wrote " << csv_path << "\n";
     }
     std::cout.flush();

@@ -432,7 +432,8 @@ constexpr StatMember kStatMembers[] = {
 
 MaybeError ReadStats(const json& j, const std::string& pointer, MissionStats* out) {
   if (MaybeError e = RequireObject(j, pointer, "stats")) return e;
-  std::set<std::string> known = {"turns", "cells"};
+  std::set<std::string> known = {"turns", "cells", "min_clearance_m", "min_clearance_at",
+                                 "min_clearance_segment"};
   for (const StatMember& m : kStatMembers) known.insert(m.name);
   if (MaybeError e = RejectUnknown(j, pointer, known)) return e;
   MissionStats stats;
@@ -447,6 +448,24 @@ MaybeError ReadStats(const json& j, const std::string& pointer, MissionStats* ou
   }
   if (auto it = j.find("cells"); it != j.end()) {
     if (MaybeError e = ReadInt(*it, Child(pointer, "cells"), 0, max_int, &stats.cells)) return e;
+  }
+  // The body invariant's figures: absent from missions stored before they were measured.
+  if (auto it = j.find("min_clearance_m"); it != j.end()) {
+    if (MaybeError e = ReadNumber(*it, Child(pointer, "min_clearance_m"), &stats.min_clearance_m)) {
+      return e;
+    }
+  }
+  if (auto it = j.find("min_clearance_at"); it != j.end()) {
+    if (MaybeError e =
+            ReadPoint(*it, Child(pointer, "min_clearance_at"), &stats.min_clearance_at)) {
+      return e;
+    }
+  }
+  if (auto it = j.find("min_clearance_segment"); it != j.end()) {
+    if (MaybeError e = ReadInt(*it, Child(pointer, "min_clearance_segment"), 0, max_int,
+                               &stats.min_clearance_segment)) {
+      return e;
+    }
   }
   *out = stats;
   return std::nullopt;
@@ -804,6 +823,9 @@ json StatsToJson(const MissionStats& stats) {
   for (const StatMember& m : kStatMembers) out[m.name] = stats.*m.field;
   out["turns"] = stats.turns;
   out["cells"] = stats.cells;
+  out["min_clearance_m"] = stats.min_clearance_m;
+  out["min_clearance_at"] = json::array({stats.min_clearance_at.x(), stats.min_clearance_at.y()});
+  out["min_clearance_segment"] = stats.min_clearance_segment;
   return out;
 }
 
@@ -872,6 +894,15 @@ json RunMetricsToJson(const RunMetrics& m) {
       {"settling_max_m", m.max_settling_m},
       {"turns_left", m.settling_distances_m.size()},
   };
+}
+
+json BodyClearanceToJson(const BodyClearance& c) {
+  if (!std::isfinite(c.min_clearance_m)) return nullptr;
+  return {{"min_clearance_m", c.min_clearance_m},
+          {"t_s", c.t_s},
+          {"at", json::array({c.where.x(), c.where.y()})},
+          {"incursion", c.min_clearance_m < 0},
+          {"area_outside_m2", c.area_outside_m2}};
 }
 
 static ApiResult<Mission> MissionFromJsonImpl(const json& j, const MissionDecodeOptions& options) {

@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "api/codec.h"
+#include "engine/body_clearance.h"
+#include "engine/field.h"
 #include "engine/metrics.h"
 #include "routes.h"
 
@@ -77,11 +79,26 @@ StatusOr<std::vector<storage::MissionEventRecord>> RunEvents(storage::Store& sto
   return during;
 }
 
+// The tracked body's closest approach to the walls of the field planned with the mission (null
+// before the first sample, or for a document without its field).
+json TrackedClearance(const json& document, const Mission& mission,
+                      const std::vector<TrackedPose>& track) {
+  const auto field_json = document.find("field");
+  if (track.empty() || field_json == document.end()) return nullptr;
+  const ApiResult<Field> field = FieldFromJson(*field_json);
+  if (!field.ok()) return nullptr;
+  const StatusOr<ValidField> valid = ValidateField(*field);
+  if (!valid.ok()) return nullptr;
+  return BodyClearanceToJson(MeasureBodyClearance(valid->free_space, mission.params.robot.Outline(),
+                                                  BodyPosesOfTrack(track)));
+}
+
 }  // namespace
 
 StatusOr<RunReport> ComputeRunReport(storage::Store& store, const storage::MissionRecord& mission,
                                      const storage::RunRecord* run) {
-  ApiResult<Mission> planned = MissionFromJson(json::parse(mission.document, nullptr, false));
+  const json document = json::parse(mission.document, nullptr, false);
+  ApiResult<Mission> planned = MissionFromJson(document);
   if (!planned.ok()) {
     return Status::Internal("stored mission " + std::to_string(mission.id) +
                             " is invalid: " + planned.error().detail);
@@ -128,6 +145,7 @@ StatusOr<RunReport> ComputeRunReport(storage::Store& store, const storage::Missi
   StatusOr<json> as_seeded = AsSeededSummary(store, mission, *planned, rows);
   if (!as_seeded.ok()) return as_seeded.status();
   out["as_seeded"] = std::move(*as_seeded);
+  out["clearance"] = TrackedClearance(document, *planned, track);
   return RunReport{out.dump(), static_cast<int64_t>(rows.size())};
 }
 

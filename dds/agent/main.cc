@@ -52,8 +52,9 @@ int Fail(int code, const std::string& message) {
 struct Flags {
   std::string robot_id;
   std::string backend = "sim";
-  std::string controller = "tuned-law+ff-pi";
-  std::string plant = "unicycle";
+  std::string controller = furrow::kDefaultControllerName;
+  // The paper's robot is car-like: the engine's default plant is its bicycle model.
+  std::string plant = furrow::PlantKindName(furrow::PlantParams{}.kind);
   double rate_hz = 50;
   double time_scale = 1;
   std::string dds_profile = "loopback";
@@ -98,9 +99,10 @@ int main(int argc, char** argv) {
   app.add_option("--controller", f.controller,
                  "as `furrow simulate`: pid | improved-pid | improved-pid-filtered | ideal | "
                  "ff-pi | pure-pursuit | stanley | tuned-law | PATH+LOOP, e.g. tuned-law+ff-pi "
-                 "(default tuned-law+ff-pi, the best in the experiment); with ros2 only the path "
-                 "controller applies, the base "
-                 "runs its own velocity loops");
+                 "(default " +
+                     f.controller +
+                     ", the best in the experiment); with ros2 only the path controller applies, "
+                     "the base runs its own velocity loops");
   app.add_option("--rate-hz", f.rate_hz,
                  "control rate in periods per second of robot time "
                  "(default 50)")
@@ -132,8 +134,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"continue", "stop"}));
   app.add_option("--seed", f.seed, "sim only: sensor noise seed, as `furrow simulate` (default 1)");
   app.add_option("--plant", f.plant,
-                 "unicycle | bicycle (default unicycle): the simulated plant, and how a stop "
-                 "(kink) is turned: on the spot (unicycle) or forward on the tightest arc");
+                 "unicycle | bicycle (default " + f.plant +
+                     ", the paper's car-like robot): the simulated plant, and how a stop (kink) "
+                     "is turned: on the spot (unicycle) or forward on the tightest arc");
   app.add_option("--liveliness-lease-s", f.lease_s,
                  "furrowd sees this robot offline this long after the agent stops (default 2)")
       ->check(CLI::Range(0.1, 3600.0));

@@ -113,7 +113,7 @@ TEST_F(SimulateCliTest, JsonSummaryOfAPidRun) {
     EXPECT_TRUE(j.contains(key)) << key << "\n" << r.out;
   }
   EXPECT_EQ(j.value("controller", ""), "pid");
-  EXPECT_EQ(j.value("plant", ""), "unicycle");
+  EXPECT_EQ(j.value("plant", ""), "bicycle");
   EXPECT_EQ(j.value("seed", -1), 1);
   EXPECT_EQ(j.value("outcome", ""), "reached_end");
 
@@ -153,12 +153,28 @@ TEST_F(SimulateCliTest, JsonSummaryOfAPidRun) {
   EXPECT_GT(j.value("turns_left", 0), 0);
 }
 
+// Without options: furrow-agent's controller on the paper's car-like robot, and the tracked
+// body's closest approach to the field's walls (the mission file carries the field).
+TEST_F(SimulateCliTest, DefaultsAreTheAgentsControllerOnTheCarLikePlant) {
+  const fs::path mission = PlanPaperMission();
+  const RunResult r = Run("simulate " + Q(mission) + " --json");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out, nullptr, /*allow_exceptions=*/false);
+  ASSERT_TRUE(j.is_object()) << r.out;
+  EXPECT_EQ(j.value("controller", ""), "tuned-law+ff-pi");
+  EXPECT_EQ(j.value("plant", ""), "bicycle");
+  ASSERT_TRUE(j["clearance"].is_object()) << r.out;
+  EXPECT_TRUE(j["clearance"]["min_clearance_m"].is_number());
+  EXPECT_EQ(j["clearance"]["incursion"], j["clearance"]["min_clearance_m"].get<double>() < 0);
+}
+
 TEST_F(SimulateCliTest, TextSummaryByDefault) {
   const fs::path mission = PlanPaperMission();
   const RunResult r = Run("simulate " + Q(mission) + " --controller pid");
   ASSERT_EQ(r.rc, 0) << r.err;
-  for (const char* word : {"controller pid", "plant unicycle", "seed 1", "planned", "tracked",
-                           "run time", "lateral error", "heading error", "saturation"}) {
+  for (const char* word :
+       {"controller pid", "plant bicycle", "seed 1", "planned", "tracked", "run time",
+        "lateral error", "heading error", "saturation", "closest approach of the body"}) {
     EXPECT_NE(r.out.find(word), std::string::npos) << word << "\n" << r.out;
   }
 }
@@ -167,7 +183,8 @@ TEST_F(SimulateCliTest, CsvHasTheDocumentedColumns) {
   const fs::path mission = PlanPaperMission();
   const fs::path csv = dir_ / "run.csv";
   const RunResult r =
-      Run("simulate " + Q(mission) + " --controller improved-pid --csv " + Q(csv) + " --json");
+      Run("simulate " + Q(mission) + " --controller improved-pid --plant unicycle --csv " + Q(csv) +
+          " --json");
   ASSERT_EQ(r.rc, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out, nullptr, /*allow_exceptions=*/false);
   ASSERT_FALSE(j.is_discarded()) << r.out;

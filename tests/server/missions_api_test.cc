@@ -6,6 +6,7 @@
 
 #include "api/codec.h"
 #include "api/geojson.h"
+#include "engine/body_clearance.h"
 #include "engine/metrics.h"
 #include "engine/simulation.h"
 #include "server/api_fixture.h"
@@ -25,7 +26,9 @@ class MissionsApiTest : public ApiTest {
     ClientResponse read = Call("GET", "/v1/missions/" + std::to_string(mission_id), viewer_);
     api::ApiResult<Mission> mission = api::MissionFromJson(Json(read));
     EXPECT_TRUE(mission.ok());
+    // The agent's controller on the car-like plant, as a dispatched robot runs it.
     SimulationConfig config;
+    config.controller = *ParseController(kDefaultControllerName);
     StatusOr<SimulationResult> run = Simulate(*mission, config);
     EXPECT_TRUE(run.ok()) << run.status().ToString();
     std::unique_ptr<storage::Store> store = OpenStore();
@@ -64,6 +67,8 @@ TEST_F(MissionsApiTest, PlanStoresTheMissionWithTheRequestedParameters) {
   EXPECT_EQ(mission["params"]["robot"]["cruise_speed_mps"], 0.5);
   // The free area less the band the body's clearance keeps the tool out of.
   EXPECT_GT(mission["stats"]["coverage_ratio"].get<double>(), 0.9);
+  EXPECT_GE(mission["stats"]["min_clearance_m"].get<double>(),
+            RobotParams{}.clearance_m - kBodyClearanceToleranceM);
   EXPECT_EQ(mission["path"].size(), mission["speeds_mps"].size());
   EXPECT_EQ(mission["field"]["name"], "paper-field");
   // The stored document is a valid mission for the engine (the agent will read it).
@@ -350,6 +355,54 @@ TEST_F(MissionsApiTest, ReportIsComputedFromTheStoredSamples) {
   EXPECT_NEAR(metrics["lateral_turns_m"]["rms"].get<double>(), expected.lateral_turns.rms, 1e-3);
   EXPECT_NEAR(metrics["lateral_m"]["max"].get<double>(), expected.lateral.max, 1e-3);
   EXPECT_GT(metrics["lateral_turns_m"]["samples"].get<int>(), 0);
+}
+
+// The report's clearance is the body swept along the stored poses, measured by the engine
+// against the field stored with the mission.
+TEST_F(MissionsApiTest, ReportGivesTheTrackedBodysClosestApproach) {
+  const int64_t mission = CreateMission(CreateField(PaperFieldJson()));
+  const SimulationResult run = StoreSimulatedRun(mission);
+  const json clearance = Json(
+      Call("GET", "/v1/missions/" + std::to_string(mission) + "/report", viewer_))["clearance"];
+  ASSERT_TRUE(clearance.is_object()) << clearance.dump();
+  const json document = Json(Call("GET", "/v1/missions/" + std::to_string(mission), viewer_));
+  const Mission planned = *api::MissionFromJson(document);
+  const Field field = *api::FieldFromJson(document["field"]);
+  const BodyClearance expected = MeasureBodyClearance(
+      ValidateField(field)->free_space, planned.params.robot.Outline(), BodyPosesOfRun(run));
+  EXPECT_NEAR(clearance["min_clearance_m"].get<double>(), expected.min_clearance_m, 1e-9);
+  EXPECT_NEAR(clearance["t_s"].get<double>(), expected.t_s, 1e-9);
+  EXPECT_NEAR(clearance["at"][0].get<double>(), expected.where.x(), 1e-9);
+  EXPECT_NEAR(clearance["at"][1].get<double>(), expected.where.y(), 1e-9);
+  EXPECT_EQ(clearance["incursion"], expected.min_clearance_m < 0);
+}
+
+// Poses driven straight through the obstacle x 6..9, y 3..9 (heading +x): the report says how
+// deep the body went and the area it swept inside (3 m x the body's 0.3 m width).
+TEST_F(MissionsApiTest, ReportFlagsABodyDrivenThroughAnObstacle) {
+  const int64_t mission = CreateMission(CreateField(PaperFieldJson()));
+  {
+    std::unique_ptr<storage::Store> store = OpenStore();
+    std::vector<storage::TelemetryRow> rows;
+    for (int i = 0; i <= 140; ++i) {
+      rows.push_back({mission, i, 0.1 * i, 4 + 0.05 * i, 6, 0, 0.5, 0, 0, 0, std::nullopt});
+    }
+    furrow::testing::StoreEndedRun(*store, mission, std::move(rows));
+  }
+  const json clearance = Json(
+      Call("GET", "/v1/missions/" + std::to_string(mission) + "/report", viewer_))["clearance"];
+  ASSERT_TRUE(clearance.is_object()) << clearance.dump();
+  EXPECT_TRUE(clearance["incursion"].get<bool>());
+  // The deepest body corner: at x = 7.5, 1.5 m from the obstacle's sides.
+  EXPECT_NEAR(clearance["min_clearance_m"].get<double>(), -1.5, 1e-9);
+  EXPECT_NEAR(clearance["area_outside_m2"].get<double>(), 3 * RobotParams{}.width_m, 1e-4);
+}
+
+TEST_F(MissionsApiTest, ReportWithoutSamplesHasNoClearance) {
+  const int64_t mission = CreateMission(CreateField(PaperFieldJson()));
+  EXPECT_TRUE(
+      Json(Call("GET", "/v1/missions/" + std::to_string(mission) + "/report", viewer_))["clearance"]
+          .is_null());
 }
 
 // Rows stored before robots reported their path position: null in the JSON, an empty last

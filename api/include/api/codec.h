@@ -23,6 +23,7 @@
 #include <variant>
 #include <vector>
 
+#include "engine/body_clearance.h"
 #include "engine/field.h"
 #include "engine/metrics.h"
 #include "engine/mission.h"
@@ -138,6 +139,8 @@ nlohmann::json PathSpeedsToJson(const std::vector<PathSample>& path, std::size_t
 // {rms, p95, max, samples}; actuator_saturation_share, law_saturation_share (0..1);
 // settling_mean_m, settling_max_m (m) and turns_left (the number of settling distances).
 nlohmann::json RunMetricsToJson(const RunMetrics& metrics);
+// A tracked run's body clearance (schema TrackedClearance); null when nothing was measured.
+nlohmann::json BodyClearanceToJson(const BodyClearance& clearance);
 
 // Decodes a mission document: params and segments required (segments non-empty, contiguous
 // within 1 mm, each consistent with its own geometry within 1 mm); field_name, stats, cells and

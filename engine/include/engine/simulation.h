@@ -56,6 +56,9 @@ struct ControllerSpec {
 // PID loops); "PATH+LOOP" picks both, PATH one of tracking-law, tuned-law, pure-pursuit and
 // stanley, e.g. "stanley+ideal", "tuned-law+ff-pi" (our best).
 StatusOr<ControllerSpec> ParseController(std::string_view name);
+// The controller furrow-agent and `furrow simulate` run unless told otherwise: the best in the
+// experiment (`furrow experiment` keeps every controller).
+constexpr const char* kDefaultControllerName = "tuned-law+ff-pi";
 std::string ControllerName(const ControllerSpec& spec);  // the canonical name ParseController reads
 
 TrackingLawParams TunedTrackingLawDefaults();
