@@ -793,6 +793,32 @@ class RobotMarker {
   }
 }
 
+// The tracked body's closest approach to the boundary or an obstacle (the report's clearance):
+// a ring on the map, red for an incursion, the distance and the time in its tooltip.
+class ClosestApproachMarker {
+  constructor(layer, size_m) {
+    this.title = s('title', {});
+    this.node = s('g', {'data-testid': 'closest-approach', class: 'closest-approach',
+                        visibility: 'hidden'},
+                  this.title, s('circle', {r: size_m.toFixed(3)}));
+    layer.append(this.node);
+  }
+  show(clearance) {
+    if (!clearance) return;
+    const [x, y] = clearance.at;
+    const cm = clearance.min_clearance_m * 100, t = num(clearance.t_s, 1);
+    this.title.textContent = clearance.incursion ?
+        `the robot's body went ${num(-cm, 1)} cm over the boundary or into an obstacle at ` +
+            `t ${t} s (${num(clearance.area_outside_m2, 3)} m² outside the free area)` :
+        `closest approach of the robot's body to the boundary or an obstacle: ` +
+            `${num(cm, 1)} cm at t ${t} s`;
+    this.node.setAttribute('transform', `translate(${fx(x)} ${fy(y)})`);
+    this.node.classList.toggle('incursion', clearance.incursion);
+    this.node.setAttribute('data-clearance-m', clearance.min_clearance_m);
+    this.node.setAttribute('visibility', 'visible');
+  }
+}
+
 function mapLegend(items, caption) {
   return h(
       'div', {class: 'legend'},
@@ -1187,6 +1213,7 @@ async function missionView(root, ctx, parts, query) {
   drawPlanned(base, mission.segments);
   const tracked = new TrackedPath(base);
   const marker = new RobotMarker(base, Math.max(0.25, size / 45));
+  const closest = new ClosestApproachMarker(base, Math.max(0.25, size / 45));
   map.fit(bounds);
 
   // Charts
@@ -1290,6 +1317,7 @@ async function missionView(root, ctx, parts, query) {
       const report = await loading(summaryBox, 'Computing the report…', promise);
       if (!ctx.alive) return;
       summaryBox.replaceChildren(h('h2', {}, 'Run summary'), summaryTable(report));
+      closest.show(report.clearance);
     } catch (error) {
       if (isQuiet(error) || !ctx.alive) return;
       summaryBox.replaceChildren(h('h2', {}, 'Run summary'), errorBox(error));
