@@ -147,7 +147,11 @@ class BodyMeter {
     // A hull that crosses no wall lies wholly inside or wholly outside, like the body it shares
     // with the previous step: ask again only after a crossing.
     if (!crossing && inside_unknown_) {
-      inside_ = bg::covered_by(hull.outer().front(), free_);
+      // Its centroid, not a vertex: a vertex may lie on a wall within rounding, and a hull
+      // deep in an obstacle would then count as inside.
+      bgx::Point centre;
+      bg::centroid(hull, centre);
+      inside_ = bg::covered_by(centre, free_);
       inside_unknown_ = false;
     }
     if (crossing || !inside_) {

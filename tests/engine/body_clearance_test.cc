@@ -104,6 +104,18 @@ TEST(BodyClearanceTest, AStepWhollyInsideAnObstacleIsAnIncursion) {
   EXPECT_NEAR(c.area_outside_m2, (4 + kLength) * kWidth, 1e-5);
 }
 
+// The paper robot's outline (rear axle at the pose) driven through an obstacle in 5 cm steps:
+// its rear corners land on the obstacle's near wall within rounding, and the hulls beyond still
+// count as inside the obstacle (the deepest corner 1.5 m from its sides, 3 m x 0.3 m inside).
+TEST(BodyClearanceTest, ACornerOnAWallWithinRoundingDoesNotHideAnIncursion) {
+  const MultiPolygon free = FreeSpace({"f", Rect(0, 0, 20, 10), {Rect(6, 3, 9, 9)}});
+  std::vector<BodyPose> poses;
+  for (int i = 0; i <= 140; ++i) poses.push_back({{4 + 0.05 * i, 6}, 0});
+  const BodyClearance c = MeasureBodyClearance(free, RobotParams{}.Outline(), poses);
+  EXPECT_NEAR(c.min_clearance_m, -1.5, 1e-9);
+  EXPECT_NEAR(c.area_outside_m2, 3 * 0.3, 1e-5);
+}
+
 TEST(BodyClearanceTest, NoPosesNoClearance) {
   const MultiPolygon free = FreeSpace({"f", Rect(0, 0, 20, 10), {}});
   const BodyClearance c =

@@ -7,6 +7,8 @@
 #include "api/codec.h"
 #include "api/geojson.h"
 #include "engine/body_clearance.h"
+#include "engine/coverage.h"
+#include "engine/field.h"
 #include "engine/metrics.h"
 #include "engine/simulation.h"
 #include "server/api_fixture.h"
@@ -65,8 +67,14 @@ TEST_F(MissionsApiTest, PlanStoresTheMissionWithTheRequestedParameters) {
   EXPECT_EQ(mission["params"]["sweep_angle_deg"], 90);
   EXPECT_EQ(mission["params"]["seed"], 7);
   EXPECT_EQ(mission["params"]["robot"]["cruise_speed_mps"], 0.5);
-  // The free area less the band the body's clearance keeps the tool out of.
-  EXPECT_GT(mission["stats"]["coverage_ratio"].get<double>(), 0.9);
+  // The workable area: the free area less the band the body's clearance keeps the tool out of.
+  // At this 0.5 m swath and 90 degree sweep the rows beside the obstacles' long sides leave a
+  // strip unworked: 94.9 % (docs/planner.md, "The body invariant").
+  const MultiPolygon workable = WorkableArea(
+      ValidateField(*api::FieldFromJson(mission["field"]))->free_space, RobotParams{}, 0.5);
+  EXPECT_GE(
+      MeasureCoverage(workable, api::MissionFromJson(mission)->segments, 0.5 / 2).coverage_ratio,
+      0.94);
   EXPECT_GE(mission["stats"]["min_clearance_m"].get<double>(),
             RobotParams{}.clearance_m - kBodyClearanceToleranceM);
   EXPECT_EQ(mission["path"].size(), mission["speeds_mps"].size());
