@@ -8,6 +8,7 @@
 #include <string>
 
 #include "clearance.h"
+#include "engine/body_clearance.h"
 #include "engine/coverage.h"
 #include "engine/decomposition.h"
 #include "engine/path.h"
@@ -157,13 +158,13 @@ class CellStage {
   static StatusOr<std::unique_ptr<CellStage>> Create(const Decomposition& dec,
                                                      const PlanParams& params,
                                                      const PlanLimits& limits) {
-    // The footprint is the wider of the robot's body and its implement.
-    const double half_width = std::max(params.robot.width_m, params.swath_width_m) / 2;
-    // Swath ends may sit kTangencySlackM inside the half-width; the transit planner accepts them
+    // The reference point keeps the body (at any heading) and the margin clear of every wall.
+    // Swath ends may sit kTangencySlackM inside that clearance; the transit planner accepts them
     // (its tolerance) and keeps its own paths within about four tolerances of its clearance: a
     // straight transit grazing a wall was seen 1.1 mm in with a 0.5 mm tolerance, so use 0.25 mm.
     StatusOr<TransitPlanner> transit = TransitPlanner::Create(
-        dec.free_space_sweep, half_width - kTangencySlackM, kTransitToleranceM);
+        dec.free_space_sweep, CentreClearance(params.robot, params.swath_width_m) - kTangencySlackM,
+        kTransitToleranceM);
     if (!transit.ok()) return transit.status();
     if (static_cast<double>(transit->graph_nodes()) > limits.max_transit_nodes) {
       return Exhausted("the transit graph", static_cast<double>(transit->graph_nodes()),
@@ -250,6 +251,19 @@ StatusOr<CellPatterns> CellPatternsStage(const Decomposition& dec, const CellPla
   }
   if (out.patterns.empty()) {
     return Status::InvalidArgument("no part of the field is wide enough for the robot");
+  }
+  // A lane's ends are no place to start a transit: with other cells to reach, lanes are left
+  // out (their area is not worked).
+  if (out.patterns.size() > 1) {
+    CellPatterns joined;
+    joined.index_of.assign(out.index_of.size(), -1);
+    for (size_t k = 0; k < out.patterns.size(); ++k) {
+      if (out.patterns[k].front().lane) continue;
+      joined.index_of[dec.cells[out.cell_of[k]].number] = static_cast<int>(joined.patterns.size());
+      joined.cell_of.push_back(out.cell_of[k]);
+      joined.patterns.push_back(std::move(out.patterns[k]));
+    }
+    if (!joined.patterns.empty()) return joined;
   }
   return out;
 }
@@ -376,10 +390,13 @@ StatusOr<Mission> AssembleStage(const ValidField& valid, const PlanParams& param
   // A car-like robot cannot follow the corners of transits and headland passes: Dubins joins
   // replace them (a differential robot turns on the spot there).
   if (params.robot.kinematics == Kinematics::kCar) {
-    const double half_width = std::max(params.robot.width_m, params.swath_width_m) / 2;
     // C as the transit planner has it: rows end and paths run up to its tolerance inside the
-    // half-width (CellStage::Create).
-    const double min_distance_m = half_width - kTangencySlackM - kTransitToleranceM;
+    // centre's clearance (CellStage::Create).
+    const double min_distance_m =
+        CentreClearance(params.robot, params.swath_width_m) - kTangencySlackM - kTransitToleranceM;
+    // How far a join may stray from the headland pass it replaces scales with the band the tool
+    // and body sweep.
+    const double half_width = std::max(params.robot.width_m, params.swath_width_m) / 2;
     const Joiner joiner(walls, min_distance_m, params.robot.min_turn_radius_m, half_width,
                         angle_rad);
     StatusOr<std::vector<Segment>> joined = joiner.Join(std::move(sweep_frame));
@@ -417,15 +434,40 @@ void SampleStage(const Decomposition& dec, const ChosenRoute& route, Mission* mi
 
 // ---- stage 8: verify ------------------------------------------------------------------------
 
+// The body invariant: the body swept along the whole mission keeps the robot's clearance_m from
+// every wall, or the mission is not returned; the message names the place (a planning failure
+// of the field, not of a parameter: no location).
+Status VerifyBody(const ValidField& valid, Mission* mission) {
+  const RobotParams& robot = mission->params.robot;
+  const BodyClearance body =
+      MeasureBodyClearance(valid.free_space, robot.Outline(), mission->segments);
+  MissionStats& stats = mission->stats;
+  stats.min_clearance_m = body.min_clearance_m;
+  stats.min_clearance_at = body.where;
+  stats.min_clearance_segment = body.segment;
+  if (body.Holds(robot.clearance_m)) return Status::Ok();
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "the robot's body would come %.4f m from a wall (clearance_m %.3f m) at (%.2f, "
+                "%.2f), on segment %d (%s) %.2f m into the mission: the planner found no "
+                "pattern that keeps body and margin inside there",
+                body.min_clearance_m, robot.clearance_m, body.where.x(), body.where.y(),
+                body.segment, SegmentTypeName(mission->segments[body.segment].type), body.s_m);
+  return Status::InvalidArgument(text);
+}
+
 // The mission's own checks before it is returned: its segments join into one path (as a mission
-// read from outside must, path.h's ValidateSegments), and the coverage it achieves when asked.
-// A mission that fails a check is not returned (kInternal: a planner defect, not bad input).
+// read from outside must, path.h's ValidateSegments), the body invariant (VerifyBody), and the
+// coverage it achieves when asked. A mission whose path fails its check is not returned
+// (kInternal: a planner defect, not bad input).
 Status VerifyStage(const ValidField& valid, const PlanLimits& limits, Mission* mission) {
   const PlanParams& params = mission->params;
   if (Status s = ValidateSegments(mission->segments, params.sample_step_m, limits.max_path_samples);
       !s.ok()) {
     return Status::Internal("the planned path fails its own check: " + s.message());
   }
+  if (Status s = CheckCancelled(limits); !s.ok()) return s;
+  if (Status s = VerifyBody(valid, mission); !s.ok()) return s;
   if (params.measure_coverage) {
     const double half_width = std::max(params.robot.width_m, params.swath_width_m) / 2;
     const CoverageReport coverage =

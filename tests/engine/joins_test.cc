@@ -7,11 +7,13 @@
 #include <cmath>
 #include <random>
 
+#include "engine/body_clearance.h"
 #include "engine/coverage.h"
 #include "engine/field.h"
 #include "engine/field_generators.h"
 #include "engine/planner.h"
 #include "engine/src/control/path_stops.h"
+#include "engine/workable_coverage.h"
 
 namespace furrow {
 namespace {
@@ -35,7 +37,8 @@ double LargestJointTurn(const std::vector<Segment>& segments) {
 }
 
 // A car's mission: tangent-continuous, no stop inside (PathStops gives only the end), every arc
-// within the curvature bound, the centre in C (the footprint inside the field, within 1 mm).
+// within the curvature bound, the centre in C (it keeps CentreClearance(), the disc holding the
+// body at any heading and the margin, within 1 mm).
 void ExpectCurvatureBounded(const Field& field, const Mission& m) {
   ASSERT_FALSE(m.segments.empty());
   EXPECT_LE(LargestJointTurn(m.segments), 1e-6);
@@ -44,8 +47,8 @@ void ExpectCurvatureBounded(const Field& field, const Mission& m) {
   for (size_t i = 0; i < m.segments.size(); ++i) {
     EXPECT_LE(std::abs(m.segments[i].Curvature()), max_curvature) << "segment " << i;
   }
-  const double half_width = std::max(m.params.robot.width_m, m.params.swath_width_m) / 2;
-  EXPECT_GE(MinClearance(ValidateField(field)->free_space, m.segments), half_width - 1e-3)
+  const double centre_clearance = CentreClearance(m.params.robot, m.params.swath_width_m);
+  EXPECT_GE(MinClearance(ValidateField(field)->free_space, m.segments), centre_clearance - 1e-3)
       << "the centre leaves C";
 }
 
@@ -53,7 +56,9 @@ TEST(JoinsTest, PaperMissionHasNoStopInsideForACar) {
   const StatusOr<Mission> car = Plan(PaperField(), PlanParams{});
   ASSERT_TRUE(car.ok()) << car.status().ToString();
   ExpectCurvatureBounded(PaperField(), *car);
-  EXPECT_GE(car->stats.coverage_ratio, 0.998);
+  // Of the workable area: the band along the walls that the tool cannot reach with the body and
+  // its margin inside (WorkableArea()) is no part of what a pattern can cover.
+  EXPECT_GE(testing::WorkableCoverage(PaperField(), *car), 0.998);
 }
 
 TEST(JoinsTest, ADifferentialRobotKeepsItsPivots) {
@@ -74,15 +79,18 @@ TEST(JoinsTest, ABulbTurningRobotJoinsWithItsRadius) {
   const StatusOr<Mission> m = Plan(PaperField(), p);
   ASSERT_TRUE(m.ok()) << m.status().ToString();
   ExpectCurvatureBounded(PaperField(), *m);
-  EXPECT_GE(m->stats.coverage_ratio, 0.98);
+  EXPECT_GE(testing::WorkableCoverage(PaperField(), *m), 0.98);
 }
 
 TEST(JoinsTest, ACarTooWideToTurnInTheStripIsRefused) {
-  // A strip 0.45 m across: the 0.3 m robot's centre has a 0.15 m band, where a car turning at
-  // 0.15 m cannot turn round. The refusal names the turning radius; on the spot it can.
-  const Field strip = {"strip", Rect(0, 0, 20, 0.45), {}};
+  // A strip whose walls leave the robot's centre a 0.15 m band (it keeps CentreClearance() from
+  // each), where a car turning at 0.15 m cannot turn round. The refusal names the turning
+  // radius; on the spot it can.
   PlanParams p;
   p.headlands = false;
+  const double band_m = 0.15;
+  const Field strip = {
+      "strip", Rect(0, 0, 20, 2 * CentreClearance(p.robot, p.swath_width_m) + band_m), {}};
   const StatusOr<Mission> car = Plan(strip, p);
   ASSERT_FALSE(car.ok());
   EXPECT_EQ(car.status().code(), StatusCode::kInvalidArgument);
@@ -97,8 +105,9 @@ TEST(JoinsTest, ACarTooWideToTurnInTheStripIsRefused) {
 }
 
 // The 200 fields of PlannerTest.PropertyRandomFieldsAreFeasibleAndCovered with the default
-// kinematics, a car: each mission is curvature-bounded. Coverage is lower than the pivoting
-// robot's 99.5 %: a car leaves out the row ends and pass corners it cannot turn in.
+// kinematics, a car: each mission is curvature-bounded. Coverage (of the workable area, as
+// there) is lower than the pivoting robot's: a car leaves out the row ends and pass corners it
+// cannot turn in.
 TEST(JoinsTest, PropertyRandomFieldsAreCurvatureBoundedForACar) {
   std::mt19937_64 rng(2026);
   int planned = 0;
@@ -112,9 +121,10 @@ TEST(JoinsTest, PropertyRandomFieldsAreCurvatureBoundedForACar) {
     ++planned;
     SCOPED_TRACE("trial " + std::to_string(trial));
     ExpectCurvatureBounded(field, *m);
-    EXPECT_GE(m->stats.coverage_ratio, 0.94);
-    coverage_sum += m->stats.coverage_ratio;
-    coverage_min = std::min(coverage_min, m->stats.coverage_ratio);
+    const double coverage = testing::WorkableCoverage(field, *m);
+    EXPECT_GE(coverage, 0.94);
+    coverage_sum += coverage;
+    coverage_min = std::min(coverage_min, coverage);
   }
   EXPECT_EQ(planned, 200);
   EXPECT_GE(coverage_sum / planned, 0.985);

@@ -17,6 +17,7 @@
 #include "engine/src/swaths.h"
 #include "engine/src/turns.h"
 #include "engine/transit.h"
+#include "engine/workable_coverage.h"
 
 namespace furrow {
 namespace {
@@ -199,7 +200,9 @@ TEST(SkipRowsTest, FarmFieldDrillPlanReportsCoverageAndSeededTwice) {
             << 100 * m->stats.overlap_ratio << " %, " << m->stats.turns << " turns, " << skip_turns
             << " skip-row turns\n";
   EXPECT_GT(skip_turns, 0);  // the planner chose skip-row patterns
-  EXPECT_GE(m->stats.coverage_ratio, 0.995);
+  // Of the workable area: the band along the walls that the tool cannot reach with the body and
+  // its margin inside (WorkableArea()) is no part of what a pattern can cover.
+  EXPECT_GE(testing::WorkableCoverage(field, *m), 0.995);
   // With the headland passes sized by the turns' reach alone and the rows running into them,
   // 17.5 % was seeded twice; the target is 5 %.
   EXPECT_LT(report.overlap_ratio, 0.06);

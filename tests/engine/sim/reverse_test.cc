@@ -11,6 +11,7 @@
 #include "engine/planner.h"
 #include "engine/simulation.h"
 #include "engine/tracker.h"
+#include "engine/workable_coverage.h"
 
 namespace furrow {
 namespace {
@@ -146,7 +147,9 @@ TEST(ReversePathTest, APlanForACarThatMayReverseHasKTurns) {
   int reverse = 0;
   for (const Segment& s : mission->segments) reverse += s.reverse;
   EXPECT_GT(reverse, 0);
-  EXPECT_GE(mission->stats.coverage_ratio, 0.995);
+  // Of the workable area: the band along the walls that the tool cannot reach with the body and
+  // its margin inside (WorkableArea()) is no part of what a pattern can cover.
+  EXPECT_GE(testing::WorkableCoverage(testing::PaperField(), *mission), 0.995);
   for (size_t i = 1; i < mission->path.size(); ++i) {
     if (mission->path[i].reverse != mission->path[i - 1].reverse) {
       EXPECT_EQ(mission->path[i - 1].speed_mps, 0) << i;  // the cusp's joint sample
