@@ -236,7 +236,7 @@ constexpr const char* kSchemas = R"json({
       "properties": {"path_length_m": {"type": "number"},
         "start_s_m": {"type": "number", "description": "arc length the run started at (0, or part-way for a resumed run)"},
         "reached_s_m": {"type": ["number", "null"], "description": "the largest path position of its stored samples; null before any"},
-        "share_of_run": {"type": "number", "minimum": 0, "maximum": 1, "description": "(reached - start) / (length - start)"}}}},
+        "share_of_run": {"type": "number", "minimum": 0, "maximum": 1, "description": "(reached - start) / (length - start)"}}},
     "clearance": {"oneOf": [{"$ref": "#/components/schemas/TrackedClearance"}, {"type": "null"}],
       "description": "the tracked body's closest approach to the boundary or an obstacle; null before the first sample"}}},
   "TrackedClearance": {"type": "object", "additionalProperties": false,
