@@ -147,7 +147,7 @@ TEST_F(AgentResumeTest, EachResumeCountsARestartAndSaysWhereItWentOn) {
     Harness h(ConfigWithFile());
     h.Tick();
     EXPECT_EQ(h.agent.state().restart_count, restart - 1);  // not yet: waiting for the order
-    h.agent.OnMission(OrderFor(SmallMission(), 7, 3));
+    h.agent.OnMission(OrderFor(ResumeMission(), 7, 3));
     h.Tick(5 * 50);
     EXPECT_EQ(h.agent.state().restart_count, restart);
     EXPECT_EQ(h.agent.state().resumed_at_s_m, saved->path_s_m);
