@@ -565,7 +565,9 @@ TEST_F(FleetIntegrationTest, APausedRunOutlastsALinkLossLongerThanTheLease) {
   ASSERT_TRUE(offline) << Robot("r1").dump();
   EXPECT_EQ(status_while_away, "running");
 
-  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "busy"); }, 20)) << Robot("r1").dump();
+  // Rediscovery after the participant lease waits for the next announcements, which a loaded
+  // machine delays; the grace (60 s) is what bounds it.
+  ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "busy"); }, 45)) << Robot("r1").dump();
   EXPECT_EQ(MissionStatus(mission), "running");
   EXPECT_EQ(Robot("r1").value("mode", ""), "paused");
   EXPECT_TRUE(Report(mission)["pauses"]["paused_now"].get<bool>());
