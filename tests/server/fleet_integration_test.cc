@@ -60,6 +60,30 @@ class FleetIntegrationTest : public ApiTest {
     return agent.ok() ? std::move(agent).value() : nullptr;
   }
 
+  // The event stream of the mission at `base` (1 Hz telemetry), subscribed: its first status
+  // event has arrived, so a dispatch made after this call is on it.
+  HttpClient SubscribedEvents(const std::string& base) {
+    HttpClient events = daemon_->Client(10);
+    EXPECT_TRUE(events.Connect().ok());
+    EXPECT_TRUE(events
+                    .SendRaw("GET " + base +
+                             "/events?hz=1 HTTP/1.1\r\nHost: t\r\nAuthorization: Bearer " +
+                             viewer_ + "\r\nAccept: text/event-stream\r\n\r\n")
+                    .ok());
+    EXPECT_TRUE(events.ReadUntilContains("event: status", 10));
+    return events;
+  }
+
+  // Dispatches the mission to the robot and pauses it over HTTP once samples are stored; returns
+  // when the robot reports paused.
+  void DispatchAndPauseOnceRunning(int64_t mission, const std::string& robot_id) {
+    ASSERT_EQ(Dispatch(mission, robot_id).status, 202);
+    ASSERT_TRUE(WaitFor([&] { return Report(mission)["sample_count"].get<int64_t>() > 20; }, 30));
+    ASSERT_EQ(Call("POST", "/v1/missions/" + std::to_string(mission) + "/pause", operator_).status,
+              202);
+    ASSERT_TRUE(WaitFor([&] { return Robot(robot_id).value("mode", "") == "paused"; }, 10));
+  }
+
   // Polls over HTTP, so every 50 ms.
   template <typename Probe>
   bool WaitFor(Probe probe, double timeout_s) {
@@ -490,23 +514,13 @@ TEST_F(FleetIntegrationTest, PauseWaitResumeOverHttpCompletesWithThePauseInTheRe
   ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
   const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
   const std::string base = "/v1/missions/" + std::to_string(mission);
-  HttpClient events = daemon_->Client(10);
-  ASSERT_TRUE(events.Connect().ok());
-  ASSERT_TRUE(events
-                  .SendRaw("GET " + base +
-                           "/events?hz=1 HTTP/1.1\r\nHost: t\r\n"
-                           "Authorization: Bearer " +
-                           viewer_ + "\r\nAccept: text/event-stream\r\n\r\n")
-                  .ok());
-  // Subscribed once the stream's first status event is there: the dispatch comes after it.
-  ASSERT_TRUE(events.ReadUntilContains("event: status", 10));
+  HttpClient events = SubscribedEvents(base);
+  ASSERT_FALSE(HasFailure());
   std::string stream;
   std::thread reader([&] { stream = events.ReadUntilClose(ScaledTimeout(120)); });
 
-  ASSERT_EQ(Dispatch(mission, "r1").status, 202);
-  ASSERT_TRUE(WaitFor([&] { return Report(mission)["sample_count"].get<int64_t>() > 20; }, 30));
-  ASSERT_EQ(Call("POST", base + "/pause", operator_).status, 202);
-  ASSERT_TRUE(WaitFor([&] { return Robot("r1").value("mode", "") == "paused"; }, 10));
+  DispatchAndPauseOnceRunning(mission, "r1");
+  ASSERT_FALSE(HasFailure());
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the last batch is stored
   const int64_t at_pause = Report(mission)["sample_count"].get<int64_t>();
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
@@ -539,22 +553,13 @@ TEST_F(FleetIntegrationTest, APausedRunOutlastsALinkLossLongerThanTheLease) {
   ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
   const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
   const std::string base = "/v1/missions/" + std::to_string(mission);
-  HttpClient events = daemon_->Client(10);
-  ASSERT_TRUE(events.Connect().ok());
-  ASSERT_TRUE(events
-                  .SendRaw("GET " + base +
-                           "/events?hz=1 HTTP/1.1\r\nHost: t\r\n"
-                           "Authorization: Bearer " +
-                           viewer_ + "\r\nAccept: text/event-stream\r\n\r\n")
-                  .ok());
-  ASSERT_TRUE(events.ReadUntilContains("event: status", 10));
+  HttpClient events = SubscribedEvents(base);
+  ASSERT_FALSE(HasFailure());
   std::string stream;
   std::thread reader([&] { stream = events.ReadUntilClose(ScaledTimeout(150)); });
 
-  ASSERT_EQ(Dispatch(mission, "r1").status, 202);
-  ASSERT_TRUE(WaitFor([&] { return Report(mission)["sample_count"].get<int64_t>() > 20; }, 30));
-  ASSERT_EQ(Call("POST", base + "/pause", operator_).status, 202);
-  ASSERT_TRUE(WaitFor([&] { return Robot("r1").value("mode", "") == "paused"; }, 10));
+  DispatchAndPauseOnceRunning(mission, "r1");
+  ASSERT_FALSE(HasFailure());
 
   ASSERT_EQ(::kill(agent->pid(), SIGSTOP), 0);
   const auto stopped = Clock::now();

@@ -6,8 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "api_fixture.h"
-#include "fleet_support.h"
+#include "fleet_api_fixture.h"
 
 namespace furrow::testing {
 namespace {
@@ -18,41 +17,10 @@ using nlohmann::json;
 // Not the default overlap, so that the option is seen to reach the start position.
 constexpr double kOverlapM = 0.75;
 
-class ResumeRunApiTest : public ApiTest {
+class ResumeRunApiTest : public FleetApiFixture {
  protected:
-  FurrowdOptions Options() const override {
-    FurrowdOptions options;
-    options.args = {"--domain",
-                    std::to_string(TestDdsDomain()),
-                    "--robot-lease-s",
-                    "1",
-                    "--dispatch-resend-s",
-                    "0.2",
-                    "--resume-overlap-m",
-                    std::to_string(kOverlapM)};
-    return options;
-  }
-
-  int64_t NewMission() {
-    if (field_id_ == 0) {
-      field_id_ = CreateField(R"({"name":"small","boundary":[[0,0],[12,0],[12,6],[0,6]]})");
-    }
-    return CreateMission(field_id_, {{"swath_width_m", 1.0}, {"measure_coverage", false}});
-  }
-
-  static std::string Base(int64_t mission) { return "/v1/missions/" + std::to_string(mission); }
-
-  bool WaitForRobotStatus(const std::string& id, const std::string& status) {
-    return WaitUntil(
-        [&] {
-          ClientResponse response = Call("GET", "/v1/robots/" + id, viewer_);
-          return response.status == 200 && Json(response).value("status", "") == status;
-        },
-        10);
-  }
-
-  std::string MissionStatus(int64_t id) {
-    return Json(Call("GET", Base(id), viewer_)).value("status", "");
+  std::vector<std::string> ExtraArgs() const override {
+    return {"--resume-overlap-m", std::to_string(kOverlapM)};
   }
 
   json Runs(int64_t mission) { return Json(Call("GET", Base(mission) + "/runs", viewer_))["runs"]; }
@@ -95,8 +63,6 @@ class ResumeRunApiTest : public ApiTest {
     EXPECT_TRUE(WaitForRobotStatus(robot.id(), "online"));
     return *order;
   }
-
-  int64_t field_id_ = 0;
 };
 
 TEST_F(ResumeRunApiTest, ACancelledRunResumesFromItsLastConfirmedPositionLessTheOverlap) {
