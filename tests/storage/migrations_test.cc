@@ -188,12 +188,7 @@ TEST(Migrations, BadOptionsAreRefused) {
 TEST(Migrations, VersionThreeFieldsGainTheirSourceFromTheGeoJsonColumn) {
   TempDir dir;
   const std::string path = dir.File("v3.db");
-  {
-    StatusOr<std::unique_ptr<Connection>> connection =
-        Connection::Open({path, true, false, false, 1000});
-    ASSERT_TRUE(connection.ok());
-    ASSERT_TRUE(Migrate(**connection, 3).ok());
-  }
+  ASSERT_NO_FATAL_FAILURE(MakeFileAtSchema(path, 3));
   RawDb(path).Exec(
       "INSERT INTO fields (name, field_json, geojson, etag, created_unix_ms) VALUES "
       "('plain', '{}', '', 'e0', 1), ('geo', '{}', '{\"type\":\"Feature\"}', 'e1', 1)");
@@ -209,12 +204,7 @@ TEST(Migrations, VersionThreeFieldsGainTheirSourceFromTheGeoJsonColumn) {
 TEST(Migrations, VersionFiveMissionsGainAnEmptyEventLog) {
   TempDir dir;
   const std::string path = dir.File("v5.db");
-  {
-    StatusOr<std::unique_ptr<Connection>> connection =
-        Connection::Open({path, true, false, false, 1000});
-    ASSERT_TRUE(connection.ok());
-    ASSERT_TRUE(Migrate(**connection, 5).ok());
-  }
+  ASSERT_NO_FATAL_FAILURE(MakeFileAtSchema(path, 5));
   RawDb(path).Exec(
       "INSERT INTO fields (name, field_json, etag, created_unix_ms) VALUES ('f', '{}', 'e', 1);"
       "INSERT INTO missions (field_id, status, robot_id, request_json, document, etag, "
@@ -241,12 +231,7 @@ TEST(Migrations, VersionFiveMissionsGainAnEmptyEventLog) {
 TEST(Migrations, AnEventLogOfThePreviousSchemaKeepsItsRowsAndTakesLinkEvents) {
   TempDir dir;
   const std::string path = dir.File("previous.db");
-  {
-    StatusOr<std::unique_ptr<Connection>> connection =
-        Connection::Open({path, true, false, false, 1000});
-    ASSERT_TRUE(connection.ok());
-    ASSERT_TRUE(Migrate(**connection, kSchemaVersion - 1).ok());
-  }
+  ASSERT_NO_FATAL_FAILURE(MakeFileAtSchema(path, kSchemaVersion - 1));
   {
     RawDb raw(path);
     raw.Exec(

@@ -204,12 +204,7 @@ TEST_F(RunsTest, TheConfirmedPositionIsTheLargestStoredPathPosition) {
 TEST(RunsMigration, VersionSevenRunsGainTheirConfirmedPosition) {
   TempDir dir;
   const std::string path = dir.File("v7.db");
-  {
-    StatusOr<std::unique_ptr<Connection>> connection =
-        Connection::Open({path, true, false, false, 1000});
-    ASSERT_TRUE(connection.ok());
-    ASSERT_EQ(*Migrate(**connection, 7), 7);
-  }
+  ASSERT_NO_FATAL_FAILURE(MakeFileAtSchema(path, 7));
   {
     RawDb raw(path);
     raw.Exec(
@@ -244,12 +239,7 @@ TEST(RunsMigration, VersionSevenRunsGainTheirConfirmedPosition) {
 TEST(RunsMigration, VersionFiveMissionsGetOneRunHoldingTheirTelemetry) {
   TempDir dir;
   const std::string path = dir.File("v5.db");
-  {
-    StatusOr<std::unique_ptr<Connection>> connection =
-        Connection::Open({path, true, false, false, 1000});
-    ASSERT_TRUE(connection.ok());
-    ASSERT_EQ(*Migrate(**connection, 5), 5);
-  }
+  ASSERT_NO_FATAL_FAILURE(MakeFileAtSchema(path, 5));
   {
     RawDb raw(path);
     raw.Exec(

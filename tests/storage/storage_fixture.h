@@ -1,5 +1,6 @@
 // Shared by the storage tests: a fresh temporary directory per test, a store on a real file in it
-// with a pinned clock, and a raw SQLite connection to look at the file behind the store's back.
+// with a pinned clock, a raw SQLite connection to look at the file behind the store's back, and
+// files at an older schema.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -11,9 +12,22 @@
 #include <memory>
 #include <string>
 
+#include "../../storage/src/schema.h"
+#include "../../storage/src/sqlite.h"
 #include "storage/store.h"
 
 namespace furrow::storage {
+
+// Makes the database file `path` at schema `version`, as an older Furrow left it (the
+// migration tests fill it, then open it with the store).
+inline void MakeFileAtSchema(const std::string& path, int version) {
+  StatusOr<std::unique_ptr<Connection>> connection =
+      Connection::Open({path, true, false, false, 1000});
+  ASSERT_TRUE(connection.ok()) << connection.status().ToString();
+  StatusOr<int> migrated = Migrate(**connection, version);
+  ASSERT_TRUE(migrated.ok()) << migrated.status().ToString();
+  ASSERT_EQ(*migrated, version);
+}
 
 class TempDir {
  public:
