@@ -16,19 +16,16 @@ using nlohmann::json;
 namespace {
 
 // The pauses of a run, from its mission's lifecycle log: each from the robot's
-// confirmation of a pause to that of the resume (open while it is still paused), and the
-// agent restarts it went on after.
+// confirmation of a pause to that of the resume (open while it is still paused).
 json PausesJson(const std::vector<storage::MissionEventRecord>& events) {
   json intervals = json::array();
   double paused_s = 0;
-  int restarts = 0;
   std::optional<int64_t> paused_at;
   for (const storage::MissionEventRecord& e : events) {
     switch (e.kind) {
       case storage::MissionEventKind::kDispatched:
         intervals = json::array();
         paused_s = 0;
-        restarts = 0;
         paused_at.reset();
         break;
       case storage::MissionEventKind::kPaused:
@@ -45,8 +42,6 @@ json PausesJson(const std::vector<storage::MissionEventRecord>& events) {
         }
         break;
       case storage::MissionEventKind::kResumedAfterRestart:
-        ++restarts;
-        break;
       case storage::MissionEventKind::kPauseRequested:
       case storage::MissionEventKind::kResumeRequested:
       case storage::MissionEventKind::kLinkLost:
@@ -61,8 +56,7 @@ json PausesJson(const std::vector<storage::MissionEventRecord>& events) {
   return {{"count", intervals.size()},
           {"time_paused_s", paused_s},
           {"paused_now", paused_at.has_value()},
-          {"intervals", intervals},
-          {"resumed_after_restart", restarts}};
+          {"intervals", intervals}};
 }
 
 // The agent restarts the run went on after: when furrowd saw each and the arc length it went on
@@ -160,6 +154,8 @@ StatusOr<RunReport> ComputeRunReport(storage::Store& store, const storage::Missi
   }
   out["pauses"] = PausesJson(events);
   out["restarts"] = RestartsJson(events);
+  // Also given with the pauses, where it was first reported.
+  out["pauses"]["resumed_after_restart"] = out["restarts"]["count"];
   out["path_progress"] = PathProgressJson(*planned, run, reached_s_m);
   out["resumed_from_run_id"] =
       run != nullptr && run->resumed_from_run_id > 0 ? json(run->resumed_from_run_id) : json();
