@@ -362,7 +362,7 @@ class Manager : public FleetManager {
     if (!record.ok()) return record.status();
     StatusOr<fleet::MissionOrder> order = BuildOrder(*record);
     if (!order.ok()) return order.status();
-    const double length_m = PathLength(order->segments);
+    const double length_m = SummarizeSegments(order->segments).path_length_m;
     if (resume.from_s_m && *resume.from_s_m > length_m) {
       const std::string detail = "must be at most the path's length, " + Metres(length_m) +
                                  " (it is " + Metres(*resume.from_s_m) + ")";
@@ -576,15 +576,9 @@ class Manager : public FleetManager {
     return run;
   }
 
-  static double PathLength(const std::vector<Segment>& segments) {
-    double length_m = 0;
-    for (const Segment& s : segments) length_m += s.length_m;
-    return length_m;
-  }
-
   // The share of the path before `s_m`: a resumed run's progress before it moves.
   static double ProgressAt(const std::vector<Segment>& segments, double s_m) {
-    const double length_m = PathLength(segments);
+    const double length_m = SummarizeSegments(segments).path_length_m;
     return length_m > 0 ? std::clamp(s_m / length_m, 0.0, 1.0) : 0.0;
   }
 

@@ -223,8 +223,7 @@ void Agent::HandleOrder(const fleet::MissionOrder& order, double wall_now_s) {
   } else {
     state_.mode = RobotMode::kAccepted;
     accepted_order_ = order;
-    double length_m = 0;
-    for (const Segment& segment : order.segments) length_m += segment.length_m;
+    const double length_m = SummarizeSegments(order.segments).path_length_m;
     char what[160];
     std::snprintf(what, sizeof what, "mission %lld (dispatch %u, %zu segments, %.1f m)",
                   static_cast<long long>(order.mission_id), order.dispatch_id,
