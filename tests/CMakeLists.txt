@@ -109,6 +109,7 @@ if(benchmark_FOUND)
   # The field-file bench is a program of its own (below), timing reads and memory per read.
   list(FILTER FURROW_BENCH_SOURCES EXCLUDE REGEX "field_import_bench\\.cc$")
   list(FILTER FURROW_BENCH_SOURCES EXCLUDE REGEX "body_invariant_bench\\.cc$")
+  list(FILTER FURROW_BENCH_SOURCES EXCLUDE REGEX "radius_sweep_bench\\.cc$")
   if(FURROW_BENCH_SOURCES)
     add_executable(furrow_bench ${FURROW_BENCH_SOURCES})
     target_include_directories(furrow_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -127,6 +128,12 @@ target_link_libraries(field_import_bench PRIVATE furrow_api GDAL::GDAL)
 add_executable(body_invariant_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/body_invariant_bench.cc)
 target_include_directories(body_invariant_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(body_invariant_bench PRIVATE furrow_engine)
+
+# The turning-radius sweep on the paper and the farm field: planned or refused, time, memory,
+# and the drill's seeded-twice share (tests/bench/radius_sweep_bench.cc).
+add_executable(radius_sweep_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/radius_sweep_bench.cc)
+target_include_directories(radius_sweep_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(radius_sweep_bench PRIVATE furrow_engine)
 
 # The DDS layer: real participants on the loopback profile, each test process on its own domain
 # (tests/support/dds_domain.h). Tests reach dds/src for the participant internals.

@@ -217,10 +217,13 @@ StatusOr<WorkEstimate> EstimateWork(const Decomposition& dec, const CellPlanner&
     work.headland_samples += cell_planner.HeadlandSamples(
         cell, work.rows.back(), limits.max_headland_samples - work.headland_samples);
     if (work.headland_samples > limits.max_headland_samples) {
-      return Exhausted("headland coverage", work.headland_samples, "samples or more",
-                       limits.max_headland_samples,
-                       "use a smaller min_turn_radius_m (the headland passes cover what the "
-                       "turns reach), a wider swath or headlands false");
+      // The turning radius sets how far the passes reach: the 422 points at it.
+      const Status exhausted = Exhausted(
+          "headland coverage", work.headland_samples, "samples or more",
+          limits.max_headland_samples,
+          "use a smaller min_turn_radius_m (the headland passes cover what the turns reach), a "
+          "wider swath or headlands false");
+      return ParameterFailure(exhausted, "robot.min_turn_radius_m", exhausted.message());
     }
   }
   return work;
