@@ -110,6 +110,7 @@ if(benchmark_FOUND)
   list(FILTER FURROW_BENCH_SOURCES EXCLUDE REGEX "field_import_bench\\.cc$")
   list(FILTER FURROW_BENCH_SOURCES EXCLUDE REGEX "body_invariant_bench\\.cc$")
   list(FILTER FURROW_BENCH_SOURCES EXCLUDE REGEX "radius_sweep_bench\\.cc$")
+  list(FILTER FURROW_BENCH_SOURCES EXCLUDE REGEX "body_area_check\\.cc$")
   if(FURROW_BENCH_SOURCES)
     add_executable(furrow_bench ${FURROW_BENCH_SOURCES})
     target_include_directories(furrow_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -134,6 +135,11 @@ target_link_libraries(body_invariant_bench PRIVATE furrow_engine)
 add_executable(radius_sweep_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/radius_sweep_bench.cc)
 target_include_directories(radius_sweep_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(radius_sweep_bench PRIVATE furrow_engine)
+
+# The body swept along a mission and its simulated run, measured by GEOS through GDAL's OGR, not
+# by the engine (tests/bench/body_area_check.cc; run by tests/bench/drivable_before_after.sh).
+add_executable(body_area_check ${CMAKE_CURRENT_SOURCE_DIR}/bench/body_area_check.cc)
+target_link_libraries(body_area_check PRIVATE GDAL::GDAL nlohmann_json::nlohmann_json)
 
 # The DDS layer: real participants on the loopback profile, each test process on its own domain
 # (tests/support/dds_domain.h). Tests reach dds/src for the participant internals.
