@@ -322,9 +322,16 @@ StatusOr<RealizedRoute> Realize(const Route& route, const Decomposition& dec,
     StatusOr<double> length =
         cell_planner.AppendTransit(prev.exit(), p.entry(), 0, &out.transits[i]);
     if (!length.ok()) {
-      return Status(length.status().code(),
-                    "cell " + std::to_string(dec.cells[cells.cell_of[route.cells[i]]].number) +
-                        " cannot be reached: " + length.status().message());
+      // The transit planner's message names sweep-frame points: the refusal names the field's.
+      const Vec2 from = Rotate(prev.exit(), dec.sweep_angle_rad);
+      const Vec2 to = Rotate(p.entry(), dec.sweep_angle_rad);
+      char text[320];
+      std::snprintf(text, sizeof text,
+                    "cell %d cannot be reached: the robot's body and clearance_m find no way from "
+                    "the previous cell's exit at (%.2f, %.2f) to its entry at (%.2f, %.2f)",
+                    dec.cells[cells.cell_of[route.cells[i]]].number, from.x(), from.y(), to.x(),
+                    to.y());
+      return Status(length.status().code(), text);
     }
     out.non_working_m += *length;
   }

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cctype>
+#include <regex>
 #include <string>
 #include <tuple>
 
@@ -57,6 +58,36 @@ INSTANTIATE_TEST_SUITE_P(FieldsRobotsRadii, RadiusSweepTest,
                                                                      testing::SweepCases().size()),
                                             ::testing::ValuesIn(testing::kSweepRadiiM)),
                          PointName);
+
+bool InsideBoundingBox(const Ring& ring, const Vec2& p) {
+  Vec2 low = ring.front(), high = ring.front();
+  for (const Vec2& v : ring) {
+    low = low.cwiseMin(v);
+    high = high.cwiseMax(v);
+  }
+  return p.x() >= low.x() && p.y() >= low.y() && p.x() <= high.x() && p.y() <= high.y();
+}
+
+// The bench's case beyond the sweep: the 3 m drill on the paper field cannot pass below the
+// obstacle that splits it (3 m from the wall) to reach the far cells. The refusal names no
+// parameter (no one value is at fault) but the places, in the field's own coordinates (they
+// were the sweep frame's, off the field).
+TEST(RadiusSweepTest, ADrillThatCannotPassOnThePaperFieldIsRefusedNamingPlacesInTheField) {
+  const Field field = testing::PaperField();
+  const StatusOr<Mission> m = Plan(field, testing::DrillParams());
+  ASSERT_FALSE(m.ok());
+  const std::string message = m.status().message();
+  EXPECT_NE(m.status().code(), StatusCode::kInternal) << message;
+  EXPECT_NE(message.find("cannot be reached"), std::string::npos) << message;
+  const std::regex point(R"(\((-?[0-9.]+), (-?[0-9.]+)\))");
+  int points = 0;
+  for (auto it = std::sregex_iterator(message.begin(), message.end(), point);
+       it != std::sregex_iterator(); ++it, ++points) {
+    const double x = std::stod((*it)[1]), y = std::stod((*it)[2]);
+    EXPECT_TRUE(InsideBoundingBox(field.boundary, Vec2(x, y))) << (*it)[0] << " lies off the field";
+  }
+  EXPECT_EQ(points, 2) << message;  // the exit and the entry
+}
 
 }  // namespace
 }  // namespace furrow
