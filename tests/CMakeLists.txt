@@ -140,6 +140,9 @@ target_link_libraries(radius_sweep_bench PRIVATE furrow_engine)
 # by the engine (tests/bench/body_area_check.cc; run by tests/bench/drivable_before_after.sh).
 add_executable(body_area_check ${CMAKE_CURRENT_SOURCE_DIR}/bench/body_area_check.cc)
 target_link_libraries(body_area_check PRIVATE GDAL::GDAL nlohmann_json::nlohmann_json)
+add_test(NAME body_area_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench/body_area_check_test.sh
+  $<TARGET_FILE:body_area_check>)
+set_tests_properties(body_area_check PROPERTIES LABELS bench)
 
 # The DDS layer: real participants on the loopback profile, each test process on its own domain
 # (tests/support/dds_domain.h). Tests reach dds/src for the participant internals.
