@@ -5,6 +5,7 @@ include(GoogleTest)
 # its library's name as ctest label (web_dashboard: "browser"), so that the sanitizer stages
 # (deploy/run-sanitizers.sh) select binaries with `ctest -L`.
 file(GLOB_RECURSE FURROW_ENGINE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cc)
+list(FILTER FURROW_ENGINE_TESTS EXCLUDE REGEX "drivable_property_test\\.cc$")
 add_executable(engine_tests ${FURROW_ENGINE_TESTS})
 # Tests may reach private headers (engine/src/...) to check internals.
 target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
@@ -18,6 +19,14 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/engine/dubins_test.cc PR
   COMPILE_OPTIONS "-isystem;${OMPL_INCLUDE_DIR}")
 target_link_libraries(engine_tests PRIVATE ${FURROW_OMPL_LIBRARY})
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS engine)
+
+# The drivable property test plans and simulates 200 fields (minutes under a sanitizer, whose
+# engine coverage the other engine tests give): its own binary and label, in the Release run only.
+set(FURROW_DRIVABLE_TEST ${CMAKE_CURRENT_SOURCE_DIR}/engine/drivable_property_test.cc)
+add_executable(drivable_tests ${FURROW_DRIVABLE_TEST})
+target_include_directories(drivable_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
+target_link_libraries(drivable_tests PRIVATE furrow_engine GTest::gtest_main)
+gtest_discover_tests(drivable_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS drivable)
 
 file(GLOB_RECURSE FURROW_API_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/api/*_test.cc)
 if(FURROW_API_TESTS)

@@ -9,10 +9,10 @@
 
 #include "engine/body_clearance.h"
 #include "engine/coverage.h"
+#include "engine/drivable_checks.h"
 #include "engine/field.h"
 #include "engine/field_generators.h"
 #include "engine/planner.h"
-#include "engine/src/control/path_stops.h"
 #include "engine/workable_coverage.h"
 
 namespace furrow {
@@ -21,36 +21,8 @@ namespace {
 using testing::PaperField;
 using testing::Rect;
 
-// The largest heading change at a joint of the mission's segments (radians).
-double LargestJointTurn(const std::vector<Segment>& segments) {
-  double largest = 0;
-  const Segment* before = nullptr;
-  for (const Segment& s : segments) {
-    if (s.length_m <= 1e-9) continue;
-    if (before != nullptr) {
-      largest = std::max(largest,
-                         std::abs(WrapAngle(s.HeadingAt(0) - before->HeadingAt(before->length_m))));
-    }
-    before = &s;
-  }
-  return largest;
-}
-
-// A car's mission: tangent-continuous, no stop inside (PathStops gives only the end), every arc
-// within the curvature bound, the centre in C (it keeps CentreClearance(), the disc holding the
-// body at any heading and the margin, within 1 mm).
-void ExpectCurvatureBounded(const Field& field, const Mission& m) {
-  ASSERT_FALSE(m.segments.empty());
-  EXPECT_LE(LargestJointTurn(m.segments), 1e-6);
-  EXPECT_EQ(PathStops(m.path).size(), 1u) << "a stop inside the mission";
-  const double max_curvature = 1 / m.params.robot.min_turn_radius_m + 1e-6;
-  for (size_t i = 0; i < m.segments.size(); ++i) {
-    EXPECT_LE(std::abs(m.segments[i].Curvature()), max_curvature) << "segment " << i;
-  }
-  const double centre_clearance = CentreClearance(m.params.robot, m.params.swath_width_m);
-  EXPECT_GE(MinClearance(ValidateField(field)->free_space, m.segments), centre_clearance - 1e-3)
-      << "the centre leaves C";
-}
+using testing::ExpectCurvatureBounded;
+using testing::LargestJointTurn;
 
 TEST(JoinsTest, PaperMissionHasNoStopInsideForACar) {
   const StatusOr<Mission> car = Plan(PaperField(), PlanParams{});

@@ -114,6 +114,32 @@ class FleetIntegrationTest : public ApiTest {
     return Json(Call("GET", "/v1/missions/" + std::to_string(mission) + "/report", viewer_));
   }
 
+  // A random point (the same in every run) between 20 % and 70 % of the mission, as a share of its
+  // path length, in the middle of a row: the as-seeded check around the restart then measures
+  // the restart, not the row ends, where a car's tool goes down and up (and leaves what the map
+  // shows there with or without a restart).
+  double KillPointMidRow(int64_t mission_id, unsigned seed) {
+    api::ApiResult<Mission> mission = api::MissionFromJson(
+        Json(Call("GET", "/v1/missions/" + std::to_string(mission_id), viewer_)));
+    EXPECT_TRUE(mission.ok());
+    if (!mission.ok()) return 0.5;
+    const double length_m = SummarizeSegments(mission->segments).path_length_m;
+    std::vector<double> row_middles;
+    double s_m = 0;
+    for (const Segment& segment : mission->segments) {
+      const double middle = (s_m + segment.length_m / 2) / length_m;
+      if (segment.type == SegmentType::kSwath && segment.length_m >= 3 && middle >= 0.2 &&
+          middle <= 0.7) {
+        row_middles.push_back(middle);
+      }
+      s_m += segment.length_m;
+    }
+    EXPECT_FALSE(row_middles.empty());
+    if (row_middles.empty()) return 0.5;
+    std::mt19937 random(seed);
+    return row_middles[std::uniform_int_distribution<size_t>(0, row_middles.size() - 1)(random)];
+  }
+
   // Every seq in [0, max] stored exactly once, and the run tracked the planned path.
   void ExpectCompleteTelemetry(int64_t mission) {
     // The robot reports completion and sends its last batch at the same moment; the batch may
@@ -413,7 +439,7 @@ AsSeededMap MapAround(const Mission& mission, const json& samples, const Vec2& c
   return map.ok() ? *map : AsSeededMap{};
 }
 
-// The test: SIGKILL the agent at a seeded random point of the run, start it again over
+// SIGKILL the agent at a seeded random point in the middle of a row, start it again over
 // the same state folder; the run goes on from the progress file and completes, and the stored
 // path positions leave no stretch of the path uncovered at the restart point.
 TEST_F(FleetIntegrationTest, SigkilledAgentResumesItsRunWithoutAGap) {
@@ -426,8 +452,7 @@ TEST_F(FleetIntegrationTest, SigkilledAgentResumesItsRunWithoutAGap) {
   auto agent = StartAgent("r1", "10", args);
   ASSERT_TRUE(WaitFor([&] { return RobotIs("r1", "online"); }, 20));
   const int64_t mission = CreateMission(CreateField(kSmallField), {{"swath_width_m", 0.5}});
-  std::mt19937 random(20261221);  // the kill point is random, and the same in every run
-  const double kill_at = std::uniform_real_distribution<double>(0.2, 0.7)(random);
+  const double kill_at = KillPointMidRow(mission, 20261221);
   ASSERT_EQ(Dispatch(mission, "r1").status, 202);
   ASSERT_TRUE(WaitFor([&] { return Robot("r1").value("progress", 0.0) >= kill_at; }, 60))
       << Robot("r1").dump();

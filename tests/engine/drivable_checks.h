@@ -1,0 +1,50 @@
+// Checks that a car's mission is drivable, shared by the joins tests and the drivable property
+// test: tangent-continuous, no stop inside, curvature bounded, the centre in C.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "engine/body_clearance.h"
+#include "engine/coverage.h"
+#include "engine/field.h"
+#include "engine/mission.h"
+#include "engine/src/control/path_stops.h"
+
+namespace furrow::testing {
+
+// The largest heading change at a joint of the mission's segments (radians).
+inline double LargestJointTurn(const std::vector<Segment>& segments) {
+  double largest = 0;
+  const Segment* before = nullptr;
+  for (const Segment& s : segments) {
+    if (s.length_m <= 1e-9) continue;
+    if (before != nullptr) {
+      largest = std::max(largest,
+                         std::abs(WrapAngle(s.HeadingAt(0) - before->HeadingAt(before->length_m))));
+    }
+    before = &s;
+  }
+  return largest;
+}
+
+// A car's mission: tangent-continuous, no stop inside (PathStops gives only the end), every arc
+// within the curvature bound, the centre in C (it keeps CentreClearance(), the disc holding the
+// body at any heading and the margin, within 1 mm).
+inline void ExpectCurvatureBounded(const Field& field, const Mission& m) {
+  ASSERT_FALSE(m.segments.empty());
+  EXPECT_LE(LargestJointTurn(m.segments), 1e-6);
+  EXPECT_EQ(PathStops(m.path).size(), 1u) << "a stop inside the mission";
+  const double max_curvature = 1 / m.params.robot.min_turn_radius_m + 1e-6;
+  for (size_t i = 0; i < m.segments.size(); ++i) {
+    EXPECT_LE(std::abs(m.segments[i].Curvature()), max_curvature) << "segment " << i;
+  }
+  const double centre_clearance = CentreClearance(m.params.robot, m.params.swath_width_m);
+  EXPECT_GE(MinClearance(ValidateField(field)->free_space, m.segments), centre_clearance - 1e-3)
+      << "the centre leaves C";
+}
+
+}  // namespace furrow::testing
