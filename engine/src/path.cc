@@ -30,6 +30,25 @@ double CurvatureLimit(double curvature_1pm, double vmax_mps, double wmax_radps) 
   return std::min(vmax_mps, wmax_radps / k);
 }
 
+// A car steers its front wheels to angle atan(wheelbase * curvature) at a bounded rate, so where
+// the curvature jumps it drives a while on the old curvature: the speed at the joint is bounded
+// so that this stretch stays short enough to leave the path by at most kSteeringLagErrorM (a
+// curvature error falling linearly to zero over d leaves the path by about jump * d^2 / 6).
+constexpr double kSteeringLagErrorM = 0.01;
+
+double SteeringJointLimit(double curvature_before_1pm, double curvature_after_1pm,
+                          const RobotParams& robot) {
+  const double jump_1pm = std::abs(curvature_after_1pm - curvature_before_1pm);
+  if (robot.kinematics != Kinematics::kCar || jump_1pm <= 0 ||
+      !(robot.max_steering_rate_radps > 0)) {
+    return std::numeric_limits<double>::infinity();
+  }
+  const double steer_change_rad = std::abs(std::atan(robot.wheelbase_m * curvature_after_1pm) -
+                                           std::atan(robot.wheelbase_m * curvature_before_1pm));
+  const double lag_distance_m = std::sqrt(6 * kSteeringLagErrorM / jump_1pm);
+  return robot.max_steering_rate_radps * lag_distance_m / steer_change_rad;
+}
+
 // The profile's top speed: no sample's limit is above it.
 double TopSpeed(const RobotParams& robot) {
   return std::max(0.0, std::min(robot.cruise_speed_mps, robot.max_speed_mps));
@@ -208,6 +227,7 @@ class LimitedSamples {
  public:
   LimitedSamples(const std::vector<Segment>& segments, const RobotParams& robot, double step_m)
       : segments_(segments),
+        robot_(robot),
         step_m_(step_m),
         vmax_mps_(TopSpeed(robot)),
         wmax_radps_(std::max(0.0, robot.max_angular_speed_radps)) {}
@@ -232,6 +252,10 @@ class LimitedSamples {
       // too, so this segment's limit applies to it; a kink stops the robot there.
       PathSample& joint = out->back();
       joint.speed_mps = std::min(joint.speed_mps, limit);
+      if (prev_ != nullptr) {
+        joint.speed_mps = std::min(joint.speed_mps,
+                                   SteeringJointLimit(prev_->Curvature(), seg.Curvature(), robot_));
+      }
       if (prev_ != nullptr &&
           (std::abs(WrapAngle(StartHeading(seg) - EndHeading(*prev_))) > kKinkAngle_rad ||
            seg.reverse != prev_->reverse)) {
@@ -269,6 +293,7 @@ class LimitedSamples {
   }
 
   const std::vector<Segment>& segments_;
+  const RobotParams robot_;
   const double step_m_;
   const double vmax_mps_;
   const double wmax_radps_;

@@ -8,6 +8,7 @@
 // test runner spreads them over the cores.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <string>
 
@@ -35,9 +36,11 @@ SimulationConfig DefaultRun(const RobotParams& robot) {
   return ConfigForRobot(config, robot);
 }
 
-void ExpectDrivenWithinTargets(const Field& field, const Mission& mission) {
+// Returns the run's largest lateral error (m), 0 when it did not run.
+double ExpectDrivenWithinTargets(const Field& field, const Mission& mission) {
   const StatusOr<SimulationResult> run = Simulate(mission, DefaultRun(mission.params.robot));
-  ASSERT_TRUE(run.ok()) << run.status().ToString();
+  EXPECT_TRUE(run.ok()) << run.status().ToString();
+  if (!run.ok()) return 0;
   EXPECT_EQ(run->outcome, RunOutcome::kReachedEnd) << RunOutcomeName(run->outcome);
   const MultiPolygon free = ValidateField(field)->free_space;
   const BodyClearance tracked =
@@ -48,6 +51,7 @@ void ExpectDrivenWithinTargets(const Field& field, const Mission& mission) {
   EXPECT_LE(metrics.lateral.max, 0.10);
   EXPECT_LE(metrics.lateral_straights.rms, 0.02);
   EXPECT_LE(metrics.lateral_turns.rms, 0.05);
+  return metrics.lateral.max;
 }
 
 class DrivablePropertyTest : public ::testing::TestWithParam<int> {};
@@ -55,6 +59,7 @@ class DrivablePropertyTest : public ::testing::TestWithParam<int> {};
 TEST_P(DrivablePropertyTest, TheDefaultCarPlansAndDrivesEveryField) {
   const int shard = GetParam();
   std::mt19937_64 rng(2026);
+  double lateral_max_m = 0;
   for (int trial = 0; trial < kFields; ++trial) {
     // Every field and angle is drawn, so that each trial has the property tests' field.
     const Field field = testing::RandomSmallField(rng);
@@ -72,8 +77,9 @@ TEST_P(DrivablePropertyTest, TheDefaultCarPlansAndDrivesEveryField) {
         << "planned body " << planned.min_clearance_m << " m from a wall at (" << planned.where.x()
         << ", " << planned.where.y() << ")";
     EXPECT_GE(testing::WorkableCoverage(field, *m), kTargetWorkableCoverage);
-    ExpectDrivenWithinTargets(field, *m);
+    lateral_max_m = std::max(lateral_max_m, ExpectDrivenWithinTargets(field, *m));
   }
+  RecordProperty("lateral_max_m", std::to_string(lateral_max_m));
 }
 
 INSTANTIATE_TEST_SUITE_P(Shards, DrivablePropertyTest, ::testing::Range(0, kShards));

@@ -122,6 +122,33 @@ TEST(PathTest, KinkStopsTheRobot) {
   }
 }
 
+// Where the curvature flips (an S of two 0.5 m arcs), a car slows so that its wheels, turning
+// at max_steering_rate_radps, swing over within a few centimetres: the joint's speed follows
+// the steering rate; a differential robot (no wheels to steer) keeps the arcs' speed.
+TEST(PathTest, ACarSlowsWhereTheCurvatureFlipsByItsSteeringRate) {
+  std::vector<Segment> segs;
+  segs.push_back(Segment::Arc(SegmentType::kTransit, 0, {0, 0.5}, 0.5, -M_PI / 2, M_PI / 2));
+  segs.push_back(Segment::Arc(SegmentType::kTransit, 0, {1, 0.5}, 0.5, M_PI, -M_PI / 2));
+  auto joint_speed = [&](const RobotParams& robot) {
+    for (const PathSample& p : SamplePath(segs, robot, 0.05)) {
+      if ((p.position - Vec2(0.5, 0.5)).norm() < 1e-9) return p.speed_mps;
+    }
+    ADD_FAILURE() << "no sample at the joint";
+    return -1.0;
+  };
+  RobotParams car = TestRobot();
+  car.max_accel_mps2 = 10;  // the ramps from the ends do not reach the joint
+  const double arc_limit_mps = car.max_angular_speed_radps * 0.5;
+  const double slow_mps = joint_speed(car);
+  EXPECT_GT(slow_mps, 0);
+  EXPECT_LT(slow_mps, 0.5 * arc_limit_mps);
+  car.max_steering_rate_radps *= 2;
+  EXPECT_NEAR(joint_speed(car), 2 * slow_mps, 1e-9);
+  RobotParams differential = car;
+  differential.kinematics = Kinematics::kDifferential;
+  EXPECT_NEAR(joint_speed(differential), arc_limit_mps, 1e-9);
+}
+
 TEST(PathTest, DurationOfStraightLineIsTrapezoidal) {
   // 10 m at cruise 1 m/s, a = 0.5: ramps of 1 m take 2 s each, 8 m cruise take 8 s.
   const RobotParams robot = TestRobot();

@@ -5,8 +5,10 @@
 // point of the mission included, no duplicate points at segment joints) and assigns each
 // sample a reference speed: at most `cruise_speed_mps`, at most max_angular_speed / |curvature|
 // on arcs, zero at the mission's ends, at kinks (joints whose heading changes by more than
-// 1 degree) and at cusps (joints between a forward and a reverse segment), and ramps limited by
-// `max_accel_mps2` (v^2 changes by at most 2 a ds). Durations integrate ds / v over the samples.
+// 1 degree) and at cusps (joints between a forward and a reverse segment), for a car at most
+// what its steering rate allows where the curvature jumps (the wheels turn while it drives on:
+// 1 cm off the path at most), and ramps limited by `max_accel_mps2` (v^2 changes by at most
+// 2 a ds). Durations integrate ds / v over the samples.
 //
 // Sampling: segment i contributes ceil(length / step_m) equal pieces; its samples cover
 // (start, end], so a joint sample carries the index, heading and curvature of the segment that
