@@ -168,8 +168,7 @@ int RunSimulate(const std::vector<std::string>& args) {
     api::ApiResult<Mission> mission = api::MissionFromJson(*doc);
     if (!mission.ok()) return Fail(2, mission_path + ": " + mission.error().ToString());
     const RobotParams& robot = mission->params.robot;
-    config.plant.kind = plant_kind.value_or(
-        robot.kinematics == Kinematics::kCar ? PlantKind::kBicycle : PlantKind::kUnicycle);
+    config.plant.kind = plant_kind.value_or(PlantForRobot(robot));
     // The mission's robot bounds the law and the Stanley geometry.
     config = ConfigForRobot(config, robot);
 

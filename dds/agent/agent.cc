@@ -263,8 +263,10 @@ Status Agent::StartTracking(const fleet::MissionOrder& order, double start_s_m) 
   PlanParams params;
   params.robot = order.robot;
   params.sample_step_m = order.sample_step_m;
-  StatusOr<std::unique_ptr<MissionTracker>> tracker = MissionTracker::Create(
-      MissionFromSegments(order.segments, params), ConfigForRobot(config_.control, order.robot));
+  SimulationConfig tracking = ConfigForRobot(config_.control, order.robot);
+  tracking.plant.kind = config_.fixed_plant.value_or(PlantForRobot(order.robot));
+  StatusOr<std::unique_ptr<MissionTracker>> tracker =
+      MissionTracker::Create(MissionFromSegments(order.segments, params), tracking);
   if (!tracker.ok()) return tracker.status();
   if (start_s_m != 0) {
     if (Status s = (*tracker)->StartAt(start_s_m); !s.ok()) return s;

@@ -66,6 +66,9 @@ struct AgentConfig {
   std::string robot_id;
   // Controller, progress rules and period; the robot's limits come with each order.
   SimulationConfig control;
+  // The plant the tracker turns stops for (and the simulator drives) on every mission; none:
+  // each order's robot's, PlantForRobot(order.robot). control.plant.kind is not used.
+  std::optional<PlantKind> fixed_plant;
   double telemetry_hz = 10;
   double telemetry_batch_period_s = 0.2;  // wall time
   double state_period_s = 0.2;            // wall time

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -53,8 +54,7 @@ struct Flags {
   std::string robot_id;
   std::string backend = "sim";
   std::string controller = furrow::kDefaultControllerName;
-  // The paper's robot is car-like: the engine's default plant is its bicycle model.
-  std::string plant = furrow::PlantKindName(furrow::PlantParams{}.kind);
+  std::string plant;  // empty: each mission robot's (PlantForRobot)
   double rate_hz = 50;
   double time_scale = 1;
   std::string dds_profile = "loopback";
@@ -134,9 +134,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"continue", "stop"}));
   app.add_option("--seed", f.seed, "sim only: sensor noise seed, as `furrow simulate` (default 1)");
   app.add_option("--plant", f.plant,
-                 "unicycle | bicycle (default " + f.plant +
-                     ", the paper's car-like robot): the simulated plant, and how a stop (kink) "
-                     "is turned: on the spot (unicycle) or forward on the tightest arc");
+                 "unicycle | bicycle (default: the mission robot's, bicycle for kinematics car, "
+                 "unicycle for differential): the simulated plant, and how a stop is turned: on "
+                 "the spot (unicycle) or forward on the tightest arc");
   app.add_option("--liveliness-lease-s", f.lease_s,
                  "furrowd sees this robot offline this long after the agent stops (default 2)")
       ->check(CLI::Range(0.1, 3600.0));
@@ -157,9 +157,11 @@ int main(int argc, char** argv) {
   StatusOr<furrow::ControllerSpec> spec = furrow::ParseController(f.controller);
   if (!spec.ok()) return Fail(2, "--controller: " + spec.status().message());
   config.control.controller = *spec;
-  StatusOr<furrow::PlantKind> plant = furrow::ParsePlantKind(f.plant);
-  if (!plant.ok()) return Fail(2, "--plant: " + plant.status().message());
-  config.control.plant.kind = *plant;
+  if (!f.plant.empty()) {
+    StatusOr<furrow::PlantKind> plant = furrow::ParsePlantKind(f.plant);
+    if (!plant.ok()) return Fail(2, "--plant: " + plant.status().message());
+    config.fixed_plant = *plant;
+  }
   config.control.period_s = 1.0 / f.rate_hz;
   config.control.seed = f.seed;
   if (f.telemetry_hz > f.rate_hz) return Fail(2, "--telemetry-hz must not exceed --rate-hz");
@@ -182,7 +184,8 @@ int main(int argc, char** argv) {
 
   std::unique_ptr<RobotBackend> backend;
   if (f.backend == "sim") {
-    StatusOr<std::unique_ptr<SimBackend>> sim = SimBackend::Create(config.control);
+    StatusOr<std::unique_ptr<SimBackend>> sim =
+        SimBackend::Create(config.control, config.fixed_plant);
     if (!sim.ok()) return Fail(2, sim.status().message());
     backend = std::move(*sim);
   } else {

@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <utility>
 
+#include "engine/tracker.h"
+
 namespace furrow::agent {
 
-StatusOr<std::unique_ptr<SimBackend>> SimBackend::Create(const SimulationConfig& config) {
-  std::unique_ptr<SimBackend> backend(new SimBackend(config));
+StatusOr<std::unique_ptr<SimBackend>> SimBackend::Create(const SimulationConfig& config,
+                                                         std::optional<PlantKind> fixed_plant) {
+  std::unique_ptr<SimBackend> backend(new SimBackend(config, fixed_plant));
   if (Status s = backend->Reset(config.plant, Pose2D{}); !s.ok()) return s;
   return backend;
 }
@@ -21,6 +24,7 @@ Status SimBackend::Reset(const PlantParams& params, const Pose2D& start) {
   rng_ = NormalRng(config_.seed);
   drive_loop_ = MakeVelocityLoop(config_);
   steer_loop_ = MakeVelocityLoop(config_);
+  plant_kind_ = plant_params.kind;
   steering_sense_ = SteeringSense(plant_params.kind);
   engaged_ = false;
   u_ = {};
@@ -32,6 +36,7 @@ Status SimBackend::BeginMission(const Mission& mission, double start_s_m) {
   if (mission.path.size() < 2) return Status::InvalidArgument("mission has no sampled path");
   const PathPoint start = PathCursor(mission.path).At(start_s_m, 0);
   PlantParams params = config_.plant;
+  params.kind = fixed_plant_.value_or(PlantForRobot(mission.params.robot));
   params.wheelbase_m = mission.params.robot.wheelbase_m;
   if (Status s =
           Reset(params, Pose2D{start.position.x(), start.position.y(), start.body_heading_rad()});

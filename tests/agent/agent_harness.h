@@ -119,12 +119,13 @@ inline fleet::Command CommandFor(fleet::CommandKind kind, int64_t mission_id, ui
 inline AgentConfig Config() {
   AgentConfig config;
   config.robot_id = "r1";
-  config.control.plant.kind = PlantKind::kUnicycle;
+  config.fixed_plant = config.control.plant.kind = PlantKind::kUnicycle;
   return config;
 }
 
 inline std::unique_ptr<FreezableBackend> MakeBackend(const AgentConfig& config) {
-  StatusOr<std::unique_ptr<SimBackend>> sim = SimBackend::Create(config.control);
+  StatusOr<std::unique_ptr<SimBackend>> sim =
+      SimBackend::Create(config.control, config.fixed_plant);
   EXPECT_TRUE(sim.ok());
   return std::make_unique<FreezableBackend>(std::move(*sim));
 }

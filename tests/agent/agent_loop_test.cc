@@ -57,6 +57,27 @@ TEST(AgentLoopTest, SimMissionReproducesFurrowSimulateSampleForSample) {
   EXPECT_EQ(h.agent.state().progress, 1);
 }
 
+// Without --plant, the simulator drives each mission on its robot's plant: the bicycle for the
+// paper's car, the unicycle for a differential robot; a fixed plant stays for every mission.
+TEST(AgentLoopTest, TheSimulatorTakesThePlantOfTheMissionsRobot) {
+  Mission car = SmallMission();
+  ASSERT_EQ(car.params.robot.kinematics, Kinematics::kCar);
+  Mission differential = car;
+  differential.params.robot.kinematics = Kinematics::kDifferential;
+  SimulationConfig control;
+  control.plant.kind = PlantKind::kUnicycle;  // the default's not it: the mission decides
+  StatusOr<std::unique_ptr<SimBackend>> sim = SimBackend::Create(control);
+  ASSERT_TRUE(sim.ok());
+  ASSERT_TRUE((*sim)->BeginMission(car, 0).ok());
+  EXPECT_EQ((*sim)->plant_kind(), PlantKind::kBicycle);
+  ASSERT_TRUE((*sim)->BeginMission(differential, 0).ok());
+  EXPECT_EQ((*sim)->plant_kind(), PlantKind::kUnicycle);
+  StatusOr<std::unique_ptr<SimBackend>> fixed = SimBackend::Create(control, PlantKind::kUnicycle);
+  ASSERT_TRUE(fixed.ok());
+  ASSERT_TRUE((*fixed)->BeginMission(car, 0).ok());
+  EXPECT_EQ((*fixed)->plant_kind(), PlantKind::kUnicycle);
+}
+
 TEST(AgentLoopTest, TracksAPlannedMissionWithTelemetryAtItsRate) {
   const Mission mission = SmallMission();
   AgentConfig config = Config();  // 50 Hz control, 10 Hz telemetry, batches every 0.2 s

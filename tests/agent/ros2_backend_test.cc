@@ -90,7 +90,7 @@ class Ros2BackendTest : public ::testing::Test {
   static AgentConfig Config() {
     AgentConfig config;
     config.robot_id = "r1";
-    config.control.plant.kind = PlantKind::kUnicycle;
+    config.fixed_plant = PlantKind::kUnicycle;
     config.control.controller = *ParseController("tuned-law");
     config.pose_timeout_s = 0.5;
     return config;

@@ -52,6 +52,10 @@ struct TrackStep {
 // speed limits and the wheelbase of the plant and of Stanley.
 SimulationConfig ConfigForRobot(SimulationConfig base, const RobotParams& robot);
 
+// The plant that drives like `robot`: the bicycle for kinematics car (it cannot pivot), the
+// unicycle for differential; what `furrow simulate` and the agent's simulator use unless told.
+PlantKind PlantForRobot(const RobotParams& robot);
+
 class MissionTracker {
  public:
   static StatusOr<std::unique_ptr<MissionTracker>> Create(Mission mission,

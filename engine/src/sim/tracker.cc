@@ -10,6 +10,10 @@
 
 namespace furrow {
 
+PlantKind PlantForRobot(const RobotParams& robot) {
+  return robot.kinematics == Kinematics::kCar ? PlantKind::kBicycle : PlantKind::kUnicycle;
+}
+
 SimulationConfig ConfigForRobot(SimulationConfig base, const RobotParams& robot) {
   base.law.max_speed_mps = robot.max_speed_mps;
   base.law.max_angular_speed_radps = robot.max_angular_speed_radps;
