@@ -119,13 +119,7 @@ int main(int argc, char** argv) {
   Tally property;
   for (int trial = 0; trial < fields; ++trial) {
     const Field field = testing::RandomSmallField(rng);
-    PlanParams p;
-    p.swath_width_m = 1.0;
-    p.robot.width_m = 1.0;
-    p.robot.min_turn_radius_m = 0.5;
-    p.sweep_angle_deg = static_cast<double>(rng() % 180);
-    p.ga_generations = 30;
-    p.seed = trial;
+    const PlanParams p = testing::PropertyParams(rng, trial);
     Measure(field, p, simulate, &property, ("field " + std::to_string(trial)).c_str());
   }
   Print("property fields", property, simulate);
