@@ -1,6 +1,6 @@
-// What a car's mission must keep to be drivable, shared by the joins tests and the radius sweep:
-// tangent continuity, no stop inside, every arc within the curvature bound, the centre in C and
-// the whole body with its margin inside the free area.
+// Checks that a car's mission is drivable, shared by the joins tests, the drivable property test
+// and the radius sweep: tangent-continuous, no stop inside, curvature bounded, the centre in C,
+// and the whole body with its margin inside the free area.
 #pragma once
 
 #include <gtest/gtest.h>

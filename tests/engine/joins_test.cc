@@ -13,16 +13,16 @@
 #include "engine/field.h"
 #include "engine/field_generators.h"
 #include "engine/planner.h"
-#include "engine/src/control/path_stops.h"
 #include "engine/workable_coverage.h"
 
 namespace furrow {
 namespace {
 
-using testing::ExpectCurvatureBounded;
-using testing::LargestJointTurn;
 using testing::PaperField;
 using testing::Rect;
+
+using testing::ExpectCurvatureBounded;
+using testing::LargestJointTurn;
 
 TEST(JoinsTest, PaperMissionHasNoStopInsideForACar) {
   const StatusOr<Mission> car = Plan(PaperField(), PlanParams{});
