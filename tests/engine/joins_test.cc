@@ -117,12 +117,14 @@ TEST(JoinsTest, PropertyRandomFieldsAreCurvatureBoundedForACar) {
     const PlanParams p = testing::PropertyParams(rng, trial);
     ASSERT_EQ(p.robot.kinematics, Kinematics::kCar);
     const StatusOr<Mission> m = Plan(field, p);
-    ASSERT_TRUE(m.ok()) << "trial " << trial << ": " << m.status().ToString();
+    // Every trial is planned and checked: a refusal is reported and the next trial runs.
+    EXPECT_TRUE(m.ok()) << "trial " << trial << ": " << m.status().ToString();
+    if (!m.ok()) continue;
     ++planned;
     SCOPED_TRACE("trial " + std::to_string(trial));
     ExpectCurvatureBounded(field, *m);
     const double coverage = testing::WorkableCoverage(field, *m);
-    EXPECT_GE(coverage, 0.94);
+    EXPECT_GE(coverage, 0.94) << "trial " << trial;
     coverage_sum += coverage;
     coverage_min = std::min(coverage_min, coverage);
   }
