@@ -23,6 +23,9 @@ constexpr double kCornerOffsetsR[] = {1, 2, 5};
 // And farther, where a pass or the run ends (a pass may have to leave a narrow end out).
 constexpr double kPassEndOffsetsR[] = {10, 20};
 constexpr double kMaxTrimR = 5;
+// Corners turning more than this get no fillet candidates: the fillet's legs grow without bound
+// towards a U-turn, and the fixed offsets serve there.
+constexpr double kFilletMaxTurnRad = 0.75 * M_PI;
 // How much of a headland pass's ends a join may leave out, in turning radii: the least that
 // lets a join through (a pass ending in a corner too narrow to turn in loses that corner); the
 // last resort, where no pass can be followed, gives the run's headland up to reach its end.
@@ -151,8 +154,10 @@ std::vector<Joiner::Candidate> Joiner::Candidates(const std::vector<Edge>& edges
     bool corner_before = e == 0, corner_after = e == last;
     bool end_before = e == 0 || edges[e - 1].type != edge.type;
     bool end_after = e == last || edges[e + 1].type != edge.type;
+    double turn_before = 0, turn_after = 0;  // the corners' turns (radians, unsigned)
     if (e > 0) {
       const double turn = WrapAngle(edge.heading() - edges[e - 1].heading());
+      turn_before = std::abs(turn);
       corner_before = std::abs(turn) > kStraightRad;
       double heading = edges[e - 1].heading() + turn / 2;  // the corner's bisector
       if (e == 1 && trim_start) heading = edges[0].heading();
@@ -160,17 +165,34 @@ std::vector<Joiner::Candidate> Joiner::Candidates(const std::vector<Edge>& edges
       out.push_back({{edge.a, heading}, edge.s0, e - 1, e});
     }
     if (e < last) {
-      corner_after = std::abs(WrapAngle(edges[e + 1].heading() - edge.heading())) > kStraightRad;
+      turn_after = std::abs(WrapAngle(edges[e + 1].heading() - edge.heading()));
+      corner_after = turn_after > kStraightRad;
     }
     const Vec2 u = (edge.b - edge.a) / len;
-    auto offsets = [&](double k, bool before, bool after) {
-      const double d = k * radius_m_;
+    auto offset = [&](double d, bool at_start) {
       if (d >= len - kSameM) return;
-      if (before) out.push_back({{edge.a + d * u, edge.heading()}, edge.s0 + d, e, e});
-      if (after) out.push_back({{edge.b - d * u, edge.heading()}, edge.s0 + len - d, e, e});
+      if (at_start) {
+        out.push_back({{edge.a + d * u, edge.heading()}, edge.s0 + d, e, e});
+      } else {
+        out.push_back({{edge.b - d * u, edge.heading()}, edge.s0 + len - d, e, e});
+      }
+    };
+    auto offsets = [&](double k, bool before, bool after) {
+      if (before) offset(k * radius_m_, true);
+      if (after) offset(k * radius_m_, false);
     };
     for (double k : kCornerOffsetsR) offsets(k, corner_before, corner_after);
     for (double k : kPassEndOffsetsR) offsets(k, end_before, end_after);
+    // The tangent points of the corner's fillet (an arc of the radius), the piece that keeps
+    // closest to the corner: the fixed offsets miss it where its legs are a little longer than
+    // one of them (r tan(turn / 2): 1.02 radii for a pass turning 91 degrees).
+    auto fillet_leg_m = [this](double turn) { return radius_m_ * std::tan(turn / 2); };
+    if (corner_before && e > 0 && turn_before < kFilletMaxTurnRad) {
+      offset(fillet_leg_m(turn_before), true);
+    }
+    if (corner_after && e < last && turn_after < kFilletMaxTurnRad) {
+      offset(fillet_leg_m(turn_after), false);
+    }
   }
   out.push_back({end, edges[last].s0 + edges[last].length(), last, last});
   std::stable_sort(out.begin(), out.end(),

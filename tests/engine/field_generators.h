@@ -106,6 +106,25 @@ inline PlanParams PropertyParams(std::mt19937_64& rng, int trial) {
   return p;
 }
 
+// The seed of the property tests' fields: trial k is the k-th RandomSmallField() drawn from it.
+constexpr std::uint64_t kPropertySeed = 2026;
+
+struct PropertyTrialCase {
+  Field field;
+  PlanParams params;
+};
+
+// Trial `trial` of the property tests on its own: its field and plan parameters.
+inline PropertyTrialCase PropertyTrial(int trial) {
+  std::mt19937_64 rng(kPropertySeed);
+  PropertyTrialCase out;
+  for (int k = 0; k <= trial; ++k) {
+    out.field = RandomSmallField(rng);
+    out.params = PropertyParams(rng, k);
+  }
+  return out;
+}
+
 // A non-convex field `side_m` across (a square with a notch cut into one side) with
 // `obstacles` polygonal obstacles spread over a grid, none closer than 5% of the side to
 // another or to the boundary.

@@ -104,12 +104,31 @@ TEST(JoinsTest, ACarTooWideToTurnInTheStripIsRefused) {
   EXPECT_TRUE(Plan(strip, p).ok());
 }
 
+TEST(JoinsTest, AHeadlandPassRoundACornerJustSharperThanARightAngleIsDriven) {
+  // A rhombus whose side corners are 89 degrees: the headland passes turn 91 degrees there,
+  // where a fillet of the radius needs legs of 1.02 radii, a little more than the candidate
+  // poses one radius from the corner. Without the fillet's own poses no join followed the pass
+  // round the corner and the passes after it were given up (72 % of the workable area).
+  PlanParams p;
+  p.swath_width_m = 1.0;
+  p.robot.width_m = 1.0;
+  p.robot.min_turn_radius_m = 0.5;
+  p.sweep_angle_deg = 10;
+  const double half_height_m = 10 * std::tan(89.0 / 2 * M_PI / 180);
+  const Field rhombus = {
+      "rhombus", {{-10, 0}, {0, -half_height_m}, {10, 0}, {0, half_height_m}}, {}};
+  const StatusOr<Mission> m = Plan(rhombus, p);
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  ExpectCurvatureBounded(rhombus, *m);
+  EXPECT_GE(testing::WorkableCoverage(rhombus, *m), 0.97);
+}
+
 // The 200 fields of PlannerTest.PropertyRandomFieldsAreFeasibleAndCovered with the default
 // kinematics, a car: each mission is curvature-bounded. Coverage (of the workable area, as
 // there) is lower than the pivoting robot's: a car leaves out the row ends and pass corners it
 // cannot turn in.
 TEST(JoinsTest, PropertyRandomFieldsAreCurvatureBoundedForACar) {
-  std::mt19937_64 rng(2026);
+  std::mt19937_64 rng(testing::kPropertySeed);
   int planned = 0;
   double coverage_sum = 0, coverage_min = 1;
   for (int trial = 0; trial < 200; ++trial) {

@@ -200,7 +200,7 @@ TEST(PlannerTest, WorkLimitStopsHugePlans) {
 // field_generators.h), random sweep angles, a 1 m robot that turns on the spot (the same
 // fields with a car: JoinsTest.PropertyRandomFieldsAreCurvatureBoundedForACar).
 TEST(PlannerTest, PropertyRandomFieldsAreFeasibleAndCovered) {
-  std::mt19937_64 rng(2026);
+  std::mt19937_64 rng(testing::kPropertySeed);
   int planned = 0;
   for (int trial = 0; trial < 200; ++trial) {
     const Field field = testing::RandomSmallField(rng);
