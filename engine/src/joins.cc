@@ -386,12 +386,20 @@ Status Joiner::JoinRun(const std::vector<Segment>& run, Segment* prev, Segment* 
 
 Status Joiner::JoinPart(std::vector<Segment> run, Segment* next, std::vector<Segment>* out) const {
   Segment* prev = out->empty() ? nullptr : &out->back();
-  // At the mission's ends the heading is free: a row too short to drive is left out there.
-  auto too_short = [this](const Segment& s) {
-    return s.type == SegmentType::kSwath && s.length_m < radius_m_;
+  // At the mission's ends the heading is free: a row too short to drive is left out there, and
+  // so is a transit that only led to or from it (the mission starts at the transit's end).
+  auto left_out = [this](const Segment& s) {
+    return s.type == SegmentType::kTransit ||
+           (s.type == SegmentType::kSwath && s.length_m < radius_m_);
   };
-  while (prev == nullptr && run.size() > 1 && too_short(run.front())) run.erase(run.begin());
-  while (next == nullptr && run.size() > 1 && too_short(run.back())) run.pop_back();
+  auto keeps_one = [&run, prev, next] {
+    return run.size() > 1 || prev != nullptr || next != nullptr;
+  };
+  while (prev == nullptr && !run.empty() && keeps_one() && left_out(run.front())) {
+    run.erase(run.begin());
+  }
+  while (next == nullptr && !run.empty() && keeps_one() && left_out(run.back())) run.pop_back();
+  if (run.empty()) return Status::Ok();
   // A part that is already straight and tangent at both ends stays as it is.
   double heading = prev != nullptr ? prev->HeadingAt(prev->length_m) : run.front().HeadingAt(0);
   bool straight = true;

@@ -123,6 +123,19 @@ TEST(JoinsTest, AHeadlandPassRoundACornerJustSharperThanARightAngleIsDriven) {
   EXPECT_GE(testing::WorkableCoverage(rhombus, *m), 0.97);
 }
 
+TEST(JoinsTest, AMissionStartsAtTheFirstRowACarCanDrive) {
+  // Property trial 15: the first row is a 1 mm piece at a corner of C, and a transit leads from
+  // it to the next row at 111 degrees, too short to turn into. The mission's start is free: it
+  // starts at that row (the transit led only from the piece), where it was refused.
+  const testing::PropertyTrialCase trial = testing::PropertyTrial(15);
+  const StatusOr<Mission> m = Plan(trial.field, trial.params);
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  ExpectCurvatureBounded(trial.field, *m);
+  const Segment& first = m->segments.front();
+  EXPECT_EQ(first.type, SegmentType::kSwath);
+  EXPECT_GE(first.length_m, trial.params.robot.min_turn_radius_m);
+}
+
 // The 200 fields of PlannerTest.PropertyRandomFieldsAreFeasibleAndCovered with the default
 // kinematics, a car: each mission is curvature-bounded. Coverage (of the workable area, as
 // there) is lower than the pivoting robot's: a car leaves out the row ends and pass corners it
