@@ -429,40 +429,66 @@ Status Joiner::JoinPart(std::vector<Segment> run, Segment* next, std::vector<Seg
   return JoinRun(longer, &out->back(), next, out);
 }
 
+Status Joiner::JoinRunLines(const std::vector<Segment>& lines, Segment* next,
+                            std::vector<Segment>* out) const {
+  // The middle of a long line of a run is kept as it is (a join may trim its ends): the joins
+  // work on the stretches around the corners, so their cost does not grow with the lines.
+  const double keep_m = kPassEndOffsetsR[std::size(kPassEndOffsetsR) - 1] * radius_m_;
+  std::vector<Segment> part;
+  for (const Segment& s : lines) {
+    if (s.length_m <= kSameM) continue;
+    if (s.length_m <= 2 * keep_m + 4 * kSameM) {
+      part.push_back(s);
+      continue;
+    }
+    const Vec2 u = (s.end - s.start) / s.length_m;
+    const Vec2 a = s.start + keep_m * u, b = s.end - keep_m * u;
+    part.push_back(Segment::Line(s.type, s.cell, s.start, a));
+    Segment middle = Segment::Line(s.type, s.cell, a, b);
+    if (Status st = JoinPart(part, &middle, out); !st.ok()) return st;
+    out->push_back(middle);
+    part = {Segment::Line(s.type, s.cell, b, s.end)};
+  }
+  if (part.empty()) return Status::Ok();
+  return JoinPart(part, next, out);
+}
+
 StatusOr<std::vector<Segment>> Joiner::Join(std::vector<Segment> segments) const {
   std::vector<Segment> out;
   out.reserve(segments.size());
   const size_t n = segments.size();
-  // The middle of a long line of a run is kept as it is (a join may trim its ends): the joins
-  // work on the stretches around the corners, so their cost does not grow with the lines.
-  const double keep_m = kPassEndOffsetsR[std::size(kPassEndOffsetsR) - 1] * radius_m_;
+  // Rows taken into the run before them (see below).
+  std::vector<char> in_run(n, 0);
+  auto run_line = [&](size_t k) { return in_run[k] || IsRunLine(segments[k], radius_m_); };
   for (size_t i = 0; i < n;) {
-    if (!IsRunLine(segments[i], radius_m_)) {
+    if (!run_line(i)) {
       out.push_back(segments[i++]);
       continue;
     }
     size_t j = i;
-    while (j < n && IsRunLine(segments[j], radius_m_)) ++j;
-    std::vector<Segment> part;
-    for (size_t k = i; k < j; ++k) {
-      const Segment& s = segments[k];
-      if (s.length_m <= kSameM) continue;
-      if (s.length_m <= 2 * keep_m + 4 * kSameM) {
-        part.push_back(s);
-        continue;
-      }
-      const Vec2 u = (s.end - s.start) / s.length_m;
-      const Vec2 a = s.start + keep_m * u, b = s.end - keep_m * u;
-      part.push_back(Segment::Line(s.type, s.cell, s.start, a));
-      Segment middle = Segment::Line(s.type, s.cell, a, b);
-      if (Status st = JoinPart(part, &middle, &out); !st.ok()) return st;
-      out.push_back(middle);
-      part = {Segment::Line(s.type, s.cell, b, s.end)};
+    while (j < n && run_line(j)) ++j;
+    // What joining the run may change at the end of `out`: the row-end turns before it and the
+    // line before them.
+    size_t kept = out.size();
+    while (kept > 0 && out[kept - 1].type == SegmentType::kTurn) --kept;
+    kept = kept > 0 ? kept - 1 : 0;
+    const std::vector<Segment> tail(out.begin() + static_cast<long>(kept), out.end());
+    const std::vector<Segment> lines(segments.begin() + static_cast<long>(i),
+                                     segments.begin() + static_cast<long>(j));
+    Status joined = JoinRunLines(lines, j < n ? &segments[j] : nullptr, &out);
+    if (!joined.ok()) {
+      // A row the car cannot turn into from the run before it (the opposite piece of a row a
+      // few centimetres away, in a corner too tight to turn in) becomes part of that run: the
+      // join enters it farther along or passes it by, and the run is joined again.
+      const bool row_after = j < n && segments[j].type == SegmentType::kSwath &&
+                             segments[j].kind == SegmentKind::kLine;
+      if (!row_after) return joined;
+      out.resize(kept);
+      out.insert(out.end(), tail.begin(), tail.end());
+      in_run[j] = 1;
+      continue;
     }
-    Segment* next = j < n ? &segments[j] : nullptr;
     i = j;
-    if (part.empty()) continue;
-    if (Status st = JoinPart(part, next, &out); !st.ok()) return st;
   }
   return out;
 }

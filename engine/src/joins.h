@@ -11,8 +11,11 @@
 // multiples of the radius before and after each corner. A piece replacing headland keeps within
 // 2 max(radius, half-width) of the pass it replaces (except near a pass's ends) so headlands
 // stay along their walls; the row before a run may end up to 5 radii early, and the row after
-// it start as late, when the robot must straighten out there. Where no such pieces exist the
-// plan is refused, located at robot.min_turn_radius_m: never a kink, never a collision.
+// it start as late, when the robot must straighten out there. A row the robot cannot turn into
+// from the run before it becomes part of that run (entered farther along, or passed by); at the
+// mission's ends, rows too short to drive and the transits to them are left out. Where no such
+// pieces exist the plan is refused, located at robot.min_turn_radius_m: never a kink, never a
+// collision.
 #pragma once
 
 #include <vector>
@@ -41,6 +44,10 @@ class Joiner {
  private:
   struct Edge;
   struct Candidate;
+  // A run's lines between the last segment of *out and *next (null at the mission's end), each
+  // long line's middle kept as it is.
+  Status JoinRunLines(const std::vector<Segment>& lines, Segment* next,
+                      std::vector<Segment>* out) const;
   // A run's part between the last segment of *out and *next (null at the mission's end).
   Status JoinPart(std::vector<Segment> run, Segment* next, std::vector<Segment>* out) const;
   // Replaces run (transit and headland lines) between *prev and *next (either may be null; a

@@ -136,6 +136,18 @@ TEST(JoinsTest, AMissionStartsAtTheFirstRowACarCanDrive) {
   EXPECT_GE(first.length_m, trial.params.robot.min_turn_radius_m);
 }
 
+TEST(JoinsTest, ARowPieceACarCannotTurnIntoIsEnteredFartherOrPassedBy) {
+  // Property trial 52: in a cell between two obstacles, the pieces of two rows 0.097 m apart
+  // are driven one after the other, opposite ways, joined by a 10 cm transit at a wall: a U-turn
+  // no car makes. The piece after becomes part of the run, which enters it farther along or
+  // passes it by (it covers a strip the piece before it covers but for 0.097 m).
+  const testing::PropertyTrialCase trial = testing::PropertyTrial(52);
+  const StatusOr<Mission> m = Plan(trial.field, trial.params);
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  ExpectCurvatureBounded(trial.field, *m);
+  EXPECT_GE(testing::WorkableCoverage(trial.field, *m), 0.94);
+}
+
 // The 200 fields of PlannerTest.PropertyRandomFieldsAreFeasibleAndCovered with the default
 // kinematics, a car: each mission is curvature-bounded. Coverage (of the workable area, as
 // there) is lower than the pivoting robot's: a car leaves out the row ends and pass corners it
