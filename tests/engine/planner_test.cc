@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -202,6 +203,7 @@ TEST(PlannerTest, WorkLimitStopsHugePlans) {
 TEST(PlannerTest, PropertyRandomFieldsAreFeasibleAndCovered) {
   std::mt19937_64 rng(testing::kPropertySeed);
   int planned = 0;
+  double coverage_sum = 0, coverage_min = 1;
   for (int trial = 0; trial < 200; ++trial) {
     const Field field = testing::RandomSmallField(rng);
     PlanParams p = testing::PropertyParams(rng, trial);
@@ -211,10 +213,15 @@ TEST(PlannerTest, PropertyRandomFieldsAreFeasibleAndCovered) {
     ++planned;
     SCOPED_TRACE("trial " + std::to_string(trial));
     ExpectFeasible(field, *m);
-    EXPECT_GE(WorkableCoverage(field, *m), kMinWorkableCoverage);
+    const double coverage = WorkableCoverage(field, *m);
+    EXPECT_GE(coverage, kMinWorkableCoverage);
+    coverage_sum += coverage;
+    coverage_min = std::min(coverage_min, coverage);
     EXPECT_LE(m->stats.non_working_ga_m, m->stats.non_working_paper_m + 1e-9);
   }
   EXPECT_EQ(planned, 200);
+  RecordProperty("coverage_mean", std::to_string(coverage_sum / planned));
+  RecordProperty("coverage_min", std::to_string(coverage_min));
 }
 
 }  // namespace
