@@ -24,7 +24,10 @@ constexpr double kCornerOffsetsR[] = {1, 2, 5};
 constexpr double kPassEndOffsetsR[] = {10, 20};
 constexpr double kMaxTrimR = 5;
 // Corners turning more than this get no fillet candidates: the fillet's legs grow without bound
-// towards a U-turn, and the fixed offsets serve there.
+// towards a U-turn, and the fixed offsets serve there. Nor do corners turning less than the
+// least, those of sampled arcs (headlands round convex corners, transits round C's), where the
+// corner's own pose serves: there they would triple the candidates (planning +20 %).
+constexpr double kFilletMinTurnRad = M_PI / 8;
 constexpr double kFilletMaxTurnRad = 0.75 * M_PI;
 // How much of a headland pass's ends a join may leave out, in turning radii: the least that
 // lets a join through (a pass ending in a corner too narrow to turn in loses that corner); the
@@ -184,15 +187,15 @@ std::vector<Joiner::Candidate> Joiner::Candidates(const std::vector<Edge>& edges
     for (double k : kCornerOffsetsR) offsets(k, corner_before, corner_after);
     for (double k : kPassEndOffsetsR) offsets(k, end_before, end_after);
     // The tangent points of the corner's fillet (an arc of the radius), the piece that keeps
-    // closest to the corner: the fixed offsets miss it where its legs are a little longer than
-    // one of them (r tan(turn / 2): 1.02 radii for a pass turning 91 degrees).
-    auto fillet_leg_m = [this](double turn) { return radius_m_ * std::tan(turn / 2); };
-    if (corner_before && e > 0 && turn_before < kFilletMaxTurnRad) {
-      offset(fillet_leg_m(turn_before), true);
-    }
-    if (corner_after && e < last && turn_after < kFilletMaxTurnRad) {
-      offset(fillet_leg_m(turn_after), false);
-    }
+    // closest to the corner, which the fixed offsets miss (r tan(turn / 2) from it: 1.02 radii
+    // for a pass turning 91 degrees).
+    auto fillet = [&](double turn, bool at_start) {
+      if (turn > kFilletMinTurnRad && turn < kFilletMaxTurnRad) {
+        offset(radius_m_ * std::tan(turn / 2), at_start);
+      }
+    };
+    fillet(turn_before, true);
+    fillet(turn_after, false);
   }
   out.push_back({end, edges[last].s0 + edges[last].length(), last, last});
   std::stable_sort(out.begin(), out.end(),
