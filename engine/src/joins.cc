@@ -460,8 +460,11 @@ StatusOr<std::vector<Segment>> Joiner::Join(std::vector<Segment> segments) const
   std::vector<Segment> out;
   out.reserve(segments.size());
   const size_t n = segments.size();
-  // Rows taken into the run before them (see below).
+  // Rows taken into the run before them (see below), and the start of the last run that took
+  // one: a run takes in one row at most (a car that cannot enter the next row either is refused
+  // there rather than leaving the rows after it out).
   std::vector<char> in_run(n, 0);
+  size_t took_row = n;
   auto run_line = [&](size_t k) { return in_run[k] || IsRunLine(segments[k], radius_m_); };
   for (size_t i = 0; i < n;) {
     if (!run_line(i)) {
@@ -485,7 +488,8 @@ StatusOr<std::vector<Segment>> Joiner::Join(std::vector<Segment> segments) const
       // join enters it farther along or passes it by, and the run is joined again.
       const bool row_after = j < n && segments[j].type == SegmentType::kSwath &&
                              segments[j].kind == SegmentKind::kLine;
-      if (!row_after) return joined;
+      if (!row_after || took_row == i) return joined;
+      took_row = i;
       out.resize(kept);
       out.insert(out.end(), tail.begin(), tail.end());
       in_run[j] = 1;
