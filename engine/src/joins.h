@@ -12,7 +12,8 @@
 // 2 max(radius, half-width) of the pass it replaces (except near a pass's ends) so headlands
 // stay along their walls; the row before a run may end up to 5 radii early, and the row after
 // it start as late, when the robot must straighten out there. A row the robot cannot turn into
-// from the run before it becomes part of that run (entered farther along, or passed by); at the
+// from the run before it becomes part of that run (entered farther along, or passed by; one row
+// per run); at the
 // mission's ends, rows too short to drive and the transits to them are left out. Where no such
 // pieces exist the plan is refused, located at robot.min_turn_radius_m: never a kink, never a
 // collision.
