@@ -23,6 +23,12 @@ constexpr double kCornerOffsetsR[] = {1, 2, 5};
 // And farther, where a pass or the run ends (a pass may have to leave a narrow end out).
 constexpr double kPassEndOffsetsR[] = {10, 20};
 constexpr double kMaxTrimR = 5;
+// Corners turning more than this get no fillet candidates: the fillet's legs grow without bound
+// towards a U-turn, and the fixed offsets serve there. Nor do corners turning less than the
+// least, those of sampled arcs (headlands round convex corners, transits round C's), where the
+// corner's own pose serves: there they would triple the candidates (planning +20 %).
+constexpr double kFilletMinTurnRad = M_PI / 8;
+constexpr double kFilletMaxTurnRad = 0.75 * M_PI;
 // How much of a headland pass's ends a join may leave out, in turning radii: the least that
 // lets a join through (a pass ending in a corner too narrow to turn in loses that corner); the
 // last resort, where no pass can be followed, gives the run's headland up to reach its end.
@@ -151,8 +157,10 @@ std::vector<Joiner::Candidate> Joiner::Candidates(const std::vector<Edge>& edges
     bool corner_before = e == 0, corner_after = e == last;
     bool end_before = e == 0 || edges[e - 1].type != edge.type;
     bool end_after = e == last || edges[e + 1].type != edge.type;
+    double turn_before = 0, turn_after = 0;  // the corners' turns (radians, unsigned)
     if (e > 0) {
       const double turn = WrapAngle(edge.heading() - edges[e - 1].heading());
+      turn_before = std::abs(turn);
       corner_before = std::abs(turn) > kStraightRad;
       double heading = edges[e - 1].heading() + turn / 2;  // the corner's bisector
       if (e == 1 && trim_start) heading = edges[0].heading();
@@ -160,17 +168,34 @@ std::vector<Joiner::Candidate> Joiner::Candidates(const std::vector<Edge>& edges
       out.push_back({{edge.a, heading}, edge.s0, e - 1, e});
     }
     if (e < last) {
-      corner_after = std::abs(WrapAngle(edges[e + 1].heading() - edge.heading())) > kStraightRad;
+      turn_after = std::abs(WrapAngle(edges[e + 1].heading() - edge.heading()));
+      corner_after = turn_after > kStraightRad;
     }
     const Vec2 u = (edge.b - edge.a) / len;
-    auto offsets = [&](double k, bool before, bool after) {
-      const double d = k * radius_m_;
+    auto offset = [&](double d, bool at_start) {
       if (d >= len - kSameM) return;
-      if (before) out.push_back({{edge.a + d * u, edge.heading()}, edge.s0 + d, e, e});
-      if (after) out.push_back({{edge.b - d * u, edge.heading()}, edge.s0 + len - d, e, e});
+      if (at_start) {
+        out.push_back({{edge.a + d * u, edge.heading()}, edge.s0 + d, e, e});
+      } else {
+        out.push_back({{edge.b - d * u, edge.heading()}, edge.s0 + len - d, e, e});
+      }
+    };
+    auto offsets = [&](double k, bool before, bool after) {
+      if (before) offset(k * radius_m_, true);
+      if (after) offset(k * radius_m_, false);
     };
     for (double k : kCornerOffsetsR) offsets(k, corner_before, corner_after);
     for (double k : kPassEndOffsetsR) offsets(k, end_before, end_after);
+    // The tangent points of the corner's fillet (an arc of the radius), the piece that keeps
+    // closest to the corner, which the fixed offsets miss (r tan(turn / 2) from it: 1.02 radii
+    // for a pass turning 91 degrees).
+    auto fillet = [&](double turn, bool at_start) {
+      if (turn > kFilletMinTurnRad && turn < kFilletMaxTurnRad) {
+        offset(radius_m_ * std::tan(turn / 2), at_start);
+      }
+    };
+    fillet(turn_before, true);
+    fillet(turn_after, false);
   }
   out.push_back({end, edges[last].s0 + edges[last].length(), last, last});
   std::stable_sort(out.begin(), out.end(),
@@ -364,12 +389,20 @@ Status Joiner::JoinRun(const std::vector<Segment>& run, Segment* prev, Segment* 
 
 Status Joiner::JoinPart(std::vector<Segment> run, Segment* next, std::vector<Segment>* out) const {
   Segment* prev = out->empty() ? nullptr : &out->back();
-  // At the mission's ends the heading is free: a row too short to drive is left out there.
-  auto too_short = [this](const Segment& s) {
-    return s.type == SegmentType::kSwath && s.length_m < radius_m_;
+  // At the mission's ends the heading is free: a row too short to drive is left out there, and
+  // so is a transit that only led to or from it (the mission starts at the transit's end).
+  auto left_out = [this](const Segment& s) {
+    return s.type == SegmentType::kTransit ||
+           (s.type == SegmentType::kSwath && s.length_m < radius_m_);
   };
-  while (prev == nullptr && run.size() > 1 && too_short(run.front())) run.erase(run.begin());
-  while (next == nullptr && run.size() > 1 && too_short(run.back())) run.pop_back();
+  auto keeps_one = [&run, prev, next] {
+    return run.size() > 1 || prev != nullptr || next != nullptr;
+  };
+  while (prev == nullptr && !run.empty() && keeps_one() && left_out(run.front())) {
+    run.erase(run.begin());
+  }
+  while (next == nullptr && !run.empty() && keeps_one() && left_out(run.back())) run.pop_back();
+  if (run.empty()) return Status::Ok();
   // A part that is already straight and tangent at both ends stays as it is.
   double heading = prev != nullptr ? prev->HeadingAt(prev->length_m) : run.front().HeadingAt(0);
   bool straight = true;
@@ -399,40 +432,70 @@ Status Joiner::JoinPart(std::vector<Segment> run, Segment* next, std::vector<Seg
   return JoinRun(longer, &out->back(), next, out);
 }
 
+Status Joiner::JoinRunLines(const std::vector<Segment>& lines, Segment* next,
+                            std::vector<Segment>* out) const {
+  // The middle of a long line of a run is kept as it is (a join may trim its ends): the joins
+  // work on the stretches around the corners, so their cost does not grow with the lines.
+  const double keep_m = kPassEndOffsetsR[std::size(kPassEndOffsetsR) - 1] * radius_m_;
+  std::vector<Segment> part;
+  for (const Segment& s : lines) {
+    if (s.length_m <= kSameM) continue;
+    if (s.length_m <= 2 * keep_m + 4 * kSameM) {
+      part.push_back(s);
+      continue;
+    }
+    const Vec2 u = (s.end - s.start) / s.length_m;
+    const Vec2 a = s.start + keep_m * u, b = s.end - keep_m * u;
+    part.push_back(Segment::Line(s.type, s.cell, s.start, a));
+    Segment middle = Segment::Line(s.type, s.cell, a, b);
+    if (Status st = JoinPart(part, &middle, out); !st.ok()) return st;
+    out->push_back(middle);
+    part = {Segment::Line(s.type, s.cell, b, s.end)};
+  }
+  if (part.empty()) return Status::Ok();
+  return JoinPart(part, next, out);
+}
+
 StatusOr<std::vector<Segment>> Joiner::Join(std::vector<Segment> segments) const {
   std::vector<Segment> out;
   out.reserve(segments.size());
   const size_t n = segments.size();
-  // The middle of a long line of a run is kept as it is (a join may trim its ends): the joins
-  // work on the stretches around the corners, so their cost does not grow with the lines.
-  const double keep_m = kPassEndOffsetsR[std::size(kPassEndOffsetsR) - 1] * radius_m_;
+  // Rows taken into the run before them (see below), and the start of the last run that took
+  // one: a run takes in one row at most (a car that cannot enter the next row either is refused
+  // there rather than leaving the rows after it out).
+  std::vector<char> in_run(n, 0);
+  size_t took_row = n;
+  auto run_line = [&](size_t k) { return in_run[k] || IsRunLine(segments[k], radius_m_); };
   for (size_t i = 0; i < n;) {
-    if (!IsRunLine(segments[i], radius_m_)) {
+    if (!run_line(i)) {
       out.push_back(segments[i++]);
       continue;
     }
     size_t j = i;
-    while (j < n && IsRunLine(segments[j], radius_m_)) ++j;
-    std::vector<Segment> part;
-    for (size_t k = i; k < j; ++k) {
-      const Segment& s = segments[k];
-      if (s.length_m <= kSameM) continue;
-      if (s.length_m <= 2 * keep_m + 4 * kSameM) {
-        part.push_back(s);
-        continue;
-      }
-      const Vec2 u = (s.end - s.start) / s.length_m;
-      const Vec2 a = s.start + keep_m * u, b = s.end - keep_m * u;
-      part.push_back(Segment::Line(s.type, s.cell, s.start, a));
-      Segment middle = Segment::Line(s.type, s.cell, a, b);
-      if (Status st = JoinPart(part, &middle, &out); !st.ok()) return st;
-      out.push_back(middle);
-      part = {Segment::Line(s.type, s.cell, b, s.end)};
+    while (j < n && run_line(j)) ++j;
+    // What joining the run may change at the end of `out`: the row-end turns before it and the
+    // line before them.
+    size_t kept = out.size();
+    while (kept > 0 && out[kept - 1].type == SegmentType::kTurn) --kept;
+    kept = kept > 0 ? kept - 1 : 0;
+    const std::vector<Segment> tail(out.begin() + static_cast<long>(kept), out.end());
+    const std::vector<Segment> lines(segments.begin() + static_cast<long>(i),
+                                     segments.begin() + static_cast<long>(j));
+    Status joined = JoinRunLines(lines, j < n ? &segments[j] : nullptr, &out);
+    if (!joined.ok()) {
+      // A row the car cannot turn into from the run before it (the opposite piece of a row a
+      // few centimetres away, in a corner too tight to turn in) becomes part of that run: the
+      // join enters it farther along or passes it by, and the run is joined again.
+      const bool row_after = j < n && segments[j].type == SegmentType::kSwath &&
+                             segments[j].kind == SegmentKind::kLine;
+      if (!row_after || took_row == i) return joined;
+      took_row = i;
+      out.resize(kept);
+      out.insert(out.end(), tail.begin(), tail.end());
+      in_run[j] = 1;
+      continue;
     }
-    Segment* next = j < n ? &segments[j] : nullptr;
     i = j;
-    if (part.empty()) continue;
-    if (Status st = JoinPart(part, next, &out); !st.ok()) return st;
   }
   return out;
 }

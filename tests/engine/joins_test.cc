@@ -76,12 +76,56 @@ TEST(JoinsTest, ACarTooWideToTurnInTheStripIsRefused) {
   EXPECT_TRUE(Plan(strip, p).ok());
 }
 
+TEST(JoinsTest, AHeadlandPassRoundACornerJustSharperThanARightAngleIsDriven) {
+  // A rhombus whose side corners are 89 degrees: the headland passes turn 91 degrees there,
+  // where a fillet of the radius needs legs of 1.02 radii, a little more than the candidate
+  // poses one radius from the corner. Without the fillet's own poses no join followed the pass
+  // round the corner and the passes after it were given up (72 % of the workable area).
+  PlanParams p;
+  p.swath_width_m = 1.0;
+  p.robot.width_m = 1.0;
+  p.robot.min_turn_radius_m = 0.5;
+  p.sweep_angle_deg = 10;
+  const double half_height_m = 10 * std::tan(89.0 / 2 * M_PI / 180);
+  const Field rhombus = {
+      "rhombus", {{-10, 0}, {0, -half_height_m}, {10, 0}, {0, half_height_m}}, {}};
+  const StatusOr<Mission> m = Plan(rhombus, p);
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  ExpectCurvatureBounded(rhombus, *m);
+  EXPECT_GE(testing::WorkableCoverage(rhombus, *m), 0.97);
+}
+
+TEST(JoinsTest, AMissionStartsAtTheFirstRowACarCanDrive) {
+  // Property trial 15: the first row is a 1 mm piece at a corner of C, and a transit leads from
+  // it to the next row at 111 degrees, too short to turn into. The mission's start is free: it
+  // starts at that row (the transit led only from the piece), where it was refused.
+  const testing::PropertyTrialCase trial = testing::PropertyTrial(15);
+  const StatusOr<Mission> m = Plan(trial.field, trial.params);
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  ExpectCurvatureBounded(trial.field, *m);
+  const Segment& first = m->segments.front();
+  EXPECT_EQ(first.type, SegmentType::kSwath);
+  EXPECT_GE(first.length_m, trial.params.robot.min_turn_radius_m);
+}
+
+TEST(JoinsTest, ARowPieceACarCannotTurnIntoIsEnteredFartherOrPassedBy) {
+  // Property trial 52: in a cell between two obstacles, the pieces of two rows 0.097 m apart
+  // are driven one after the other, opposite ways, joined by a 10 cm transit at a wall: a U-turn
+  // no car makes. The piece after becomes part of the run, which enters it farther along or
+  // passes it by (it covers a strip the piece before it covers but for 0.097 m).
+  const testing::PropertyTrialCase trial = testing::PropertyTrial(52);
+  const StatusOr<Mission> m = Plan(trial.field, trial.params);
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  ExpectCurvatureBounded(trial.field, *m);
+  EXPECT_GE(testing::WorkableCoverage(trial.field, *m), 0.94);
+}
+
 // The 200 fields of PlannerTest.PropertyRandomFieldsAreFeasibleAndCovered with the default
 // kinematics, a car: each mission is curvature-bounded. Coverage (of the workable area, as
 // there) is lower than the pivoting robot's: a car leaves out the row ends and pass corners it
 // cannot turn in.
 TEST(JoinsTest, PropertyRandomFieldsAreCurvatureBoundedForACar) {
-  std::mt19937_64 rng(2026);
+  std::mt19937_64 rng(testing::kPropertySeed);
   int planned = 0;
   double coverage_sum = 0, coverage_min = 1;
   for (int trial = 0; trial < 200; ++trial) {
@@ -89,12 +133,14 @@ TEST(JoinsTest, PropertyRandomFieldsAreCurvatureBoundedForACar) {
     const PlanParams p = testing::PropertyParams(rng, trial);
     ASSERT_EQ(p.robot.kinematics, Kinematics::kCar);
     const StatusOr<Mission> m = Plan(field, p);
-    ASSERT_TRUE(m.ok()) << "trial " << trial << ": " << m.status().ToString();
+    // Every trial is planned and checked: a refusal is reported and the next trial runs.
+    EXPECT_TRUE(m.ok()) << "trial " << trial << ": " << m.status().ToString();
+    if (!m.ok()) continue;
     ++planned;
     SCOPED_TRACE("trial " + std::to_string(trial));
     ExpectCurvatureBounded(field, *m);
     const double coverage = testing::WorkableCoverage(field, *m);
-    EXPECT_GE(coverage, 0.94);
+    EXPECT_GE(coverage, 0.94) << "trial " << trial;
     coverage_sum += coverage;
     coverage_min = std::min(coverage_min, coverage);
   }
