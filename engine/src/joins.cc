@@ -31,8 +31,11 @@ constexpr double kPassEndsR[] = {1, 2, 5, 20, std::numeric_limits<double>::infin
 constexpr int kScanWindow = 12;
 // A piece may be this much longer than the polyline it replaces (a U-turn, not a loop).
 constexpr double kDetourTurns = 0.75;
-// How far a piece may leave the headland pass it replaces, in max(radius, half-width).
+// How far a piece may leave the headland pass it replaces, in max(radius, half-width); and on
+// a pass's straight stretches, farther than the largest corner offset from its corners, where
+// the pass can be driven as it is: each metre off the pass there is a strip left unseeded.
 constexpr double kHeadlandDeviation = 0.5;
+constexpr double kHeadlandStraightDeviation = 0.01;
 // Samples of a replaced headland pass, in turning radii.
 constexpr double kHeadlandSampleR = 0.5;
 // Points closer than this are one candidate.
@@ -103,8 +106,9 @@ struct Joiner::Edge {
   SegmentType type;
   int cell = 0;
   double s0 = 0;  // arc length of a along the polyline
-  // Headland only: how far its pass runs on before a and after b.
+  // Headland only: how far its pass runs on before a and after b, and how far straight on.
   double pass_before_m = 0, pass_after_m = 0;
+  double straight_before_m = 0, straight_after_m = 0;
   double length() const { return (b - a).norm(); }
   double heading() const { return Direction(a, b); }
 };
@@ -123,6 +127,7 @@ Joiner::Joiner(const Clearance& walls, double min_distance_m, double min_turn_ra
       curves_(min_turn_radius_m),
       radius_m_(min_turn_radius_m),
       headland_deviation_m_(kHeadlandDeviation * std::max(min_turn_radius_m, half_width_m)),
+      straight_deviation_m_(kHeadlandStraightDeviation * std::max(min_turn_radius_m, half_width_m)),
       frame_angle_rad_(frame_angle_rad) {}
 
 Status Joiner::Refusal(const Vec2& from, const Vec2& to) const {
@@ -194,11 +199,13 @@ std::vector<Joiner::Candidate> Joiner::Candidates(const std::vector<Edge>& edges
 }
 
 bool Joiner::FollowsHeadland(const std::vector<Edge>& edges, const Candidate& a, const Candidate& b,
-                             const std::vector<Segment>& pieces, double exempt) const {
+                             const std::vector<Segment>& pieces, double exempt,
+                             double straight_deviation_m) const {
   // Samples of the headland between a and b, at least `exempt` from the passes' ends, must lie
-  // near the pieces.
+  // near the pieces; on a straight stretch, away from its corners, on them.
   if (!std::isfinite(exempt)) return true;
   const double step = kHeadlandSampleR * radius_m_;
+  const double corner_m = kCornerOffsetsR[std::size(kCornerOffsetsR) - 1] * radius_m_;
   for (int e = a.edge_after; e <= b.edge_before; ++e) {
     const Edge& edge = edges[e];
     if (edge.type != SegmentType::kHeadland) continue;
@@ -208,9 +215,12 @@ bool Joiner::FollowsHeadland(const std::vector<Edge>& edges, const Candidate& a,
     const double hi = std::min(b.s - edge.s0, len - (exempt - after));
     for (double t = std::max(lo, 0.0); t <= std::min(hi, len); t += step) {
       const Vec2 p = edge.a + (edge.b - edge.a) * (t / len);
+      const bool straight =
+          std::min(edge.straight_before_m + t, edge.straight_after_m + len - t) > corner_m;
+      const double allowed_m = straight ? straight_deviation_m : headland_deviation_m_;
       double best = std::numeric_limits<double>::max();
       for (const Segment& s : pieces) best = std::min(best, DistanceToSegment(s, p));
-      if (best > headland_deviation_m_) return false;
+      if (best > allowed_m) return false;
     }
   }
   return true;
@@ -218,6 +228,7 @@ bool Joiner::FollowsHeadland(const std::vector<Edge>& edges, const Candidate& a,
 
 std::vector<Segment> Joiner::Piece(const std::vector<Edge>& edges, const Candidate& a,
                                    const Candidate& b, double pass_end_m,
+                                   double straight_deviation_m,
                                    std::vector<signed char>* words_clear) const {
   // One type for the piece: the edges' when they all share it, else a transit, which may take
   // only the ends of the passes next to it (the turning room that joins need).
@@ -243,7 +254,7 @@ std::vector<Segment> Joiner::Piece(const std::vector<Edge>& edges, const Candida
     double length = 0;
     for (const Segment& s : pieces) length += s.length_m;
     if (length > (b.s - a.s) + 2 * M_PI * radius_m_ * kDetourTurns + kSameM) continue;
-    if (!FollowsHeadland(edges, a, b, pieces, pass_end_m)) continue;
+    if (!FollowsHeadland(edges, a, b, pieces, pass_end_m, straight_deviation_m)) continue;
     signed char& clear = (*words_clear)[k];
     if (clear < 0) {
       clear = std::all_of(pieces.begin(), pieces.end(), [this](const Segment& s) {
@@ -265,7 +276,7 @@ Status Joiner::JoinRun(const std::vector<Segment>& run, Segment* prev, Segment* 
   std::vector<Edge> edges;
   auto add = [&edges](const Vec2& a, const Vec2& b, SegmentType type, int cell) {
     const double s0 = edges.empty() ? 0 : edges.back().s0 + edges.back().length();
-    edges.push_back({a, b, type, cell, s0, 0, 0});
+    edges.push_back({a, b, type, cell, s0, 0, 0, 0, 0});
   };
   const double max_trim = kMaxTrimR * radius_m_;
   auto trimmable = [](const Segment* s) {
@@ -283,13 +294,21 @@ Status Joiner::JoinRun(const std::vector<Segment>& run, Segment* prev, Segment* 
     const Vec2 u = (next->end - next->start) / next->length_m;
     add(next->start, next->start + t * u, next->type, next->cell);
   }
+  auto straight_on = [](const Edge& a, const Edge& b) {
+    return std::abs(WrapAngle(b.heading() - a.heading())) <= kStraightRad;
+  };
   for (size_t e = 1; e < edges.size(); ++e) {
-    if (edges[e].type == SegmentType::kHeadland && edges[e - 1].type == SegmentType::kHeadland)
-      edges[e].pass_before_m = edges[e - 1].pass_before_m + edges[e - 1].length();
+    Edge &edge = edges[e], &before = edges[e - 1];
+    if (edge.type != SegmentType::kHeadland || before.type != SegmentType::kHeadland) continue;
+    edge.pass_before_m = before.pass_before_m + before.length();
+    if (straight_on(before, edge))
+      edge.straight_before_m = before.straight_before_m + before.length();
   }
   for (size_t e = edges.size() - 1; e-- > 0;) {
-    if (edges[e].type == SegmentType::kHeadland && edges[e + 1].type == SegmentType::kHeadland)
-      edges[e].pass_after_m = edges[e + 1].pass_after_m + edges[e + 1].length();
+    Edge &edge = edges[e], &after = edges[e + 1];
+    if (edge.type != SegmentType::kHeadland || after.type != SegmentType::kHeadland) continue;
+    edge.pass_after_m = after.pass_after_m + after.length();
+    if (straight_on(edge, after)) edge.straight_after_m = after.straight_after_m + after.length();
   }
   Pose start{edges.front().a, edges.front().heading()};
   if (prev != nullptr && !trim_start) start.heading_rad = prev->HeadingAt(prev->length_m);
@@ -327,14 +346,18 @@ Status Joiner::JoinRun(const std::vector<Segment>& run, Segment* prev, Segment* 
         const int j = level == 0 ? window_end - k : i + 1 + k;
         if (!cands[j].goal) options.push_back(j);
       }
-      for (int j : options) {
-        std::vector<Segment> pieces =
-            Piece(edges, cands[i], cands[j], kPassEndsR[level] * radius_m_, &words_clear[{i, j}]);
-        if (pieces.empty() || !reach(j)) continue;
-        successor[i] = j;
-        piece_to[i] = std::move(pieces);
-        reaches[i] = 1;
-        return true;
+      // Pieces that keep to the passes' straight stretches first, then any within the allowance.
+      for (double straight_m : {straight_deviation_m_, headland_deviation_m_}) {
+        for (int j : options) {
+          std::vector<Segment> pieces =
+              Piece(edges, cands[i], cands[j], kPassEndsR[level] * radius_m_, straight_m,
+                    &words_clear[{i, j}]);
+          if (pieces.empty() || !reach(j)) continue;
+          successor[i] = j;
+          piece_to[i] = std::move(pieces);
+          reaches[i] = 1;
+          return true;
+        }
       }
     }
     reaches[i] = 0;

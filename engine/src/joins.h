@@ -9,8 +9,10 @@
 // centre in the configuration space C (CentreStaysInC, the one check). A run is replaced by the
 // fewest Dubins pieces found between poses on it: its corners (bisector heading) and points at
 // multiples of the radius before and after each corner. A piece replacing headland keeps within
-// 2 max(radius, half-width) of the pass it replaces (except near a pass's ends) so headlands
-// stay along their walls; the row before a run may end up to 5 radii early, and the row after
+// half of max(radius, half-width) of the pass it replaces (except near a pass's ends) so
+// headlands stay along their walls, and pieces that keep to its straight stretches (away from
+// its corners) come first, so that passes do not part; the row before a run may end up to 5
+// radii early, and the row after
 // it start as late, when the robot must straighten out there. Where no such pieces exist the
 // plan is refused, located at robot.min_turn_radius_m: never a kink, never a collision.
 #pragma once
@@ -49,11 +51,15 @@ class Joiner {
                  std::vector<Segment>* out) const;
   std::vector<Candidate> Candidates(const std::vector<Edge>& edges, const Pose& start,
                                     const Pose& end, bool trim_start, bool trim_end) const;
-  // The Dubins pieces from a to b if they are acceptable, else empty.
+  // The Dubins pieces from a to b if they are acceptable, else empty: they may leave out up to
+  // `pass_end_m` of a headland pass's ends, and leave its straight stretches by at most
+  // `straight_deviation_m` (its corners by at most the headland deviation).
   std::vector<Segment> Piece(const std::vector<Edge>& edges, const Candidate& a, const Candidate& b,
-                             double pass_end_m, std::vector<signed char>* words_clear) const;
+                             double pass_end_m, double straight_deviation_m,
+                             std::vector<signed char>* words_clear) const;
   bool FollowsHeadland(const std::vector<Edge>& edges, const Candidate& a, const Candidate& b,
-                       const std::vector<Segment>& pieces, double exempt) const;
+                       const std::vector<Segment>& pieces, double exempt,
+                       double straight_deviation_m) const;
   Status Refusal(const Vec2& from, const Vec2& to) const;
 
   const Clearance& walls_;
@@ -61,6 +67,7 @@ class Joiner {
   DubinsCurves curves_;
   double radius_m_;
   double headland_deviation_m_;
+  double straight_deviation_m_;  // on a pass's straight stretches
   double frame_angle_rad_;
 };
 
