@@ -15,6 +15,10 @@ namespace {
 
 constexpr double kMinRowLength = 1e-3;
 
+// A car's row keeps this many turning radii when its ends move inward to the headland passes:
+// a turning diameter at each end to straighten out along it, where the joins enter and leave it.
+constexpr double kCarRowKeepR = 4;
+
 // Maps the local U-turn frame (start at the origin heading +X, end at (0, d) heading -X) into the
 // sweep frame: mirrored in X for turns on the left wall, in Y for rows worked downwards.
 struct TurnFrame {
@@ -105,6 +109,9 @@ CellPlanner::CellPlanner(const Clearance& clearance, const TransitPlanner& trans
       clearance_m_(CentreClearance(params.robot, params.swath_width_m) - kTangencySlackM),
       lane_clearance_m_(LaneClearance(params.robot, params.swath_width_m) - kTangencySlackM),
       lane_reach_m_(BodyReach(params.robot.Outline())),
+      row_keep_m_(params.robot.kinematics == Kinematics::kCar
+                      ? kCarRowKeepR * params.robot.min_turn_radius_m
+                      : 0),
       headlands_(params.headlands) {}
 
 std::vector<CellPlanner::Span> CellPlanner::FreeSpans(const SweepCell& cell, double y,
@@ -320,8 +327,14 @@ std::vector<std::vector<Vec2>> CellPlanner::Headland(const SweepCell& cell, int 
   return out;
 }
 
-double CellPlanner::FoldBackReach() const {
-  return turns_.Shape(width_m_).reach_m;
+double CellPlanner::FoldBackReach(const Rows& rows) const {
+  // The rows' spacing is at most the width: a bulb or K-turn between rows closer than that
+  // reaches farther.
+  const std::vector<Span>& r = rows.fold_back;
+  double reach = turns_.Shape(width_m_).reach_m;
+  for (size_t k = 1; k < r.size(); ++k)
+    reach = std::max(reach, turns_.Shape(r[k].y - r[k - 1].y).reach_m);
+  return reach;
 }
 
 std::vector<size_t> CellPlanner::SkipRows(const Rows& rows) const {
@@ -362,6 +375,16 @@ double CellPlanner::HeadlandBand() const {
   return std::min(width_m_, 2 * (clearance_m_ + kTangencySlackM));
 }
 
+double CellPlanner::SeededEdge(double passes) const {
+  // Pass i runs at clearance_m_ + i * HeadlandBand() from the wall (the body's clearance keeps
+  // the first one there); its tool seeds half the width farther in.
+  return clearance_m_ + (passes - 1) * HeadlandBand() + width_m_ / 2;
+}
+
+double CellPlanner::PassesReaching(double distance_m) const {
+  return 1 + std::max(0.0, std::ceil((distance_m - SeededEdge(1)) / HeadlandBand() - 0.02));
+}
+
 double CellPlanner::HeadlandPasses(const SweepCell& cell, const Rows& rows, int side,
                                    double reach_m) const {
   if (!headlands_ || rows.fold_back.size() < 2) return 0;
@@ -374,14 +397,13 @@ double CellPlanner::HeadlandPasses(const SweepCell& cell, const Rows& rows, int 
     const double dx = side > 0 ? b.x_right - a.x_right : b.x_left - a.x_left;
     sin_slant = std::max(sin_slant, std::abs(dx) / std::hypot(dx, b.y - a.y));
   }
-  // The turn's footprint reaches the robot's half-width beyond its path.
-  const double reach = (reach_m + clearance_m_ + kTangencySlackM) * (1 + sin_slant);
-  return std::max(1.0, std::ceil(reach / HeadlandBand() - 0.02));
+  // The turn keeps the body's clearance beyond its path: the row ends' corners lie that far out.
+  return PassesReaching((reach_m + clearance_m_ + kTangencySlackM) * (1 + sin_slant));
 }
 
 double CellPlanner::HeadlandSamples(const SweepCell& cell, const Rows& rows, double budget) const {
   double samples = 0;
-  const double reach_m = std::max(FoldBackReach(), SkipRowReach(rows));
+  const double reach_m = std::max(FoldBackReach(rows), SkipRowReach(rows));
   for (int side : {-1, 1}) {
     const double passes = HeadlandPasses(cell, rows, side, reach_m);
     if (passes == 0) continue;
@@ -592,7 +614,7 @@ StatusOr<std::vector<CellPattern>> CellPlanner::Patterns(const SweepCell& cell,
   std::vector<Candidate> candidates;
   for (bool skip_rows : {false, true}) {
     if (skip_rows && skip.empty()) break;
-    const double reach_m = skip_rows ? SkipRowReach(cell_rows) : FoldBackReach();
+    const double reach_m = skip_rows ? SkipRowReach(cell_rows) : FoldBackReach(cell_rows);
     int max_passes[2];
     for (int side : {-1, 1}) {
       max_passes[side > 0 ? 1 : 0] =
@@ -705,8 +727,8 @@ double CellPlanner::ChainDistance(const Ring& chain, const Vec2& p) {
 void CellPlanner::PassesNeeded(const SweepCell& cell, const Rows& cell_rows,
                                const Placement& placement, const int max_passes[2],
                                int passes[2]) const {
-  double reach[2] = {0, 0};  // the farthest row-end corner from each wall
-  const double half = clearance_m_ + kTangencySlackM;
+  double reach[2] = {0, 0};  // the farthest corner of the tool at a row end from each wall
+  const double half = width_m_ / 2;
   const Ring chains[2] = {WallChain(cell, -1), WallChain(cell, 1)};
   for (size_t j = 0; j + 1 < placement.order.size(); ++j) {
     if (!placement.turn[j]) continue;
@@ -719,15 +741,14 @@ void CellPlanner::PassesNeeded(const SweepCell& cell, const Rows& cell_rows,
     }
   }
   for (int s : {0, 1}) {
-    const int needed = static_cast<int>(std::ceil(reach[s] / HeadlandBand() - 0.02));
-    passes[s] = max_passes[s] == 0 ? 0 : std::clamp(needed, 1, max_passes[s]);
+    passes[s] = static_cast<int>(std::min<double>(PassesReaching(reach[s]), max_passes[s]));
   }
 }
 
 double CellPlanner::InwardToHeadland(const Ring& chain, double x0, int inward, double y,
                                      double target_m, double max_m) const {
-  const double half = clearance_m_ + kTangencySlackM;
-  // The row end u inward still lies within the headland passes: its corners no farther than
+  const double half = width_m_ / 2;
+  // The row end u inward still lies within the headland passes: its tool's corners no farther than
   // `target_m` from the wall, and no other wall nearer to them than this one (the passes break
   // there, near the cell's ends).
   auto within = [&](double u) {
@@ -753,7 +774,7 @@ void CellPlanner::AlignRowEnds(const SweepCell& cell, const Rows& cell_rows, con
   Placement& p = *placement;
   const size_t m = p.order.size();
   const Ring chains[2] = {WallChain(cell, -1), WallChain(cell, 1)};
-  auto target = [&](int side) { return passes[side > 0 ? 1 : 0] * HeadlandBand(); };
+  auto target = [&](int side) { return SeededEdge(passes[side > 0 ? 1 : 0]); };
   auto chain = [&](int side) -> const Ring& { return chains[side > 0 ? 1 : 0]; };
   auto length = [&](size_t j) {
     return p.dir(j) * (p.end_x[j] - p.start_x[j]) - 2 * kMinRowLength;
@@ -766,7 +787,7 @@ void CellPlanner::AlignRowEnds(const SweepCell& cell, const Rows& cell_rows, con
     // there (a wall may poke in further along the rows), it stays where it was fitted.
     const Span &from = cell_rows.fold_back[p.order[j]], &to = cell_rows.fold_back[p.order[j + 1]];
     const double x0 = p.turn_x[j];
-    const double u_max = std::min(length(j), length(j + 1));
+    const double u_max = std::min(length(j), length(j + 1)) - row_keep_m_;
     const double u_from = InwardToHeadland(chain(dir), x0, -dir, from.y, target(dir), u_max);
     const double u_to = InwardToHeadland(chain(dir), x0, -dir, to.y, target(dir), u_max);
     double u_turn = std::min(u_from, u_to);

@@ -114,20 +114,21 @@ class CellPlanner {
   using TurnOf = std::function<Turn(size_t a, size_t b, int side)>;  // between rows a and b
   Placement Place(const Rows& rows, std::vector<size_t> order, int first_dir,
                   const TurnOf& turn_of) const;
-  // The headland passes each wall ([0] left, [1] right) needs: as many as reach the farthest
-  // corner of a row end at a turn, at least one, at most `max_passes`.
+  // The headland passes each wall ([0] left, [1] right) needs: as many as seed up to the
+  // farthest corner of the tool at a row end at a turn, at least one, at most `max_passes`.
   void PassesNeeded(const SweepCell& cell, const Rows& rows, const Placement& placement,
                     const int max_passes[2], int passes[2]) const;
-  // Moves each row end at a turn inward along its row until the farther of its corners reaches
-  // the edge of the `passes` headland passes on its wall (where they do not break), so that the
-  // rows do not seed what the headland passes seed again. The turn moves to the outer of its two
+  // Moves each row end at a turn inward along its row until the farther of its tool's corners
+  // reaches the seeded edge of the `passes` headland passes on its wall (where they do not
+  // break), so that the rows do not seed what the headland passes seed again; a car's row keeps
+  // kCarRowKeepR turning radii. The turn moves to the outer of its two
   // row ends (where it still fits) and the other joins it by a straight along its row with the
   // tool up. Ends without a turn stay: moving them left gaps where the passes break.
   void AlignRowEnds(const SweepCell& cell, const Rows& rows, const int passes[2],
                     Placement* placement) const;
   // How far (at most max_m) a row end at (x0, y) may move in direction `inward` (+1 or -1 in x)
-  // before the farther of its corners lies `target_m` from the wall chain; 0 when it already
-  // lies farther.
+  // before the farther of its tool's corners lies `target_m` from the wall chain; 0 when it
+  // already lies farther.
   double InwardToHeadland(const Ring& chain, double x0, int inward, double y, double target_m,
                           double max_m) const;
   // The placed fold-back, then the first `passes[side]` headland passes of `headlands`, walked
@@ -148,13 +149,17 @@ class CellPlanner {
   int EdgePieces(double length_m) const;
   // The distance between headland passes.
   double HeadlandBand() const;
+  // How far from its wall the first `passes` headland passes seed.
+  double SeededEdge(double passes) const;
+  // The fewest headland passes, at least one, that seed `distance_m` from their wall.
+  double PassesReaching(double distance_m) const;
   // How many headland passes the wall on `side` gets: enough to cover what turns reaching
   // `reach_m` beyond the row ends leave, none without headlands or with fewer than two rows.
   double HeadlandPasses(const SweepCell& cell, const Rows& rows, int side, double reach_m) const;
   // How far beyond a swath's end the fold-back's turns reach (their path), and the skip-row
   // patterns' with their extent across the rows beyond one spacing (0 when the cell has none):
   // what bounds the headland passes.
-  double FoldBackReach() const;
+  double FoldBackReach(const Rows& rows) const;
   double SkipRowReach(const Rows& rows) const;
   // The skip-row order over the cell's rows (empty when the turns need no jump or the cell has
   // too few rows).
@@ -167,6 +172,7 @@ class CellPlanner {
   double clearance_m_;       // CentreClearance() less the tangency slack
   double lane_clearance_m_;  // LaneClearance() less the tangency slack
   double lane_reach_m_;      // BodyReach() of the outline
+  double row_keep_m_;        // how much of a row AlignRowEnds leaves (a car needs room to join)
   bool headlands_;
 };
 

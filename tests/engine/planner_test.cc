@@ -62,9 +62,15 @@ TEST(PlannerTest, PaperFieldMissionIsFeasibleAndCovers) {
   EXPECT_EQ(m.stats.cells, 5);
   EXPECT_EQ(m.order.size(), 5u);
   EXPECT_GE(WorkableCoverage(field, m), kMinWorkableCoverage);
-  // 297 m^2 at 0.3 m is 990 m of work; turns cut the swaths short by their reach and headlands
-  // give most of it back.
-  EXPECT_NEAR(m.stats.working_length_m, 990, 40);
+  // The workable area (269.6 m^2 of the 297 m^2 free) at 0.3 m is 899 m of work; turns cut the
+  // swaths short by their reach and headlands give most of it back.
+  double workable_m2 = 0;
+  for (const Polygon& p :
+       WorkableArea(ValidateField(field)->free_space, m.params.robot, m.params.swath_width_m)) {
+    workable_m2 += std::abs(SignedArea(p.outer));
+    for (const Ring& hole : p.holes) workable_m2 -= std::abs(SignedArea(hole));
+  }
+  EXPECT_NEAR(m.stats.working_length_m, workable_m2 / m.params.swath_width_m, 40);
   EXPECT_LE(m.stats.non_working_ga_m, m.stats.non_working_paper_m);
   EXPECT_GT(m.stats.planned_duration_s, m.stats.path_length_m / m.params.robot.cruise_speed_mps);
 }

@@ -1,8 +1,10 @@
 // The swath stage through the planner: fold-back rows, turns, headlands on real missions.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "engine/body_clearance.h"
 #include "engine/coverage.h"
 #include "engine/field.h"
 #include "engine/field_generators.h"
@@ -159,6 +161,77 @@ TEST(SwathsTest, AnObstaclesSideAcrossTheRowsGetsARowAtTheBodysLimit) {
     found |= std::min(s.start.x(), s.end.x()) <= 6 && std::max(s.start.x(), s.end.x()) >= 9;
   }
   EXPECT_TRUE(found) << "no swath under the obstacle at y = " << limit_y;
+}
+
+TEST(SwathsTest, RowEndsAtTurnsMeetTheSeededEdgeOfTheHeadlandPasses) {
+  // The body's clearance (the paper robot's disc, 0.381 m, and its 0.05 m margin) is wider than
+  // half of the 0.3 m tool: the row ends at turns lie where the tool's corners meet the seeded
+  // edge of the innermost headland pass, half a tool beyond it, so that no strip between them is
+  // left or seeded twice. Rows near the bottom and top walls are left out (the passes break
+  // there).
+  const double side_m = 20;
+  const Field field{"rectangle", Rect(0, 0, side_m, 10), {}};
+  const Mission m = MustPlan(field, Pivoting());
+  const double half_tool_m = m.params.swath_width_m / 2;
+  ASSERT_GT(CentreClearance(m.params.robot, m.params.swath_width_m), half_tool_m);
+  auto wall_distance = [side_m](const Vec2& p) { return std::min(p.x(), side_m - p.x()); };
+  auto side = [side_m](const Vec2& p) { return p.x() < side_m / 2 ? 0 : 1; };
+  double innermost_pass_m[2] = {0, 0};
+  for (const Segment& s : m.segments) {
+    if (s.type != SegmentType::kHeadland || std::abs(s.start.x() - s.end.x()) > 1e-9) continue;
+    double& pass_m = innermost_pass_m[side(s.start)];
+    pass_m = std::max(pass_m, wall_distance(s.start));
+  }
+  ASSERT_GT(innermost_pass_m[0], 0);
+  ASSERT_GT(innermost_pass_m[1], 0);
+  int row_ends = 0;
+  for (size_t i = 0; i + 1 < m.segments.size(); ++i) {
+    const Segment& row = m.segments[i];
+    if (row.type != SegmentType::kSwath || m.segments[i + 1].type != SegmentType::kTurn) continue;
+    if (row.end.y() < 2 || row.end.y() > 8) continue;
+    EXPECT_NEAR(wall_distance(row.end), innermost_pass_m[side(row.end)] + half_tool_m, 1e-3)
+        << "row end at (" << row.end.x() << ", " << row.end.y() << ")";
+    ++row_ends;
+  }
+  EXPECT_GT(row_ends, 10);
+}
+
+TEST(SwathsTest, ACarsRowKeepsRoomToJoinWhereItsEndsMoveToTheHeadlands) {
+  // A property-test field (JoinsTest.PropertyRandomFieldsAreCurvatureBoundedForACar, trial 186):
+  // near a narrow end of the cell, a row's far corner lies inside the headland passes along a
+  // wall nearly parallel to the rows, and its end moved 12.5 m inward left 1.3 m of row, too
+  // little for the car to turn into from the transit before it: the plan was refused. The rows
+  // keep 4 turning radii; the leads (tool up) after the shortened rows show it.
+  const Field field{"octagon",
+                    {{12.215143823827553, -1.4574570774446167},
+                     {10.826854804394756, 11.639300115137074},
+                     {-1.7686251390846408, 13.993591434474412},
+                     {-12.474297128638245, 10.098846664451205},
+                     {-14.557487563421985, 2.3104953887997359},
+                     {-11.475288442881631, -9.1833071199120955},
+                     {1.2494720676430207, -13.304716661921285},
+                     {9.2887016585677937, -13.022686430310861}},
+                    {}};
+  PlanParams p;
+  p.swath_width_m = 1;
+  p.robot.width_m = 1;
+  p.robot.min_turn_radius_m = 0.5;
+  p.sweep_angle_deg = 98;
+  p.ga_generations = 30;
+  p.seed = 186;
+  const Mission m = MustPlan(field, p);
+  ASSERT_FALSE(m.segments.empty());
+  int leads = 0;
+  for (size_t i = 0; i + 1 < m.segments.size(); ++i) {
+    const Segment &row = m.segments[i], &lead = m.segments[i + 1];
+    if (row.type != SegmentType::kSwath || lead.type != SegmentType::kTurn ||
+        lead.kind != SegmentKind::kLine) {
+      continue;
+    }
+    EXPECT_GE(row.length_m, 4 * p.robot.min_turn_radius_m - 1e-6);
+    ++leads;
+  }
+  EXPECT_GT(leads, 0);
 }
 
 }  // namespace

@@ -149,7 +149,11 @@ TEST(ReversePathTest, APlanForACarThatMayReverseHasKTurns) {
   EXPECT_GT(reverse, 0);
   // Of the workable area: the band along the walls that the tool cannot reach with the body and
   // its margin inside (WorkableArea()) is no part of what a pattern can cover.
-  EXPECT_GE(testing::WorkableCoverage(testing::PaperField(), *mission), 0.995);
+  const double coverage = testing::WorkableCoverage(testing::PaperField(), *mission);
+  std::cout << "K-turn plan on the paper field: " << reverse << " reverse segments, "
+            << 100 * coverage << " % of the workable area covered\n";
+  EXPECT_GE(coverage, 0.995) << "the K-turn plan covers " << 100 * coverage
+                             << " % of the workable area";
   for (size_t i = 1; i < mission->path.size(); ++i) {
     if (mission->path[i].reverse != mission->path[i - 1].reverse) {
       EXPECT_EQ(mission->path[i - 1].speed_mps, 0) << i;  // the cusp's joint sample
