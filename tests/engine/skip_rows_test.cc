@@ -194,17 +194,19 @@ TEST(SkipRowsTest, FarmFieldDrillPlanReportsCoverageAndSeededTwice) {
   }
   const CoverageReport report =
       MeasureCoverage(ValidateField(field)->free_space, seeded, params.swath_width_m / 2);
+  const double workable = testing::WorkableCoverage(field, *m);
   std::cout << "farm field plan, 3 m drill, 3 m radius: coverage " << 100 * m->stats.coverage_ratio
-            << " %, seeded " << 100 * report.coverage_ratio << " %, seeded twice "
-            << 100 * report.overlap_ratio << " % (target 5 %), overlap with the turns "
-            << 100 * m->stats.overlap_ratio << " %, " << m->stats.turns << " turns, " << skip_turns
-            << " skip-row turns\n";
+            << " % (" << 100 * workable << " % of the workable area), seeded "
+            << 100 * report.coverage_ratio << " %, seeded twice " << 100 * report.overlap_ratio
+            << " % (target 5 %), overlap with the turns " << 100 * m->stats.overlap_ratio << " %, "
+            << m->stats.turns << " turns, " << skip_turns << " skip-row turns\n";
   EXPECT_GT(skip_turns, 0);  // the planner chose skip-row patterns
   // Of the workable area: the band along the walls that the tool cannot reach with the body and
   // its margin inside (WorkableArea()) is no part of what a pattern can cover.
-  EXPECT_GE(testing::WorkableCoverage(field, *m), 0.995);
+  EXPECT_GE(workable, 0.995);
   // With the headland passes sized by the turns' reach alone and the rows running into them,
-  // 17.5 % was seeded twice; the target is 5 %.
+  // 17.5 % was seeded twice; with the row ends placed by the body's clearance instead of the
+  // tool's corners, 7.7 %; the target is 5 %.
   EXPECT_LT(report.overlap_ratio, 0.06);
 }
 
