@@ -119,7 +119,7 @@ class BodyMeter {
         out.t_s = a.t_s;
       }
     }
-    out.area_outside_m2 = bg::area(outside_);
+    out.area_outside_m2 = AreaOutside();
     return out;
   }
 
@@ -194,11 +194,23 @@ class BodyMeter {
       bg::convert(frame, frame_poly);
       bg::difference(frame_poly, free_, blocked_);
     }
-    bgx::MultiPolygon piece, merged;
+    bgx::MultiPolygon piece;
     bg::intersection(hull, blocked_, piece);
-    if (piece.empty()) return;
-    bg::union_(outside_, piece, merged);
-    outside_ = std::move(merged);
+    if (!piece.empty()) outside_pieces_.push_back(std::move(piece));
+  }
+
+  // The union of the pieces outside, merged pairwise (a running union costs the square of
+  // the steps outside: minutes for a plan that leaves the field for thousands of steps).
+  double AreaOutside() {
+    std::vector<bgx::MultiPolygon> level = std::move(outside_pieces_);
+    while (level.size() > 1) {
+      std::vector<bgx::MultiPolygon> next((level.size() + 1) / 2);
+      for (size_t i = 0; i + 1 < level.size(); i += 2)
+        bg::union_(level[i], level[i + 1], next[i / 2]);
+      if (level.size() % 2 == 1) next.back() = std::move(level.back());
+      level = std::move(next);
+    }
+    return level.empty() ? 0.0 : bg::area(level.front());
   }
 
   bgx::MultiPolygon free_;
@@ -210,7 +222,7 @@ class BodyMeter {
   bool inside_unknown_ = true;
   bool inside_ = true;
   bgx::MultiPolygon blocked_;  // everything near the field that is not free space
-  bgx::MultiPolygon outside_;  // the swept body outside the free space so far
+  std::vector<bgx::MultiPolygon> outside_pieces_;  // of the swept body outside the free space
 };
 
 // The heading step whose bound at distance rho_m from the turn centre is tolerance_m.
