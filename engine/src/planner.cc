@@ -456,6 +456,20 @@ Status VerifyBody(const ValidField& valid, Mission* mission) {
   stats.min_clearance_at = body.where;
   stats.min_clearance_segment = body.segment;
   if (body.Holds(robot.clearance_m)) return Status::Ok();
+  const Segment& at = mission->segments[body.segment];
+  if (at.type == SegmentType::kTurn && robot.kinematics == Kinematics::kCar) {
+    // A row-end turn is as wide as the radius makes it: where none fits, the radius is at fault.
+    char detail[320];
+    std::snprintf(detail, sizeof detail,
+                  "no row-end turn of radius %g m fits at (%.2f, %.2f), %.2f m into the mission: "
+                  "the robot's body would come %.3f m from a wall there; use a smaller "
+                  "min_turn_radius_m",
+                  robot.min_turn_radius_m, body.where.x(), body.where.y(), body.s_m,
+                  body.min_clearance_m);
+    return ParameterFailure(
+        Status::InvalidArgument(std::string("robot min_turn_radius_m: ") + detail),
+        "robot.min_turn_radius_m", detail);
+  }
   char text[320];
   std::snprintf(text, sizeof text,
                 "the robot's body would come %.4f m from a wall (clearance_m %.3f m) at (%.2f, "
