@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
-#include <sstream>
 
 #include "bg.h"
 
@@ -16,12 +15,6 @@ using Part = ErrorLocation::Part;
 std::string RingName(int obstacle_index) {
   return obstacle_index < 0 ? std::string("boundary")
                             : "obstacle " + std::to_string(obstacle_index);
-}
-
-std::string FormatPoint(const Vec2& p) {
-  std::ostringstream out;
-  out << "(" << p.x() << ", " << p.y() << ")";
-  return out.str();
 }
 
 // A failure of one ring: "<ring>: <detail>", located at the ring (and a vertex, -1 for none).

@@ -1,6 +1,7 @@
 #include "engine/geometry.h"
 
 #include <cmath>
+#include <cstdio>
 
 namespace furrow {
 
@@ -18,6 +19,12 @@ double SignedArea(const Ring& ring) {
     twice += a.x() * b.y() - b.x() * a.y();
   }
   return twice / 2;
+}
+
+std::string FormatPoint(const Vec2& p) {
+  char text[64];
+  std::snprintf(text, sizeof text, "(%.3f, %.3f)", p.x(), p.y());
+  return text;
 }
 
 }  // namespace furrow

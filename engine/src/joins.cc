@@ -74,13 +74,6 @@ double DistanceToSegment(const Segment& s, const Vec2& p) {
   return std::min((p - s.start).norm(), (p - s.end).norm());
 }
 
-std::string Format(const Vec2& p) {
-  std::ostringstream out;
-  out.precision(3);
-  out << std::fixed << "(" << p.x() << ", " << p.y() << ")";
-  return out.str();
-}
-
 }  // namespace
 
 bool CentreStaysInC(const Clearance& walls, double min_distance_m, const Segment& segment) {
@@ -139,7 +132,8 @@ Joiner::Joiner(const Clearance& walls, double min_distance_m, double min_turn_ra
 Status Joiner::Refusal(const Vec2& from, const Vec2& to) const {
   std::ostringstream detail;
   detail << "no path turning no tighter than " << radius_m_ << " m joins "
-         << Format(Rotate(from, frame_angle_rad_)) << " to " << Format(Rotate(to, frame_angle_rad_))
+         << FormatPoint(Rotate(from, frame_angle_rad_)) << " to "
+         << FormatPoint(Rotate(to, frame_angle_rad_))
          << " inside the space the robot may use; use a smaller min_turn_radius_m or kinematics "
             "\"differential\"";
   ErrorLocation where;

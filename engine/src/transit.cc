@@ -279,13 +279,6 @@ struct OpenEntry {
   }
 };
 
-std::string Format(const Vec2& p) {
-  std::ostringstream out;
-  out.precision(3);
-  out << std::fixed << "(" << p.x() << ", " << p.y() << ")";
-  return out.str();
-}
-
 }  // namespace
 
 StatusOr<std::vector<Vec2>> TransitPlanner::Impl::Search(const Vec2& from, bool from_inside,
@@ -364,7 +357,7 @@ StatusOr<std::vector<Vec2>> TransitPlanner::Impl::Search(const Vec2& from, bool 
     }
   }
   if (!closed[target]) {
-    return Status::NotFound("no transit path from " + Format(from) + " to " + Format(to) +
+    return Status::NotFound("no transit path from " + FormatPoint(from) + " to " + FormatPoint(to) +
                             " inside the configuration space");
   }
   std::vector<Vec2> path;
@@ -471,19 +464,19 @@ StatusOr<std::vector<Vec2>> TransitPlanner::ShortestPath(const Vec2& from, const
   bool from_inside = false, to_inside = false;
   const int from_component = impl_->Locate(from, &from_inside);
   if (from_component < 0) {
-    return Status::NotFound("transit start " + Format(from) +
+    return Status::NotFound("transit start " + FormatPoint(from) +
                             " is outside the configuration space (closer than the robot's "
                             "clearance to a wall or obstacle)");
   }
   const int to_component = impl_->Locate(to, &to_inside);
   if (to_component < 0) {
-    return Status::NotFound("transit goal " + Format(to) +
+    return Status::NotFound("transit goal " + FormatPoint(to) +
                             " is outside the configuration space (closer than the robot's "
                             "clearance to a wall or obstacle)");
   }
   if (impl_->SegmentInside(from, to)) return std::vector<Vec2>{from, to};
   if (from_component != to_component) {
-    return Status::NotFound("transit start " + Format(from) + " and goal " + Format(to) +
+    return Status::NotFound("transit start " + FormatPoint(from) + " and goal " + FormatPoint(to) +
                             " lie in parts of the configuration space that do not connect");
   }
   return impl_->Search(from, from_inside, to, to_inside, from_component);

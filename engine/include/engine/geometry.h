@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 namespace furrow {
@@ -25,6 +26,9 @@ double WrapAngle(double angle_rad);
 
 // Signed area (positive for counter-clockwise rings).
 double SignedArea(const Ring& ring);
+
+// "(x, y)" with millimetres, for messages that name a place.
+std::string FormatPoint(const Vec2& p);
 
 }  // namespace furrow
 
