@@ -467,7 +467,8 @@ std::vector<CellPlanner::Span> CellPlanner::ShadowRows(const SweepCell& cell,
   const double y_lower = lower.front().y, y_upper = upper.front().y;
   for (int toward : {1, -1}) {
     const auto& [runs, blocked] = toward > 0 ? std::tie(lower, upper) : std::tie(upper, lower);
-    for (const auto& [a, b] : Gaps(runs, blocked)) {
+    for (const std::pair<double, double>& gap : Gaps(runs, blocked)) {
+      const double a = gap.first, b = gap.second;  // named: a lambda below captures them
       if (b - a < width_m_ / 2) continue;  // a wall's corner, not a side: headlands cover it
       // The piece of the row at height y over [a, b], if it runs along at least half of it.
       auto piece = [&](double y) {
